@@ -1,0 +1,46 @@
+"""mjlumen: autonomous navigation through endoluminal channels as a MuJoCo benchmark.
+
+Importing mjlumen registers the Gymnasium environments ``mjlumen/Bifurcation-v0`` (a new random lumen
+every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`).
+"""
+
+import os
+
+# Headless rendering by default; MuJoCo reads MUJOCO_GL when it is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import gymnasium  # noqa: E402
+
+from mjlumen.env import LumenEnv  # noqa: E402
+from mjlumen.lumen import SETUPS, Lumen, LumenParams  # noqa: E402
+from mjlumen.model import build_model  # noqa: E402
+from mjlumen.robot import RobotParams  # noqa: E402
+
+__version__ = "0.1.0"
+
+MAX_EPISODE_STEPS = 150
+"""Step limit of every registered id (the default path needs about 40 advances and a few bends)."""
+
+ENV_IDS = ("mjlumen/Bifurcation-v0", *(f"mjlumen/Bifurcation-{name}-v0" for name in sorted(SETUPS)))
+
+
+def _register() -> None:
+    gymnasium.register(
+        id="mjlumen/Bifurcation-v0",
+        entry_point="mjlumen.env:LumenEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+        kwargs={"lumen": None},
+    )
+    for name in sorted(SETUPS):
+        gymnasium.register(
+            id=f"mjlumen/Bifurcation-{name}-v0",
+            entry_point="mjlumen.env:LumenEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs={"lumen": name},
+        )
+
+
+if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
+    _register()
+
+__all__ = ["ENV_IDS", "SETUPS", "Lumen", "LumenEnv", "LumenParams", "RobotParams", "build_model", "__version__"]

@@ -1,0 +1,74 @@
+"""Wall compliance: how the wall stiffness k2 [N/m] maps to MuJoCo's soft-contact settings.
+
+MuJoCo's soft contact is a spring-damper on the *constraint acceleration*: with impedance d, solref
+(timeconst τ, dampratio ζ) and the constraint's diagonal inverse inertia A (for a contact MuJoCo uses the
+constant approximation ``A = body_invweight0`` of the two bodies, computed once at qpos0), a contact at rest
+carries the force
+
+    F = Δ / ((1 − d) · τ² · ζ² · A),        i.e.   k2 = 1 / ((1 − d) · τ² · ζ² · A)   [N/m].
+
+(derivation: at rest the solver's regularisation R = A·(1−d)/d balances the reference acceleration
+k·d·Δ with k = 1/(d²τ²ζ²), so Δ = R·F/(k·d).) A depends on the link: a distal link swings on long lever
+arms and is light, a proximal one heavy, by four orders of magnitude along the default chain. So every link
+geom gets its own impedance and time constant, solved from its A for the wanted k2 (the link geoms have a
+higher ``priority`` than the walls, so theirs are the settings used):
+
+- τ = ``CONTACT_TIMECONST_STEPS`` × timestep (the fastest time constant that stays stable), ζ = 1, and
+  d = 1 − 1/(k2·τ²·A), the usual case;
+- where that d falls below ``MIN_IMPEDANCE`` (heavy proximal links: the contact would be too stiff even
+  at low impedance) d is held there and τ grows instead: τ = sqrt(1/((1 − d)·k2·A));
+- where it exceeds ``MAX_IMPEDANCE`` the wall cannot be made that stiff at this timestep: a ValueError
+  names the largest k2 the model supports.
+
+Because A is the constant MuJoCo itself uses, the map is exact at rest and independent of the chain's
+configuration; ``tests/test_physics.py`` holds Δ = F/k2 within 25% at several links, and
+``python -m train.calibrate_walls`` prints the measured stiffness link by link.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SOLIMP_WIDTH = 0.001
+"""solimp width [m]; irrelevant with d0 = dwidth (constant impedance), kept for MuJoCo's solimp vector."""
+
+CONTACT_TIMECONST_STEPS = 2.0
+"""Contact time constant τ in timesteps; MuJoCo recommends τ ≥ 2·timestep for stability."""
+
+MIN_IMPEDANCE = 0.05
+MAX_IMPEDANCE = 0.9999
+
+
+def link_contact_settings(
+    wall_stiffness: float, invweight: np.ndarray, timestep: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-link solref (τ, ζ) and solimp making every link-wall contact k2 [N/m] stiff at rest.
+
+    Args:
+        wall_stiffness: k2 [N/m].
+        invweight: translational ``body_invweight0`` of each link body [1/kg].
+        timestep: model timestep [s].
+
+    Returns:
+        solref (n, 2) and solimp (n, 5) arrays for the link geoms.
+    """
+    invweight = np.asarray(invweight, dtype=float)
+    timeconst = np.full(invweight.shape, CONTACT_TIMECONST_STEPS * timestep)
+    one_minus_d = 1.0 / (wall_stiffness * timeconst**2 * invweight)
+    too_stiff = one_minus_d < 1.0 - MAX_IMPEDANCE
+    if too_stiff.any():
+        largest = (1.0 / ((1.0 - MAX_IMPEDANCE) * timeconst**2 * invweight)).min()
+        raise ValueError(
+            f"wall_stiffness={wall_stiffness:g} N/m: above the largest wall stiffness this robot supports at "
+            f"timestep={timestep:g} s, {largest:.4g} N/m (raise the joint armature or lower the timestep)"
+        )
+    heavy = one_minus_d > 1.0 - MIN_IMPEDANCE
+    one_minus_d[heavy] = 1.0 - MIN_IMPEDANCE
+    timeconst[heavy] = np.sqrt(1.0 / (one_minus_d[heavy] * wall_stiffness * invweight[heavy]))
+    impedance = 1.0 - one_minus_d
+    solref = np.stack([timeconst, np.ones_like(timeconst)], axis=1)
+    solimp = np.stack(
+        [impedance, impedance, np.full_like(impedance, SOLIMP_WIDTH), np.full_like(impedance, 0.5), np.full_like(impedance, 2.0)],
+        axis=1,
+    )
+    return solref, solimp

@@ -1,0 +1,433 @@
+"""The Gymnasium environment: steer a flexible chain through a bifurcating lumen to a goal."""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics
+from mjlumen.model import WALL_GROUPS, build_model
+from mjlumen.robot import RobotParams
+
+RAY_ANGLES = (-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2)
+"""Rangefinder directions relative to the tip heading [rad] (right, front-right, front, front-left, left)."""
+
+RAY_RANGE = 0.03
+"""Rangefinder cut-off [m]; farther walls read as this value."""
+
+POSITION_BOUND = 0.25
+"""Bound of positions in the observation [m]."""
+
+OBSERVATION_NAMES = (
+    "tip_x",
+    "tip_y",
+    "tip_heading_cos",
+    "tip_heading_sin",
+    "bend",
+    "insertion",
+    "goal_forward",
+    "goal_left",
+    *(f"ray_{k}" for k in range(len(RAY_ANGLES))),
+    "goal_distance",
+    "lateral_offset",
+    "heading_error",
+    "carina_distance",
+    "target_side",
+    "in_trunk",
+    "in_target",
+    "in_other",
+)
+
+_SEGMENT_OTHER = {"branch": "main", "main": "branch"}
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+class LumenEnv(gym.Env):
+    """Steer a planar hinged chain (bronchoscope-like robot) through a bifurcating lumen to a goal.
+
+    The robot is the paper's chain of N links with rotational springs k1; the proximal end is held by an
+    insertion carriage and advanced along the entry axis, the distal bending section is steered CW/CCW.
+    The lumen walls are compliant (stiffness k2 [N/m]). After every action MuJoCo relaxes the chain until
+    it is quasi-static, the replacement for the paper's energy-gradient relaxation (see
+    :mod:`mjlumen.mechanics`). All quantities are SI (m, rad, N, J) in the entry frame: origin at the
+    lumen entrance, +x along the entry axis, angles counter-clockwise.
+
+    ## Action space
+    ``Discrete(3)`` with ``actions="paper"`` (default), ``Discrete(4)`` with ``actions="extended"``:
+
+    | action | meaning |
+    |---|---|
+    | 0 | bend CW: tip bend target −= ``bend_step`` (clipped at −``robot.bend_limit``) |
+    | 1 | bend CCW: tip bend target += ``bend_step`` (clipped at +``robot.bend_limit``) |
+    | 2 | advance: insertion target = min(target, reached depth) + ``advance_step`` (clipped at the chain length) |
+    | 3 | retract (extended only): insertion target −= ``advance_step`` (clipped at 0) |
+
+    ## Observation space
+    ``Box(21,)`` float32 with finite bounds (values are clipped into them):
+
+    | idx | name | meaning | unit | range |
+    |---|---|---|---|---|
+    | 0–1 | tip_x, tip_y | tip position, entry frame | m | ±0.25 |
+    | 2–3 | tip_heading_cos/sin | tip heading (entry frame) | – | ±1 |
+    | 4 | bend | commanded tip bend | rad | ±bend_limit |
+    | 5 | insertion | commanded insertion depth | m | [0, chain length] |
+    | 6–7 | goal_forward, goal_left | goal relative to the tip, tip frame | m | ±0.25 |
+    | 8–12 | ray_0 … ray_4 | wall distance from the tip at −90°, −45°, 0°, 45°, 90° of the heading | m | [0, 0.03] |
+    | 13 | goal_distance | distance along the centerlines from the tip to the goal | m | [0, 0.5] |
+    | 14 | lateral_offset | tip offset from the centerline / half the lumen width (+ = left) | – | ±2 |
+    | 15 | heading_error | tip heading − centerline tangent | rad | ±π |
+    | 16 | carina_distance | distance along the centerlines to the carina on the target side (+ = before) | m | ±0.25 |
+    | 17 | target_side | +1 if the target daughter lies left (CCW) of the other one, −1 if right | – | ±1 |
+    | 18–20 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
+
+    ## Rewards
+    The reward is the sum of these terms, each reported in ``info`` under its name:
+
+    - ``reward_progress`` = ``progress_weight`` × (decrease of ``goal_distance`` this step) [1/m × m];
+    - ``reward_step`` = −``step_cost`` every step;
+    - ``reward_goal`` = +``goal_bonus`` when the tip reaches the goal;
+    - ``reward_wrong_branch`` = −``wrong_branch_penalty`` when the tip commits to the wrong daughter;
+    - ``reward_escape`` = −``wrong_branch_penalty`` if the tip leaves the lumen (tunnelling; should not happen);
+    - ``reward_wall_force`` = −``wall_force_weight`` × max(0, peak wall force − ``safe_wall_force``) [1/N × N].
+
+    ## Starting state
+    A straight chain in the sheath with its tip just inside the lumen entrance: insertion depth
+    ``advance_step`` × (1 + ``reset_noise_scale`` × U(−0.5, 0.5)), tip bend 0. With ``lumen=None`` a new
+    lumen is drawn from :meth:`LumenParams.sample` at every reset; ``reset(options={"lumen": params})``
+    overrides the lumen for that episode.
+
+    ## Episode end
+    - Termination, success: the tip's projection lies on the target daughter at or past the goal's arc
+      length (``info["is_success"] = True``). The goal is the target centerline point ``goal_past_carina``
+      × the target diameter past the carina, shown by the green marker.
+    - Termination, failure: the tip commits to the other daughter (its projection there lies
+      ``commit_past_carina`` × that diameter past the carina) or leaves the lumen.
+    - Truncation: the registered ``max_episode_steps`` (``TimeLimit``).
+
+    ## Arguments
+    - ``lumen``: ``LumenParams``, a setup name ``"A"``–``"D"``, or ``None`` (new random lumen every reset).
+    - ``robot``: ``RobotParams``; ``n_links`` and ``joint_stiffness`` (k1 [N·m/rad]) override its fields.
+    - ``wall_stiffness``: k2 [N/m] (default 200).
+    - ``target``: ``"branch"`` (default) or ``"main"``.
+    - ``actions``: ``"paper"`` (default) or ``"extended"``.
+    - ``bend_step`` [rad], ``advance_step`` [m]: action increments (default 15°, 2 mm).
+    - ``progress_weight`` [1/m], ``step_cost``, ``goal_bonus``, ``wrong_branch_penalty``,
+      ``wall_force_weight`` [1/N], ``safe_wall_force`` [N]: reward terms.
+    - ``goal_past_carina``, ``commit_past_carina``: distances past the carina in target/other diameters.
+    - ``reset_noise_scale``: spread of the starting insertion (fraction of ``advance_step``).
+    - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
+
+    ## Version history
+    - v0: first release (MuJoCo 4, Gymnasium 1.x).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        lumen: LumenParams | str | None = None,
+        robot: RobotParams | None = None,
+        n_links: int | None = None,
+        joint_stiffness: float | None = None,
+        wall_stiffness: float = 200.0,
+        target: str = "branch",
+        actions: str = "paper",
+        bend_step: float = math.radians(15.0),
+        advance_step: float = 0.002,
+        progress_weight: float = 100.0,
+        step_cost: float = 0.05,
+        goal_bonus: float = 10.0,
+        wrong_branch_penalty: float = 10.0,
+        wall_force_weight: float = 10.0,
+        safe_wall_force: float = 0.05,
+        goal_past_carina: float = 1.0,
+        commit_past_carina: float = 0.5,
+        reset_noise_scale: float = 0.5,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+    ) -> None:
+        if isinstance(lumen, str):
+            if lumen not in SETUPS:
+                raise ValueError(f"lumen={lumen!r}: must be one of {sorted(SETUPS)}, a LumenParams or None")
+            lumen = SETUPS[lumen]
+        if lumen is not None and not isinstance(lumen, LumenParams):
+            raise ValueError(f"lumen={lumen!r}: must be a LumenParams, a setup name or None")
+        if target not in ("branch", "main"):
+            raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
+        if actions not in ("paper", "extended"):
+            raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
+        robot = robot or RobotParams()
+        overrides = {k: v for k, v in (("n_links", n_links), ("joint_stiffness", joint_stiffness)) if v is not None}
+        robot = robot.replace(**overrides) if overrides else robot
+        for name, value, low, high in (
+            ("bend_step", bend_step, 1e-3, robot.bend_limit),
+            ("advance_step", advance_step, 1e-5, robot.link_length),
+            ("goal_past_carina", goal_past_carina, 0.0, 2.5),
+            ("commit_past_carina", commit_past_carina, 0.0, 2.5),
+            ("reset_noise_scale", reset_noise_scale, 0.0, 1.0),
+            ("progress_weight", progress_weight, 0.0, math.inf),
+            ("step_cost", step_cost, 0.0, math.inf),
+            ("goal_bonus", goal_bonus, 0.0, math.inf),
+            ("wrong_branch_penalty", wrong_branch_penalty, 0.0, math.inf),
+            ("wall_force_weight", wall_force_weight, 0.0, math.inf),
+            ("safe_wall_force", safe_wall_force, 0.0, math.inf),
+        ):
+            if not (isinstance(value, int | float) and low <= value <= high and not math.isnan(value)):
+                raise ValueError(f"{name}={value!r}: must be a number in [{low:g}, {high:g}]")
+        for name, value in (("width", width), ("height", height)):
+            if not (isinstance(value, int) and 16 <= value <= 1280):
+                raise ValueError(f"{name}={value!r}: must be an integer in [16, 1280] (the model's offscreen buffer)")
+
+        self.fixed_lumen = lumen
+        self.robot = robot
+        self.wall_stiffness = float(wall_stiffness)
+        self.target = target
+        self.other = _SEGMENT_OTHER[target]
+        self.action_mode = actions
+        self.bend_step = float(bend_step)
+        self.advance_step = float(advance_step)
+        self.progress_weight = float(progress_weight)
+        self.step_cost = float(step_cost)
+        self.goal_bonus = float(goal_bonus)
+        self.wrong_branch_penalty = float(wrong_branch_penalty)
+        self.wall_force_weight = float(wall_force_weight)
+        self.safe_wall_force = float(safe_wall_force)
+        self.goal_past_carina = float(goal_past_carina)
+        self.commit_past_carina = float(commit_past_carina)
+        self.reset_noise_scale = float(reset_noise_scale)
+        self.render_mode = render_mode
+        self.width, self.height = width, height
+
+        self.action_space = spaces.Discrete(4 if actions == "extended" else 3)
+        low = np.array(
+            [-POSITION_BOUND, -POSITION_BOUND, -1, -1, -robot.bend_limit, 0.0, -POSITION_BOUND, -POSITION_BOUND]
+            + [0.0] * len(RAY_ANGLES)
+            + [0.0, -2.0, -math.pi, -POSITION_BOUND, -1.0, 0.0, 0.0, 0.0],
+            dtype=np.float32,
+        )
+        high = np.array(
+            [POSITION_BOUND, POSITION_BOUND, 1, 1, robot.bend_limit, robot.length, POSITION_BOUND, POSITION_BOUND]
+            + [RAY_RANGE] * len(RAY_ANGLES)
+            + [2 * POSITION_BOUND, 2.0, math.pi, POSITION_BOUND, 1.0, 1.0, 1.0, 1.0],
+            dtype=np.float32,
+        )
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self._obs_low, self._obs_high = low, high
+
+        self.lumen: Lumen | None = None
+        self.model: mujoco.MjModel | None = None
+        self.data: mujoco.MjData | None = None
+        self.mechanics: Mechanics | None = None
+        self._renderer: mujoco.Renderer | None = None
+        self._ray_dirs = np.zeros((len(RAY_ANGLES), 3))
+        self._ray_dist = np.zeros(len(RAY_ANGLES))
+        self._ray_geom = np.zeros(len(RAY_ANGLES), dtype=np.int32)
+        self._ray_groups = np.zeros(6, dtype=np.uint8)
+        self._ray_groups[list(WALL_GROUPS)] = 1
+        self._ray_cos = np.cos(RAY_ANGLES)
+        self._ray_sin = np.sin(RAY_ANGLES)
+        if self.fixed_lumen is not None:
+            self._load(self.fixed_lumen)
+
+    # -- model ---------------------------------------------------------------------------------------
+    def _load(self, params: LumenParams) -> None:
+        """Build and compile the model of a lumen (only when the lumen changes)."""
+        if self.lumen is not None and self.lumen.params == params:
+            return
+        lumen = Lumen(params)
+        goal_arclength = lumen.carina_arclength(self.target) + self.goal_past_carina * 2 * lumen.half_width(
+            self.target
+        )
+        goal, _ = lumen.point_at(self.target, goal_arclength)
+        spec = build_model(lumen, self.robot, wall_stiffness=self.wall_stiffness, goal=(goal[0], goal[1]))
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.mechanics = Mechanics(self.model, self.data, self.robot.n_links, self.wall_stiffness)
+        self._slide_qpos = self.data.qpos[self.mechanics.slide_qpos : self.mechanics.slide_qpos + 1]
+        self._hinge_angles = self.data.qpos[self.mechanics.hinge_qpos[0] : self.mechanics.hinge_qpos[-1] + 1]
+        self.lumen = lumen
+        self.goal = goal
+        self.goal_arclength = goal_arclength
+        self.commit_arclength = lumen.carina_arclength(self.other) + self.commit_past_carina * 2 * lumen.half_width(
+            self.other
+        )
+        self._carina_target = lumen.carina_arclength(self.target)
+        self._carina_other = lumen.carina_arclength(self.other)
+        self._trunk_length = params.bifurcation_distance
+        turn = math.copysign(1.0, params.bifurcation_angle)
+        self._target_side = turn if self.target == "branch" else -turn
+        self._half_widths = {s: lumen.half_width(s) for s in lumen.segments}
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # -- gymnasium API -------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        params = options.get("lumen", self.fixed_lumen)
+        if isinstance(params, str):
+            params = SETUPS[params]
+        if params is None:
+            params = LumenParams.sample(self.np_random)
+        if not isinstance(params, LumenParams):
+            raise ValueError(f"options['lumen']={params!r}: must be a LumenParams or a setup name")
+        self._load(params)
+        mech = self.mechanics
+        mech.reset()
+        noise = self.reset_noise_scale * (self.np_random.uniform() - 0.5)
+        self.insertion = self.advance_step * (1.0 + noise)
+        self.bend = 0.0
+        self.data.qpos[mech.slide_qpos] = self.insertion
+        self.data.ctrl[:] = (self.insertion, self.bend)
+        mujoco.mj_forward(self.model, self.data)
+        obs, state = self._observe()
+        self._goal_distance = state["goal_distance"]
+        self.substeps, self.settled = 0, True
+        return obs, self._info(state, {}, 0.0)
+
+    def step(self, action):
+        if self.mechanics is None:
+            raise RuntimeError("call reset() before step()")
+        action = int(action)
+        if action == 0:
+            self.bend = max(self.bend - self.bend_step, -self.robot.bend_limit)
+        elif action == 1:
+            self.bend = min(self.bend + self.bend_step, self.robot.bend_limit)
+        elif action == 2:
+            # From where the carriage is: a stalled chain does not wind up an ever larger target.
+            reached = float(self._slide_qpos[0])
+            self.insertion = min(self.insertion, reached) + self.advance_step
+            self.insertion = min(self.insertion, self.robot.length)
+        elif action == 3 and self.action_mode == "extended":
+            self.insertion = max(self.insertion - self.advance_step, 0.0)
+        else:
+            raise ValueError(f"action={action!r}: must be in [0, {self.action_space.n - 1}]")
+        self.data.ctrl[0] = self.insertion
+        self.data.ctrl[1] = self.bend
+        self.substeps, self.settled = self.mechanics.settle(MAX_SUBSTEPS, SETTLE_TOLERANCE)
+
+        obs, state = self._observe()
+        success = state["segment"] == self.target and state["arclength"] >= self.goal_arclength
+        wrong = state["segment"] == self.other and state["arclength"] >= self.commit_arclength
+        escaped = not self.lumen.contains(state["tip"])
+        peak = state["peak_wall_force"]
+        terms = {
+            "reward_progress": self.progress_weight * (self._goal_distance - state["goal_distance"]),
+            "reward_step": -self.step_cost,
+            "reward_goal": self.goal_bonus if success else 0.0,
+            "reward_wrong_branch": -self.wrong_branch_penalty if wrong else 0.0,
+            "reward_escape": -self.wrong_branch_penalty if escaped else 0.0,
+            "reward_wall_force": -self.wall_force_weight * max(0.0, peak - self.safe_wall_force),
+        }
+        self._goal_distance = state["goal_distance"]
+        reward = sum(terms.values())
+        info = self._info(state, terms, reward)
+        info["is_success"] = success
+        info["wrong_branch"] = wrong
+        info["escaped"] = escaped
+        return obs, reward, success or wrong or escaped, False, info
+
+    # -- observation ---------------------------------------------------------------------------------
+    def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
+        mech, d = self.mechanics, self.data
+        tip = d.site_xpos[mech.tip_site]
+        heading = float(self._hinge_angles.sum())
+        cos_h, sin_h = math.cos(heading), math.sin(heading)
+        dirs = self._ray_dirs
+        dirs[:, 0] = cos_h * self._ray_cos - sin_h * self._ray_sin
+        dirs[:, 1] = sin_h * self._ray_cos + cos_h * self._ray_sin
+        mujoco.mj_multiRay(
+            self.model, d, tip, dirs.ravel(), self._ray_groups, 1, -1, self._ray_geom, self._ray_dist,
+            None, len(RAY_ANGLES), RAY_RANGE,
+        )
+        rays = self._ray_dist
+        rays[rays < 0] = RAY_RANGE  # no wall within range
+
+        tip_xy = tip[:2].copy()
+        proj = self.lumen.project(tip_xy)
+        segment, s = proj.segment, proj.arclength
+        if segment == "trunk":
+            goal_distance = self._trunk_length - s + self.goal_arclength
+            carina_distance = self._trunk_length - s + self._carina_target
+        elif segment == self.target:
+            goal_distance = abs(self.goal_arclength - s)
+            carina_distance = self._carina_target - s
+        else:
+            goal_distance = s + self.goal_arclength
+            carina_distance = self._carina_other - s
+        dx, dy = self.goal[0] - tip_xy[0], self.goal[1] - tip_xy[1]
+        load = mech.wall_load()
+        obs = np.array(
+            [
+                tip_xy[0], tip_xy[1], cos_h, sin_h, self.bend, self.insertion,
+                cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy,
+                *rays,
+                goal_distance, proj.lateral / self._half_widths[segment], _wrap(heading - proj.tangent_angle),
+                carina_distance, self._target_side,
+                segment == "trunk", segment == self.target, segment == self.other,
+            ],
+            dtype=np.float32,
+        )
+        np.clip(obs, self._obs_low, self._obs_high, out=obs)
+        state = {
+            "tip": tip_xy,
+            "heading": heading,
+            "segment": segment,
+            "arclength": s,
+            "goal_distance": goal_distance,
+            "load": load,
+            "peak_wall_force": load.peak_force,
+        }
+        return obs, state
+
+    def _info(self, state: dict[str, Any], terms: dict[str, float], reward: float) -> dict[str, Any]:
+        mech = self.mechanics
+        joint = mech.joint_energy()
+        wall = mech.wall_energy(state["load"])
+        info = {
+            **terms,
+            "substeps": self.substeps,
+            "settled": self.settled,
+            "energy_joint": joint,
+            "energy_wall": wall,
+            "energy": joint + wall,
+            "peak_wall_force": state["peak_wall_force"],
+            "tip_position": state["tip"],
+            "tip_heading": state["heading"],
+            "segment": state["segment"],
+            "goal_distance": state["goal_distance"],
+            "is_success": False,
+        }
+        return info
+
+    # -- rendering -----------------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to the env")
+            return None
+        if self.mechanics is None:
+            raise RuntimeError("call reset() before render()")
+        if self._renderer is None:
+            os.environ.setdefault("MUJOCO_GL", "egl")
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+        self._renderer.update_scene(self.data, camera="top")
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,913 @@
+"""Planar lumen (bronchial tube) with one bifurcation: parameters, walls and fast geometric queries.
+
+Pure geometry (stdlib + numpy). Everything is in SI units (m, rad) in the *entry frame*: the lumen entrance
+is at the origin, the entry axis is +x, the lumen lies in the xy plane, angles are CCW-positive (positive =
+turning left).
+
+Construction (five parameters define the bifurcation, after "Navigation Through Endoluminal Channels Using
+Q-Learning"):
+
+* ``trunk``: centerline from (0, 0) heading +x, an arc of signed radius ``main_radius`` (> 0 curves left,
+  ``inf`` straight) and arc length ``bifurcation_distance``; it ends at the bifurcation point P, heading h_P.
+* ``main`` (parent after the carina): from P with heading h_P, same signed radius ``main_radius``, diameter
+  ``diameter``. Trunk + main are one smooth arc.
+* ``branch``: from P with heading h_P + ``bifurcation_angle`` (> 0 departs to the left), signed radius
+  ``branch_radius``, diameter ``branch_diameter``.
+* Both daughters have length :attr:`Lumen.daughter_length` (see there).
+
+The lumen is the union of the three segment tubes (points closer to a clamped centerline than that segment's
+half-width), cut by the entrance plane x = 0 (open) and by the daughters' flat end caps. Its boundary is
+``Lumen.walls``, a dict of named polylines ((k, 2) arrays; straight pieces have 2 points, arcs are sampled so
+that each chord's sagitta is <= ``max_sagitta``):
+
+* ``wall_trunk_left`` / ``wall_trunk_right``: the trunk walls from the entrance. On the side the branch
+  departs to, the parent wall runs on (possibly slightly past P) up to the *outer corner* K where it meets the
+  branch's outer wall; on the other side it ends abreast of P and continues smoothly as ``wall_main_outer``.
+* ``wall_main_outer`` / ``wall_branch_outer``: the daughters' walls away from the carina
+  (``wall_branch_outer`` starts at K).
+* ``wall_main_inner`` / ``wall_branch_inner``: the daughters' walls facing each other, both starting at the
+  carina C where they intersect.
+* ``wall_main_cap`` / ``wall_branch_cap``: straight end caps (outer wall end -> inner wall end).
+
+Polylines run away from the entrance / from the junction. :meth:`Lumen.outward_normals` gives each edge's
+outward unit normal from the construction (probing with ``contains`` at a finite distance is unreliable at
+the narrow carina wedge, where a probe can land in the other daughter).
+
+Note on the junction: on the branch side the walls of the parent and of the branch *overlap* (the lumen turns
+towards that side, so its offset walls on that side intersect, like the inside of any bend), hence they are
+trimmed at their intersection K; no fill-in arc is needed anywhere because on the other side the main
+continuation's tube covers the gap. This is exactly the boundary of the union of tubes, which requires
+``branch_diameter <= diameter`` (enforced by validation).
+"""
+
+import json
+import math
+from dataclasses import dataclass, fields
+from typing import Any, NamedTuple
+
+import numpy as np
+
+SEGMENTS: tuple[str, ...] = ("trunk", "main", "branch")
+"""Segment names; integer segment indices returned by the vectorised queries index this tuple."""
+
+MIN_DIAMETER = 1e-3
+"""Smallest plausible lumen diameter [m]."""
+MAX_DIAMETER = 50e-3
+"""Largest plausible lumen diameter [m]."""
+MAX_BIFURCATION_DISTANCE = 0.2
+"""Longest trunk [m]."""
+RADIUS_MARGIN_FACTOR = 1.5
+"""|radius| must exceed half-width * (1 + this), so every wall's radius of curvature is >= 1.5 half-widths."""
+MAX_TRUNK_TURN = 0.5 * math.pi
+"""Largest turning angle of the trunk arc [rad] (more and the walls start curling back)."""
+ROBOT_CLEARANCE_FACTOR = 2.0
+"""Every lumen diameter must exceed this times the robot diameter."""
+DAUGHTER_EXTRA_DIAMETERS = 3.0
+"""Daughter length = max over daughters of (carina arc length + this * daughter diameter)."""
+CARINA_SEARCH_DIAMETERS = 20.0
+"""The inner walls must meet within this many diameters of P (else the bifurcation angle is too shallow)."""
+
+_TWO_PI = 2.0 * math.pi
+_SEG_INDEX = {name: i for i, name in enumerate(SEGMENTS)}
+_SEARCH_SAGITTA = 1e-5  # [m] polyline resolution used to bracket wall crossings before Newton refinement
+
+
+def _wrap(angle: float) -> float:
+    """Wrap an angle [rad] to [-pi, pi)."""
+    return (angle + math.pi) % _TWO_PI - math.pi
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Parameters
+# ----------------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SamplerRanges:
+    """Ranges of :meth:`LumenParams.sample` (lobar/segmental bronchi scale, suitable for a ~2 mm robot).
+
+    Grounding: diameters and lengths of generations 2-5 after Weibel, "Morphometry of the Human Lung"
+    (1963); branching angles after Horsfield & Cumming (1967), J Appl Physiol 24:373; daughter/parent
+    diameter ratio around 2^(-1/3) ~= 0.79 (Murray's law, Weibel's homothety ratio) up to 1 for the larger
+    daughter of an asymmetric bifurcation.
+
+    Attributes:
+        diameter: uniform range of the main lumen diameter [m].
+        branch_diameter_ratio: uniform range of branch_diameter / diameter [-].
+        bifurcation_distance: uniform range of the trunk arc length [m].
+        main_straight_probability: probability that the trunk/main is straight.
+        main_radius: uniform range of |main_radius| [m] when curved (sign is +/- with equal probability).
+        branch_straight_probability: probability that the branch is straight.
+        branch_radius: uniform range of |branch_radius| [m] when curved (random sign).
+        bifurcation_angle: uniform range of |bifurcation_angle| [rad] (random sign).
+    """
+
+    diameter: tuple[float, float] = (8e-3, 12e-3)
+    branch_diameter_ratio: tuple[float, float] = (0.8, 1.0)
+    bifurcation_distance: tuple[float, float] = (20e-3, 40e-3)
+    main_straight_probability: float = 0.25
+    main_radius: tuple[float, float] = (60e-3, 200e-3)
+    branch_straight_probability: float = 0.25
+    branch_radius: tuple[float, float] = (40e-3, 150e-3)
+    bifurcation_angle: tuple[float, float] = (math.radians(25.0), math.radians(60.0))
+
+
+DEFAULT_RANGES = SamplerRanges()
+
+
+def _lerp(bounds: tuple[float, float], u: float) -> float:
+    return bounds[0] + (bounds[1] - bounds[0]) * u
+
+
+def _encode(value: float) -> float | str:
+    return ("inf" if value > 0 else "-inf") if math.isinf(value) else value
+
+
+def _decode(name: str, value: Any) -> float | None:
+    if value is None and name == "branch_diameter":
+        return None
+    if isinstance(value, str):
+        if value.strip().lower() in ("inf", "+inf", "infinity"):
+            return math.inf
+        if value.strip().lower() in ("-inf", "-infinity"):
+            return -math.inf
+        raise ValueError(f"{name}={value!r}: strings are only allowed for infinite radii ('inf'/'-inf')")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"{name}={value!r}: must be a number")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class LumenParams:
+    """The five bifurcation parameters (plus an optional branch diameter), SI units.
+
+    Attributes:
+        diameter: main lumen diameter [m] (trunk and main continuation).
+        main_radius: signed radius of curvature of trunk and main continuation [m]; > 0 curves left,
+            ``math.inf`` (either sign) is straight.
+        bifurcation_distance: arc length along the trunk from the entrance to the bifurcation point P [m].
+        branch_radius: signed radius of curvature of the branch [m]; > 0 curves left, ``inf`` straight.
+        bifurcation_angle: signed angle between branch and main continuation at P [rad]; > 0 = the branch
+            departs to the left. Allowed: 0 < |angle| <= pi/2.
+        branch_diameter: branch diameter [m]; ``None`` means equal to ``diameter`` (normalised on creation).
+
+    Raises:
+        ValueError: on creation, if :meth:`validate` (without robot diameter) fails.
+    """
+
+    diameter: float
+    main_radius: float
+    bifurcation_distance: float
+    branch_radius: float
+    bifurcation_angle: float
+    branch_diameter: float | None = None
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None and f.name == "branch_diameter":
+                value = self.diameter
+            object.__setattr__(self, f.name, _decode(f.name, value))
+        self.validate()
+
+    def validate(self, robot_diameter: float | None = None) -> None:
+        """Check parameter ranges (the geometric self-intersection check is done by :class:`Lumen`).
+
+        Args:
+            robot_diameter: if given, robot diameter [m]; every lumen diameter must exceed
+                ``ROBOT_CLEARANCE_FACTOR`` times it.
+
+        Raises:
+            ValueError: naming the offending parameter, its value and the allowed range.
+        """
+        d, db = self.diameter, self.branch_diameter
+        for name in ("diameter", "branch_diameter", "bifurcation_distance", "bifurcation_angle"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ValueError(f"{name}={value}: must be finite")
+        for name in ("main_radius", "branch_radius"):
+            if math.isnan(getattr(self, name)):
+                raise ValueError(f"{name}=nan: must be a number (use inf for a straight segment)")
+        for name, value in (("diameter", d), ("branch_diameter", db)):
+            if not MIN_DIAMETER <= value <= MAX_DIAMETER:
+                raise ValueError(f"{name}={value:.6g} m: must be in [{MIN_DIAMETER:g}, {MAX_DIAMETER:g}] m")
+        if db > d:
+            raise ValueError(
+                f"branch_diameter={db:.6g} m: must not exceed diameter={d:.6g} m "
+                "(a daughter is not wider than its parent; the junction geometry relies on it)"
+            )
+        angle = self.bifurcation_angle
+        if not 0.0 < abs(angle) <= 0.5 * math.pi:
+            raise ValueError(
+                f"bifurcation_angle={angle:.6g} rad: |bifurcation_angle| must be in (0, pi/2] rad"
+            )
+        dist = self.bifurcation_distance
+        if not d <= dist <= MAX_BIFURCATION_DISTANCE:
+            raise ValueError(
+                f"bifurcation_distance={dist:.6g} m: must be in [diameter, {MAX_BIFURCATION_DISTANCE:g}] = "
+                f"[{d:.6g}, {MAX_BIFURCATION_DISTANCE:g}] m"
+            )
+        for name, dname, value, dia in (
+            ("main_radius", "diameter", self.main_radius, d),
+            ("branch_radius", "branch_diameter", self.branch_radius, db),
+        ):
+            limit = 0.5 * dia * (1.0 + RADIUS_MARGIN_FACTOR)
+            if not math.isinf(value) and abs(value) <= limit:
+                raise ValueError(
+                    f"{name}={value:.6g} m: |{name}| must exceed {dname}/2 + margin = {limit:.6g} m "
+                    f"(margin = {RADIUS_MARGIN_FACTOR:g} x {dname}/2), or be inf"
+                )
+        turn = dist / abs(self.main_radius)
+        if turn > MAX_TRUNK_TURN:
+            raise ValueError(
+                f"bifurcation_distance={dist:.6g} m with main_radius={self.main_radius:.6g} m: the trunk turns "
+                f"{turn:.4g} rad; bifurcation_distance/|main_radius| must be <= pi/2 (walls curl back)"
+            )
+        if robot_diameter is not None:
+            if not (math.isfinite(robot_diameter) and robot_diameter > 0.0):
+                raise ValueError(f"robot_diameter={robot_diameter}: must be a positive finite number [m]")
+            need = ROBOT_CLEARANCE_FACTOR * robot_diameter
+            for name, value in (("diameter", d), ("branch_diameter", db)):
+                if value <= need:
+                    raise ValueError(
+                        f"{name}={value:.6g} m: must exceed {ROBOT_CLEARANCE_FACTOR:g} x robot_diameter = "
+                        f"{need:.6g} m (lumen too narrow for robot_diameter={robot_diameter:.6g} m)"
+                    )
+
+    def to_dict(self) -> dict[str, float]:
+        """Plain dict of the fields (floats, radii may be +/-inf)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "LumenParams":
+        """Inverse of :meth:`to_dict`; radii may also be the strings "inf"/"-inf".
+
+        Raises:
+            ValueError: on unknown or missing keys (``branch_diameter`` is optional) or invalid values.
+        """
+        names = [f.name for f in fields(cls)]
+        unknown = sorted(set(d) - set(names))
+        if unknown:
+            raise ValueError(f"unknown LumenParams key(s) {unknown}; allowed keys: {names}")
+        missing = [n for n in names if n not in d and n != "branch_diameter"]
+        if missing:
+            raise ValueError(f"missing LumenParams key(s) {missing}")
+        return cls(**{k: _decode(k, v) for k, v in d.items()})
+
+    def to_json(self) -> str:
+        """Standard JSON (infinite radii encoded as the strings "inf"/"-inf")."""
+        return json.dumps({k: _encode(v) for k, v in self.to_dict().items()}, allow_nan=False)
+
+    @classmethod
+    def from_json(cls, s: str) -> "LumenParams":
+        """Inverse of :meth:`to_json`."""
+        d = json.loads(s)
+        if not isinstance(d, dict):
+            raise TypeError("LumenParams JSON must be an object")
+        return cls.from_dict(d)
+
+    @classmethod
+    def sample(
+        cls, rng: np.random.Generator, ranges: SamplerRanges = DEFAULT_RANGES, max_tries: int = 200
+    ) -> "LumenParams":
+        """Draw random valid parameters (see :class:`SamplerRanges` for ranges and their sources).
+
+        Each attempt makes exactly one ``rng.random(11)`` call, so the result is a deterministic function of
+        the generator state. Attempts whose parameters or built :class:`Lumen` are invalid (e.g. a branch
+        curving back into the main continuation) are redrawn.
+
+        Args:
+            rng: random generator.
+            ranges: sampling ranges.
+            max_tries: bound on redraws.
+
+        Raises:
+            RuntimeError: if no valid lumen was drawn in ``max_tries`` attempts.
+        """
+        r = ranges
+        for _ in range(max_tries):
+            u = rng.random(11)
+            diameter = _lerp(r.diameter, u[0])
+            main_radius = math.inf
+            if u[3] >= r.main_straight_probability:
+                main_radius = (1.0 if u[4] < 0.5 else -1.0) * _lerp(r.main_radius, u[5])
+            branch_radius = math.inf
+            if u[6] >= r.branch_straight_probability:
+                branch_radius = (1.0 if u[7] < 0.5 else -1.0) * _lerp(r.branch_radius, u[8])
+            try:
+                params = cls(
+                    diameter=diameter,
+                    main_radius=main_radius,
+                    bifurcation_distance=_lerp(r.bifurcation_distance, u[2]),
+                    branch_radius=branch_radius,
+                    bifurcation_angle=(1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]),
+                    branch_diameter=diameter * _lerp(r.branch_diameter_ratio, u[1]),
+                )
+                Lumen(params)
+            except ValueError:
+                continue
+            return params
+        raise RuntimeError(f"LumenParams.sample: no valid lumen in {max_tries} attempts; ranges={ranges}")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Arcs
+# ----------------------------------------------------------------------------------------------------------
+
+
+class _Arc:
+    """Circular arc or straight segment parametrised by arc length s in [0, length].
+
+    A wall at signed lateral ``offset`` (+ = left) is the point at centerline parameter s moved by ``offset``
+    along the left normal; for a curved arc it is the concentric circle of signed radius ``radius - offset``.
+    """
+
+    __slots__ = (
+        "c0",
+        "curv",
+        "cx",
+        "cy",
+        "h0",
+        "length",
+        "mid",
+        "quarter",
+        "radius",
+        "s0",
+        "straight",
+        "x0",
+        "y0",
+    )
+
+    def __init__(self, start: tuple[float, float], heading: float, radius: float, length: float) -> None:
+        self.x0, self.y0 = float(start[0]), float(start[1])
+        self.h0 = float(heading)
+        self.c0, self.s0 = math.cos(self.h0), math.sin(self.h0)
+        self.radius = float(radius)
+        self.length = float(length)
+        self.straight = math.isinf(self.radius)
+        self.curv = 0.0 if self.straight else 1.0 / self.radius
+        self.cx = self.x0 - self.radius * self.s0 if not self.straight else math.nan
+        self.cy = self.y0 + self.radius * self.c0 if not self.straight else math.nan
+        self.mid = 0.5 * self.length * self.curv  # heading change at mid-arc, for angle unwrapping
+        self.quarter = math.copysign(0.5 * math.pi, self.radius)
+
+    def heading(self, s: float) -> float:
+        return self.h0 + s * self.curv
+
+    def point(self, s: float, offset: float = 0.0) -> tuple[float, float]:
+        if self.straight:
+            return self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0
+        h = self.h0 + s * self.curv
+        r = self.radius - offset
+        return self.cx + r * math.sin(h), self.cy - r * math.cos(h)
+
+    def velocity(self, s: float, offset: float = 0.0) -> tuple[float, float]:
+        """d(wall point)/ds."""
+        h = self.h0 + s * self.curv
+        f = 1.0 - offset * self.curv
+        return f * math.cos(h), f * math.sin(h)
+
+    def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        if self.straight:
+            return np.stack(
+                [self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0], -1
+            )
+        h = self.h0 + s * self.curv
+        r = self.radius - offset
+        return np.stack([self.cx + r * np.sin(h), self.cy - r * np.cos(h)], -1)
+
+    def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
+        """Centerline parameters of the wall polyline vertices on [s_from, s_to] (chord sagitta bound)."""
+        if self.straight or s_to <= s_from:
+            return np.array([s_from, s_to])
+        r = abs(self.radius - offset)
+        step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
+        n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
+        return np.linspace(s_from, s_to, n + 1)
+
+    def project(self, px: float, py: float) -> tuple[float, float, float, float, float]:
+        """Nearest point on the clamped arc: (s, s_unclamped, lateral, distance^2, heading)."""
+        if self.straight:
+            dx, dy = px - self.x0, py - self.y0
+            raw = dx * self.c0 + dy * self.s0
+            lat = dy * self.c0 - dx * self.s0
+            s = 0.0 if raw < 0.0 else min(raw, self.length)
+            ds = raw - s
+            return s, raw, lat, ds * ds + lat * lat, self.h0
+        vx, vy = px - self.cx, py - self.cy
+        a = math.atan2(vy, vx) + self.quarter - self.h0 - self.mid
+        raw = self.radius * ((a + math.pi) % _TWO_PI - math.pi + self.mid)
+        s = 0.0 if raw < 0.0 else min(raw, self.length)
+        h = self.h0 + s * self.curv
+        sh, ch = math.sin(h), math.cos(h)
+        ex, ey = vx - self.radius * sh, vy + self.radius * ch
+        return s, raw, ey * ch - ex * sh, ex * ex + ey * ey, h
+
+    def project_many(self, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Vectorised :meth:`project`."""
+        if self.straight:
+            dx, dy = px - self.x0, py - self.y0
+            raw = dx * self.c0 + dy * self.s0
+            lat = dy * self.c0 - dx * self.s0
+            s = np.clip(raw, 0.0, self.length)
+            return s, raw, lat, (raw - s) ** 2 + lat**2, np.full_like(s, self.h0)
+        vx, vy = px - self.cx, py - self.cy
+        a = np.arctan2(vy, vx) + (self.quarter - self.h0 - self.mid)
+        raw = self.radius * ((a + math.pi) % _TWO_PI - math.pi + self.mid)
+        s = np.clip(raw, 0.0, self.length)
+        h = self.h0 + s * self.curv
+        sh, ch = np.sin(h), np.cos(h)
+        ex, ey = vx - self.radius * sh, vy + self.radius * ch
+        return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None:
+    """First crossing (along ``pa``) of two polylines, as fractional vertex indices (ia, ib), or None."""
+    a0, r = pa[:-1, None, :], (pa[1:] - pa[:-1])[:, None, :]
+    b0, q = pb[None, :-1, :], (pb[1:] - pb[:-1])[None, :, :]
+    den = _cross(r, q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = _cross(b0 - a0, q) / den
+        u = _cross(b0 - a0, r) / den
+    ok = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+    if not ok.any():
+        return None
+    ii, jj = np.nonzero(ok)
+    k = int(np.argmin(ii + t[ii, jj]))
+    return float(ii[k] + t[ii[k], jj[k]]), float(jj[k] + u[ii[k], jj[k]])
+
+
+def _wall_crossing(
+    arc_a: _Arc, off_a: float, range_a: float, arc_b: _Arc, off_b: float, range_b: float
+) -> tuple[float, float, np.ndarray] | None:
+    """First crossing along wall a of walls a and b on s in [0, range]: (s_a, s_b, point), Newton-refined."""
+    sa_grid = arc_a.wall_params(off_a, 0.0, range_a, _SEARCH_SAGITTA)
+    sb_grid = arc_b.wall_params(off_b, 0.0, range_b, _SEARCH_SAGITTA)
+    hit = _first_crossing(arc_a.points(sa_grid, off_a), arc_b.points(sb_grid, off_b))
+    if hit is None:
+        return None
+    sa = float(np.interp(hit[0], np.arange(len(sa_grid)), sa_grid))
+    sb = float(np.interp(hit[1], np.arange(len(sb_grid)), sb_grid))
+    for _ in range(50):
+        ax, ay = arc_a.point(sa, off_a)
+        bx, by = arc_b.point(sb, off_b)
+        fx, fy = ax - bx, ay - by
+        if fx * fx + fy * fy < 1e-28:
+            break
+        tax, tay = arc_a.velocity(sa, off_a)
+        tbx, tby = arc_b.velocity(sb, off_b)
+        det = tbx * tay - tax * tby
+        if det == 0.0:
+            return None
+        sa += (fx * tby - tbx * fy) / det
+        sb += (tay * fx - tax * fy) / det
+    else:
+        return None
+    return sa, sb, np.array(arc_a.point(sa, off_a))
+
+
+def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.ndarray] | None:
+    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None."""
+    names: list[str] = []
+    chunks = []
+    for name, pl in walls.items():
+        chunks.append(np.stack([pl[:-1], pl[1:]], axis=1))
+        names.extend([name] * (len(pl) - 1))
+    e = np.concatenate(chunks)
+    a0, r = e[:, 0], e[:, 1] - e[:, 0]
+    q = a0[None, :, :] - a0[:, None, :]  # q[i, j] = start_j - start_i
+    den = _cross(r[:, None, :], r[None, :, :])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = _cross(q, r[None, :, :]) / den
+        u = _cross(q, r[:, None, :]) / den
+    share = np.zeros(den.shape, dtype=bool)
+    for i in (0, 1):
+        for j in (0, 1):
+            share |= np.linalg.norm(e[:, None, i] - e[None, :, j], axis=-1) < 1e-12
+    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0) & ~share
+    hit &= np.triu(np.ones_like(hit), 1)
+    if not hit.any():
+        return None
+    i, j = (int(k[0]) for k in np.nonzero(hit))
+    return names[i], names[j], a0[i] + t[i, j] * r[i]
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Lumen
+# ----------------------------------------------------------------------------------------------------------
+
+
+class Projection(NamedTuple):
+    """Projection of a point onto the lumen centerlines.
+
+    Attributes:
+        segment: "trunk", "main" or "branch".
+        arclength: arc length [m] from that segment's start (entrance for the trunk, P for daughters).
+        lateral: signed distance [m] from the centerline, + = left of the tangent (exact inside the tube;
+            beyond a clamped end it is the component along the end normal).
+        tangent_angle: centerline heading [rad] at the projection, in [-pi, pi).
+    """
+
+    segment: str
+    arclength: float
+    lateral: float
+    tangent_angle: float
+
+
+class Centerline(NamedTuple):
+    """Dense centerline samples of one segment (spacing <= ``centerline_step``).
+
+    Attributes:
+        points: (n, 2) positions [m].
+        arclength: (n,) arc length from the segment start [m].
+        tangents: (n, 2) unit tangents.
+    """
+
+    points: np.ndarray
+    arclength: np.ndarray
+    tangents: np.ndarray
+
+
+class Lumen:
+    """Built lumen geometry with fast point queries.
+
+    Args:
+        params: the lumen parameters.
+        max_sagitta: largest chord sagitta of the wall polylines [m].
+        centerline_step: largest spacing of the dense centerline samples [m].
+
+    Attributes:
+        params: the lumen parameters.
+        max_sagitta: wall polyline tolerance [m].
+        bifurcation_point: P, (2,) [m], end of the trunk centerline.
+        bifurcation_heading: trunk heading at P [rad].
+        carina: C, (2,) [m], where ``wall_main_inner`` and ``wall_branch_inner`` meet.
+        outer_corner: K, (2,) [m], where the parent wall on the branch side meets ``wall_branch_outer``.
+
+    Raises:
+        ValueError: if the walls cannot be built (no carina), extend behind the entrance plane, or intersect
+            themselves or each other (e.g. a branch curving back into the main continuation).
+    """
+
+    def __init__(
+        self, params: LumenParams, *, max_sagitta: float = 5e-5, centerline_step: float = 2.5e-4
+    ) -> None:
+        self.params = params
+        self.max_sagitta = float(max_sagitta)
+        p = params
+        w, wb = 0.5 * p.diameter, 0.5 * p.branch_diameter
+        side = 1.0 if p.bifurcation_angle > 0 else -1.0  # the side the branch departs to
+        s_p = p.bifurcation_distance
+        trunk = _Arc((0.0, 0.0), 0.0, p.main_radius, s_p)
+        point_p = trunk.point(s_p)
+        h_p = trunk.heading(s_p)
+
+        def search_range(radius: float) -> float:
+            return min(CARINA_SEARCH_DIAMETERS * p.diameter, math.pi * abs(radius))
+
+        main_tmp = _Arc(point_p, h_p, p.main_radius, search_range(p.main_radius))
+        branch_tmp = _Arc(point_p, h_p + p.bifurcation_angle, p.branch_radius, search_range(p.branch_radius))
+        carina = _wall_crossing(
+            main_tmp, side * w, main_tmp.length, branch_tmp, -side * wb, branch_tmp.length
+        )
+        if carina is None:
+            raise ValueError(
+                f"inner walls do not meet within {CARINA_SEARCH_DIAMETERS:g} diameters of P (no carina: the "
+                "daughters merge, e.g. the branch curves back into the main or the angle is too shallow): "
+                f"bifurcation_angle={p.bifurcation_angle:.6g} rad, main_radius={p.main_radius:.6g} m, "
+                f"branch_radius={p.branch_radius:.6g} m"
+            )
+        s_cm, s_cb, point_c = carina
+        length = max(
+            s_cm + DAUGHTER_EXTRA_DIAMETERS * p.diameter, s_cb + DAUGHTER_EXTRA_DIAMETERS * p.branch_diameter
+        )
+
+        parent = _Arc((0.0, 0.0), 0.0, p.main_radius, s_p + length)
+        corner = _wall_crossing(branch_tmp, side * wb, branch_tmp.length, parent, side * w, s_p + s_cm)
+        if corner is None:
+            raise ValueError("outer branch wall does not meet the parent wall before the carina")
+        s_kb, s_kp, point_k = corner
+
+        self._s_p = s_p
+        self._length = length
+        self._carina_s = {"main": s_cm, "branch": s_cb}
+        self._hw = (w, w, wb)
+        self._arcs = (
+            trunk,
+            _Arc(point_p, h_p, p.main_radius, length),
+            _Arc(point_p, h_p + p.bifurcation_angle, p.branch_radius, length),
+        )
+        self.bifurcation_point = np.array(point_p)
+        self.bifurcation_heading = h_p
+        self.carina = point_c
+        self.outer_corner = point_k
+        self._walls = self._build_walls(parent, side, s_kp, s_kb)
+        # +1 where a polyline's left normal (direction rotated by +90 deg) points out of the lumen, else -1
+        self._outward_sign = {
+            "wall_trunk_left": 1.0,
+            "wall_trunk_right": -1.0,
+            "wall_main_outer": -side,
+            "wall_main_inner": side,
+            "wall_branch_outer": side,
+            "wall_branch_inner": -side,
+            "wall_main_cap": -side,
+            "wall_branch_cap": side,
+        }
+
+        xmin = min(float(pl[:, 0].min()) for pl in self._walls.values())
+        if xmin < -1e-9:
+            raise ValueError(
+                f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m): lumen curls back"
+            )
+        crossing = _find_crossing_walls(self._walls)
+        if crossing is not None:
+            a, b, at = crossing
+            raise ValueError(
+                f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m; params={p.to_dict()}"
+            )
+
+        self._ends = []  # daughters' end point and unit tangent, for the end caps
+        for arc in self._arcs:
+            ex, ey = arc.point(arc.length)
+            h = arc.heading(arc.length)
+            self._ends.append((ex, ey, math.cos(h), math.sin(h)))
+        self._centerlines = {}
+        for name, arc in zip(SEGMENTS, self._arcs, strict=True):
+            n = max(2, math.ceil(arc.length / centerline_step) + 1)
+            s = np.linspace(0.0, arc.length, n)
+            h = arc.heading(s)
+            self._centerlines[name] = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
+        for arr in (*self._walls.values(), *(a for c in self._centerlines.values() for a in c)):
+            arr.flags.writeable = False
+        for arr in (self.bifurcation_point, self.carina, self.outer_corner):
+            arr.flags.writeable = False
+
+    def _build_walls(self, parent: _Arc, side: float, s_kp: float, s_kb: float) -> dict[str, np.ndarray]:
+        trunk, main, branch = self._arcs
+        w, _, wb = self._hw
+        tol = self.max_sagitta
+        length = self._length
+
+        def poly(arc: _Arc, offset: float, s_from: float, s_to: float) -> np.ndarray:
+            return arc.points(arc.wall_params(offset, s_from, s_to, tol), offset)
+
+        near, far = ("left", "right") if side > 0 else ("right", "left")
+        trunk_near = poly(parent, side * w, 0.0, s_kp)
+        trunk_far = poly(trunk, -side * w, 0.0, self._s_p)
+        main_outer = poly(main, -side * w, 0.0, length)
+        main_inner = poly(main, side * w, self._carina_s["main"], length)
+        branch_outer = poly(branch, side * wb, s_kb, length)
+        branch_inner = poly(branch, -side * wb, self._carina_s["branch"], length)
+        trunk_near[-1] = branch_outer[0] = self.outer_corner  # exact shared joints
+        main_outer[0] = trunk_far[-1]
+        main_inner[0] = branch_inner[0] = self.carina
+        return {
+            f"wall_trunk_{near}": trunk_near,
+            f"wall_trunk_{far}": trunk_far,
+            "wall_main_outer": main_outer,
+            "wall_main_inner": main_inner,
+            "wall_branch_outer": branch_outer,
+            "wall_branch_inner": branch_inner,
+            "wall_main_cap": np.stack([main_outer[-1], main_inner[-1]]),
+            "wall_branch_cap": np.stack([branch_outer[-1], branch_inner[-1]]),
+        }
+
+    # ---- structure -------------------------------------------------------------------------------------
+
+    @property
+    def segments(self) -> tuple[str, ...]:
+        """Segment names ("trunk", "main", "branch")."""
+        return SEGMENTS
+
+    @property
+    def walls(self) -> dict[str, np.ndarray]:
+        """Wall polylines by name (see module docstring); read-only (k, 2) arrays [m]."""
+        return self._walls
+
+    @property
+    def daughter_length(self) -> float:
+        """Length of both daughters [m]: max over daughters of (carina arc length + 3 x its diameter).
+
+        A goal at carina arc length + 2.5 diameters thus lies >= 0.5 diameter before the end cap.
+        """
+        return self._length
+
+    def centerline(self, segment: str) -> Centerline:
+        """Dense centerline samples of a segment."""
+        self._check(segment)
+        return self._centerlines[segment]
+
+    def half_width(self, segment: str) -> float:
+        """Half the diameter [m] of a segment."""
+        return self._hw[self._check(segment)]
+
+    def segment_length(self, segment: str) -> float:
+        """Centerline length [m] of a segment (bifurcation_distance for the trunk, daughter_length else)."""
+        return self._arcs[self._check(segment)].length
+
+    def path_length(self, segment: str) -> float:
+        """Centerline length [m] from the entrance to the end of a segment."""
+        i = self._check(segment)
+        return self._s_p + (self._length if i else 0.0)
+
+    def carina_arclength(self, segment: str) -> float:
+        """Arc length [m] along "main" or "branch" from P to the foot of the carina on that centerline."""
+        if segment not in self._carina_s:
+            raise ValueError(f"segment={segment!r}: must be 'main' or 'branch'")
+        return self._carina_s[segment]
+
+    def outward_normals(self, name: str) -> np.ndarray:
+        """Unit normals (k-1, 2) of the edges of wall polyline ``name``, pointing out of the lumen.
+
+        Derived from the construction (no probing), so they are right even at the narrow carina wedge.
+        """
+        pl = self._walls[name]
+        d = np.diff(pl, axis=0)
+        n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.linalg.norm(d, axis=1, keepdims=True)
+        return self._outward_sign[name] * n
+
+    def wall_segments(self) -> np.ndarray:
+        """All wall edges, (m, 2, 2) [m]: edge k goes from ``[k, 0]`` to ``[k, 1]``."""
+        return np.concatenate([np.stack([pl[:-1], pl[1:]], axis=1) for pl in self._walls.values()])
+
+    def outline(self) -> np.ndarray:
+        """Closed boundary polygon (n, 2) [m] of the lumen, the open entrance being its last edge."""
+        wl = self._walls
+        near = "left" if self.params.bifurcation_angle > 0 else "right"
+        far = "right" if near == "left" else "left"
+        parts = [
+            wl[f"wall_trunk_{far}"],
+            wl["wall_main_outer"][1:],
+            wl["wall_main_inner"][::-1],
+            wl["wall_branch_inner"][1:],
+            wl["wall_branch_outer"][::-1],
+            wl[f"wall_trunk_{near}"][::-1][1:],
+        ]
+        return np.concatenate(parts)
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) [m] of all walls."""
+        pts = np.concatenate(list(self._walls.values()))
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+    def point_at(self, segment: str, arclength: float) -> tuple[np.ndarray, float]:
+        """Centerline point [m] and heading [rad, in [-pi, pi)] at an arc length [m] along a segment.
+
+        Raises:
+            ValueError: if ``arclength`` is outside [0, segment_length(segment)].
+        """
+        arc = self._arcs[self._check(segment)]
+        if not -1e-12 <= arclength <= arc.length + 1e-12:
+            raise ValueError(
+                f"arclength={arclength:.6g} m: must be in [0, {arc.length:.6g}] m for {segment!r}"
+            )
+        return np.array(arc.point(arclength)), _wrap(arc.heading(arclength))
+
+    @staticmethod
+    def _check(segment: str) -> int:
+        try:
+            return _SEG_INDEX[segment]
+        except KeyError:
+            raise ValueError(f"segment={segment!r}: must be one of {SEGMENTS}") from None
+
+    # ---- queries ---------------------------------------------------------------------------------------
+
+    def project(self, point: np.ndarray) -> Projection:
+        """Project a point (2,) [m] onto the nearest segment centerline.
+
+        A point inside the trunk tube and not past P (along the trunk) belongs to the trunk; otherwise the
+        segment with the nearest clamped centerline wins, ties going to the trunk, then to "main".
+        """
+        px, py = float(point[0]), float(point[1])
+        arcs = self._arcs
+        best = arcs[0].project(px, py)
+        if best[1] <= self._s_p + 1e-12 and abs(best[2]) <= self._hw[0]:
+            return Projection("trunk", best[0], best[2], _wrap(best[4]))
+        k = 0
+        for i in (1, 2):
+            r = arcs[i].project(px, py)
+            if r[3] < best[3] * (1.0 - 1e-9) - 1e-24:
+                best, k = r, i
+        return Projection(SEGMENTS[k], best[0], best[2], _wrap(best[4]))
+
+    def project_many(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Vectorised :meth:`project` of (k, 2) points.
+
+        Returns:
+            (segment index into ``SEGMENTS`` (int), arclength [m], lateral [m], tangent_angle [rad]).
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        res = [arc.project_many(pts[:, 0], pts[:, 1]) for arc in self._arcs]
+        d2 = np.stack([r[3] for r in res])
+        trunk_d2 = d2[0] * (1.0 - 1e-9) - 1e-24
+        k = np.where(d2[2] < np.minimum(trunk_d2, d2[1]), 2, np.where(d2[1] < trunk_d2, 1, 0))
+        k[(res[0][1] <= self._s_p + 1e-12) & (np.abs(res[0][2]) <= self._hw[0])] = 0
+        pick = [np.choose(k, [r[j] for r in res]) for j in (0, 2, 4)]
+        return k, pick[0], pick[1], (pick[2] + math.pi) % _TWO_PI - math.pi
+
+    def centerline_distance(
+        self, segment_a: str, arclength_a: float, segment_b: str, arclength_b: float
+    ) -> float:
+        """Distance [m] along the centerlines between two (segment, arc length) positions (via P if needed)."""
+        ia, ib = self._check(segment_a), self._check(segment_b)
+        if ia == ib:
+            return abs(arclength_a - arclength_b)
+        if ia == 0:
+            return self._s_p - arclength_a + arclength_b
+        if ib == 0:
+            return self._s_p - arclength_b + arclength_a
+        return arclength_a + arclength_b
+
+    def geodesic_distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Distance [m] along the centerlines between the projections of two points (2,) [m]."""
+        pa, pb = self.project(a), self.project(b)
+        return self.centerline_distance(pa.segment, pa.arclength, pb.segment, pb.arclength)
+
+    def distance_to_goal(self, point: np.ndarray, segment: str, goal_arclength: float) -> float:
+        """Centerline distance [m] from a point's projection to the goal at ``goal_arclength`` on ``segment``."""
+        pr = self.project(point)
+        return self.centerline_distance(pr.segment, pr.arclength, segment, goal_arclength)
+
+    def contains(self, point: np.ndarray, margin: float = 0.0) -> bool:
+        """Whether a point (2,) [m] lies inside the lumen.
+
+        Inside = x >= 0 (open entrance) and, for some segment, distance to its clamped centerline < its
+        half-width + ``margin`` and (for daughters) not beyond the end cap plane + ``margin``. A negative
+        margin requires clearance from the walls.
+        """
+        px, py = float(point[0]), float(point[1])
+        if px < 0.0:
+            return False
+        for i in range(3):
+            r = self._hw[i] + margin
+            if r <= 0.0:
+                continue
+            if self._arcs[i].project(px, py)[3] < r * r:
+                if i == 0:
+                    return True
+                ex, ey, tx, ty = self._ends[i]
+                if (px - ex) * tx + (py - ey) * ty <= margin:
+                    return True
+        return False
+
+    def contains_many(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Vectorised :meth:`contains` of (k, 2) points; returns a (k,) bool array."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        px, py = pts[:, 0], pts[:, 1]
+        inside = np.zeros(len(pts), dtype=bool)
+        for i, arc in enumerate(self._arcs):
+            r = self._hw[i] + margin
+            if r <= 0.0:
+                continue
+            hit = arc.project_many(px, py)[3] < r * r
+            if i:
+                ex, ey, tx, ty = self._ends[i]
+                hit &= (px - ex) * tx + (py - ey) * ty <= margin
+            inside |= hit
+        return inside & (px >= 0.0)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Fixed setups
+# ----------------------------------------------------------------------------------------------------------
+
+# Seeds found by scanning seeds 0, 1, 2, ... of LumenParams.sample(np.random.default_rng(seed)) with
+# DEFAULT_RANGES and keeping the first seed that meets each criterion (see setup_criteria):
+#   A (easy):   trunk straight or |main_radius| >= 150 mm; branch to the left, 30 deg <= angle <= 45 deg;
+#               branch_diameter >= 0.9 diameter; branch straight or |branch_radius| >= 100 mm.
+#   B:          as A but the branch departs to the right (angle < 0).
+#   C:          curved trunk (|main_radius| <= 120 mm) curving away from the branch side; |angle| < 50 deg.
+#   D (hard):   curved trunk (|main_radius| <= 120 mm) curving away from the branch side; |angle| >= 50 deg;
+#               branch_diameter <= 0.85 diameter.
+SETUP_SEEDS: dict[str, int] = {"A": 7, "B": 13, "C": 5, "D": 43}
+
+
+def setup_criteria(name: str, p: LumenParams) -> bool:
+    """Selection criterion of fixed setup ``name`` ("A".."D"), see the comment above ``SETUP_SEEDS``."""
+    deg = math.degrees(abs(p.bifurcation_angle))
+    ratio = p.branch_diameter / p.diameter
+    straightish = math.isinf(p.main_radius) or abs(p.main_radius) >= 0.150
+    branch_straightish = math.isinf(p.branch_radius) or abs(p.branch_radius) >= 0.100
+    curved_away = abs(p.main_radius) <= 0.120 and p.main_radius * p.bifurcation_angle < 0
+    if name in ("A", "B"):
+        left = p.bifurcation_angle > 0
+        return (
+            straightish and branch_straightish and 30 <= deg <= 45 and ratio >= 0.9 and left == (name == "A")
+        )
+    if name == "C":
+        return curved_away and deg < 50
+    if name == "D":
+        return curved_away and deg >= 50 and ratio <= 0.85
+    raise ValueError(f"unknown setup {name!r}")
+
+
+SETUPS: dict[str, LumenParams] = {
+    k: LumenParams.sample(np.random.default_rng(s)) for k, s in SETUP_SEEDS.items()
+}
+"""Four fixed setups from easy (A) to hard (D), reproducible from ``SETUP_SEEDS``."""

@@ -1,0 +1,173 @@
+"""Quasi-static mechanics: the MuJoCo replacement for the paper's gradient relaxation.
+
+The paper relaxes the chain after every action by following the energy gradient,
+``c ← c + ε∇E``, until ``E = ½Σk1θ² + ½Σk2Δ²`` plateaus. Here MuJoCo does the relaxing: every env step
+sets the actuator targets, then steps the damped dynamics until the chain is quasi-static (every joint
+speed below a tolerance) or a substep cap is hit. The settled configuration is a property of the
+mechanics (springs k1, walls k2), not of the integrator: a test holds that two different
+timestep/damping choices settle to the same shape.
+
+Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.contact`, fixed at build time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+
+SETTLE_TOLERANCE = 0.02
+"""Quasi-static when the hinge-speed norm is below this [rad/s] and the carriage below it × link_length [m/s]."""
+
+SETTLE_CHUNK = 2
+"""Substeps run in C between two convergence checks."""
+
+MAX_SUBSTEPS = 200
+"""Substep cap of one env step."""
+
+
+class SimulationUnstableError(RuntimeError):
+    """The simulation produced NaN/inf state or MuJoCo raised a warning (divergence, full buffers)."""
+
+
+@dataclass
+class WallLoad:
+    """Wall contacts of the current state.
+
+    Attributes:
+        penetration: Δ of every link-wall contact [m] (≥ 0).
+        force: normal force of every link-wall contact [N] (≥ 0).
+        link: index of the link in each contact.
+    """
+
+    penetration: np.ndarray
+    force: np.ndarray
+    link: np.ndarray
+
+    @property
+    def peak_force(self) -> float:
+        """Largest wall contact force [N] (0 without contact)."""
+        return float(self.force.max()) if self.force.size else 0.0
+
+
+class Mechanics:
+    """Runtime physics of one compiled mjlumen model: settle, check stability, read loads and energies.
+
+    Args:
+        model: a compiled model from :func:`mjlumen.model.build_model`.
+        data: its data.
+        n_links: number of links.
+        wall_stiffness: k2 [N/m].
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, n_links: int, wall_stiffness: float):
+        self.model = model
+        self.data = data
+        self.n_links = n_links
+        self.wall_stiffness = float(wall_stiffness)
+        name = mujoco.mj_name2id
+        obj = mujoco.mjtObj
+        self.link_geoms = np.array([name(model, obj.mjOBJ_GEOM, f"link_{i}_geom") for i in range(n_links)])
+        self.link_bodies = np.array([name(model, obj.mjOBJ_BODY, f"link_{i}") for i in range(n_links)])
+        self.link_centers = np.array([name(model, obj.mjOBJ_SITE, f"link_{i}_center") for i in range(n_links)])
+        hinges = [name(model, obj.mjOBJ_JOINT, f"hinge_{i}") for i in range(n_links)]
+        self.hinge_joints = np.array(hinges)
+        self.hinge_qpos = model.jnt_qposadr[hinges]
+        self.hinge_dof = model.jnt_dofadr[hinges]
+        slide = name(model, obj.mjOBJ_JOINT, "insertion")
+        self.slide_dof = model.jnt_dofadr[slide]
+        self.slide_qpos = model.jnt_qposadr[slide]
+        self.tip_site = name(model, obj.mjOBJ_SITE, "tip")
+        self.stiffness = model.jnt_stiffness[hinges].copy()
+        self.link_length = float(model.body_pos[self.link_bodies[1], 0])
+        # Views into MjData, cached: the settle loop reads them after every chunk of substeps.
+        self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
+        self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
+        self._contact_full = data.warning[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)]
+        self._constraint_full = data.warning[int(mujoco.mjtWarning.mjWARN_CNSTRFULL)]
+        # geom id → link index (or -1) to classify contacts quickly.
+        self.geom_link = np.full(model.ngeom, -1)
+        self.geom_link[self.link_geoms] = np.arange(n_links)
+
+    # -- state -----------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Chain straight and retracted (tip at the lumen entry), actuators at zero, derived quantities computed."""
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
+
+    def hinge_angles(self) -> np.ndarray:
+        """Hinge angles θ [rad]."""
+        return self.data.qpos[self.hinge_qpos]
+
+    def tip_pose(self) -> tuple[np.ndarray, float]:
+        """Tip position (x, y) [m] and heading [rad] in the entry frame."""
+        heading = float(np.sum(self.data.qpos[self.hinge_qpos]))
+        return self.data.site_xpos[self.tip_site, :2].copy(), heading
+
+    # -- settling ----------------------------------------------------------------------------------
+    def settle(self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE) -> tuple[int, bool]:
+        """Step until quasi-static or the cap; returns (substeps run, settled).
+
+        Quasi-static: the Euclidean norm of the hinge speeds is below ``tolerance`` [rad/s] and the
+        carriage speed below ``tolerance`` × link_length [m/s]. Checked every ``SETTLE_CHUNK`` substeps.
+        """
+        m, d = self.model, self.data
+        hinge_speed, slide_speed = self._hinge_qvel, self._slide_qvel
+        slide_tolerance = tolerance * self.link_length
+        start_time = d.time
+        substeps = 0
+        settled = False
+        while substeps < max_substeps:
+            mujoco.mj_step(m, d, SETTLE_CHUNK)
+            substeps += SETTLE_CHUNK
+            if mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance:
+                settled = True
+                break
+        self.check_stable(start_time + substeps * m.opt.timestep)
+        return substeps, settled
+
+    def check_stable(self, expected_time: float | None = None) -> None:
+        """Raise SimulationUnstableError on non-finite state or MuJoCo warnings.
+
+        MuJoCo resets the data when the accelerations diverge (mjWARN_BADQACC and friends), which shows as
+        simulation time jumping back; full contact/constraint buffers would drop contacts (tunnelling).
+        """
+        d = self.data
+        if expected_time is not None and abs(d.time - expected_time) > 1e-9 or self._buffer_full():
+            fired = [f"{mujoco.mjtWarning(i).name} (x{w.number})" for i, w in enumerate(d.warning) if w.number > 0]
+            raise SimulationUnstableError(
+                f"MuJoCo warning at t={d.time:.3f} s (expected t={expected_time}): {', '.join(fired) or 'reset'}"
+            )
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise SimulationUnstableError(f"non-finite state at t={d.time:.3f} s: qpos={d.qpos}, qvel={d.qvel}")
+
+    def _buffer_full(self) -> bool:
+        return self._contact_full.number > 0 or self._constraint_full.number > 0
+
+    # -- loads and energy --------------------------------------------------------------------------
+    def wall_load(self) -> WallLoad:
+        """Penetrations [m] and normal forces [N] of all link-wall contacts (frictionless, condim 1)."""
+        d = self.data
+        ncon = d.ncon
+        if ncon == 0:
+            empty = np.zeros(0)
+            return WallLoad(empty, empty, np.zeros(0, dtype=int))
+        contact = d.contact
+        geom = contact.geom[:ncon]
+        link = np.maximum(self.geom_link[geom[:, 0]], self.geom_link[geom[:, 1]])
+        penetration = np.maximum(-contact.dist[:ncon], 0.0)
+        adr = contact.efc_address[:ncon]
+        force = np.where(adr >= 0, d.efc_force[np.maximum(adr, 0)], 0.0)
+        return WallLoad(penetration, np.maximum(force, 0.0), link)
+
+    def joint_energy(self) -> float:
+        """½Σk1θ² [J]."""
+        theta = self.data.qpos[self.hinge_qpos]
+        return float(0.5 * np.dot(self.stiffness, theta * theta))
+
+    def wall_energy(self, load: WallLoad | None = None) -> float:
+        """½Σk2Δ² over wall contacts [J]."""
+        load = load or self.wall_load()
+        return float(0.5 * self.wall_stiffness * np.dot(load.penetration, load.penetration))

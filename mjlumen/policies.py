@@ -1,0 +1,114 @@
+"""Reference policies: random, and a geometric heuristic that proves every lumen solvable.
+
+Both are callables from an observation to an action, like every agent of the benchmark.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+
+from mjlumen.env import LumenEnv
+
+
+class RandomPolicy:
+    """Uniformly random actions from the env's action space, seeded.
+
+    Args:
+        env: the environment (wrapped or not).
+        seed: seed of the policy's own generator.
+    """
+
+    def __init__(self, env: gym.Env, seed: int | None = None) -> None:
+        self.n_actions = int(env.action_space.n)
+        self.rng = np.random.default_rng(seed)
+
+    def __call__(self, observation: np.ndarray) -> int:
+        return int(self.rng.integers(self.n_actions))
+
+
+class Heuristic:
+    """Pure pursuit along the target centerline with the paper's three actions.
+
+    It looks ``lookahead`` target diameters ahead of the tip's projection along the path entrance → P →
+    target daughter and steers the tip bend toward that point: ``desired bend = gain·α``, with α the
+    angle between the heading of the chain behind the bending section and the line from the base of the
+    bending section (estimated from the tip pose and the commanded bend) to the look-ahead point.
+    It bends (CW/CCW) while the bend is more than ``hysteresis`` bend steps off, and advances otherwise.
+    Because the look-ahead point swings into the target daughter before the tip reaches the carina, the
+    heuristic sets the bend toward the target well ahead of the bifurcation, as the paper notes one must.
+
+    Stall recovery: when an advance moves the tip less than a fifth of a step (the bent tip is hooked on
+    a wall, typically the carina), the largest bend it allows drops by one step;
+    every advance that makes progress raises it again by one step.
+
+    It reads the lumen geometry from the env (``env.unwrapped``), which a learning agent does not; it
+    keeps the previous observation, so call :meth:`reset` (or make a new one) at each episode start.
+
+    Args:
+        env: the environment (wrapped or not).
+        lookahead: look-ahead distance along the path, in target diameters.
+        gain: steering gain on α.
+        hysteresis: dead band in bend steps.
+    """
+
+    def __init__(self, env: gym.Env, lookahead: float = 2.0, gain: float = 1.5, hysteresis: float = 0.75) -> None:
+        self.env: LumenEnv = env.unwrapped
+        self.lookahead = lookahead
+        self.gain = gain
+        self.hysteresis = hysteresis
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the previous step (call at every episode start)."""
+        self._previous_tip: tuple[float, float] | None = None
+        self._previous_insertion = 0.0
+        self._advanced = False
+        self._bend_cap = self.env.robot.bend_limit
+
+    def __call__(self, observation: np.ndarray) -> int:
+        env = self.env
+        robot, lumen, target = env.robot, env.lumen, env.target
+        x, y, cos_h, sin_h, bend = (float(v) for v in observation[:5])
+        insertion = float(observation[5])
+        if self._previous_tip is None or insertion < self._previous_insertion:
+            self.reset()  # first call, or a new episode began
+        if self._advanced:
+            moved = math.hypot(x - self._previous_tip[0], y - self._previous_tip[1])
+            if moved < 0.2 * env.advance_step:  # stalled: the bent tip is hooked on a wall
+                self._bend_cap = max(0.0, min(self._bend_cap, abs(bend)) - env.bend_step)
+            else:
+                self._bend_cap = min(robot.bend_limit, self._bend_cap + env.bend_step)
+        self._previous_tip = (x, y)
+        self._previous_insertion = insertion
+
+        # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
+        # other daughter counts as the trunk's end).
+        proj = lumen.project(np.array([x, y]))
+        trunk = lumen.segment_length("trunk")
+        s = proj.arclength if proj.segment == "trunk" else trunk + (proj.arclength if proj.segment == target else 0.0)
+        ahead = s + self.lookahead * 2.0 * lumen.half_width(target)
+        if ahead <= trunk:
+            point, _ = lumen.point_at("trunk", ahead)
+        else:
+            point, _ = lumen.point_at(target, min(ahead - trunk, lumen.segment_length(target)))
+        # Aim from the base of the bending section, which bending does not move (aiming from the tip,
+        # every bend would swing the tip and the angle to the look-ahead point, and the bend would chatter).
+        base_heading = math.atan2(sin_h, cos_h) - bend
+        for j in range(robot.bend_joints, 0, -1):
+            link_heading = base_heading + bend * j / robot.bend_joints
+            x -= robot.link_length * math.cos(link_heading)
+            y -= robot.link_length * math.sin(link_heading)
+        alpha = math.atan2(point[1] - y, point[0] - x) - base_heading
+        alpha = (alpha + math.pi) % (2 * math.pi) - math.pi
+        cap = self._bend_cap
+        error = max(-cap, min(cap, self.gain * alpha)) - bend
+        self._advanced = False
+        if error > self.hysteresis * env.bend_step:
+            return 1  # bend CCW
+        if error < -self.hysteresis * env.bend_step:
+            return 0  # bend CW
+        self._advanced = True
+        return 2  # advance

@@ -1,0 +1,108 @@
+"""Robot parameters: a planar chain of capsule links on spring hinges (the paper's N links with k1).
+
+Pure data and validation; `mjlumen.model` turns it into MJCF.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """A planar serial chain: the paper's N links with a rotational spring k1 at every joint.
+
+    Link ``i`` sits on ``hinge_i`` (axis z) at its proximal end; ``hinge_0`` connects the chain to the
+    insertion carriage, which moves along the entry axis (+x) on the slide joint ``insertion``. The last
+    ``bend_joints`` hinges form the steerable distal bending section: a fixed tendon sums their angles and
+    a position actuator drives that sum (the tip bend angle).
+
+    Attributes:
+        n_links: number of links N.
+        link_length: length of one link [m].
+        link_radius: capsule radius of a link [m] (robot diameter is twice this).
+        joint_stiffness: k1, rotational spring of every hinge [N·m/rad].
+        joint_damping: viscous damping of every hinge [N·m·s/rad]; sets the settling speed, not the
+            settled shape (the default is near critical damping, 2·sqrt(k1·armature)).
+        joint_armature: rotor inertia added to every hinge [kg·m²]; dominates the link inertia so that every
+            joint relaxes at about the same rate, sqrt(k1/armature) = 32 rad/s, a third of the 10 ms timestep.
+        joint_range: hinge limit, symmetric [rad].
+        bend_joints: number of distal hinges coupled into the bending section.
+        bend_limit: largest commanded tip bend, symmetric [rad].
+        bend_gain: position-servo stiffness on the bend tendon [N·m/rad]; of the order of k1, so that the
+            stiffest joint mode (k1 + bend_joints·bend_gain) stays stable at the model timestep. The servo
+            also feeds forward the section's springs, so the free-space bend equals the command.
+        insertion_gain: position-actuator stiffness of the insertion carriage [N/m].
+        insertion_force_limit: largest force the carriage pushes or pulls with [N]; a blocked chain stalls
+            instead of being driven through the wall (tissue safety, and no tunnelling).
+        insertion_damping: viscous damping of the insertion slide [N·s/m].
+        insertion_armature: added mass of the insertion slide [kg].
+    """
+
+    n_links: int = 18
+    link_length: float = 0.005
+    link_radius: float = 0.001
+    joint_stiffness: float = 0.02
+    joint_damping: float = 0.0013
+    joint_armature: float = 2e-5
+    joint_range: float = math.radians(45.0)
+    bend_joints: int = 3
+    bend_limit: float = math.radians(90.0)
+    bend_gain: float = 0.02
+    insertion_gain: float = 200.0
+    insertion_force_limit: float = 0.1
+    insertion_damping: float = 8.0
+    insertion_armature: float = 0.05
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    @property
+    def length(self) -> float:
+        """Total chain length [m]."""
+        return self.n_links * self.link_length
+
+    @property
+    def diameter(self) -> float:
+        """Robot diameter [m]."""
+        return 2.0 * self.link_radius
+
+    def validate(self) -> None:
+        """Raise ValueError naming the offending parameter, its value and the allowed range."""
+        if not isinstance(self.n_links, int) or not 4 <= self.n_links <= 60:
+            raise ValueError(f"n_links={self.n_links!r}: must be an integer in [4, 60]")
+        if not isinstance(self.bend_joints, int) or not 1 <= self.bend_joints <= self.n_links - 1:
+            raise ValueError(f"bend_joints={self.bend_joints!r}: must be an integer in [1, n_links-1={self.n_links - 1}]")
+        positive = {
+            "link_length": (1e-4, 0.05),
+            "link_radius": (5e-5, 0.01),
+            "joint_stiffness": (1e-5, 10.0),
+            "joint_damping": (1e-7, 10.0),
+            "joint_armature": (1e-9, 1.0),
+            "bend_gain": (1e-5, 1e3),
+            "insertion_gain": (1e-2, 1e5),
+            "insertion_force_limit": (1e-4, 100.0),
+            "insertion_damping": (1e-4, 1e4),
+            "insertion_armature": (1e-5, 100.0),
+        }
+        for name, (low, high) in positive.items():
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
+        if not 2 * self.link_radius < self.link_length:
+            raise ValueError(
+                f"link_radius={self.link_radius!r} m: must be below link_length/2={self.link_length / 2:g} m"
+            )
+        if not (math.isfinite(self.joint_range) and 0 < self.joint_range <= math.pi / 2):
+            raise ValueError(f"joint_range={self.joint_range!r} rad: must be in (0, pi/2]")
+        max_bend = self.bend_joints * self.joint_range
+        if not (math.isfinite(self.bend_limit) and 0 < self.bend_limit <= max_bend):
+            raise ValueError(
+                f"bend_limit={self.bend_limit!r} rad: must be in (0, bend_joints*joint_range={max_bend:.4g}]"
+            )
+
+    def replace(self, **changes: float | int) -> RobotParams:
+        """A copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)

@@ -1,0 +1,1 @@
+"""Entry scripts: benchmarks and training runs (``python -m train.<name>``)."""
