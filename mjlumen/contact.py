@@ -35,6 +35,9 @@ SOLIMP_WIDTH = 0.001
 CONTACT_TIMECONST_STEPS = 2.0
 """Contact time constant τ in timesteps; MuJoCo recommends τ ≥ 2·timestep for stability."""
 
+CONTACT_DAMPRATIO = 1.0
+"""Contact damping ratio ζ of the reference dynamics; above 1 damps chatter of a link wedged between walls."""
+
 MIN_IMPEDANCE = 0.05
 MAX_IMPEDANCE = 0.9999
 
@@ -54,19 +57,19 @@ def link_contact_settings(
     """
     invweight = np.asarray(invweight, dtype=float)
     timeconst = np.full(invweight.shape, CONTACT_TIMECONST_STEPS * timestep)
-    one_minus_d = 1.0 / (wall_stiffness * timeconst**2 * invweight)
+    one_minus_d = 1.0 / (wall_stiffness * timeconst**2 * CONTACT_DAMPRATIO**2 * invweight)
     too_stiff = one_minus_d < 1.0 - MAX_IMPEDANCE
     if too_stiff.any():
-        largest = (1.0 / ((1.0 - MAX_IMPEDANCE) * timeconst**2 * invweight)).min()
+        largest = (1.0 / ((1.0 - MAX_IMPEDANCE) * timeconst**2 * CONTACT_DAMPRATIO**2 * invweight)).min()
         raise ValueError(
             f"wall_stiffness={wall_stiffness:g} N/m: above the largest wall stiffness this robot supports at "
             f"timestep={timestep:g} s, {largest:.4g} N/m (raise the joint armature or lower the timestep)"
         )
     heavy = one_minus_d > 1.0 - MIN_IMPEDANCE
     one_minus_d[heavy] = 1.0 - MIN_IMPEDANCE
-    timeconst[heavy] = np.sqrt(1.0 / (one_minus_d[heavy] * wall_stiffness * invweight[heavy]))
+    timeconst[heavy] = np.sqrt(1.0 / (one_minus_d[heavy] * wall_stiffness * CONTACT_DAMPRATIO**2 * invweight[heavy]))
     impedance = 1.0 - one_minus_d
-    solref = np.stack([timeconst, np.ones_like(timeconst)], axis=1)
+    solref = np.stack([timeconst, np.full_like(timeconst, CONTACT_DAMPRATIO)], axis=1)
     solimp = np.stack(
         [impedance, impedance, np.full_like(impedance, SOLIMP_WIDTH), np.full_like(impedance, 0.5), np.full_like(impedance, 2.0)],
         axis=1,

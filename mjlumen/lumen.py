@@ -100,6 +100,13 @@ class SamplerRanges:
         branch_straight_probability: probability that the branch is straight.
         branch_radius: uniform range of |branch_radius| [m] when curved (random sign).
         bifurcation_angle: uniform range of |bifurcation_angle| [rad] (random sign).
+        max_branch_turn: largest heading change [rad] from the entry axis to the branch's start,
+            |bifurcation_distance/main_radius + bifurcation_angle|. Beyond about 46 degrees the default robot
+            (a 90-degree bending tip on a passive chain) rides the outer wall of the wide parent and its tip
+            sweeps past the branch opening: the heuristic solves 98% of sampled lumens below 0.8 rad, 78%
+            between 0.8 and 1.0 rad, and 42% above 1.2 rad (measured on 200 lumens; see
+            ``tests/test_policies.py``). The sampler therefore only draws turns up to this bound; such
+            lumens remain valid parameters.
     """
 
     diameter: tuple[float, float] = (8e-3, 12e-3)
@@ -110,6 +117,7 @@ class SamplerRanges:
     branch_straight_probability: float = 0.25
     branch_radius: tuple[float, float] = (40e-3, 150e-3)
     bifurcation_angle: tuple[float, float] = (math.radians(25.0), math.radians(60.0))
+    max_branch_turn: float = 0.8
 
 
 DEFAULT_RANGES = SamplerRanges()
@@ -169,6 +177,11 @@ class LumenParams:
                 value = self.diameter
             object.__setattr__(self, f.name, _decode(f.name, value))
         self.validate()
+
+    @property
+    def branch_turn(self) -> float:
+        """Signed heading change [rad] from the entry axis to the branch's start (+ = CCW)."""
+        return self.bifurcation_distance / self.main_radius + self.bifurcation_angle
 
     def validate(self, robot_diameter: float | None = None) -> None:
         """Check parameter ranges (the geometric self-intersection check is done by :class:`Lumen`).
@@ -305,6 +318,8 @@ class LumenParams:
                 )
                 Lumen(params)
             except ValueError:
+                continue
+            if abs(params.branch_turn) > r.max_branch_turn:
                 continue
             return params
         raise RuntimeError(f"LumenParams.sample: no valid lumen in {max_tries} attempts; ranges={ranges}")

@@ -52,6 +52,9 @@ class WallLoad:
         return float(self.force.max()) if self.force.size else 0.0
 
 
+_NO_LOAD = WallLoad(np.zeros(0), np.zeros(0), np.zeros(0, dtype=int))
+
+
 class Mechanics:
     """Runtime physics of one compiled mjlumen model: settle, check stability, read loads and energies.
 
@@ -87,9 +90,10 @@ class Mechanics:
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
         self._contact_full = data.warning[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)]
         self._constraint_full = data.warning[int(mujoco.mjtWarning.mjWARN_CNSTRFULL)]
-        # geom id → link index (or -1) to classify contacts quickly.
+        # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
         self.geom_link = np.full(model.ngeom, -1)
         self.geom_link[self.link_geoms] = np.arange(n_links)
+        self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
 
     # -- state -----------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -148,19 +152,24 @@ class Mechanics:
 
     # -- loads and energy --------------------------------------------------------------------------
     def wall_load(self) -> WallLoad:
-        """Penetrations [m] and normal forces [N] of all link-wall contacts (frictionless, condim 1)."""
+        """Penetrations [m] and normal forces [N] of all link-wall contacts (frictionless, condim 1).
+
+        Only lumen tissue counts (``wall_*`` geoms); contacts with the instrument sheath are left out.
+        """
         d = self.data
         ncon = d.ncon
         if ncon == 0:
-            empty = np.zeros(0)
-            return WallLoad(empty, empty, np.zeros(0, dtype=int))
+            return _NO_LOAD
         contact = d.contact
         geom = contact.geom[:ncon]
+        tissue = self.geom_tissue[geom[:, 0]] | self.geom_tissue[geom[:, 1]]
+        if not tissue.any():
+            return _NO_LOAD
+        geom = geom[tissue]
         link = np.maximum(self.geom_link[geom[:, 0]], self.geom_link[geom[:, 1]])
-        penetration = np.maximum(-contact.dist[:ncon], 0.0)
-        adr = contact.efc_address[:ncon]
-        force = np.where(adr >= 0, d.efc_force[np.maximum(adr, 0)], 0.0)
-        return WallLoad(penetration, np.maximum(force, 0.0), link)
+        penetration = np.maximum(-contact.dist[:ncon][tissue], 0.0)
+        force = np.maximum(d.efc_force[contact.efc_address[:ncon][tissue]], 0.0)
+        return WallLoad(penetration, force, link)
 
     def joint_energy(self) -> float:
         """½Σk1θ² [J]."""

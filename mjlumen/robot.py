@@ -25,9 +25,11 @@ class RobotParams:
         link_radius: capsule radius of a link [m] (robot diameter is twice this).
         joint_stiffness: k1, rotational spring of every hinge [N·m/rad].
         joint_damping: viscous damping of every hinge [N·m·s/rad]; sets the settling speed, not the
-            settled shape (the default is near critical damping, 2·sqrt(k1·armature)).
+            settled shape (the default is 1.6 × critical, 2·sqrt(k1·armature): overdamped enough that a
+            link wedged between two wall capsules does not chatter).
         joint_armature: rotor inertia added to every hinge [kg·m²]; dominates the link inertia so that every
-            joint relaxes at about the same rate, sqrt(k1/armature) = 32 rad/s, a third of the 10 ms timestep.
+            joint relaxes at about the same rate, sqrt(k1/armature) = 63 rad/s, i.e. 0.32 rad per 5 ms
+            timestep: fast settling, and explicit springs far from their stability limit (2 rad per step).
         joint_range: hinge limit, symmetric [rad].
         bend_joints: number of distal hinges coupled into the bending section.
         bend_limit: largest commanded tip bend, symmetric [rad].
@@ -37,24 +39,25 @@ class RobotParams:
         insertion_gain: position-actuator stiffness of the insertion carriage [N/m].
         insertion_force_limit: largest force the carriage pushes or pulls with [N]; a blocked chain stalls
             instead of being driven through the wall (tissue safety, and no tunnelling).
-        insertion_damping: viscous damping of the insertion slide [N·s/m].
-        insertion_armature: added mass of the insertion slide [kg].
+        insertion_damping: viscous damping of the insertion slide [N·s/m]; with insertion_gain·timestep/
+            damping = 1 the carriage reaches a free target in one substep (an overdamped, gradient-flow servo).
+        insertion_armature: added mass of the insertion slide [kg], small against damping·timestep.
     """
 
     n_links: int = 18
     link_length: float = 0.005
     link_radius: float = 0.001
     joint_stiffness: float = 0.02
-    joint_damping: float = 0.0013
-    joint_armature: float = 2e-5
+    joint_damping: float = 0.001
+    joint_armature: float = 5e-6
     joint_range: float = math.radians(45.0)
     bend_joints: int = 3
     bend_limit: float = math.radians(90.0)
     bend_gain: float = 0.02
-    insertion_gain: float = 200.0
+    insertion_gain: float = 100.0
     insertion_force_limit: float = 0.1
-    insertion_damping: float = 8.0
-    insertion_armature: float = 0.05
+    insertion_damping: float = 0.5
+    insertion_armature: float = 2.5e-4
 
     def __post_init__(self) -> None:
         self.validate()

@@ -10,7 +10,7 @@
   <compiler angle="radian" autolimits="true"/>
 
   <!-- timestep, damping and armature set the quasi-static settling speed; see mjlumen/model.py. -->
-  <option timestep="0.01" integrator="implicitfast" gravity="0 0 0" cone="pyramidal" jacobian="dense">
+  <option timestep="0.005" integrator="implicitfast" gravity="0 0 0" cone="pyramidal" jacobian="dense">
     <flag energy="disable" warmstart="enable"/>
   </option>
 
