@@ -35,7 +35,7 @@ SOLIMP_WIDTH = 0.001
 CONTACT_TIMECONST_STEPS = 2.0
 """Contact time constant τ in timesteps; MuJoCo recommends τ ≥ 2·timestep for stability."""
 
-CONTACT_DAMPRATIO = 1.0
+CONTACT_DAMPRATIO = 1.5
 """Contact damping ratio ζ of the reference dynamics; above 1 damps chatter of a link wedged between walls."""
 
 MIN_IMPEDANCE = 0.05

@@ -13,7 +13,7 @@ from gymnasium import spaces
 
 from mjlumen.lumen import SETUPS, Lumen, LumenParams
 from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics
-from mjlumen.model import WALL_GROUPS, build_model
+from mjlumen.model import WALL_GROUPS, WALL_RADIUS, build_model
 from mjlumen.robot import RobotParams
 
 RAY_ANGLES = (-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2)
@@ -21,6 +21,10 @@ RAY_ANGLES = (-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2)
 
 RAY_RANGE = 0.03
 """Rangefinder cut-off [m]; farther walls read as this value."""
+
+ESCAPE_MARGIN = 2 * WALL_RADIUS
+"""The tip has left the lumen when its centre lies this far [m] outside the wall line: through the wall
+capsules (tunnelling). Closer, it is a wall deformation Δ = F/k2, which the wall-force term penalises."""
 
 POSITION_BOUND = 0.25
 """Bound of positions in the observation [m]."""
@@ -111,13 +115,14 @@ class LumenEnv(gym.Env):
       length (``info["is_success"] = True``). The goal is the target centerline point ``goal_past_carina``
       × the target diameter past the carina, shown by the green marker.
     - Termination, failure: the tip commits to the other daughter (its projection there lies
-      ``commit_past_carina`` × that diameter past the carina) or leaves the lumen.
+      ``commit_past_carina`` × that diameter past the carina) or leaves the lumen (its centre more than
+      the wall thickness, 4 mm, outside the wall line: it went through the wall; ``info["escaped"]``).
     - Truncation: the registered ``max_episode_steps`` (``TimeLimit``).
 
     ## Arguments
     - ``lumen``: ``LumenParams``, a setup name ``"A"``–``"D"``, or ``None`` (new random lumen every reset).
     - ``robot``: ``RobotParams``; ``n_links`` and ``joint_stiffness`` (k1 [N·m/rad]) override its fields.
-    - ``wall_stiffness``: k2 [N/m] (default 200).
+    - ``wall_stiffness``: k2 [N/m] (default 1000).
     - ``target``: ``"branch"`` (default) or ``"main"``.
     - ``actions``: ``"paper"`` (default) or ``"extended"``.
     - ``bend_step`` [rad], ``advance_step`` [m]: action increments (default 15°, 2 mm).
@@ -125,6 +130,9 @@ class LumenEnv(gym.Env):
       ``wall_force_weight`` [1/N], ``safe_wall_force`` [N]: reward terms.
     - ``goal_past_carina``, ``commit_past_carina``: distances past the carina in target/other diameters.
     - ``reset_noise_scale``: spread of the starting insertion (fraction of ``advance_step``).
+    - ``timestep``: integration timestep [s] (default 5 ms); the settled shapes do not depend on it.
+    - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion and substep cap of one step
+      (see :mod:`mjlumen.mechanics`); ``info["settled"]`` is False when the cap was hit.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
 
     ## Version history
@@ -139,7 +147,7 @@ class LumenEnv(gym.Env):
         robot: RobotParams | None = None,
         n_links: int | None = None,
         joint_stiffness: float | None = None,
-        wall_stiffness: float = 200.0,
+        wall_stiffness: float = 1000.0,
         target: str = "branch",
         actions: str = "paper",
         bend_step: float = math.radians(15.0),
@@ -153,6 +161,9 @@ class LumenEnv(gym.Env):
         goal_past_carina: float = 1.0,
         commit_past_carina: float = 0.5,
         reset_noise_scale: float = 0.5,
+        timestep: float | None = None,
+        settle_tolerance: float = SETTLE_TOLERANCE,
+        max_substeps: int = MAX_SUBSTEPS,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -178,6 +189,8 @@ class LumenEnv(gym.Env):
             ("goal_past_carina", goal_past_carina, 0.0, 2.5),
             ("commit_past_carina", commit_past_carina, 0.0, 2.5),
             ("reset_noise_scale", reset_noise_scale, 0.0, 1.0),
+            ("settle_tolerance", settle_tolerance, 1e-8, 10.0),
+            ("max_substeps", max_substeps, 2, 100000),
             ("progress_weight", progress_weight, 0.0, math.inf),
             ("step_cost", step_cost, 0.0, math.inf),
             ("goal_bonus", goal_bonus, 0.0, math.inf),
@@ -208,6 +221,9 @@ class LumenEnv(gym.Env):
         self.goal_past_carina = float(goal_past_carina)
         self.commit_past_carina = float(commit_past_carina)
         self.reset_noise_scale = float(reset_noise_scale)
+        self.timestep = timestep
+        self.settle_tolerance = float(settle_tolerance)
+        self.max_substeps = int(max_substeps)
         self.render_mode = render_mode
         self.width, self.height = width, height
 
@@ -252,7 +268,9 @@ class LumenEnv(gym.Env):
             self.target
         )
         goal, _ = lumen.point_at(self.target, goal_arclength)
-        spec = build_model(lumen, self.robot, wall_stiffness=self.wall_stiffness, goal=(goal[0], goal[1]))
+        spec = build_model(
+            lumen, self.robot, wall_stiffness=self.wall_stiffness, goal=(goal[0], goal[1]), timestep=self.timestep
+        )
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.mechanics = Mechanics(self.model, self.data, self.robot.n_links, self.wall_stiffness)
@@ -318,12 +336,12 @@ class LumenEnv(gym.Env):
             raise ValueError(f"action={action!r}: must be in [0, {self.action_space.n - 1}]")
         self.data.ctrl[0] = self.insertion
         self.data.ctrl[1] = self.bend
-        self.substeps, self.settled = self.mechanics.settle(MAX_SUBSTEPS, SETTLE_TOLERANCE)
+        self.substeps, self.settled = self.mechanics.settle(self.max_substeps, self.settle_tolerance)
 
         obs, state = self._observe()
         success = state["segment"] == self.target and state["arclength"] >= self.goal_arclength
         wrong = state["segment"] == self.other and state["arclength"] >= self.commit_arclength
-        escaped = not self.lumen.contains(state["tip"])
+        escaped = not self.lumen.contains(state["tip"], margin=ESCAPE_MARGIN)
         peak = state["peak_wall_force"]
         terms = {
             "reward_progress": self.progress_weight * (self._goal_distance - state["goal_distance"]),

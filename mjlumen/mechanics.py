@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 
-SETTLE_TOLERANCE = 0.02
+SETTLE_TOLERANCE = 0.05
 """Quasi-static when the hinge-speed norm is below this [rad/s] and the carriage below it × link_length [m/s]."""
 
 SETTLE_CHUNK = 2

@@ -34,8 +34,9 @@ if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
 
-WALL_RADIUS = 0.001
-"""Radius of a wall capsule [m]; the capsule's inner surface lies on the lumen wall."""
+WALL_RADIUS = 0.002
+"""Radius of a wall capsule [m]; the capsule's inner surface lies on the lumen wall. The wall is twice this
+thick, far more than any wall deformation F/k2 of the default robot, so the chain cannot tunnel through."""
 
 SHEATH_CLEARANCE = 0.00025
 """Radial clearance between the robot and the sheath wall [m]."""
@@ -105,6 +106,9 @@ def _add_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     # Feed-forward on the bending section's own springs: with gain kp + k1/n_b and bias -kp·bend, the
     # free-space equilibrium bend equals the control exactly, so ctrl is the tip bend angle [rad].
     bend.gainprm[0] = robot.bend_gain + robot.joint_stiffness / robot.bend_joints
+    holding = robot.joint_stiffness * robot.bend_limit / robot.bend_joints  # [N·m] to hold the full bend
+    bend.forcerange = [-robot.bend_torque_limit * holding, robot.bend_torque_limit * holding]
+    bend.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
     bend.ctrlrange = [-robot.bend_limit, robot.bend_limit]
     bend.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
 
@@ -175,8 +179,9 @@ def _set_wall_compliance(spec: mujoco.MjSpec, robot: RobotParams, wall_stiffness
 def build_model(
     lumen: Lumen,
     robot: RobotParams | None = None,
-    wall_stiffness: float = 200.0,
+    wall_stiffness: float = 1000.0,
     goal: tuple[float, float] | None = None,
+    timestep: float | None = None,
 ) -> mujoco.MjSpec:
     """Build the MJCF spec of the robot in the lumen.
 
@@ -185,6 +190,8 @@ def build_model(
         robot: robot parameters; defaults to ``RobotParams()``.
         wall_stiffness: k2, the lumen wall stiffness [N/m].
         goal: position of the goal marker in the entry frame [m]; hidden below the floor if None.
+        timestep: integration timestep [s]; None keeps the base model's 5 ms. The settled shapes do not
+            depend on it (a test holds this); the contact settings are solved for it.
 
     Returns:
         The ``mujoco.MjSpec``; call ``.compile()`` for an ``MjModel`` or ``.to_xml()`` for MJCF text.
@@ -194,11 +201,14 @@ def build_model(
         raise ValueError(f"wall_stiffness={wall_stiffness!r} N/m: must be a finite number in [1, 1e5]")
     lumen.params.validate(robot_diameter=robot.diameter)
     spec = _base_spec()
-    spec.modelname = "mjlumen"
+    if timestep is not None:
+        if not (math.isfinite(timestep) and 1e-4 <= timestep <= 0.02):
+            raise ValueError(f"timestep={timestep!r} s: must be a finite number in [1e-4, 0.02]")
+        spec.option.timestep = timestep
     _add_robot(spec, robot)
     _set_wall_compliance(spec, robot, wall_stiffness)
     _add_walls(spec, lumen, robot)
-    marker = [goal[0], goal[1], 0.0] if goal is not None else [0.0, 0.0, -1.0]
+    marker = [goal[0], goal[1], 0.0] if goal is not None else [0.0, 0.0, -0.01]
     spec.worldbody.add_site(
         name="goal",
         default=spec.find_default("visual"),

@@ -33,6 +33,9 @@ class RobotParams:
         joint_range: hinge limit, symmetric [rad].
         bend_joints: number of distal hinges coupled into the bending section.
         bend_limit: largest commanded tip bend, symmetric [rad].
+        bend_torque_limit: largest torque of the bend servo, as a multiple of the torque that holds
+            the full bend against the section's springs, k1·bend_limit/bend_joints; it bounds how hard a
+            blocked tip can be driven into a wall.
         bend_gain: position-servo stiffness on the bend tendon [N·m/rad]; of the order of k1, so that the
             stiffest joint mode (k1 + bend_joints·bend_gain) stays stable at the model timestep. The servo
             also feeds forward the section's springs, so the free-space bend equals the command.
@@ -54,6 +57,7 @@ class RobotParams:
     bend_joints: int = 3
     bend_limit: float = math.radians(90.0)
     bend_gain: float = 0.02
+    bend_torque_limit: float = 1.5
     insertion_gain: float = 100.0
     insertion_force_limit: float = 0.1
     insertion_damping: float = 0.5
@@ -85,6 +89,7 @@ class RobotParams:
             "joint_damping": (1e-7, 10.0),
             "joint_armature": (1e-9, 1.0),
             "bend_gain": (1e-5, 1e3),
+            "bend_torque_limit": (1.0, 100.0),
             "insertion_gain": (1e-2, 1e5),
             "insertion_force_limit": (1e-4, 100.0),
             "insertion_damping": (1e-4, 1e4),
