@@ -9,12 +9,12 @@ import os
 # Headless rendering by default; MuJoCo reads MUJOCO_GL when it is first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import gymnasium  # noqa: E402
+import gymnasium
 
-from mjlumen.env import LumenEnv  # noqa: E402
-from mjlumen.lumen import SETUPS, Lumen, LumenParams  # noqa: E402
-from mjlumen.model import build_model  # noqa: E402
-from mjlumen.robot import RobotParams  # noqa: E402
+from mjlumen.env import LumenEnv
+from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.model import build_model
+from mjlumen.robot import RobotParams
 
 __version__ = "0.1.0"
 
@@ -43,4 +43,4 @@ def _register() -> None:
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
     _register()
 
-__all__ = ["ENV_IDS", "SETUPS", "Lumen", "LumenEnv", "LumenParams", "RobotParams", "build_model", "__version__"]
+__all__ = ["ENV_IDS", "SETUPS", "Lumen", "LumenEnv", "LumenParams", "RobotParams", "__version__", "build_model"]

@@ -71,7 +71,13 @@ def link_contact_settings(
     impedance = 1.0 - one_minus_d
     solref = np.stack([timeconst, np.full_like(timeconst, CONTACT_DAMPRATIO)], axis=1)
     solimp = np.stack(
-        [impedance, impedance, np.full_like(impedance, SOLIMP_WIDTH), np.full_like(impedance, 0.5), np.full_like(impedance, 2.0)],
+        [
+            impedance,
+            impedance,
+            np.full_like(impedance, SOLIMP_WIDTH),
+            np.full_like(impedance, 0.5),
+            np.full_like(impedance, 2.0),
+        ],
         axis=1,
     )
     return solref, solimp

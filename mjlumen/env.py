@@ -241,20 +241,17 @@ class LumenEnv(gym.Env):
             dtype=np.float32,
         )
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self._obs_low, self._obs_high = low, high
 
         self.lumen: Lumen | None = None
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
         self.mechanics: Mechanics | None = None
         self._renderer: mujoco.Renderer | None = None
-        self._ray_dirs = np.zeros((len(RAY_ANGLES), 3))
-        self._ray_dist = np.zeros(len(RAY_ANGLES))
-        self._ray_geom = np.zeros(len(RAY_ANGLES), dtype=np.int32)
+        self._ray_geom = np.zeros(1, dtype=np.int32)
         self._ray_groups = np.zeros(6, dtype=np.uint8)
         self._ray_groups[list(WALL_GROUPS)] = 1
-        self._ray_cos = np.cos(RAY_ANGLES)
-        self._ray_sin = np.sin(RAY_ANGLES)
+        # Ray directions in the tip frame; rotated into the entry frame by one matrix product per step.
+        self._ray_base = np.stack([np.cos(RAY_ANGLES), np.sin(RAY_ANGLES), np.zeros(len(RAY_ANGLES))], axis=1)
         if self.fixed_lumen is not None:
             self._load(self.fixed_lumen)
 
@@ -264,10 +261,7 @@ class LumenEnv(gym.Env):
         if self.lumen is not None and self.lumen.params == params:
             return
         lumen = Lumen(params)
-        goal_arclength = lumen.carina_arclength(self.target) + self.goal_past_carina * 2 * lumen.half_width(
-            self.target
-        )
-        goal, _ = lumen.point_at(self.target, goal_arclength)
+        goal_arclength, goal = lumen.goal(self.target, self.goal_past_carina)
         spec = build_model(
             lumen, self.robot, wall_stiffness=self.wall_stiffness, goal=(goal[0], goal[1]), timestep=self.timestep
         )
@@ -275,7 +269,6 @@ class LumenEnv(gym.Env):
         self.data = mujoco.MjData(self.model)
         self.mechanics = Mechanics(self.model, self.data, self.robot.n_links, self.wall_stiffness)
         self._slide_qpos = self.data.qpos[self.mechanics.slide_qpos : self.mechanics.slide_qpos + 1]
-        self._hinge_angles = self.data.qpos[self.mechanics.hinge_qpos[0] : self.mechanics.hinge_qpos[-1] + 1]
         self.lumen = lumen
         self.goal = goal
         self.goal_arclength = goal_arclength
@@ -341,7 +334,10 @@ class LumenEnv(gym.Env):
         obs, state = self._observe()
         success = state["segment"] == self.target and state["arclength"] >= self.goal_arclength
         wrong = state["segment"] == self.other and state["arclength"] >= self.commit_arclength
-        escaped = not self.lumen.contains(state["tip"], margin=ESCAPE_MARGIN)
+        # Inside its own segment's tube the tip is inside the lumen; only near a wall ask the full test.
+        escaped = abs(state["lateral"]) > self._half_widths[state["segment"]] and not self.lumen.contains(
+            state["tip"], margin=ESCAPE_MARGIN
+        )
         peak = state["peak_wall_force"]
         terms = {
             "reward_progress": self.progress_weight * (self._goal_distance - state["goal_distance"]),
@@ -361,22 +357,23 @@ class LumenEnv(gym.Env):
 
     # -- observation ---------------------------------------------------------------------------------
     def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
+        # The hot path of every step: plain floats where numpy's per-call overhead would dominate.
         mech, d = self.mechanics, self.data
         tip = d.site_xpos[mech.tip_site]
-        heading = float(self._hinge_angles.sum())
-        cos_h, sin_h = math.cos(heading), math.sin(heading)
-        dirs = self._ray_dirs
-        dirs[:, 0] = cos_h * self._ray_cos - sin_h * self._ray_sin
-        dirs[:, 1] = sin_h * self._ray_cos + cos_h * self._ray_sin
-        mujoco.mj_multiRay(
-            self.model, d, tip, dirs.ravel(), self._ray_groups, 1, -1, self._ray_geom, self._ray_dist,
-            None, len(RAY_ANGLES), RAY_RANGE,
-        )
-        rays = self._ray_dist
-        rays[rays < 0] = RAY_RANGE  # no wall within range
+        tip_x, tip_y = float(tip[0]), float(tip[1])
+        frame = d.site_xmat[mech.tip_site]  # the tip's x axis is its heading: (cos, sin) in column 0
+        cos_h, sin_h = float(frame[0]), float(frame[3])
+        heading = math.atan2(sin_h, cos_h)
+        dirs = np.dot(self._ray_base, ((cos_h, sin_h, 0.0), (-sin_h, cos_h, 0.0), (0.0, 0.0, 1.0)))
+        # One mj_ray per direction is faster here than mj_multiRay (measured 7.8 vs 11.5 µs for 5 rays).
+        model, groups, geom = self.model, self._ray_groups, self._ray_geom
+        rays = []
+        for direction in dirs:
+            distance = mujoco.mj_ray(model, d, tip, direction, groups, 1, -1, geom)
+            rays.append(RAY_RANGE if distance < 0.0 or distance > RAY_RANGE else distance)
 
-        tip_xy = tip[:2].copy()
-        proj = self.lumen.project(tip_xy)
+        tip_xy = np.array((tip_x, tip_y))
+        proj = self.lumen.project((tip_x, tip_y))
         segment, s = proj.segment, proj.arclength
         if segment == "trunk":
             goal_distance = self._trunk_length - s + self.goal_arclength
@@ -387,35 +384,48 @@ class LumenEnv(gym.Env):
         else:
             goal_distance = s + self.goal_arclength
             carina_distance = self._carina_other - s
-        dx, dy = self.goal[0] - tip_xy[0], self.goal[1] - tip_xy[1]
-        load = mech.wall_load()
+        dx, dy = self.goal[0] - tip_x, self.goal[1] - tip_y
+        peak_force, wall_energy = mech.wall_summary()
+        # Clamp what can leave the (generous) bounds; the rest is bounded by construction.
+        p, g, lateral = POSITION_BOUND, 2 * POSITION_BOUND, proj.lateral / self._half_widths[segment]
         obs = np.array(
-            [
-                tip_xy[0], tip_xy[1], cos_h, sin_h, self.bend, self.insertion,
-                cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy,
+            (
+                min(max(tip_x, -p), p),
+                min(max(tip_y, -p), p),
+                cos_h,
+                sin_h,
+                self.bend,
+                self.insertion,
+                min(max(cos_h * dx + sin_h * dy, -p), p),
+                min(max(-sin_h * dx + cos_h * dy, -p), p),
                 *rays,
-                goal_distance, proj.lateral / self._half_widths[segment], _wrap(heading - proj.tangent_angle),
-                carina_distance, self._target_side,
-                segment == "trunk", segment == self.target, segment == self.other,
-            ],
+                min(goal_distance, g),
+                min(max(lateral, -2.0), 2.0),
+                _wrap(heading - proj.tangent_angle),
+                min(max(carina_distance, -p), p),
+                self._target_side,
+                segment == "trunk",
+                segment == self.target,
+                segment == self.other,
+            ),
             dtype=np.float32,
         )
-        np.clip(obs, self._obs_low, self._obs_high, out=obs)
         state = {
             "tip": tip_xy,
             "heading": heading,
             "segment": segment,
             "arclength": s,
+            "lateral": proj.lateral,
             "goal_distance": goal_distance,
-            "load": load,
-            "peak_wall_force": load.peak_force,
+            "energy_wall": wall_energy,
+            "peak_wall_force": peak_force,
         }
         return obs, state
 
     def _info(self, state: dict[str, Any], terms: dict[str, float], reward: float) -> dict[str, Any]:
         mech = self.mechanics
         joint = mech.joint_energy()
-        wall = mech.wall_energy(state["load"])
+        wall = state["energy_wall"]
         info = {
             **terms,
             "substeps": self.substeps,
@@ -440,9 +450,16 @@ class LumenEnv(gym.Env):
         if self.mechanics is None:
             raise RuntimeError("call reset() before render()")
         if self._renderer is None:
-            os.environ.setdefault("MUJOCO_GL", "egl")
-            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
-        self._renderer.update_scene(self.data, camera="top")
+            try:
+                self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            except mujoco.FatalError as error:
+                raise RuntimeError(
+                    f"cannot create a headless OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): set "
+                    "MUJOCO_GL=egl (or osmesa) before mujoco is first imported, e.g. import mjlumen first"
+                ) from error
+            self._scene_option = mujoco.MjvOption()
+            self._scene_option.geomgroup[3] = 1  # the instrument sheath
+        self._renderer.update_scene(self.data, camera="top", scene_option=self._scene_option)
         return self._renderer.render()
 
     def close(self) -> None:

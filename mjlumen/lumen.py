@@ -211,9 +211,7 @@ class LumenParams:
             )
         angle = self.bifurcation_angle
         if not 0.0 < abs(angle) <= 0.5 * math.pi:
-            raise ValueError(
-                f"bifurcation_angle={angle:.6g} rad: |bifurcation_angle| must be in (0, pi/2] rad"
-            )
+            raise ValueError(f"bifurcation_angle={angle:.6g} rad: |bifurcation_angle| must be in (0, pi/2] rad")
         dist = self.bifurcation_distance
         if not d <= dist <= MAX_BIFURCATION_DISTANCE:
             raise ValueError(
@@ -385,9 +383,7 @@ class _Arc:
     def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         s = np.asarray(s, dtype=float)
         if self.straight:
-            return np.stack(
-                [self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0], -1
-            )
+            return np.stack([self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0], -1)
         h = self.h0 + s * self.curv
         r = self.radius - offset
         return np.stack([self.cx + r * np.sin(h), self.cy - r * np.cos(h)], -1)
@@ -569,9 +565,7 @@ class Lumen:
             themselves or each other (e.g. a branch curving back into the main continuation).
     """
 
-    def __init__(
-        self, params: LumenParams, *, max_sagitta: float = 5e-5, centerline_step: float = 2.5e-4
-    ) -> None:
+    def __init__(self, params: LumenParams, *, max_sagitta: float = 5e-5, centerline_step: float = 2.5e-4) -> None:
         self.params = params
         self.max_sagitta = float(max_sagitta)
         p = params
@@ -587,9 +581,7 @@ class Lumen:
 
         main_tmp = _Arc(point_p, h_p, p.main_radius, search_range(p.main_radius))
         branch_tmp = _Arc(point_p, h_p + p.bifurcation_angle, p.branch_radius, search_range(p.branch_radius))
-        carina = _wall_crossing(
-            main_tmp, side * w, main_tmp.length, branch_tmp, -side * wb, branch_tmp.length
-        )
+        carina = _wall_crossing(main_tmp, side * w, main_tmp.length, branch_tmp, -side * wb, branch_tmp.length)
         if carina is None:
             raise ValueError(
                 f"inner walls do not meet within {CARINA_SEARCH_DIAMETERS:g} diameters of P (no carina: the "
@@ -598,9 +590,7 @@ class Lumen:
                 f"branch_radius={p.branch_radius:.6g} m"
             )
         s_cm, s_cb, point_c = carina
-        length = max(
-            s_cm + DAUGHTER_EXTRA_DIAMETERS * p.diameter, s_cb + DAUGHTER_EXTRA_DIAMETERS * p.branch_diameter
-        )
+        length = max(s_cm + DAUGHTER_EXTRA_DIAMETERS * p.diameter, s_cb + DAUGHTER_EXTRA_DIAMETERS * p.branch_diameter)
 
         parent = _Arc((0.0, 0.0), 0.0, p.main_radius, s_p + length)
         corner = _wall_crossing(branch_tmp, side * wb, branch_tmp.length, parent, side * w, s_p + s_cm)
@@ -636,15 +626,11 @@ class Lumen:
 
         xmin = min(float(pl[:, 0].min()) for pl in self._walls.values())
         if xmin < -1e-9:
-            raise ValueError(
-                f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m): lumen curls back"
-            )
+            raise ValueError(f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m): lumen curls back")
         crossing = _find_crossing_walls(self._walls)
         if crossing is not None:
             a, b, at = crossing
-            raise ValueError(
-                f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m; params={p.to_dict()}"
-            )
+            raise ValueError(f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m; params={p.to_dict()}")
 
         self._ends = []  # daughters' end point and unit tangent, for the end caps
         for arc in self._arcs:
@@ -771,6 +757,17 @@ class Lumen:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
+    def goal(self, segment: str, past_carina: float = 1.0) -> tuple[float, np.ndarray]:
+        """Goal on a daughter's centerline ``past_carina`` × its diameter past the carina.
+
+        Returns:
+            (arc length along ``segment`` [m], point (2,) [m]).
+        """
+        if not 0.0 <= past_carina <= 2.5:
+            raise ValueError(f"past_carina={past_carina!r}: must be in [0, 2.5] diameters (the daughter ends at 3)")
+        arclength = self.carina_arclength(segment) + past_carina * 2.0 * self.half_width(segment)
+        return arclength, self.point_at(segment, arclength)[0]
+
     def point_at(self, segment: str, arclength: float) -> tuple[np.ndarray, float]:
         """Centerline point [m] and heading [rad, in [-pi, pi)] at an arc length [m] along a segment.
 
@@ -779,9 +776,7 @@ class Lumen:
         """
         arc = self._arcs[self._check(segment)]
         if not -1e-12 <= arclength <= arc.length + 1e-12:
-            raise ValueError(
-                f"arclength={arclength:.6g} m: must be in [0, {arc.length:.6g}] m for {segment!r}"
-            )
+            raise ValueError(f"arclength={arclength:.6g} m: must be in [0, {arc.length:.6g}] m for {segment!r}")
         return np.array(arc.point(arclength)), _wrap(arc.heading(arclength))
 
     @staticmethod
@@ -826,9 +821,7 @@ class Lumen:
         pick = [np.choose(k, [r[j] for r in res]) for j in (0, 2, 4)]
         return k, pick[0], pick[1], (pick[2] + math.pi) % _TWO_PI - math.pi
 
-    def centerline_distance(
-        self, segment_a: str, arclength_a: float, segment_b: str, arclength_b: float
-    ) -> float:
+    def centerline_distance(self, segment_a: str, arclength_a: float, segment_b: str, arclength_b: float) -> float:
         """Distance [m] along the centerlines between two (segment, arc length) positions (via P if needed)."""
         ia, ib = self._check(segment_a), self._check(segment_b)
         if ia == ib:
@@ -912,9 +905,7 @@ def setup_criteria(name: str, p: LumenParams) -> bool:
     curved_away = abs(p.main_radius) <= 0.120 and p.main_radius * p.bifurcation_angle < 0
     if name in ("A", "B"):
         left = p.bifurcation_angle > 0
-        return (
-            straightish and branch_straightish and 30 <= deg <= 45 and ratio >= 0.9 and left == (name == "A")
-        )
+        return straightish and branch_straightish and 30 <= deg <= 45 and ratio >= 0.9 and left == (name == "A")
     if name == "C":
         return curved_away and deg < 50
     if name == "D":
@@ -922,7 +913,5 @@ def setup_criteria(name: str, p: LumenParams) -> bool:
     raise ValueError(f"unknown setup {name!r}")
 
 
-SETUPS: dict[str, LumenParams] = {
-    k: LumenParams.sample(np.random.default_rng(s)) for k, s in SETUP_SEEDS.items()
-}
+SETUPS: dict[str, LumenParams] = {k: LumenParams.sample(np.random.default_rng(s)) for k, s in SETUP_SEEDS.items()}
 """Four fixed setups from easy (A) to hard (D), reproducible from ``SETUP_SEEDS``."""

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-
 SETTLE_TOLERANCE = 0.05
 """Quasi-static when the hinge-speed norm is below this [rad/s] and the carriage below it × link_length [m/s]."""
 
@@ -86,14 +85,28 @@ class Mechanics:
         self.stiffness = model.jnt_stiffness[hinges].copy()
         self.link_length = float(model.body_pos[self.link_bodies[1], 0])
         # Views into MjData, cached: the settle loop reads them after every chunk of substeps.
+        assert (np.diff(self.hinge_dof) == 1).all() and (np.diff(self.hinge_qpos) == 1).all(), "chain order"
         self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
+        self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
-        self._contact_full = data.warning[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)]
-        self._constraint_full = data.warning[int(mujoco.mjtWarning.mjWARN_CNSTRFULL)]
+        warning = mujoco.mjtWarning
+        self._warnings = [
+            data.warning[int(w)]
+            for w in (
+                warning.mjWARN_BADQACC,
+                warning.mjWARN_BADQVEL,
+                warning.mjWARN_BADQPOS,
+                warning.mjWARN_CONTACTFULL,
+                warning.mjWARN_CNSTRFULL,
+            )
+        ]
         # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
         self.geom_link = np.full(model.ngeom, -1)
         self.geom_link[self.link_geoms] = np.arange(n_links)
         self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
+        self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
+        if (model.geom_bodyid[self.geom_tissue] != 0).any():
+            raise ValueError("model layout: the wall_* geoms must belong to the world body")
 
     # -- state -----------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -102,13 +115,12 @@ class Mechanics:
         mujoco.mj_forward(self.model, self.data)
 
     def hinge_angles(self) -> np.ndarray:
-        """Hinge angles θ [rad]."""
-        return self.data.qpos[self.hinge_qpos]
+        """Hinge angles θ [rad] (a view into ``data.qpos``)."""
+        return self._hinge_angles
 
     def tip_pose(self) -> tuple[np.ndarray, float]:
         """Tip position (x, y) [m] and heading [rad] in the entry frame."""
-        heading = float(np.sum(self.data.qpos[self.hinge_qpos]))
-        return self.data.site_xpos[self.tip_site, :2].copy(), heading
+        return self.data.site_xpos[self.tip_site, :2].copy(), float(self._hinge_angles.sum())
 
     # -- settling ----------------------------------------------------------------------------------
     def settle(self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE) -> tuple[int, bool]:
@@ -120,7 +132,7 @@ class Mechanics:
         m, d = self.model, self.data
         hinge_speed, slide_speed = self._hinge_qvel, self._slide_qvel
         slide_tolerance = tolerance * self.link_length
-        start_time = d.time
+        warnings_before = self._warning_count()
         substeps = 0
         settled = False
         while substeps < max_substeps:
@@ -129,26 +141,25 @@ class Mechanics:
             if mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance:
                 settled = True
                 break
-        self.check_stable(start_time + substeps * m.opt.timestep)
+        self.check_stable(warnings_before)
         return substeps, settled
 
-    def check_stable(self, expected_time: float | None = None) -> None:
-        """Raise SimulationUnstableError on non-finite state or MuJoCo warnings.
+    def _warning_count(self) -> int:
+        return sum(w.number for w in self._warnings)
 
-        MuJoCo resets the data when the accelerations diverge (mjWARN_BADQACC and friends), which shows as
-        simulation time jumping back; full contact/constraint buffers would drop contacts (tunnelling).
+    def check_stable(self, warnings_before: int = 0) -> None:
+        """Raise SimulationUnstableError on MuJoCo warnings raised since ``warnings_before``.
+
+        MuJoCo checks every substep for NaN, inf or huge positions, velocities and accelerations
+        (mjWARN_BADQPOS, BADQVEL, BADQACC); it then resets the data and carries on, which would hide the
+        divergence. Full contact/constraint buffers would drop contacts (tunnelling). Either is an error.
         """
-        d = self.data
-        if expected_time is not None and abs(d.time - expected_time) > 1e-9 or self._buffer_full():
+        if self._warning_count() > warnings_before:
+            d = self.data
             fired = [f"{mujoco.mjtWarning(i).name} (x{w.number})" for i, w in enumerate(d.warning) if w.number > 0]
             raise SimulationUnstableError(
-                f"MuJoCo warning at t={d.time:.3f} s (expected t={expected_time}): {', '.join(fired) or 'reset'}"
+                f"MuJoCo warning at t={d.time:.3f} s: {', '.join(fired)}; qpos={d.qpos}, qvel={d.qvel}"
             )
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            raise SimulationUnstableError(f"non-finite state at t={d.time:.3f} s: qpos={d.qpos}, qvel={d.qvel}")
-
-    def _buffer_full(self) -> bool:
-        return self._contact_full.number > 0 or self._constraint_full.number > 0
 
     # -- loads and energy --------------------------------------------------------------------------
     def wall_load(self) -> WallLoad:
@@ -157,24 +168,47 @@ class Mechanics:
         Only lumen tissue counts (``wall_*`` geoms); contacts with the instrument sheath are left out.
         """
         d = self.data
-        ncon = d.ncon
-        if ncon == 0:
+        if d.ncon == 0:
             return _NO_LOAD
         contact = d.contact
-        geom = contact.geom[:ncon]
-        tissue = self.geom_tissue[geom[:, 0]] | self.geom_tissue[geom[:, 1]]
+        geom = contact.geom
+        # MuJoCo lists a contact's geoms in body order: the world's wall geom comes first.
+        tissue = self.geom_tissue[geom[:, 0]]
         if not tissue.any():
             return _NO_LOAD
-        geom = geom[tissue]
-        link = np.maximum(self.geom_link[geom[:, 0]], self.geom_link[geom[:, 1]])
-        penetration = np.maximum(-contact.dist[:ncon][tissue], 0.0)
-        force = np.maximum(d.efc_force[contact.efc_address[:ncon][tissue]], 0.0)
-        return WallLoad(penetration, force, link)
+        penetration = -contact.dist[tissue]
+        np.maximum(penetration, 0.0, out=penetration)
+        force = d.efc_force[contact.efc_address[tissue]]
+        np.maximum(force, 0.0, out=force)
+        return WallLoad(penetration, force, self.geom_link[geom[tissue, 1]])
+
+    def wall_summary(self) -> tuple[float, float]:
+        """(peak wall contact force [N], wall energy ½Σk2Δ² [J]) of the current state, cheaply.
+
+        The same numbers as :meth:`wall_load`, for the env's hot path (no per-contact arrays kept).
+        """
+        d = self.data
+        ncon = d.ncon
+        if ncon == 0:
+            return 0.0, 0.0
+        # A Python loop over a handful of contacts beats a chain of small numpy calls here.
+        contact = d.contact
+        tissue = self._tissue_set
+        force = d.efc_force
+        peak = penetration2 = 0.0
+        for geom, dist, address in zip(
+            contact.geom[:, 0].tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
+        ):
+            if geom in tissue:
+                peak = max(peak, float(force[address]))
+                if dist < 0.0:
+                    penetration2 += dist * dist
+        return peak, 0.5 * self.wall_stiffness * penetration2
 
     def joint_energy(self) -> float:
         """½Σk1θ² [J]."""
-        theta = self.data.qpos[self.hinge_qpos]
-        return float(0.5 * np.dot(self.stiffness, theta * theta))
+        theta = self._hinge_angles
+        return 0.5 * float(np.dot(theta, self.stiffness * theta))
 
     def wall_energy(self, load: WallLoad | None = None) -> float:
         """½Σk2Δ² over wall contacts [J]."""

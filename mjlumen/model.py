@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import math
 from importlib import resources
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from mjlumen.contact import link_contact_settings
-from typing import TYPE_CHECKING
+
 if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
@@ -53,10 +54,16 @@ def _base_spec() -> mujoco.MjSpec:
 def _add_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     world = spec.worldbody
     carriage = world.add_body(name="carriage", pos=[-robot.length, 0.0, 0.0])
-    # A tiny explicit inertia: the carriage's dynamics are set by the slide's armature and damping.
-    carriage.explicitinertial = True
-    carriage.mass = 1e-4
-    carriage.inertia = [1e-9, 1e-9, 1e-9]
+    # The carriage's dynamics are set by the slide's armature and damping; its marker geom only gives it
+    # the small mass that MuJoCo needs for a moving body.
+    carriage.add_geom(
+        name="carriage_marker",
+        default=spec.find_default("visual"),
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[robot.link_radius, 0.0, 0.0],
+        mass=1e-5,
+        material="sheath",
+    )
     carriage.add_joint(
         name="insertion",
         type=mujoco.mjtJoint.mjJNT_SLIDE,
@@ -141,7 +148,13 @@ def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
     x_back = -robot.length - 2 * robot.link_length
     half_width = 0.5 * lumen.params.diameter
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        _capsule(world, f"sheath_{side}", sheath, np.array([x_back, sign * y_sheath]), np.array([-WALL_RADIUS, sign * y_sheath]))
+        _capsule(
+            world,
+            f"sheath_{side}",
+            sheath,
+            np.array([x_back, sign * y_sheath]),
+            np.array([-WALL_RADIUS, sign * y_sheath]),
+        )
         _capsule(
             world,
             f"entry_{side}",

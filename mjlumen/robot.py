@@ -81,7 +81,9 @@ class RobotParams:
         if not isinstance(self.n_links, int) or not 4 <= self.n_links <= 60:
             raise ValueError(f"n_links={self.n_links!r}: must be an integer in [4, 60]")
         if not isinstance(self.bend_joints, int) or not 1 <= self.bend_joints <= self.n_links - 1:
-            raise ValueError(f"bend_joints={self.bend_joints!r}: must be an integer in [1, n_links-1={self.n_links - 1}]")
+            raise ValueError(
+                f"bend_joints={self.bend_joints!r}: must be an integer in [1, n_links-1={self.n_links - 1}]"
+            )
         positive = {
             "link_length": (1e-4, 0.05),
             "link_radius": (5e-5, 0.01),

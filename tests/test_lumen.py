@@ -113,19 +113,13 @@ def test_straight_walls(lum: Lumen) -> None:
 def test_straight_project(lum: Lumen) -> None:
     pr = lum.project(np.array([0.01, 0.002]))
     assert isinstance(pr, Projection)
-    assert (
-        pr.segment == "trunk" and pr.arclength == pytest.approx(0.01) and pr.lateral == pytest.approx(0.002)
-    )
+    assert pr.segment == "trunk" and pr.arclength == pytest.approx(0.01) and pr.lateral == pytest.approx(0.002)
     assert pr.tangent_angle == 0.0
     pr = lum.project(np.array([0.05, -0.001]))
-    assert (
-        pr.segment == "main" and pr.arclength == pytest.approx(0.02) and pr.lateral == pytest.approx(-0.001)
-    )
+    assert pr.segment == "main" and pr.arclength == pytest.approx(0.02) and pr.lateral == pytest.approx(-0.001)
     q = lum.bifurcation_point + 0.02 * rot(THETA) + 0.001 * normal(THETA)
     pr = lum.project(q)
-    assert (
-        pr.segment == "branch" and pr.arclength == pytest.approx(0.02) and pr.lateral == pytest.approx(0.001)
-    )
+    assert pr.segment == "branch" and pr.arclength == pytest.approx(0.02) and pr.lateral == pytest.approx(0.001)
     assert pr.tangent_angle == pytest.approx(THETA)
     # P itself and points abreast of P resolve to the trunk
     assert lum.project(lum.bifurcation_point).segment == "trunk"
@@ -138,9 +132,7 @@ def test_straight_project(lum: Lumen) -> None:
     assert lum.project(c + 0.002 * rot(THETA) + 0.001 * normal(THETA)).segment == "branch"
     # just past P, closer to main / to branch
     assert lum.project(np.array([0.031, -0.002])).segment == "main"
-    assert (
-        lum.project(lum.bifurcation_point + 0.003 * rot(THETA) + 0.0005 * normal(THETA)).segment == "branch"
-    )
+    assert lum.project(lum.bifurcation_point + 0.003 * rot(THETA) + 0.0005 * normal(THETA)).segment == "branch"
 
 
 def test_straight_geodesic(lum: Lumen) -> None:
@@ -213,11 +205,7 @@ def test_point_at_project_roundtrip(sampled: list[Lumen]) -> None:
     for lum in sampled[:50]:
         for seg in lum.segments:
             length = lum.segment_length(seg)
-            lo = (
-                0.3 * lum.half_width(seg)
-                if seg == "trunk"
-                else lum.carina_arclength(seg) + lum.half_width(seg)
-            )
+            lo = 0.3 * lum.half_width(seg) if seg == "trunk" else lum.carina_arclength(seg) + lum.half_width(seg)
             for s in rng.uniform(lo, length - 1e-4, size=5):
                 pt, ang = lum.point_at(seg, s)
                 pr = lum.project(pt)
@@ -266,9 +254,7 @@ def test_vectorised_matches_scalar(sampled: list[Lumen]) -> None:
         for i, q in enumerate(pts):
             pr = lum.project(q)
             assert SEGMENTS[k[i]] == pr.segment
-            assert s[i] == pytest.approx(pr.arclength, abs=1e-12) and lat[i] == pytest.approx(
-                pr.lateral, abs=1e-12
-            )
+            assert s[i] == pytest.approx(pr.arclength, abs=1e-12) and lat[i] == pytest.approx(pr.lateral, abs=1e-12)
             assert ang[i] == pytest.approx(pr.tangent_angle, abs=1e-12)
             assert inside[i] == lum.contains(q) and inside_m[i] == lum.contains(q, margin=-0.001)
 
@@ -348,9 +334,7 @@ def test_invalid_params(name: str, kw: dict) -> None:
 
 
 def test_radius_message_format() -> None:
-    with pytest.raises(
-        ValueError, match=r"main_radius=0.003 m: \|main_radius\| must exceed diameter/2 \+ margin"
-    ):
+    with pytest.raises(ValueError, match=r"main_radius=0.003 m: \|main_radius\| must exceed diameter/2 \+ margin"):
         straight(main_radius=0.003)
 
 
@@ -417,10 +401,10 @@ def test_roundtrip(radii: tuple[float, float]) -> None:
 
 def test_from_dict_rejects_bad_keys() -> None:
     d = straight().to_dict()
-    with pytest.raises(ValueError, match="unknown.*colour"):
+    with pytest.raises(ValueError, match=r"unknown.*colour"):
         LumenParams.from_dict({**d, "colour": 1.0})
     d.pop("main_radius")
-    with pytest.raises(ValueError, match="missing.*main_radius"):
+    with pytest.raises(ValueError, match=r"missing.*main_radius"):
         LumenParams.from_dict(d)
     d = straight().to_dict()
     d.pop("branch_diameter")
@@ -506,9 +490,7 @@ def test_no_wall_intersections(sampled: list[Lumen]) -> None:
         w = lum.walls
         np.testing.assert_array_equal(w["wall_main_inner"][0], w["wall_branch_inner"][0])
         np.testing.assert_array_equal(w["wall_branch_outer"][0], lum.outer_corner)
-        np.testing.assert_array_equal(
-            w["wall_main_cap"], [w["wall_main_outer"][-1], w["wall_main_inner"][-1]]
-        )
+        np.testing.assert_array_equal(w["wall_main_cap"], [w["wall_main_outer"][-1], w["wall_main_inner"][-1]])
 
 
 def test_outward_normals(sampled: list[Lumen]) -> None:

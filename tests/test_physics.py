@@ -2,93 +2,48 @@
 
 from __future__ import annotations
 
-import math
-
-import mujoco
 import numpy as np
 import pytest
 
+from mjlumen.calibration import probe_wall, tip_deflection
 from mjlumen.env import LumenEnv
-from mjlumen.lumen import SETUPS, Lumen, LumenParams
-from mjlumen.mechanics import Mechanics
-from mjlumen.model import WALL_RADIUS, build_model
+from mjlumen.lumen import SETUPS
+from mjlumen.model import WALL_RADIUS
 from mjlumen.policies import RandomPolicy
 from mjlumen.robot import RobotParams
-
-# A lumen wide and long enough that a fully inserted straight chain touches nothing.
-WIDE = LumenParams(
-    diameter=0.045, main_radius=math.inf, bifurcation_distance=0.15, branch_radius=math.inf, bifurcation_angle=0.5
-)
-K2 = 1000.0
-
-
-def _clamped_chain(robot: RobotParams, spec: mujoco.MjSpec) -> tuple[mujoco.MjModel, mujoco.MjData, Mechanics]:
-    """Compile, insert the chain fully (hinge_0 at the lumen entrance) and switch the bend servo off."""
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    bend = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "bend")
-    model.actuator_gainprm[bend, 0] = 0.0  # a pure spring chain: no servo on the distal joints
-    model.actuator_biasprm[bend, :] = 0.0
-    mech = Mechanics(model, data, robot.n_links, K2)
-    mech.reset()
-    data.qpos[mech.slide_qpos] = robot.length
-    data.ctrl[0] = robot.length
-    mujoco.mj_forward(model, data)
-    return model, data, mech
-
-
-def _settle_fully(mech: Mechanics) -> None:
-    substeps, settled = mech.settle(max_substeps=20000, tolerance=1e-6)
-    assert settled, f"did not settle in {substeps} substeps"
 
 
 def test_tip_deflection_matches_discrete_spring_chain():
     """δ = F·l²·n(n+1)(2n+1)/(6·k1) for a small lateral tip force; tolerance 3%."""
-    robot = RobotParams()
-    model, data, mech = _clamped_chain(robot, build_model(Lumen(WIDE), robot, wall_stiffness=K2))
-    force = 2e-4  # [N]: a 0.5 mm deflection of a 90 mm chain, small enough for the linear formula
-    tip_body = mech.link_bodies[-1]
-    tip_before = data.site_xpos[mech.tip_site].copy()
-    # Force at the tip point: a force at the link's centre of mass plus the moment of its offset.
-    arm = data.site_xpos[mech.tip_site] - data.xipos[tip_body]
-    data.xfrc_applied[tip_body, :3] = [0.0, force, 0.0]
-    data.xfrc_applied[tip_body, 3:] = np.cross(arm, [0.0, force, 0.0])
-    _settle_fully(mech)
-    n, l, k1 = robot.n_links, robot.link_length, robot.joint_stiffness
-    expected = force * l**2 * n * (n + 1) * (2 * n + 1) / (6 * k1)
-    measured = data.site_xpos[mech.tip_site, 1] - tip_before[1]
-    assert data.ncon == 0
-    assert measured == pytest.approx(expected, rel=0.03)
+    result = tip_deflection(force=2e-4)  # a 0.5 mm deflection of the 90 mm chain: the linear regime
+    assert result.contacts == 0
+    assert result.measured == pytest.approx(result.expected, rel=0.03)
 
 
 @pytest.mark.parametrize("link", [2, 6, 10, 14, 17])
-def test_wall_penetration_is_force_over_k2(link):
-    """A link pressed into a wall with force F settles at penetration F/k2; tolerance 25%.
+@pytest.mark.parametrize("wall_stiffness", [200.0, 1000.0, 5000.0])
+def test_wall_penetration_is_force_over_k2(link, wall_stiffness):
+    """A link pressed into a wall with force F settles at penetration F/k2; tolerance 2% (asked: 25%).
 
     F is the contact's normal force: near the clamped base the joint springs carry part of the push
-    (their lateral stiffness at link 2 is about half of k2), far from it the wall carries nearly all.
+    (their lateral stiffness at link 2 is about half of 200 N/m), far from it the wall carries nearly all.
     """
-    robot = RobotParams()
-    spec = build_model(Lumen(WIDE), robot, wall_stiffness=K2)
-    # A short wall capsule just touching link `link` from +y (2 mm long: the neighbours cannot reach it),
-    # tilted by 3 degrees: exactly parallel capsules make MuJoCo switch between one and two contacts.
-    x_center = (link + 0.5) * robot.link_length
-    y_axis = robot.link_radius + WALL_RADIUS
-    half = 0.001 * np.array([math.cos(math.radians(3)), math.sin(math.radians(3))])
-    spec.worldbody.add_geom(
-        name="wall_probe",
-        default=spec.find_default("wall"),
-        fromto=[x_center - half[0], y_axis - half[1], 0.0, x_center + half[0], y_axis + half[1], 0.0],
-        size=[WALL_RADIUS, 0.0, 0.0],
-    )
-    model, data, mech = _clamped_chain(robot, spec)
-    force = 0.02  # [N]
-    data.xfrc_applied[mech.link_bodies[link], 1] = force  # at the link's centre of mass (its centre)
-    _settle_fully(mech)
-    load = mech.wall_load()
-    assert load.link.tolist() == [link], "exactly one contact, with the pressed link"
-    assert 0.5 * force < load.force[0] < 1.5 * force, "the wall carries most of the push"
-    assert load.penetration[0] == pytest.approx(load.force[0] / K2, rel=0.25)
+    probe = probe_wall(link, wall_stiffness=wall_stiffness, force=0.02)
+    assert probe.contact_links == (link,), "exactly one contact, with the pressed link"
+    assert 0.3 * probe.applied_force < probe.contact_force < 1.5 * probe.applied_force
+    # The issue asks for 25%; the k2 map is exact at rest (see mjlumen.contact), so hold it to 2%.
+    assert probe.penetration == pytest.approx(probe.contact_force / wall_stiffness, rel=0.02)
+
+
+def test_wall_summary_matches_wall_load():
+    env = LumenEnv(lumen="D")
+    env.reset(seed=0)
+    for _ in range(25):
+        env.step(2)
+        load = env.mechanics.wall_load()
+        peak, energy = env.mechanics.wall_summary()
+        assert peak == pytest.approx(load.peak_force) and energy == pytest.approx(env.mechanics.wall_energy(load))
+    assert peak > 0
 
 
 def _replay(actions: list[int], **env_kwargs) -> tuple[np.ndarray, np.ndarray]:

@@ -1,12 +1,14 @@
 """Environment throughput: env steps/s, substeps per step, bare ``mj_step``/s, and their ratio.
 
-For every setup this runs a fixed, seeded rollout (the geometric heuristic with 20% random actions, so
-that the chain touches the walls), timing ``env.step``. It then replays exactly the same controls on the
-same compiled model with a bare loop of ``mujoco.mj_step`` calls, the same number of substeps per env step
-and nothing else: the physics the env needed. The ratio of the two is the env's own cost on top of
-the physics. Each measurement is repeated and the median is printed (the machine is shared and noisy).
+For every setup this runs seeded rollouts (the geometric heuristic with 20% random actions, so that the
+chain meets the walls, and a uniformly random policy), timing each ``env.step``. Right before each step
+the MuJoCo state is copied into a scratch ``MjData``; right after it, the same controls and the same
+number of substeps are replayed on the scratch copy with a bare Python loop of ``mujoco.mj_step`` — the
+physics the env needed, from the same state, interleaved so that the shared machine's drifts cancel.
+``env/bare`` is the ratio of the two times: what the env adds on top of the physics (observation,
+rangefinders, reward, checks). Each row is the median over ``--repeats`` runs.
 
-    python -m train.bench_env [--steps 3000] [--repeats 5]
+    python -m train.bench_env [--steps 2000] [--repeats 5] [--setups ABCD]
 """
 
 from __future__ import annotations
@@ -20,87 +22,79 @@ import numpy as np
 
 import mjlumen
 from mjlumen.env import LumenEnv
-from mjlumen.policies import Heuristic
+from mjlumen.policies import Heuristic, RandomPolicy
 
 
-def _rollout(env: LumenEnv, steps: int, seed: int) -> tuple[float, list[int], list, list[np.ndarray], float]:
-    """Run the seeded policy.
-
-    Returns:
-        seconds in env.step, substeps per step, ctrl per step (None marks a reset), qpos at episode starts,
-        fraction of steps that settled.
-    """
+def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str, float]:
+    """One run; returns env steps/s, bare mj_step/s, their time ratio and the substep statistics."""
     rng = np.random.default_rng(seed)
-    policy = Heuristic(env)
     obs, _ = env.reset(seed=seed)
-    elapsed, substeps, controls, starts, settled = 0.0, [], [], [env.data.qpos.copy()], 0
+    heuristic, random_policy = Heuristic(env), RandomPolicy(env, seed=seed)
+    scratch = mujoco.MjData(env.model)
+    env_time = bare_time = 0.0
+    substeps, settled = [], 0
     for _ in range(steps):
-        action = int(rng.integers(env.action_space.n)) if rng.random() < 0.2 else policy(obs)
+        explore = policy_name == "random" or rng.random() < 0.2
+        action = random_policy(obs) if explore else heuristic(obs)
+        mujoco.mj_copyData(scratch, env.model, env.data)
         t0 = time.perf_counter()
         obs, _, terminated, truncated, info = env.step(action)
-        elapsed += time.perf_counter() - t0
-        substeps.append(info["substeps"])
-        settled += info["settled"]
-        controls.append(env.data.ctrl.copy())
-        if terminated or truncated or len(substeps) % mjlumen.MAX_EPISODE_STEPS == 0:
-            obs, _ = env.reset()
-            starts.append(env.data.qpos.copy())
-            controls.append(None)
-    return elapsed, substeps, controls, starts, settled / steps
-
-
-def _bare(env: LumenEnv, substeps: list[int], controls: list, starts: list[np.ndarray]) -> float:
-    """Seconds for the same substeps with bare mj_step calls (same model, same controls)."""
-    m, d = env.model, env.data
-    mujoco.mj_resetData(m, d)
-    d.qpos[:] = starts[0]
-    mujoco.mj_forward(m, d)
-    elapsed, start, k = 0.0, 1, 0
-    for ctrl in controls:
-        if ctrl is None:
-            mujoco.mj_resetData(m, d)
-            d.qpos[:] = starts[start]
-            start += 1
-            mujoco.mj_forward(m, d)
-            continue
-        d.ctrl[:] = ctrl
-        n = substeps[k]
-        k += 1
+        env_time += time.perf_counter() - t0
+        n = info["substeps"]
+        scratch.ctrl[:] = env.data.ctrl
+        m = env.model
         t0 = time.perf_counter()
         for _ in range(n):
-            mujoco.mj_step(m, d)
-        elapsed += time.perf_counter() - t0
-    return elapsed
+            mujoco.mj_step(m, scratch)
+        bare_time += time.perf_counter() - t0
+        substeps.append(n)
+        settled += info["settled"]
+        if terminated or truncated or env.unwrapped.insertion >= env.robot.length:
+            obs, _ = env.reset()
+            heuristic.reset()
+    return {
+        "env_rate": steps / env_time,
+        "bare_rate": sum(substeps) / bare_time,
+        "ratio": env_time / bare_time,
+        "substeps_median": float(np.median(substeps)),
+        "substeps_p95": float(np.percentile(substeps, 95)),
+        "settled": settled / steps,
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=3000, help="env steps per measurement")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported")
-    parser.add_argument("--setups", default="ABCD", help="setups to measure")
+    parser.add_argument("--steps", type=int, default=2000, help="env steps per run")
+    parser.add_argument("--repeats", type=int, default=5, help="runs per row; the median is reported")
+    parser.add_argument("--setups", default="ABCD", help="fixed setups to measure")
     args = parser.parse_args(argv)
 
-    header = (
-        f"{'setup':>5} {'env steps/s':>12} {'substeps med':>12} {'substeps p95':>12} "
-        f"{'bare mj_step/s':>15} {'env/bare ratio':>14} {'settled %':>9}"
+    print(
+        f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.steps} steps x {args.repeats} runs, medians"
     )
-    print(f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}; {args.steps} steps, median of {args.repeats}")
-    print(header)
+    print("| setup | policy | env steps/s | substeps median | substeps p95 | bare mj_step/s | env/bare | settled % |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
     for name in args.setups:
         env = LumenEnv(lumen=name)
-        rates, bare_rates, ratios = [], [], []
-        for repeat in range(args.repeats):
-            elapsed, substeps, controls, starts, settled = _rollout(env, args.steps, seed=repeat)
-            bare = _bare(env, substeps, controls, starts)
-            rates.append(args.steps / elapsed)
-            bare_rates.append(sum(substeps) / bare)
-            ratios.append(elapsed / bare)
-        print(
-            f"{name:>5} {statistics.median(rates):>12.0f} {np.median(substeps):>12.0f} "
-            f"{np.percentile(substeps, 95):>12.0f} {statistics.median(bare_rates):>15.0f} "
-            f"{statistics.median(ratios):>14.2f} {100 * settled:>9.1f}"
-        )
+        for policy in ("heuristic", "random"):
+            runs = [measure(env, args.steps, seed, policy) for seed in range(args.repeats)]
+            med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+            print(
+                f"| {name} | {policy} | {med['env_rate']:.0f} | {med['substeps_median']:.0f} | "
+                f"{med['substeps_p95']:.0f} | {med['bare_rate']:.0f} | {med['ratio']:.2f} | "
+                f"{100 * med['settled']:.1f} |"
+            )
         env.close()
+
+    # A new lumen every reset: the model is rebuilt and compiled, so resets cost more than steps.
+    env = LumenEnv(lumen=None)
+    env.reset(seed=0)
+    t0 = time.perf_counter()
+    resets = 50
+    for seed in range(resets):
+        env.reset(seed=seed)
+    per_reset = 1e3 * (time.perf_counter() - t0) / resets
+    print(f"\nBifurcation-v0 reset (new lumen: MjSpec build + compile): {per_reset:.1f} ms")
 
 
 if __name__ == "__main__":

@@ -34,7 +34,9 @@ def measure(tolerance: float, episodes: int, policy_name: str) -> dict[str, floa
                     data = copy.copy(env.data)
                     reference = mechanics.Mechanics(env.model, data, env.robot.n_links, env.wall_stiffness)
                     reference.settle(max_substeps=5000, tolerance=1e-6)
-                    errors.append(np.linalg.norm(data.site_xpos[reference.tip_site] - env.data.site_xpos[reference.tip_site]))
+                    errors.append(
+                        np.linalg.norm(data.site_xpos[reference.tip_site] - env.data.site_xpos[reference.tip_site])
+                    )
                 if terminated or truncated:
                     break
     errors_mm = 1e3 * np.array(errors)
@@ -53,14 +55,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--tolerances", type=float, nargs="+", default=[0.01, 0.02, 0.05, 0.1])
     parser.add_argument("--episodes", type=int, default=3, help="episodes per setup and policy")
     args = parser.parse_args(argv)
-    print(f"{'policy':>9} {'tol rad/s':>9} {'substeps med':>12} {'p95':>5} {'unsettled %':>11} "
-          f"{'tip err med mm':>14} {'p95 mm':>7} {'max mm':>7}")
+    print(
+        f"{'policy':>9} {'tol rad/s':>9} {'substeps med':>12} {'p95':>5} {'unsettled %':>11} "
+        f"{'tip err med mm':>14} {'p95 mm':>7} {'max mm':>7}"
+    )
     for policy in ("heuristic", "random"):
         for tolerance in args.tolerances:
             r = measure(tolerance, args.episodes, policy)
-            print(f"{policy:>9} {tolerance:>9.3g} {r['substeps_median']:>12.0f} {r['substeps_p95']:>5.0f} "
-                  f"{r['unsettled_percent']:>11.1f} {r['error_median_mm']:>14.4f} {r['error_p95_mm']:>7.3f} "
-                  f"{r['error_max_mm']:>7.3f}")
+            print(
+                f"{policy:>9} {tolerance:>9.3g} {r['substeps_median']:>12.0f} {r['substeps_p95']:>5.0f} "
+                f"{r['unsettled_percent']:>11.1f} {r['error_median_mm']:>14.4f} {r['error_p95_mm']:>7.3f} "
+                f"{r['error_max_mm']:>7.3f}"
+            )
 
 
 if __name__ == "__main__":

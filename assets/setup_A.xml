@@ -1,0 +1,167 @@
+<mujoco model="mjlumen">
+  <compiler angle="radian"/>
+
+  <option timestep="0.005" gravity="0 0 0" integrator="implicitfast" jacobian="dense"/>
+
+  <visual>
+    <global fovy="30" offwidth="1280" offheight="1280"/>
+    <quality shadowsize="0"/>
+    <headlight ambient="0.55 0.55 0.55" diffuse="0.45 0.45 0.45" specular="0 0 0"/>
+    <rgba haze="0.15 0.25 0.35 1"/>
+  </visual>
+
+  <default>
+    <default class="robot">
+      <joint limited="true"/>
+      <geom type="capsule" contype="2" condim="1" group="2" priority="1" material="robot"/>
+      <site size="0.0005 0.005 0.005" group="4" rgba="1 1 1 0"/>
+    </default>
+    <default class="wall">
+      <geom type="capsule" conaffinity="2" condim="1" group="1" material="tissue"/>
+    </default>
+    <default class="sheath">
+      <geom type="capsule" conaffinity="2" condim="1" group="3" material="sheath"/>
+    </default>
+    <default class="visual">
+      <geom contype="0" conaffinity="0"/>
+    </default>
+  </default>
+
+  <asset>
+    <texture type="skybox" colorspace="auto" name="skybox" builtin="flat" rgb1="0.12 0.12 0.14" rgb2="0.12 0.12 0.14" width="16" height="96"/>
+    <material name="tissue" specular="0.1" rgba="0.85 0.45 0.45 1"/>
+    <material name="sheath" rgba="0.55 0.55 0.6 1"/>
+    <material name="robot" specular="0.3" rgba="0.2 0.6 0.95 1"/>
+    <material name="robot_tip" specular="0.3" rgba="0.95 0.8 0.2 1"/>
+    <material name="goal" rgba="0.2 0.9 0.3 0.8"/>
+    <material name="floor" rgba="0.13 0.13 0.15 1"/>
+  </asset>
+
+  <worldbody>
+    <geom name="floor" class="visual" size="1 1 0.01" pos="0 0 -0.004" type="plane" material="floor"/>
+    <geom name="wall_trunk_left_0" class="wall" size="0.002 0.0170066" pos="0.0170066 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_trunk_right_0" class="wall" size="0.002 0.0177569" pos="0.0177569 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_outer_0" class="wall" size="0.002 0.0238326" pos="0.0593463 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_0" class="wall" size="0.002 0.0157506" pos="0.0674283 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0229143" pos="0.0514789 0.0202172 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_0" class="wall" size="0.002 0.0157332" pos="0.0656339 0.0127842 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_main_cap_0" class="wall" size="0.002 0.00525019" pos="0.0851789 0 0" quat="0.707107 0.707107 0 0"/>
+    <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00514226" pos="0.0758934 0.0289156 0" quat="0.707107 -0.574905 -0.411685 0"/>
+    <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="entry_left" class="sheath" size="0.002 0.0020001" pos="-0.002 0.0052501 0" quat="0.707107 0.707107 0 0"/>
+    <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="entry_right" class="sheath" size="0.002 0.0020001" pos="-0.002 -0.0052501 0" quat="0.707107 -0.707107 0 0"/>
+    <site name="goal" class="visual" size="0.00183757" pos="0.0570456 0.0154188 0" material="goal"/>
+    <camera name="top" projection="orthographic" pos="0.0340895 0.0133409 1" fovy="0.10996"/>
+    <camera name="oblique" quat="0.956286 0.292434 0 0" pos="0.0340895 -0.0724282 0.114359"/>
+    <light name="top" castshadow="false" pos="0 0 1" diffuse="0.3 0.3 0.3" type="directional"/>
+    <body name="carriage" pos="-0.09 0 0">
+      <joint name="insertion" type="slide" range="0 0.09" armature="0.00025" damping="0.5" axis="1 0 0" limited="true"/>
+      <geom name="carriage_marker" class="visual" size="0.001" mass="1e-05" material="sheath"/>
+      <body name="link_0">
+        <joint name="hinge_0" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+        <geom name="link_0_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991764 0.991764"/>
+        <site name="link_0_center" class="robot" pos="0.0025 0 0"/>
+        <body name="link_1" pos="0.005 0 0">
+          <joint name="hinge_1" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+          <geom name="link_1_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991812 0.991812"/>
+          <site name="link_1_center" class="robot" pos="0.0025 0 0"/>
+          <body name="link_2" pos="0.005 0 0">
+            <joint name="hinge_2" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+            <geom name="link_2_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99193 0.99193"/>
+            <site name="link_2_center" class="robot" pos="0.0025 0 0"/>
+            <body name="link_3" pos="0.005 0 0">
+              <joint name="hinge_3" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+              <geom name="link_3_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992133 0.992133"/>
+              <site name="link_3_center" class="robot" pos="0.0025 0 0"/>
+              <body name="link_4" pos="0.005 0 0">
+                <joint name="hinge_4" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                <geom name="link_4_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992424 0.992424"/>
+                <site name="link_4_center" class="robot" pos="0.0025 0 0"/>
+                <body name="link_5" pos="0.005 0 0">
+                  <joint name="hinge_5" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                  <geom name="link_5_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992795 0.992795"/>
+                  <site name="link_5_center" class="robot" pos="0.0025 0 0"/>
+                  <body name="link_6" pos="0.005 0 0">
+                    <joint name="hinge_6" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                    <geom name="link_6_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.993229 0.993229"/>
+                    <site name="link_6_center" class="robot" pos="0.0025 0 0"/>
+                    <body name="link_7" pos="0.005 0 0">
+                      <joint name="hinge_7" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                      <geom name="link_7_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99371 0.99371"/>
+                      <site name="link_7_center" class="robot" pos="0.0025 0 0"/>
+                      <body name="link_8" pos="0.005 0 0">
+                        <joint name="hinge_8" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                        <geom name="link_8_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994217 0.994217"/>
+                        <site name="link_8_center" class="robot" pos="0.0025 0 0"/>
+                        <body name="link_9" pos="0.005 0 0">
+                          <joint name="hinge_9" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                          <geom name="link_9_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994735 0.994735"/>
+                          <site name="link_9_center" class="robot" pos="0.0025 0 0"/>
+                          <body name="link_10" pos="0.005 0 0">
+                            <joint name="hinge_10" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                            <geom name="link_10_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995247 0.995247"/>
+                            <site name="link_10_center" class="robot" pos="0.0025 0 0"/>
+                            <body name="link_11" pos="0.005 0 0">
+                              <joint name="hinge_11" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                              <geom name="link_11_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995743 0.995743"/>
+                              <site name="link_11_center" class="robot" pos="0.0025 0 0"/>
+                              <body name="link_12" pos="0.005 0 0">
+                                <joint name="hinge_12" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                                <geom name="link_12_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996212 0.996212"/>
+                                <site name="link_12_center" class="robot" pos="0.0025 0 0"/>
+                                <body name="link_13" pos="0.005 0 0">
+                                  <joint name="hinge_13" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                                  <geom name="link_13_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996648 0.996648"/>
+                                  <site name="link_13_center" class="robot" pos="0.0025 0 0"/>
+                                  <body name="link_14" pos="0.005 0 0">
+                                    <joint name="hinge_14" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                                    <geom name="link_14_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997048 0.997048"/>
+                                    <site name="link_14_center" class="robot" pos="0.0025 0 0"/>
+                                    <body name="link_15" pos="0.005 0 0">
+                                      <joint name="hinge_15" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                                      <geom name="link_15_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997409 0.997409"/>
+                                      <site name="link_15_center" class="robot" pos="0.0025 0 0"/>
+                                      <body name="link_16" pos="0.005 0 0">
+                                        <joint name="hinge_16" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                                        <geom name="link_16_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997732 0.997732"/>
+                                        <site name="link_16_center" class="robot" pos="0.0025 0 0"/>
+                                        <body name="link_17" pos="0.005 0 0">
+                                          <joint name="hinge_17" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
+                                          <geom name="link_17_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.998017 0.998017" material="robot_tip"/>
+                                          <site name="link_17_center" class="robot" pos="0.0025 0 0"/>
+                                          <site name="tip" class="robot" pos="0.005 0 0"/>
+                                        </body>
+                                      </body>
+                                    </body>
+                                  </body>
+                                </body>
+                              </body>
+                            </body>
+                          </body>
+                        </body>
+                      </body>
+                    </body>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <tendon>
+    <fixed name="bend" springlength="0">
+      <joint joint="hinge_15" coef="1"/>
+      <joint joint="hinge_16" coef="1"/>
+      <joint joint="hinge_17" coef="1"/>
+    </fixed>
+  </tendon>
+
+  <actuator>
+    <general name="insert" joint="insertion" ctrlrange="0 0.09" ctrllimited="true" forcelimited="true" forcerange="-0.1 0.1" input="pos" biastype="affine" gainprm="100" biasprm="0 -100"/>
+    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.015708 0.015708" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
+  </actuator>
+</mujoco>

@@ -1,0 +1,7 @@
+"""Test set-up: headless rendering before anything imports MuJoCo."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mjlumen  # noqa: F401  (registers the environments)

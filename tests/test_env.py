@@ -1,0 +1,223 @@
+"""LumenEnv: Gymnasium API, registration, determinism, stability, rewards and argument checks."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import mjlumen
+from mjlumen.env import OBSERVATION_NAMES, LumenEnv
+from mjlumen.lumen import SETUPS, LumenParams
+from mjlumen.mechanics import SimulationUnstableError
+from mjlumen.policies import RandomPolicy
+
+REWARD_TERMS = (
+    "reward_progress",
+    "reward_step",
+    "reward_goal",
+    "reward_wrong_branch",
+    "reward_escape",
+    "reward_wall_force",
+)
+
+
+@pytest.mark.parametrize("env_id", mjlumen.ENV_IDS)
+def test_check_env_passes(env_id):
+    env = gym.make(env_id, render_mode="rgb_array", width=64, height=64)
+    check_env(env.unwrapped)
+    frame = env.unwrapped.render()
+    assert frame.shape == (64, 64, 3) and frame.dtype == np.uint8
+
+
+def test_registered_ids_and_limits():
+    for env_id in mjlumen.ENV_IDS:
+        spec = gym.spec(env_id)
+        assert spec.max_episode_steps == mjlumen.MAX_EPISODE_STEPS
+    assert gym.make("mjlumen/Bifurcation-C-v0").unwrapped.fixed_lumen == SETUPS["C"]
+    assert gym.make("mjlumen/Bifurcation-v0").unwrapped.fixed_lumen is None
+
+
+def test_spaces_and_observation_table():
+    env = LumenEnv(lumen="A")
+    assert env.action_space == gym.spaces.Discrete(3)
+    assert LumenEnv(lumen="A", actions="extended").action_space == gym.spaces.Discrete(4)
+    assert env.observation_space.shape == (len(OBSERVATION_NAMES),)
+    assert np.isfinite(env.observation_space.low).all() and np.isfinite(env.observation_space.high).all()
+    assert env.observation_space.dtype == np.float32
+
+
+def _rollout(env_id: str, seed: int, steps: int) -> list:
+    env = gym.make(env_id)
+    obs, info = env.reset(seed=seed)
+    policy = RandomPolicy(env, seed=seed)
+    trace = [(obs, 0.0, info)]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        trace.append((obs, reward, info))
+        if terminated or truncated:
+            obs, info = env.reset()
+            trace.append((obs, 0.0, info))
+    return trace
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    return type(a) is type(b) and a == b
+
+
+@pytest.mark.parametrize("env_id", ["mjlumen/Bifurcation-v0", "mjlumen/Bifurcation-D-v0"])
+def test_same_seed_same_trajectory_bit_for_bit(env_id):
+    first, second = _rollout(env_id, 3, 200), _rollout(env_id, 3, 200)
+    assert len(first) == len(second)
+    for (obs_a, rew_a, info_a), (obs_b, rew_b, info_b) in zip(first, second, strict=True):
+        assert obs_a.tobytes() == obs_b.tobytes()
+        assert rew_a == rew_b
+        assert _same(info_a, info_b)
+
+
+def test_different_seeds_different_lumens():
+    env = gym.make("mjlumen/Bifurcation-v0")
+    lumens = set()
+    for seed in range(5):
+        env.reset(seed=seed)
+        lumens.add(env.unwrapped.lumen.params)
+    assert len(lumens) == 5
+
+
+@pytest.mark.parametrize("env_id", mjlumen.ENV_IDS)
+def test_random_steps_stay_finite_without_warnings(env_id):
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=11)
+    policy = RandomPolicy(env, seed=11)
+    for _ in range(300):
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        assert np.isfinite(obs).all() and math.isfinite(reward)
+        assert env.observation_space.contains(obs)
+        assert sum(w.number for w in env.unwrapped.data.warning) == 0
+        assert not info["escaped"]
+        if terminated or truncated:
+            obs, _ = env.reset()
+
+
+def test_reward_terms_sum_to_reward():
+    env = gym.make("mjlumen/Bifurcation-B-v0")
+    obs, _ = env.reset(seed=0)
+    policy = RandomPolicy(env, seed=0)
+    seen = set()
+    for _ in range(150):
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        assert reward == pytest.approx(sum(info[t] for t in REWARD_TERMS), abs=1e-12)
+        seen.update(t for t in REWARD_TERMS if info[t] != 0.0)
+        if terminated or truncated:
+            obs, _ = env.reset()
+    assert {"reward_progress", "reward_step"} <= seen
+
+
+def test_success_and_wrong_branch_terminate_with_their_terms():
+    from mjlumen.policies import Heuristic
+
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    obs, _ = env.reset(seed=0)
+    policy = Heuristic(env)
+    for _ in range(150):
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        if terminated or truncated:
+            break
+    assert terminated and info["is_success"] and info["reward_goal"] == env.unwrapped.goal_bonus
+    # Advancing straight in setup A (branch to the left) ends in the main daughter: the wrong branch.
+    obs, _ = env.reset(seed=0)
+    for _ in range(150):
+        obs, reward, terminated, truncated, info = env.step(2)
+        if terminated or truncated:
+            break
+    assert terminated and info["wrong_branch"] and not info["is_success"]
+    assert info["reward_wrong_branch"] == -env.unwrapped.wrong_branch_penalty
+
+
+def test_target_main_swaps_the_goal():
+    env = LumenEnv(lumen="A", target="main")
+    obs, _ = env.reset(seed=0)
+    for _ in range(150):
+        obs, reward, terminated, truncated, info = env.step(2)
+        if terminated:
+            break
+    assert info["is_success"], "advancing straight reaches the main daughter's goal in setup A"
+
+
+def test_reset_options_override_the_lumen():
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    env.reset(seed=0, options={"lumen": SETUPS["D"]})
+    assert env.unwrapped.lumen.params == SETUPS["D"]
+    env.reset(seed=0)
+    assert env.unwrapped.lumen.params == SETUPS["A"]
+    with pytest.raises(ValueError, match="options\\['lumen'\\]"):
+        env.reset(options={"lumen": 3})
+
+
+def test_info_reports_energy_and_mechanics():
+    env = LumenEnv(lumen="D")
+    env.reset(seed=0)
+    for _ in range(30):
+        _, _, terminated, _, info = env.step(2)
+        if terminated:
+            break
+    assert info["energy"] == pytest.approx(info["energy_joint"] + info["energy_wall"])
+    assert info["energy_joint"] > 0 and info["peak_wall_force"] >= 0
+    assert isinstance(info["substeps"], int) and isinstance(info["settled"], bool)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"lumen": "E"}, "lumen"),
+        ({"lumen": 3}, "lumen"),
+        ({"target": "left"}, "target"),
+        ({"actions": "all"}, "actions"),
+        ({"render_mode": "human"}, "render_mode"),
+        ({"bend_step": 0.0}, "bend_step"),
+        ({"advance_step": 1.0}, "advance_step"),
+        ({"reset_noise_scale": 2.0}, "reset_noise_scale"),
+        ({"width": 4000}, "width"),
+        ({"wall_stiffness": -5.0}, "wall_stiffness"),
+        ({"wall_stiffness": 1e9}, "wall_stiffness"),
+        ({"n_links": 2}, "n_links"),
+        ({"joint_stiffness": math.nan}, "joint_stiffness"),
+        ({"timestep": 1.0}, "timestep"),
+        ({"settle_tolerance": 0.0}, "settle_tolerance"),
+    ],
+)
+def test_bad_arguments_name_the_parameter(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        LumenEnv(**{"lumen": "A", **kwargs})
+
+
+def test_lumen_too_narrow_for_the_robot_is_refused():
+    narrow = LumenParams(
+        diameter=0.003, main_radius=math.inf, bifurcation_distance=0.02, branch_radius=math.inf, bifurcation_angle=0.5
+    )
+    with pytest.raises(ValueError, match="robot"):
+        LumenEnv(lumen=narrow)
+
+
+def test_bad_action_and_step_before_reset():
+    env = LumenEnv(lumen="A")
+    with pytest.raises(RuntimeError, match="reset"):
+        LumenEnv(lumen=None).step(0)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(3)
+
+
+def test_unstable_simulation_is_reported():
+    env = LumenEnv(lumen="A")
+    env.reset(seed=0)
+    env.data.qvel[:] = np.nan
+    with pytest.raises(SimulationUnstableError):
+        env.step(2)

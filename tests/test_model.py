@@ -1,0 +1,145 @@
+"""Procedural MJCF: naming, collision filtering, cameras, exported assets."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjlumen.lumen import SETUPS, Lumen
+from mjlumen.model import WALL_RADIUS, build_model
+from mjlumen.robot import RobotParams
+from train.export_assets import setup_xml
+
+ASSETS = Path(__file__).resolve().parent.parent / "assets"
+
+
+@pytest.fixture(scope="module")
+def model_d() -> mujoco.MjModel:
+    return build_model(Lumen(SETUPS["D"]), goal=(0.05, 0.01)).compile()
+
+
+def _names(model: mujoco.MjModel, obj: mujoco.mjtObj, count: int) -> list[str]:
+    return [mujoco.mj_id2name(model, obj, i) for i in range(count)]
+
+
+def test_every_element_is_named(model_d):
+    m = model_d
+    for obj, count in (
+        (mujoco.mjtObj.mjOBJ_BODY, m.nbody),
+        (mujoco.mjtObj.mjOBJ_JOINT, m.njnt),
+        (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom),
+        (mujoco.mjtObj.mjOBJ_SITE, m.nsite),
+        (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu),
+        (mujoco.mjtObj.mjOBJ_CAMERA, m.ncam),
+    ):
+        names = _names(m, obj, count)
+        assert all(names[1 if obj == mujoco.mjtObj.mjOBJ_BODY else 0 :]), f"unnamed {obj.name}"
+    robot = RobotParams()
+    joints = _names(m, mujoco.mjtObj.mjOBJ_JOINT, m.njnt)
+    assert joints == ["insertion", *(f"hinge_{i}" for i in range(robot.n_links))]
+    geoms = _names(m, mujoco.mjtObj.mjOBJ_GEOM, m.ngeom)
+    assert {f"link_{i}_geom" for i in range(robot.n_links)} <= set(geoms)
+    assert "wall_trunk_left_0" in geoms and any(g.startswith("wall_branch_inner_") for g in geoms)
+    assert _names(m, mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu) == ["insert", "bend"]
+    assert _names(m, mujoco.mjtObj.mjOBJ_CAMERA, m.ncam) == ["top", "oblique"]
+    assert m.vis.global_.offwidth >= 480 and m.vis.global_.offheight >= 480
+
+
+def _collides(m: mujoco.MjModel, a: int, b: int) -> bool:
+    return bool(m.geom_contype[a] & m.geom_conaffinity[b] or m.geom_contype[b] & m.geom_conaffinity[a])
+
+
+def test_links_touch_walls_only(model_d):
+    m = model_d
+    geoms = _names(m, mujoco.mjtObj.mjOBJ_GEOM, m.ngeom)
+    links = [i for i, g in enumerate(geoms) if g.startswith("link_")]
+    walls = [i for i, g in enumerate(geoms) if g.startswith(("wall_", "sheath_", "entry_"))]
+    assert all(not _collides(m, a, b) for a in links for b in links)
+    assert all(not _collides(m, a, b) for a in walls[:20] for b in walls[:20])
+    assert all(_collides(m, a, b) for a in links for b in walls)
+    assert (m.geom_priority[links] > m.geom_priority[walls[0]]).all(), "link contact settings win"
+    assert (m.geom_condim[links] == 1).all()
+
+
+def test_wall_capsules_sit_outside_the_lumen(model_d):
+    """The capsules' inner surfaces lie on the wall polylines: their axes are WALL_RADIUS outside."""
+    m = model_d
+    data = mujoco.MjData(m)
+    mujoco.mj_forward(m, data)
+    lumen = Lumen(SETUPS["D"])
+    geoms = _names(m, mujoco.mjtObj.mjOBJ_GEOM, m.ngeom)
+    centers = np.array([data.geom_xpos[i, :2] for i, g in enumerate(geoms) if g.startswith("wall_")])
+    slack = 1e-4  # chord sagitta of curved walls (0.05 mm) plus rounding
+    assert not lumen.contains_many(centers, margin=WALL_RADIUS - slack).any()
+    assert lumen.contains_many(centers, margin=WALL_RADIUS + slack).all()
+
+
+def test_tendon_and_actuators(model_d):
+    m = model_d
+    robot = RobotParams()
+    bend = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "bend")
+    assert m.tendon_num[bend] == robot.bend_joints
+    ctrl = m.actuator_ctrlrange
+    assert ctrl[1].tolist() == pytest.approx([-robot.bend_limit, robot.bend_limit])
+    assert ctrl[0].tolist() == pytest.approx([0.0, robot.length])
+    assert m.jnt_stiffness[1:].tolist() == pytest.approx([robot.joint_stiffness] * robot.n_links)
+
+
+def test_free_bend_equals_command():
+    """The bend servo feeds forward the section springs: in free space the tip bend equals the control."""
+    from mjlumen.env import LumenEnv
+
+    env = LumenEnv(lumen="A", settle_tolerance=1e-5, max_substeps=5000)
+    env.reset(seed=0)
+    for action in [2] * 9 + [1]:  # out of the sheath, then bend CCW in the straight trunk
+        _, _, _, _, info = env.step(action)
+    assert info["peak_wall_force"] == 0.0
+    bend = env.data.qpos[env.mechanics.hinge_qpos[-RobotParams().bend_joints :]].sum()
+    assert bend == pytest.approx(env.bend, abs=1e-4)
+
+
+@pytest.mark.parametrize("name", sorted(SETUPS))
+def test_exported_assets_match_the_generator(name):
+    path = ASSETS / f"setup_{name}.xml"
+    assert path.read_text() == setup_xml(name), f"{path} is stale: run `make assets`"
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.nu == 2 and model.ncam == 2
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"wall_stiffness": 0.0}, "wall_stiffness"),
+        ({"wall_stiffness": math.inf}, "wall_stiffness"),
+        ({"timestep": 0.5}, "timestep"),
+    ],
+)
+def test_build_model_rejects_bad_arguments(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        build_model(Lumen(SETUPS["A"]), **kwargs)
+
+
+def test_wall_stiffness_beyond_what_the_timestep_supports_is_refused():
+    with pytest.raises(ValueError, match="largest wall stiffness"):
+        build_model(Lumen(SETUPS["A"]), wall_stiffness=9e4)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("n_links", 2),
+        ("link_length", -1.0),
+        ("joint_stiffness", math.inf),
+        ("bend_joints", 40),
+        ("bend_limit", 3.0),
+        ("joint_range", 0.0),
+        ("link_radius", 0.004),
+    ],
+)
+def test_robot_params_validation_names_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        RobotParams(**{field: value})

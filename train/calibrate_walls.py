@@ -1,0 +1,40 @@
+"""Print the measured wall stiffness link by link, and the spring-chain tip deflection.
+
+For each wall stiffness k2 and link, :func:`mjlumen.calibration.probe_wall` presses the link into a short
+wall with 0.02 N and reports the contact's penetration Δ and force F; F/Δ is the stiffness the soft-contact
+settings of :mod:`mjlumen.contact` actually give.
+
+    python -m train.calibrate_walls [--stiffness 200 1000 5000] [--links 2 6 10 14 17]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from mjlumen.calibration import probe_wall, tip_deflection
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--stiffness", type=float, nargs="+", default=[200.0, 1000.0, 5000.0])
+    parser.add_argument("--links", type=int, nargs="+", default=[2, 6, 10, 14, 17])
+    args = parser.parse_args(argv)
+
+    tip = tip_deflection()
+    print(
+        f"tip deflection under {tip.force * 1e3:.2f} mN: measured {tip.measured * 1e3:.4f} mm, "
+        f"spring chain {tip.expected * 1e3:.4f} mm ({100 * (tip.measured / tip.expected - 1):+.2f}%)\n"
+    )
+    print("| k2 [N/m] | link | contact force [mN] | penetration [mm] | F/Δ [N/m] | error |")
+    print("|---:|---:|---:|---:|---:|---:|")
+    for stiffness in args.stiffness:
+        for link in args.links:
+            p = probe_wall(link, wall_stiffness=stiffness)
+            print(
+                f"| {stiffness:.0f} | {link} | {p.contact_force * 1e3:.2f} | {p.penetration * 1e3:.4f} | "
+                f"{p.measured_stiffness:.0f} | {100 * (p.measured_stiffness / stiffness - 1):+.1f}% |"
+            )
+
+
+if __name__ == "__main__":
+    main()
