@@ -101,12 +101,12 @@ class SamplerRanges:
         branch_radius: uniform range of |branch_radius| [m] when curved (random sign).
         bifurcation_angle: uniform range of |bifurcation_angle| [rad] (random sign).
         max_branch_turn: largest heading change [rad] from the entry axis to the branch's start,
-            |bifurcation_distance/main_radius + bifurcation_angle|. Beyond about 46 degrees the default robot
-            (a 90-degree bending tip on a passive chain) rides the outer wall of the wide parent and its tip
-            sweeps past the branch opening: the heuristic solves 98% of sampled lumens below 0.8 rad, 78%
-            between 0.8 and 1.0 rad, and 42% above 1.2 rad (measured on 200 lumens; see
-            ``tests/test_policies.py``). The sampler therefore only draws turns up to this bound; such
-            lumens remain valid parameters.
+            |bifurcation_distance/main_radius + bifurcation_angle|. The sharper the turn, the more the
+            default robot (a 90-degree bending tip on a passive chain) rides the outer wall of the wide
+            parent and sweeps its tip past the branch opening: the heuristic solves 98% of lumens below
+            0.6 rad, 84% at 0.6-0.8, 74% at 0.8-1.0, 55% at 1.0-1.2 and 21% beyond (200 lumens drawn
+            without this bound, ``python -m train.study_branch_turn``, results/branch_turn.md). The
+            sampler therefore only draws turns up to this bound; such lumens remain valid parameters.
     """
 
     diameter: tuple[float, float] = (8e-3, 12e-3)

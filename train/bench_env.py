@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -23,6 +24,7 @@ import numpy as np
 import mjlumen
 from mjlumen.env import LumenEnv
 from mjlumen.policies import Heuristic, RandomPolicy
+from train._report import run_with_report
 
 
 def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str, float]:
@@ -32,7 +34,7 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
     heuristic, random_policy = Heuristic(env), RandomPolicy(env, seed=seed)
     scratch = mujoco.MjData(env.model)
     env_time = bare_time = 0.0
-    substeps, settled = [], 0
+    substeps, settled, contact = [], 0, []
     for _ in range(steps):
         explore = policy_name == "random" or rng.random() < 0.2
         action = random_policy(obs) if explore else heuristic(obs)
@@ -49,6 +51,7 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
         bare_time += time.perf_counter() - t0
         substeps.append(n)
         settled += info["settled"]
+        contact.append(info["peak_wall_force"] > 0.0)
         if terminated or truncated or env.unwrapped.insertion >= env.robot.length:
             obs, _ = env.reset()
             heuristic.reset()
@@ -59,6 +62,9 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
         "substeps_median": float(np.median(substeps)),
         "substeps_p95": float(np.percentile(substeps, 95)),
         "settled": settled / steps,
+        "substeps_contact": float(np.median(np.array(substeps)[contact])) if any(contact) else float("nan"),
+        "substeps_free": float(np.median(np.array(substeps)[~np.array(contact)])) if not all(contact) else float("nan"),
+        "contact": float(np.mean(contact)),
     }
 
 
@@ -67,13 +73,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--steps", type=int, default=2000, help="env steps per run")
     parser.add_argument("--repeats", type=int, default=5, help="runs per row; the median is reported")
     parser.add_argument("--setups", default="ABCD", help="fixed setups to measure")
+    parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
+    run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
 
+
+def _run(args: argparse.Namespace) -> None:
     print(
         f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.steps} steps x {args.repeats} runs, medians"
     )
-    print("| setup | policy | env steps/s | substeps median | substeps p95 | bare mj_step/s | env/bare | settled % |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    print(
+        "| setup | policy | env steps/s | substeps median | substeps p95 | bare mj_step/s | env/bare | settled % "
+        "| steps with wall contact % | substeps median, contact / free |"
+    )
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in args.setups:
         env = LumenEnv(lumen=name)
         for policy in ("heuristic", "random"):
@@ -82,7 +95,8 @@ def main(argv: list[str] | None = None) -> None:
             print(
                 f"| {name} | {policy} | {med['env_rate']:.0f} | {med['substeps_median']:.0f} | "
                 f"{med['substeps_p95']:.0f} | {med['bare_rate']:.0f} | {med['ratio']:.2f} | "
-                f"{100 * med['settled']:.1f} |"
+                f"{100 * med['settled']:.1f} | {100 * med['contact']:.0f} | "
+                f"{med['substeps_contact']:.0f} / {med['substeps_free']:.0f} |"
             )
         env.close()
 

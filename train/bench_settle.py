@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import argparse
 import copy
+from pathlib import Path
 
 import numpy as np
 
 from mjlumen import mechanics
 from mjlumen.env import LumenEnv
 from mjlumen.policies import Heuristic, RandomPolicy
+from train._report import run_with_report
 
 
 def measure(tolerance: float, episodes: int, policy_name: str) -> dict[str, float]:
@@ -54,18 +56,24 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tolerances", type=float, nargs="+", default=[0.01, 0.02, 0.05, 0.1])
     parser.add_argument("--episodes", type=int, default=3, help="episodes per setup and policy")
+    parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
+    run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
+
+
+def _run(args: argparse.Namespace) -> None:
     print(
-        f"{'policy':>9} {'tol rad/s':>9} {'substeps med':>12} {'p95':>5} {'unsettled %':>11} "
-        f"{'tip err med mm':>14} {'p95 mm':>7} {'max mm':>7}"
+        "| policy | tolerance [rad/s] | substeps median | substeps p95 | unsettled % | tip error median [mm] "
+        "| p95 [mm] | max [mm] |"
     )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for policy in ("heuristic", "random"):
         for tolerance in args.tolerances:
             r = measure(tolerance, args.episodes, policy)
             print(
-                f"{policy:>9} {tolerance:>9.3g} {r['substeps_median']:>12.0f} {r['substeps_p95']:>5.0f} "
-                f"{r['unsettled_percent']:>11.1f} {r['error_median_mm']:>14.4f} {r['error_p95_mm']:>7.3f} "
-                f"{r['error_max_mm']:>7.3f}"
+                f"| {policy} | {tolerance:.3g} | {r['substeps_median']:.0f} | {r['substeps_p95']:.0f} | "
+                f"{r['unsettled_percent']:.1f} | {r['error_median_mm']:.4f} | {r['error_p95_mm']:.3f} | "
+                f"{r['error_max_mm']:.3f} |"
             )
 
 

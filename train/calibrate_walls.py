@@ -10,16 +10,22 @@ settings of :mod:`mjlumen.contact` actually give.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from mjlumen.calibration import probe_wall, tip_deflection
+from train._report import run_with_report
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--stiffness", type=float, nargs="+", default=[200.0, 1000.0, 5000.0])
     parser.add_argument("--links", type=int, nargs="+", default=[2, 6, 10, 14, 17])
+    parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
+    run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
 
+
+def _run(args: argparse.Namespace) -> None:
     tip = tip_deflection()
     print(
         f"tip deflection under {tip.force * 1e3:.2f} mN: measured {tip.measured * 1e3:.4f} mm, "

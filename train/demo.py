@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("runs/demo"))
     parser.add_argument("--steps", type=int, default=60, help="largest number of steps")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--frame", type=Path, help="also write the final frame here (e.g. docs/demo_frame.png)")
     args = parser.parse_args(argv)
 
     env = gym.make(f"mjlumen/Bifurcation-{args.setup}-v0", render_mode="rgb_array")
@@ -91,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
         writer.writerows(rows)
     frame = env.render()
     mediapy.write_image(args.out / "frame.png", frame)
+    if args.frame:
+        args.frame.parent.mkdir(parents=True, exist_ok=True)
+        mediapy.write_image(args.frame, frame)
     outcome = "reached the goal" if info["is_success"] else "did not reach the goal"
     print(
         f"\nthe heuristic {outcome} in {len(rows)} steps ({elapsed:.2f} s); "
