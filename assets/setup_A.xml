@@ -39,14 +39,49 @@
 
   <worldbody>
     <geom name="floor" class="visual" size="1 1 0.01" pos="0 0 -0.004" type="plane" material="floor"/>
-    <geom name="wall_trunk_left_0" class="wall" size="0.002 0.0170066" pos="0.0170066 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_trunk_left_0" class="wall" size="0.002 0.0166854" pos="0.0166854 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="wall_trunk_right_0" class="wall" size="0.002 0.0177569" pos="0.0177569 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="wall_main_outer_0" class="wall" size="0.002 0.0238326" pos="0.0593463 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_0" class="wall" size="0.002 0.0157506" pos="0.0674283 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0229143" pos="0.0514789 0.0202172 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_0" class="wall" size="0.002 0.0157332" pos="0.0656339 0.0127842 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000131944 0.000238555" pos="0.0523934 0.00538214 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000263889 0.000238555" pos="0.0528705 0.00551408 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000395833 0.000238555" pos="0.0533476 0.00564602 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.000527778 0.000238555" pos="0.0538247 0.00577797 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.000659722 0.000238555" pos="0.0543019 0.00590991 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.000791667 0.000238555" pos="0.054779 0.00604186 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.000923611 0.000238555" pos="0.0552561 0.0061738 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.00105556 0.000238555" pos="0.0557332 0.00630575 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.0011875 0.000238555" pos="0.0562103 0.00643769 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.00131944 0.000238555" pos="0.0566874 0.00656964 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.00145139 0.000238555" pos="0.0571645 0.00670158 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_12" class="wall" size="0.00158333 0.000238555" pos="0.0576416 0.00683352 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_13" class="wall" size="0.00171528 0.000238555" pos="0.0581187 0.00696547 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_14" class="wall" size="0.00184722 0.000238555" pos="0.0585958 0.00709741 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_15" class="wall" size="0.00197917 0.000238555" pos="0.059073 0.00722936 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_16" class="wall" size="0.002 0.000238555" pos="0.0595501 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_17" class="wall" size="0.002 0.000238555" pos="0.0600272 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_18" class="wall" size="0.002 0.0114566" pos="0.0717223 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0225931" pos="0.05174 0.0204041 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.000131944 0.000238555" pos="0.0523364 0.00555958 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.000263889 0.000238555" pos="0.0528012 0.00573008 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.000395833 0.000238555" pos="0.0532659 0.00590059 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.000527778 0.000238555" pos="0.0537306 0.00607109 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.000659722 0.000238555" pos="0.0541953 0.00624159 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.000791667 0.000238555" pos="0.0546601 0.00641209 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.000923611 0.000238555" pos="0.0551248 0.00658259 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.00105556 0.000238555" pos="0.0555895 0.00675309 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.0011875 0.000238555" pos="0.0560543 0.0069236 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.00131944 0.000238555" pos="0.056519 0.0070941 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.00145139 0.000238555" pos="0.0569837 0.0072646 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_12" class="wall" size="0.00158333 0.000238555" pos="0.0574484 0.0074351 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_13" class="wall" size="0.00171528 0.000238555" pos="0.0579132 0.0076056 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_14" class="wall" size="0.00184722 0.000238555" pos="0.0583779 0.00777611 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_15" class="wall" size="0.00197917 0.000238555" pos="0.0588426 0.00794661 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_16" class="wall" size="0.002 0.000238555" pos="0.0592427 0.00820745 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_17" class="wall" size="0.002 0.000238555" pos="0.0596306 0.00848523 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_18" class="wall" size="0.002 0.0114393" pos="0.0691251 0.0152842 0" quat="0.707107 0.411685 -0.574905 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.00525019" pos="0.0851789 0 0" quat="0.707107 0.707107 0 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00514226" pos="0.0758934 0.0289156 0" quat="0.707107 -0.574905 -0.411685 0"/>
+    <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.052612 0.00555019 0" type="sphere"/>
     <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="entry_left" class="sheath" size="0.002 0.0020001" pos="-0.002 0.0052501 0" quat="0.707107 0.707107 0 0"/>
     <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
@@ -61,75 +96,57 @@
       <body name="link_0">
         <joint name="hinge_0" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
         <geom name="link_0_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991764 0.991764"/>
-        <site name="link_0_center" class="robot" pos="0.0025 0 0"/>
         <body name="link_1" pos="0.005 0 0">
           <joint name="hinge_1" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
           <geom name="link_1_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991812 0.991812"/>
-          <site name="link_1_center" class="robot" pos="0.0025 0 0"/>
           <body name="link_2" pos="0.005 0 0">
             <joint name="hinge_2" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
             <geom name="link_2_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99193 0.99193"/>
-            <site name="link_2_center" class="robot" pos="0.0025 0 0"/>
             <body name="link_3" pos="0.005 0 0">
               <joint name="hinge_3" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
               <geom name="link_3_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992133 0.992133"/>
-              <site name="link_3_center" class="robot" pos="0.0025 0 0"/>
               <body name="link_4" pos="0.005 0 0">
                 <joint name="hinge_4" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                 <geom name="link_4_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992424 0.992424"/>
-                <site name="link_4_center" class="robot" pos="0.0025 0 0"/>
                 <body name="link_5" pos="0.005 0 0">
                   <joint name="hinge_5" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                   <geom name="link_5_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992795 0.992795"/>
-                  <site name="link_5_center" class="robot" pos="0.0025 0 0"/>
                   <body name="link_6" pos="0.005 0 0">
                     <joint name="hinge_6" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                     <geom name="link_6_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.993229 0.993229"/>
-                    <site name="link_6_center" class="robot" pos="0.0025 0 0"/>
                     <body name="link_7" pos="0.005 0 0">
                       <joint name="hinge_7" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                       <geom name="link_7_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99371 0.99371"/>
-                      <site name="link_7_center" class="robot" pos="0.0025 0 0"/>
                       <body name="link_8" pos="0.005 0 0">
                         <joint name="hinge_8" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                         <geom name="link_8_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994217 0.994217"/>
-                        <site name="link_8_center" class="robot" pos="0.0025 0 0"/>
                         <body name="link_9" pos="0.005 0 0">
                           <joint name="hinge_9" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                           <geom name="link_9_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994735 0.994735"/>
-                          <site name="link_9_center" class="robot" pos="0.0025 0 0"/>
                           <body name="link_10" pos="0.005 0 0">
                             <joint name="hinge_10" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                             <geom name="link_10_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995247 0.995247"/>
-                            <site name="link_10_center" class="robot" pos="0.0025 0 0"/>
                             <body name="link_11" pos="0.005 0 0">
                               <joint name="hinge_11" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                               <geom name="link_11_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995743 0.995743"/>
-                              <site name="link_11_center" class="robot" pos="0.0025 0 0"/>
                               <body name="link_12" pos="0.005 0 0">
                                 <joint name="hinge_12" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                 <geom name="link_12_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996212 0.996212"/>
-                                <site name="link_12_center" class="robot" pos="0.0025 0 0"/>
                                 <body name="link_13" pos="0.005 0 0">
                                   <joint name="hinge_13" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                   <geom name="link_13_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996648 0.996648"/>
-                                  <site name="link_13_center" class="robot" pos="0.0025 0 0"/>
                                   <body name="link_14" pos="0.005 0 0">
                                     <joint name="hinge_14" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                     <geom name="link_14_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997048 0.997048"/>
-                                    <site name="link_14_center" class="robot" pos="0.0025 0 0"/>
                                     <body name="link_15" pos="0.005 0 0">
                                       <joint name="hinge_15" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                       <geom name="link_15_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997409 0.997409"/>
-                                      <site name="link_15_center" class="robot" pos="0.0025 0 0"/>
                                       <body name="link_16" pos="0.005 0 0">
                                         <joint name="hinge_16" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                         <geom name="link_16_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997732 0.997732"/>
-                                        <site name="link_16_center" class="robot" pos="0.0025 0 0"/>
                                         <body name="link_17" pos="0.005 0 0">
                                           <joint name="hinge_17" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                           <geom name="link_17_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.998017 0.998017" material="robot_tip"/>
-                                          <site name="link_17_center" class="robot" pos="0.0025 0 0"/>
                                           <site name="tip" class="robot" pos="0.005 0 0"/>
                                         </body>
                                       </body>
@@ -162,6 +179,6 @@
 
   <actuator>
     <general name="insert" joint="insertion" ctrlrange="0 0.09" ctrllimited="true" forcelimited="true" forcerange="-0.1 0.1" input="pos" biastype="affine" gainprm="100" biasprm="0 -100"/>
-    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.015708 0.015708" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
+    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.0115192 0.0115192" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
   </actuator>
 </mujoco>

@@ -43,7 +43,7 @@
     <geom name="wall_trunk_right_1" class="wall" size="0.002 0.0035795" pos="0.0108404 -0.00740357 0" quat="0.707107 0.0382877 -0.706069 0"/>
     <geom name="wall_trunk_right_2" class="wall" size="0.002 0.0035795" pos="0.0180516 -0.00688179 0" quat="0.707107 0.0637574 -0.704227 0"/>
     <geom name="wall_trunk_right_3" class="wall" size="0.002 0.0035795" pos="0.0252392 -0.00609997 0" quat="0.707107 0.0891439 -0.701465 0"/>
-    <geom name="wall_trunk_right_4" class="wall" size="0.002 0.0035795" pos="0.032394 -0.00505912 0" quat="0.707107 0.114414 -0.697789 0"/>
+    <geom name="wall_trunk_right_4" class="wall" size="0.002 0.00329968" pos="0.0321178 -0.0051044 0" quat="0.707107 0.114414 -0.697789 0"/>
     <geom name="wall_trunk_left_0" class="wall" size="0.002 0.00351404" pos="0.00347578 0.00779535 0" quat="0.707107 0.0133037 -0.706982 0"/>
     <geom name="wall_trunk_left_1" class="wall" size="0.002 0.00351404" pos="0.0104224 0.00805689 0" quat="0.707107 0.0398921 -0.705981 0"/>
     <geom name="wall_trunk_left_2" class="wall" size="0.002 0.00351404" pos="0.0173543 0.00857958 0" quat="0.707107 0.0664241 -0.70398 0"/>
@@ -55,24 +55,59 @@
     <geom name="wall_main_outer_3" class="wall" size="0.002 0.00425288" pos="0.0629185 0.0188233 0" quat="0.707107 0.240842 -0.664827 0"/>
     <geom name="wall_main_outer_4" class="wall" size="0.002 0.00425288" pos="0.0707606 0.021868 0" quat="0.707107 0.270861 -0.653173 0"/>
     <geom name="wall_main_outer_5" class="wall" size="0.002 0.00425288" pos="0.0784561 0.0252665 0" quat="0.707107 0.300318 -0.640164 0"/>
-    <geom name="wall_main_inner_0" class="wall" size="0.002 0.00442473" pos="0.0601448 0.00156856 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.002 0.00442473" pos="0.0686064 0.00444308 0" quat="0.707107 0.242336 -0.664284 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.002 0.00442473" pos="0.0769313 0.00769239 0" quat="0.707107 0.271741 -0.652807 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.002 0.00442473" pos="0.0851028 0.01131 0" quat="0.707107 0.300605 -0.640028 0"/>
-    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00375944" pos="0.0383418 -0.00576675 0" quat="0.707107 -0.264354 -0.655833 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000125842 0.000245818" pos="0.0560648 0.0022483 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000251684 0.000245818" pos="0.0565715 0.00227598 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000377525 0.000245818" pos="0.0570783 0.00230367 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.000503367 0.000245818" pos="0.057585 0.00233135 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.000629209 0.000245818" pos="0.0580917 0.00235903 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.000755051 0.000245818" pos="0.0585984 0.00238671 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.000880892 0.000245818" pos="0.0591052 0.0024144 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.00100673 0.000245818" pos="0.0596119 0.00244208 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.00113258 0.000245818" pos="0.0601186 0.00246976 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.00125842 0.000245818" pos="0.0606254 0.00249744 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.00138426 0.000245818" pos="0.0611321 0.00252512 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_12" class="wall" size="0.0015101 0.000245818" pos="0.0616388 0.00255281 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_13" class="wall" size="0.00163594 0.000245818" pos="0.0621456 0.00258049 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_14" class="wall" size="0.00176178 0.000245818" pos="0.0626523 0.00260817 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_15" class="wall" size="0.00188763 0.000245818" pos="0.063159 0.00263585 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_16" class="wall" size="0.002 0.000245818" pos="0.0636617 0.00267638 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_17" class="wall" size="0.002 0.000245818" pos="0.0641306 0.00282409 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_18" class="wall" size="0.002 0.000214577" pos="0.0646512 0.0030002 0" quat="0.707107 0.242336 -0.664284 0"/>
+    <geom name="wall_main_inner_19" class="wall" size="0.002 0.00421015" pos="0.068808 0.00451662 0" quat="0.707107 0.242336 -0.664284 0"/>
+    <geom name="wall_main_inner_20" class="wall" size="0.002 0.00442473" pos="0.0769313 0.00769239 0" quat="0.707107 0.271741 -0.652807 0"/>
+    <geom name="wall_main_inner_21" class="wall" size="0.002 0.00442473" pos="0.0851028 0.01131 0" quat="0.707107 0.300605 -0.640028 0"/>
+    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00347962" pos="0.0386013 -0.00587136 0" quat="0.707107 -0.264354 -0.655833 0"/>
     <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00375944" pos="0.04548 -0.00843206 0" quat="0.707107 -0.230171 -0.668597 0"/>
     <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00375944" pos="0.0527462 -0.0107256 0" quat="0.707107 -0.195375 -0.67958 0"/>
     <geom name="wall_branch_outer_3" class="wall" size="0.002 0.00375944" pos="0.0601211 -0.0126413 0" quat="0.707107 -0.160058 -0.688753 0"/>
     <geom name="wall_branch_outer_4" class="wall" size="0.002 0.00375944" pos="0.0675849 -0.0141739 0" quat="0.707107 -0.124316 -0.696093 0"/>
     <geom name="wall_branch_outer_5" class="wall" size="0.002 0.00375944" pos="0.0751179 -0.0153196 0" quat="0.707107 -0.0882424 -0.701579 0"/>
     <geom name="wall_branch_outer_6" class="wall" size="0.002 0.00375944" pos="0.0826999 -0.0160751 0" quat="0.707107 -0.051934 -0.705197 0"/>
-    <geom name="wall_branch_inner_0" class="wall" size="0.002 0.0032331" pos="0.0589665 0.00323403 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.002 0.0032331" pos="0.0651524 0.00172081 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.002 0.0032331" pos="0.0714038 0.000506466 0" quat="0.707107 -0.118122 -0.697171 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.002 0.0032331" pos="0.0777063 -0.000406206 0" quat="0.707107 -0.0844986 -0.70204 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.002 0.0032331" pos="0.0840453 -0.00101509 0" quat="0.707107 -0.0506799 -0.705288 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.000127317 0.0002487" pos="0.0560771 0.00207503 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.000254634 0.0002487" pos="0.0565905 0.00206817 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.000381952 0.0002487" pos="0.0571039 0.00206131 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.000509269 0.0002487" pos="0.0576172 0.00205446 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.000636586 0.0002487" pos="0.0581306 0.0020476 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.000763903 0.0002487" pos="0.058644 0.00204074 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.00089122 0.0002487" pos="0.0591574 0.00203389 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.00101854 0.0002487" pos="0.0596708 0.00202703 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.00114585 0.0002487" pos="0.0601842 0.00202017 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.00127317 0.0002487" pos="0.0606976 0.00201331 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.00140049 0.0002487" pos="0.061211 0.00200646 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_12" class="wall" size="0.00152781 0.0002487" pos="0.0617244 0.0019996 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_13" class="wall" size="0.00165512 0.000234367" pos="0.0621494 0.00202632 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_14" class="wall" size="0.00176596 0.000234367" pos="0.062631 0.00203417 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_15" class="wall" size="0.00187679 0.000234367" pos="0.0631125 0.00204202 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_16" class="wall" size="0.00198762 0.000234367" pos="0.0635941 0.00204987 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_17" class="wall" size="0.002 0.000234367" pos="0.0640546 0.00196155 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_18" class="wall" size="0.002 0.000234367" pos="0.0645125 0.00186114 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_19" class="wall" size="0.002 0.0018269" pos="0.0665259 0.00141958 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_20" class="wall" size="0.002 0.0032331" pos="0.0714038 0.000506466 0" quat="0.707107 -0.118122 -0.697171 0"/>
+    <geom name="wall_branch_inner_21" class="wall" size="0.002 0.0032331" pos="0.0777063 -0.000406206 0" quat="0.707107 -0.0844986 -0.70204 0"/>
+    <geom name="wall_branch_inner_22" class="wall" size="0.002 0.0032331" pos="0.0840453 -0.00101509 0" quat="0.707107 -0.0506799 -0.705288 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.0057296" pos="0.0874975 0.0210221 0" quat="0.707107 -0.633159 -0.314816 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00556378" pos="0.0888592 -0.00889451 0" quat="0.707107 0.706302 -0.0337218 0"/>
+    <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.056392 0.00216879 0" type="sphere"/>
     <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="entry_left" class="sheath" size="0.002 0.0022398" pos="-0.002 0.0054898 0" quat="0.707107 0.707107 0 0"/>
     <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
@@ -87,75 +122,57 @@
       <body name="link_0">
         <joint name="hinge_0" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
         <geom name="link_0_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991764 0.991764"/>
-        <site name="link_0_center" class="robot" pos="0.0025 0 0"/>
         <body name="link_1" pos="0.005 0 0">
           <joint name="hinge_1" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
           <geom name="link_1_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991812 0.991812"/>
-          <site name="link_1_center" class="robot" pos="0.0025 0 0"/>
           <body name="link_2" pos="0.005 0 0">
             <joint name="hinge_2" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
             <geom name="link_2_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99193 0.99193"/>
-            <site name="link_2_center" class="robot" pos="0.0025 0 0"/>
             <body name="link_3" pos="0.005 0 0">
               <joint name="hinge_3" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
               <geom name="link_3_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992133 0.992133"/>
-              <site name="link_3_center" class="robot" pos="0.0025 0 0"/>
               <body name="link_4" pos="0.005 0 0">
                 <joint name="hinge_4" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                 <geom name="link_4_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992424 0.992424"/>
-                <site name="link_4_center" class="robot" pos="0.0025 0 0"/>
                 <body name="link_5" pos="0.005 0 0">
                   <joint name="hinge_5" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                   <geom name="link_5_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992795 0.992795"/>
-                  <site name="link_5_center" class="robot" pos="0.0025 0 0"/>
                   <body name="link_6" pos="0.005 0 0">
                     <joint name="hinge_6" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                     <geom name="link_6_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.993229 0.993229"/>
-                    <site name="link_6_center" class="robot" pos="0.0025 0 0"/>
                     <body name="link_7" pos="0.005 0 0">
                       <joint name="hinge_7" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                       <geom name="link_7_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99371 0.99371"/>
-                      <site name="link_7_center" class="robot" pos="0.0025 0 0"/>
                       <body name="link_8" pos="0.005 0 0">
                         <joint name="hinge_8" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                         <geom name="link_8_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994217 0.994217"/>
-                        <site name="link_8_center" class="robot" pos="0.0025 0 0"/>
                         <body name="link_9" pos="0.005 0 0">
                           <joint name="hinge_9" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                           <geom name="link_9_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994735 0.994735"/>
-                          <site name="link_9_center" class="robot" pos="0.0025 0 0"/>
                           <body name="link_10" pos="0.005 0 0">
                             <joint name="hinge_10" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                             <geom name="link_10_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995247 0.995247"/>
-                            <site name="link_10_center" class="robot" pos="0.0025 0 0"/>
                             <body name="link_11" pos="0.005 0 0">
                               <joint name="hinge_11" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                               <geom name="link_11_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995743 0.995743"/>
-                              <site name="link_11_center" class="robot" pos="0.0025 0 0"/>
                               <body name="link_12" pos="0.005 0 0">
                                 <joint name="hinge_12" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                 <geom name="link_12_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996212 0.996212"/>
-                                <site name="link_12_center" class="robot" pos="0.0025 0 0"/>
                                 <body name="link_13" pos="0.005 0 0">
                                   <joint name="hinge_13" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                   <geom name="link_13_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996648 0.996648"/>
-                                  <site name="link_13_center" class="robot" pos="0.0025 0 0"/>
                                   <body name="link_14" pos="0.005 0 0">
                                     <joint name="hinge_14" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                     <geom name="link_14_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997048 0.997048"/>
-                                    <site name="link_14_center" class="robot" pos="0.0025 0 0"/>
                                     <body name="link_15" pos="0.005 0 0">
                                       <joint name="hinge_15" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                       <geom name="link_15_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997409 0.997409"/>
-                                      <site name="link_15_center" class="robot" pos="0.0025 0 0"/>
                                       <body name="link_16" pos="0.005 0 0">
                                         <joint name="hinge_16" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                         <geom name="link_16_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997732 0.997732"/>
-                                        <site name="link_16_center" class="robot" pos="0.0025 0 0"/>
                                         <body name="link_17" pos="0.005 0 0">
                                           <joint name="hinge_17" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                           <geom name="link_17_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.998017 0.998017" material="robot_tip"/>
-                                          <site name="link_17_center" class="robot" pos="0.0025 0 0"/>
                                           <site name="tip" class="robot" pos="0.005 0 0"/>
                                         </body>
                                       </body>
@@ -188,6 +205,6 @@
 
   <actuator>
     <general name="insert" joint="insertion" ctrlrange="0 0.09" ctrllimited="true" forcelimited="true" forcerange="-0.1 0.1" input="pos" biastype="affine" gainprm="100" biasprm="0 -100"/>
-    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.015708 0.015708" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
+    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.0115192 0.0115192" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
   </actuator>
 </mujoco>

@@ -39,58 +39,95 @@
 
   <worldbody>
     <geom name="floor" class="visual" size="1 1 0.01" pos="0 0 -0.004" type="plane" material="floor"/>
-    <geom name="wall_trunk_right_0" class="wall" size="0.002 0.00296835" pos="0.00301721 -0.00753552 0" quat="0.707107 0.0175965 -0.706888 0"/>
-    <geom name="wall_trunk_right_1" class="wall" size="0.002 0.00296835" pos="0.00904414 -0.00723528 0" quat="0.707107 0.052746 -0.705137 0"/>
-    <geom name="wall_trunk_right_2" class="wall" size="0.002 0.00296835" pos="0.0150487 -0.00663553 0" quat="0.707107 0.0877648 -0.701639 0"/>
-    <geom name="wall_trunk_right_3" class="wall" size="0.002 0.00296835" pos="0.0210159 -0.00573778 0" quat="0.707107 0.122566 -0.696403 0"/>
-    <geom name="wall_trunk_right_4" class="wall" size="0.002 0.00296835" pos="0.0269311 -0.00454423 0" quat="0.707107 0.157064 -0.689442 0"/>
-    <geom name="wall_trunk_left_0" class="wall" size="0.002 0.00288074" pos="0.0028264 0.00768609 0" quat="0.707107 0.0188503 -0.706855 0"/>
-    <geom name="wall_trunk_left_1" class="wall" size="0.002 0.00288074" pos="0.00847116 0.00798737 0" quat="0.707107 0.0564972 -0.704846 0"/>
-    <geom name="wall_trunk_left_2" class="wall" size="0.002 0.00288074" pos="0.0140918 0.00858908 0" quat="0.707107 0.0939835 -0.700833 0"/>
-    <geom name="wall_trunk_left_3" class="wall" size="0.002 0.00288074" pos="0.0196725 0.0094895 0" quat="0.707107 0.131203 -0.694828 0"/>
-    <geom name="wall_trunk_left_4" class="wall" size="0.002 0.00288074" pos="0.0251972 0.0106861 0" quat="0.707107 0.168049 -0.686848 0"/>
-    <geom name="wall_main_outer_0" class="wall" size="0.002 0.00324278" pos="0.0309873 0.0122885 0" quat="0.707107 0.206685 -0.676226 0"/>
-    <geom name="wall_main_outer_1" class="wall" size="0.002 0.00324278" pos="0.0370134 0.01433 0" quat="0.707107 0.24688 -0.662609 0"/>
-    <geom name="wall_main_outer_2" class="wall" size="0.002 0.00324278" pos="0.0429063 0.0167294 0" quat="0.707107 0.286185 -0.646605 0"/>
-    <geom name="wall_main_outer_3" class="wall" size="0.002 0.00324278" pos="0.0486446 0.019478 0" quat="0.707107 0.32446 -0.628272 0"/>
-    <geom name="wall_main_outer_4" class="wall" size="0.002 0.00324278" pos="0.0542077 0.0225658 0" quat="0.707107 0.361566 -0.607676 0"/>
-    <geom name="wall_main_outer_5" class="wall" size="0.002 0.00324278" pos="0.0595756 0.0259818 0" quat="0.707107 0.397369 -0.584891 0"/>
-    <geom name="wall_main_outer_6" class="wall" size="0.002 0.00324278" pos="0.0647288 0.0297137 0" quat="0.707107 0.431741 -0.56 0"/>
-    <geom name="wall_main_inner_0" class="wall" size="0.002 0.00295493" pos="0.0488038 0.0026827 0" quat="0.707107 0.284626 -0.647293 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.002 0.00295493" pos="0.0542413 0.00523619 0" quat="0.707107 0.316338 -0.632401 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.002 0.00295493" pos="0.0595455 0.00805587 0" quat="0.707107 0.347272 -0.615956 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.002 0.00295493" pos="0.0647036 0.0111348 0" quat="0.707107 0.377354 -0.598 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.002 0.00295493" pos="0.0697029 0.0144654 0" quat="0.707107 0.40651 -0.578575 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.002 0.00295493" pos="0.074531 0.0180396 0" quat="0.707107 0.434668 -0.557731 0"/>
-    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00211262" pos="0.0303509 -0.0046776 0" quat="0.707107 -0.322066 -0.629502 0"/>
-    <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00211262" pos="0.0343372 -0.00651191 0" quat="0.707107 -0.268594 -0.654108 0"/>
-    <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00211262" pos="0.0384622 -0.00800832 0" quat="0.707107 -0.213261 -0.674181 0"/>
-    <geom name="wall_branch_outer_3" class="wall" size="0.002 0.00211262" pos="0.0426974 -0.00915646 0" quat="0.707107 -0.15645 -0.689582 0"/>
-    <geom name="wall_branch_outer_4" class="wall" size="0.002 0.00211262" pos="0.0470134 -0.00994838 0" quat="0.707107 -0.0985543 -0.700205 0"/>
-    <geom name="wall_branch_outer_5" class="wall" size="0.002 0.00211262" pos="0.0513804 -0.0103786 0" quat="0.707107 -0.0399761 -0.705976 0"/>
-    <geom name="wall_branch_outer_6" class="wall" size="0.002 0.00211262" pos="0.0557679 -0.0104441 0" quat="0.707107 0.0188791 -0.706855 0"/>
-    <geom name="wall_branch_outer_7" class="wall" size="0.002 0.00211262" pos="0.0601458 -0.0101445 0" quat="0.707107 0.0776034 -0.702835 0"/>
-    <geom name="wall_branch_outer_8" class="wall" size="0.002 0.00211262" pos="0.0644835 -0.00948178 0" quat="0.707107 0.13579 -0.693946 0"/>
-    <geom name="wall_branch_outer_9" class="wall" size="0.002 0.00211262" pos="0.0687511 -0.0084606 0" quat="0.707107 0.193036 -0.680248 0"/>
-    <geom name="wall_branch_outer_10" class="wall" size="0.002 0.00211262" pos="0.0729189 -0.00708803 0" quat="0.707107 0.248944 -0.661836 0"/>
-    <geom name="wall_branch_outer_11" class="wall" size="0.002 0.00211262" pos="0.0769582 -0.00537356 0" quat="0.707107 0.303127 -0.638838 0"/>
-    <geom name="wall_branch_inner_0" class="wall" size="0.002 0.00178179" pos="0.0474119 0.00496382 0" quat="0.707107 -0.129543 -0.695139 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.002 0.00178179" pos="0.0507607 0.0044931 0" quat="0.707107 -0.0671118 -0.703915 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.002 0.00178179" pos="0.0541381 0.00432254 0" quat="0.707107 -0.00414718 -0.707095 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.002 0.00178179" pos="0.0575172 0.00445348 0" quat="0.707107 0.0588504 -0.704654 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.002 0.00178179" pos="0.0608713 0.00488488 0" quat="0.707107 0.12138 -0.696611 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.002 0.00178179" pos="0.0641737 0.00561331 0" quat="0.707107 0.182945 -0.683031 0"/>
-    <geom name="wall_branch_inner_6" class="wall" size="0.002 0.00178179" pos="0.067398 0.006633 0" quat="0.707107 0.243056 -0.664021 0"/>
-    <geom name="wall_branch_inner_7" class="wall" size="0.002 0.00178179" pos="0.0705187 0.00793581 0" quat="0.707107 0.301234 -0.639733 0"/>
-    <geom name="wall_main_cap_0" class="wall" size="0.002 0.00561001" pos="0.0736218 0.0270398 0" quat="0.707107 -0.546791 -0.448352 0"/>
-    <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00539452" pos="0.0772658 0.00304405 0" quat="0.707107 0.625668 0.329454 0"/>
+    <geom name="wall_trunk_right_0" class="wall" size="0.002 0.00269643" pos="0.00275936 -0.00698853 0" quat="0.707107 0.0227411 -0.706741 0"/>
+    <geom name="wall_trunk_right_1" class="wall" size="0.002 0.00269643" pos="0.00826665 -0.00663374 0" quat="0.707107 0.0681293 -0.703817 0"/>
+    <geom name="wall_trunk_right_2" class="wall" size="0.002 0.00269643" pos="0.0137397 -0.00592563 0" quat="0.707107 0.113236 -0.697981 0"/>
+    <geom name="wall_trunk_right_3" class="wall" size="0.002 0.00269643" pos="0.019156 -0.00486713 0" quat="0.707107 0.157873 -0.689258 0"/>
+    <geom name="wall_trunk_right_4" class="wall" size="0.002 0.00269643" pos="0.024493 -0.00346262 0" quat="0.707107 0.201858 -0.677682 0"/>
+    <geom name="wall_trunk_right_5" class="wall" size="0.002 0.00269643" pos="0.0297287 -0.00171791 0" quat="0.707107 0.245007 -0.663303 0"/>
+    <geom name="wall_trunk_right_6" class="wall" size="0.002 0.00244059" pos="0.0346075 0.000255901 0" quat="0.707107 0.287143 -0.64618 0"/>
+    <geom name="wall_trunk_left_0" class="wall" size="0.002 0.00238982" pos="0.0023237 0.00715274 0" quat="0.707107 0.0229321 -0.706735 0"/>
+    <geom name="wall_trunk_left_1" class="wall" size="0.002 0.00238982" pos="0.00696133 0.00745402 0" quat="0.707107 0.0686999 -0.703762 0"/>
+    <geom name="wall_trunk_left_2" class="wall" size="0.002 0.00238982" pos="0.0115697 0.00805531 0" quat="0.707107 0.114179 -0.697828 0"/>
+    <geom name="wall_trunk_left_3" class="wall" size="0.002 0.00238982" pos="0.0161293 0.00895409 0" quat="0.707107 0.159177 -0.688958 0"/>
+    <geom name="wall_trunk_left_4" class="wall" size="0.002 0.00238982" pos="0.0206212 0.0101466 0" quat="0.707107 0.203506 -0.677189 0"/>
+    <geom name="wall_trunk_left_5" class="wall" size="0.002 0.00238982" pos="0.0250262 0.0116277 0" quat="0.707107 0.246978 -0.662572 0"/>
+    <geom name="wall_trunk_left_6" class="wall" size="0.002 0.00238982" pos="0.029326 0.0133914 0" quat="0.707107 0.289412 -0.645167 0"/>
+    <geom name="wall_main_outer_0" class="wall" size="0.002 0.00266172" pos="0.0337316 0.0155624 0" quat="0.707107 0.332933 -0.623823 0"/>
+    <geom name="wall_main_outer_1" class="wall" size="0.002 0.00266172" pos="0.0382065 0.0181625 0" quat="0.707107 0.377101 -0.598159 0"/>
+    <geom name="wall_main_outer_2" class="wall" size="0.002 0.00266172" pos="0.042482 0.021079 0" quat="0.707107 0.419301 -0.569374 0"/>
+    <geom name="wall_main_outer_3" class="wall" size="0.002 0.00266172" pos="0.0465358 0.0242964 0" quat="0.707107 0.459312 -0.537617 0"/>
+    <geom name="wall_main_outer_4" class="wall" size="0.002 0.00266172" pos="0.0503468 0.0277982 0" quat="0.707107 0.496927 -0.503054 0"/>
+    <geom name="wall_main_outer_5" class="wall" size="0.002 0.00266172" pos="0.053895 0.031566 0" quat="0.707107 0.531948 -0.465866 0"/>
+    <geom name="wall_main_outer_6" class="wall" size="0.002 0.00266172" pos="0.0571619 0.03558 0" quat="0.707107 0.564193 -0.426247 0"/>
+    <geom name="wall_main_outer_7" class="wall" size="0.002 0.00266172" pos="0.0601305 0.0398195 0" quat="0.707107 0.593493 -0.384403 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000123745 0.000245569" pos="0.0510897 0.0121575 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.00024749 0.000245569" pos="0.0515498 0.0123691 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000371235 0.000245569" pos="0.05201 0.0125806 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.00049498 0.000245569" pos="0.0524702 0.0127922 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.000618725 0.000245569" pos="0.0529304 0.0130037 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.00074247 0.000245569" pos="0.0533906 0.0132153 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.000866215 0.000245569" pos="0.0538508 0.0134268 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.00098996 0.000245569" pos="0.054311 0.0136384 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.00111371 0.000245569" pos="0.0547712 0.0138499 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.00123745 0.000245569" pos="0.0552314 0.0140615 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.00135712 0.000223541" pos="0.0557288 0.0143303 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_12" class="wall" size="0.00146863 0.000223541" pos="0.0561337 0.0145503 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_13" class="wall" size="0.00158013 0.000223541" pos="0.0565385 0.0147703 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_14" class="wall" size="0.00169164 0.000223541" pos="0.0569434 0.0149903 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_15" class="wall" size="0.00180315 0.000223541" pos="0.0573483 0.0152103 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_16" class="wall" size="0.00191466 0.000223541" pos="0.0577531 0.0154303 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_17" class="wall" size="0.002 0.000223541" pos="0.0581403 0.0156695 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_18" class="wall" size="0.002 0.000223541" pos="0.0584698 0.0159717 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_19" class="wall" size="0.002 0.000223541" pos="0.0587993 0.0162739 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_20" class="wall" size="0.002 0.000689388" pos="0.0594722 0.0168909 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_21" class="wall" size="0.002 0.00270125" pos="0.0619415 0.0193971 0" quat="0.707107 0.510489 -0.489286 0"/>
+    <geom name="wall_main_inner_22" class="wall" size="0.002 0.00270125" pos="0.0656365 0.0235096 0" quat="0.707107 0.540941 -0.455393 0"/>
+    <geom name="wall_main_inner_23" class="wall" size="0.002 0.00270125" pos="0.0690589 0.0278515 0" quat="0.707107 0.569147 -0.419609 0"/>
+    <geom name="wall_main_inner_24" class="wall" size="0.002 0.00270125" pos="0.0721946 0.0324048 0" quat="0.707107 0.59499 -0.382083 0"/>
+    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0022881" pos="0.0391181 0.00105783 0" quat="0.707107 -0.0584554 -0.704686 0"/>
+    <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00254394" pos="0.0440809 0.000828198 0" quat="0.707107 -0.0093972 -0.707044 0"/>
+    <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00254394" pos="0.0493034 0.000940219 0" quat="0.707107 0.0397063 -0.705991 0"/>
+    <geom name="wall_branch_outer_3" class="wall" size="0.002 0.00254394" pos="0.0545055 0.0014145 0" quat="0.707107 0.0886183 -0.701532 0"/>
+    <geom name="wall_branch_outer_4" class="wall" size="0.002 0.00254394" pos="0.0596622 0.00224876 0" quat="0.707107 0.137103 -0.693688 0"/>
+    <geom name="wall_branch_outer_5" class="wall" size="0.002 0.00254394" pos="0.0647485 0.00343896 0" quat="0.707107 0.184926 -0.682497 0"/>
+    <geom name="wall_branch_outer_6" class="wall" size="0.002 0.00254394" pos="0.06974 0.00497937 0" quat="0.707107 0.231856 -0.668014 0"/>
+    <geom name="wall_branch_outer_7" class="wall" size="0.002 0.00254394" pos="0.0746124 0.00686256 0" quat="0.707107 0.277669 -0.650308 0"/>
+    <geom name="wall_branch_outer_8" class="wall" size="0.002 0.00254394" pos="0.0793424 0.00907943 0" quat="0.707107 0.322141 -0.629464 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.00011489 0.000227996" pos="0.0511038 0.011987 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.00022978 0.000227996" pos="0.051543 0.0121551 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.00034467 0.000227996" pos="0.0519821 0.0123231 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.00045956 0.000227996" pos="0.0524213 0.0124911 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.000574451 0.000227996" pos="0.0528605 0.0126592 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.000689341 0.000227996" pos="0.0532997 0.0128272 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.000804231 0.000227996" pos="0.0537389 0.0129952 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.000919121 0.000227996" pos="0.0541781 0.0131633 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.00103401 0.000227996" pos="0.0546173 0.0133313 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.0011489 0.000227996" pos="0.0549737 0.0135028 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.00125052 0.000227996" pos="0.0554024 0.0136884 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_12" class="wall" size="0.00135214 0.000227996" pos="0.0558312 0.0138741 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_13" class="wall" size="0.00145377 0.000227996" pos="0.0562599 0.0140597 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_14" class="wall" size="0.00155578 0.000227996" pos="0.0566885 0.0142457 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_15" class="wall" size="0.00166815 0.000227996" pos="0.0571152 0.0144419 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_16" class="wall" size="0.00178188 0.000227996" pos="0.0575416 0.0146394 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_17" class="wall" size="0.0018956 0.000227996" pos="0.0579681 0.014837 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_18" class="wall" size="0.002 0.000227996" pos="0.0583963 0.0150253 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_19" class="wall" size="0.002 0.000227996" pos="0.0588441 0.0151111 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_20" class="wall" size="0.002 0.000153196" pos="0.0590782 0.0151619 0" quat="0.707107 0.181857 -0.683321 0"/>
+    <geom name="wall_branch_inner_21" class="wall" size="0.002 0.00212676" pos="0.0612814 0.0157483 0" quat="0.707107 0.181857 -0.683321 0"/>
+    <geom name="wall_branch_inner_22" class="wall" size="0.002 0.00227996" pos="0.0653576 0.0169947 0" quat="0.707107 0.229711 -0.668755 0"/>
+    <geom name="wall_branch_inner_23" class="wall" size="0.002 0.00227996" pos="0.0694803 0.018576 0" quat="0.707107 0.276416 -0.650841 0"/>
+    <geom name="wall_branch_inner_24" class="wall" size="0.002 0.00227996" pos="0.073481 0.0204448 0" quat="0.707107 0.321737 -0.629671 0"/>
+    <geom name="wall_main_cap_0" class="wall" size="0.002 0.00507629" pos="0.0686397 0.0400792 0" quat="0.707107 -0.362715 -0.606991 0"/>
+    <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00439579" pos="0.0803062 0.0168324 0" quat="0.707107 0.617897 0.343808 0"/>
+    <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.0514404 0.0122135 0" type="sphere"/>
     <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="entry_left" class="sheath" size="0.002 0.00218" pos="-0.002 0.00543 0" quat="0.707107 0.707107 0 0"/>
+    <geom name="entry_left" class="sheath" size="0.002 0.00191314" pos="-0.002 0.00516314 0" quat="0.707107 0.707107 0 0"/>
     <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="entry_right" class="sheath" size="0.002 0.00218" pos="-0.002 -0.00543 0" quat="0.707107 -0.707107 0 0"/>
-    <site name="goal" class="visual" size="0.0019635" pos="0.0547688 -0.00311053 0" material="goal"/>
-    <camera name="top" projection="orthographic" pos="0.0315048 0.0108043 1" fovy="0.104171"/>
-    <camera name="oblique" quat="0.956286 0.292434 0 0" pos="0.0315048 -0.0704488 0.108337"/>
+    <geom name="entry_right" class="sheath" size="0.002 0.00191314" pos="-0.002 -0.00516314 0" quat="0.707107 -0.707107 0 0"/>
+    <site name="goal" class="visual" size="0.0017767" pos="0.0594943 0.00869878 0" material="goal"/>
+    <camera name="top" projection="orthographic" pos="0.0328479 0.017945 1" fovy="0.107179"/>
+    <camera name="oblique" quat="0.956286 0.292434 0 0" pos="0.0328479 -0.0656549 0.111467"/>
     <light name="top" castshadow="false" pos="0 0 1" diffuse="0.3 0.3 0.3" type="directional"/>
     <body name="carriage" pos="-0.09 0 0">
       <joint name="insertion" type="slide" range="0 0.09" armature="0.00025" damping="0.5" axis="1 0 0" limited="true"/>
@@ -98,75 +135,57 @@
       <body name="link_0">
         <joint name="hinge_0" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
         <geom name="link_0_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991764 0.991764"/>
-        <site name="link_0_center" class="robot" pos="0.0025 0 0"/>
         <body name="link_1" pos="0.005 0 0">
           <joint name="hinge_1" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
           <geom name="link_1_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991812 0.991812"/>
-          <site name="link_1_center" class="robot" pos="0.0025 0 0"/>
           <body name="link_2" pos="0.005 0 0">
             <joint name="hinge_2" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
             <geom name="link_2_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99193 0.99193"/>
-            <site name="link_2_center" class="robot" pos="0.0025 0 0"/>
             <body name="link_3" pos="0.005 0 0">
               <joint name="hinge_3" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
               <geom name="link_3_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992133 0.992133"/>
-              <site name="link_3_center" class="robot" pos="0.0025 0 0"/>
               <body name="link_4" pos="0.005 0 0">
                 <joint name="hinge_4" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                 <geom name="link_4_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992424 0.992424"/>
-                <site name="link_4_center" class="robot" pos="0.0025 0 0"/>
                 <body name="link_5" pos="0.005 0 0">
                   <joint name="hinge_5" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                   <geom name="link_5_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992795 0.992795"/>
-                  <site name="link_5_center" class="robot" pos="0.0025 0 0"/>
                   <body name="link_6" pos="0.005 0 0">
                     <joint name="hinge_6" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                     <geom name="link_6_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.993229 0.993229"/>
-                    <site name="link_6_center" class="robot" pos="0.0025 0 0"/>
                     <body name="link_7" pos="0.005 0 0">
                       <joint name="hinge_7" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                       <geom name="link_7_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99371 0.99371"/>
-                      <site name="link_7_center" class="robot" pos="0.0025 0 0"/>
                       <body name="link_8" pos="0.005 0 0">
                         <joint name="hinge_8" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                         <geom name="link_8_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994217 0.994217"/>
-                        <site name="link_8_center" class="robot" pos="0.0025 0 0"/>
                         <body name="link_9" pos="0.005 0 0">
                           <joint name="hinge_9" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                           <geom name="link_9_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994735 0.994735"/>
-                          <site name="link_9_center" class="robot" pos="0.0025 0 0"/>
                           <body name="link_10" pos="0.005 0 0">
                             <joint name="hinge_10" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                             <geom name="link_10_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995247 0.995247"/>
-                            <site name="link_10_center" class="robot" pos="0.0025 0 0"/>
                             <body name="link_11" pos="0.005 0 0">
                               <joint name="hinge_11" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                               <geom name="link_11_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995743 0.995743"/>
-                              <site name="link_11_center" class="robot" pos="0.0025 0 0"/>
                               <body name="link_12" pos="0.005 0 0">
                                 <joint name="hinge_12" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                 <geom name="link_12_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996212 0.996212"/>
-                                <site name="link_12_center" class="robot" pos="0.0025 0 0"/>
                                 <body name="link_13" pos="0.005 0 0">
                                   <joint name="hinge_13" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                   <geom name="link_13_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996648 0.996648"/>
-                                  <site name="link_13_center" class="robot" pos="0.0025 0 0"/>
                                   <body name="link_14" pos="0.005 0 0">
                                     <joint name="hinge_14" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                     <geom name="link_14_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997048 0.997048"/>
-                                    <site name="link_14_center" class="robot" pos="0.0025 0 0"/>
                                     <body name="link_15" pos="0.005 0 0">
                                       <joint name="hinge_15" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                       <geom name="link_15_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997409 0.997409"/>
-                                      <site name="link_15_center" class="robot" pos="0.0025 0 0"/>
                                       <body name="link_16" pos="0.005 0 0">
                                         <joint name="hinge_16" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                         <geom name="link_16_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997732 0.997732"/>
-                                        <site name="link_16_center" class="robot" pos="0.0025 0 0"/>
                                         <body name="link_17" pos="0.005 0 0">
                                           <joint name="hinge_17" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                           <geom name="link_17_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.998017 0.998017" material="robot_tip"/>
-                                          <site name="link_17_center" class="robot" pos="0.0025 0 0"/>
                                           <site name="tip" class="robot" pos="0.005 0 0"/>
                                         </body>
                                       </body>
@@ -199,6 +218,6 @@
 
   <actuator>
     <general name="insert" joint="insertion" ctrlrange="0 0.09" ctrllimited="true" forcelimited="true" forcerange="-0.1 0.1" input="pos" biastype="affine" gainprm="100" biasprm="0 -100"/>
-    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.015708 0.015708" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
+    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.0115192 0.0115192" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
   </actuator>
 </mujoco>

@@ -42,7 +42,7 @@
     <geom name="wall_trunk_left_0" class="wall" size="0.002 0.00246316" pos="0.00251327 0.00724125 0" quat="0.707107 -0.0179998 -0.706878 0"/>
     <geom name="wall_trunk_left_1" class="wall" size="0.002 0.00246316" pos="0.0075333 0.00698543 0" quat="0.707107 -0.0539526 -0.705045 0"/>
     <geom name="wall_trunk_left_2" class="wall" size="0.002 0.00246316" pos="0.0125338 0.00647444 0" quat="0.707107 -0.0897657 -0.701386 0"/>
-    <geom name="wall_trunk_left_3" class="wall" size="0.002 0.00246316" pos="0.0175018 0.00570962 0" quat="0.707107 -0.125346 -0.695908 0"/>
+    <geom name="wall_trunk_left_3" class="wall" size="0.002 0.00188243" pos="0.0169303 0.00581257 0" quat="0.707107 -0.125346 -0.695908 0"/>
     <geom name="wall_trunk_right_0" class="wall" size="0.002 0.00240186" pos="0.00234517 -0.00737078 0" quat="0.707107 -0.0197132 -0.706832 0"/>
     <geom name="wall_trunk_right_1" class="wall" size="0.002 0.00240186" pos="0.00702821 -0.0076322 0" quat="0.707107 -0.0590782 -0.704634 0"/>
     <geom name="wall_trunk_right_2" class="wall" size="0.002 0.00240186" pos="0.0116894 -0.00815422 0" quat="0.707107 -0.0982596 -0.700246 0"/>
@@ -54,26 +54,47 @@
     <geom name="wall_main_outer_4" class="wall" size="0.002 0.00262896" pos="0.0401589 -0.0175505 0" quat="0.707107 -0.337597 -0.621312 0"/>
     <geom name="wall_main_outer_5" class="wall" size="0.002 0.00262896" pos="0.0445925 -0.0201378 0" quat="0.707107 -0.374868 -0.599561 0"/>
     <geom name="wall_main_outer_6" class="wall" size="0.002 0.00262896" pos="0.0488601 -0.0229908 0" quat="0.707107 -0.410744 -0.575577 0"/>
-    <geom name="wall_main_inner_0" class="wall" size="0.002 0.00280574" pos="0.0321145 0.00189447 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.002 0.00280574" pos="0.0374719 -0.000124093 0" quat="0.707107 -0.268395 -0.65419 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.002 0.00280574" pos="0.0427033 -0.00244982 0" quat="0.707107 -0.305865 -0.637532 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.002 0.00280574" pos="0.0477911 -0.0050749 0" quat="0.707107 -0.342307 -0.618729 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.002 0.00280574" pos="0.0527182 -0.00799048 0" quat="0.707107 -0.377597 -0.597846 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.002 0.00280574" pos="0.057468 -0.0111868 0" quat="0.707107 -0.411618 -0.574953 0"/>
-    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00280024" pos="0.0198346 0.00673571 0" quat="0.707107 0.542305 -0.453767 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000215909 0.000239501" pos="0.0295604 0.000886397 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000431818 0.000239501" pos="0.0300836 0.000934743 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000647727 0.000239501" pos="0.0306068 0.00098309 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.000863636 0.000239501" pos="0.03113 0.00103144 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.00107955 0.000239501" pos="0.0316531 0.00107978 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.00129545 0.000239501" pos="0.0321763 0.00112813 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.00151136 0.000239501" pos="0.0326995 0.00117648 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.00172727 0.000239501" pos="0.0332227 0.00122482 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.00194318 0.000239501" pos="0.0337459 0.00127317 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.002 0.000239501" pos="0.0342173 0.00117108 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.002 0.000171226" pos="0.0346057 0.00103747 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_12" class="wall" size="0.002 0.00280574" pos="0.0374719 -0.000124093 0" quat="0.707107 -0.268395 -0.65419 0"/>
+    <geom name="wall_main_inner_13" class="wall" size="0.002 0.00280574" pos="0.0427033 -0.00244982 0" quat="0.707107 -0.305865 -0.637532 0"/>
+    <geom name="wall_main_inner_14" class="wall" size="0.002 0.00280574" pos="0.0477911 -0.0050749 0" quat="0.707107 -0.342307 -0.618729 0"/>
+    <geom name="wall_main_inner_15" class="wall" size="0.002 0.00280574" pos="0.0527182 -0.00799048 0" quat="0.707107 -0.377597 -0.597846 0"/>
+    <geom name="wall_main_inner_16" class="wall" size="0.002 0.00280574" pos="0.057468 -0.0111868 0" quat="0.707107 -0.411618 -0.574953 0"/>
+    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00221951" pos="0.0202072 0.0071811 0" quat="0.707107 0.542305 -0.453767 0"/>
     <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00280024" pos="0.0231934 0.0110409 0" quat="0.707107 0.572046 -0.415648 0"/>
     <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00280024" pos="0.0262503 0.0155655 0" quat="0.707107 0.599113 -0.375585 0"/>
     <geom name="wall_branch_outer_3" class="wall" size="0.002 0.00280024" pos="0.0289908 0.0202885 0" quat="0.707107 0.623378 -0.333766 0"/>
     <geom name="wall_branch_outer_4" class="wall" size="0.002 0.00280024" pos="0.0314021 0.0251877 0" quat="0.707107 0.644729 -0.290387 0"/>
     <geom name="wall_branch_outer_5" class="wall" size="0.002 0.00280024" pos="0.033473 0.0302402 0" quat="0.707107 0.663066 -0.24565 0"/>
-    <geom name="wall_branch_inner_0" class="wall" size="0.002 0.00272785" pos="0.0320559 0.00186985 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.002 0.00272785" pos="0.0353041 0.0063994 0" quat="0.707107 0.586792 -0.394557 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.002 0.00272785" pos="0.0382733 0.0111165 0" quat="0.707107 0.609503 -0.358477 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.002 0.00272785" pos="0.0409529 0.0160039 0" quat="0.707107 0.629999 -0.321094 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.002 0.00272785" pos="0.0433331 0.0210439 0" quat="0.707107 0.648204 -0.282544 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.002 0.00272785" pos="0.0454052 0.0262183 0" quat="0.707107 0.664054 -0.242967 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.000215909 0.000239501" pos="0.0294184 0.00135591 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.000431818 0.000239501" pos="0.0298808 0.00160553 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.000647727 0.000239501" pos="0.0303431 0.00185514 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.000863636 0.000239501" pos="0.0308054 0.00210476 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.00107955 0.000239501" pos="0.0312678 0.00235438 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.00129545 0.000239501" pos="0.0317301 0.00260399 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.00151136 0.000239501" pos="0.0321924 0.00285361 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.00172727 0.000239501" pos="0.0326548 0.00310322 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.00194318 0.000239501" pos="0.0331171 0.00335284 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.002 0.000239501" pos="0.033453 0.00369902 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.002 9.33347e-05" pos="0.033655 0.00396353 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_12" class="wall" size="0.002 0.00272785" pos="0.0353041 0.0063994 0" quat="0.707107 0.586792 -0.394557 0"/>
+    <geom name="wall_branch_inner_13" class="wall" size="0.002 0.00272785" pos="0.0382733 0.0111165 0" quat="0.707107 0.609503 -0.358477 0"/>
+    <geom name="wall_branch_inner_14" class="wall" size="0.002 0.00272785" pos="0.0409529 0.0160039 0" quat="0.707107 0.629999 -0.321094 0"/>
+    <geom name="wall_branch_inner_15" class="wall" size="0.002 0.00272785" pos="0.0433331 0.0210439 0" quat="0.707107 0.648204 -0.282544 0"/>
+    <geom name="wall_branch_inner_16" class="wall" size="0.002 0.00272785" pos="0.0454052 0.0262183 0" quat="0.707107 0.664054 -0.242967 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.0053046" pos="0.0569653 -0.019879 0" quat="0.707107 0.562776 -0.428116 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00429012" pos="0.0410231 0.0327173 0" quat="0.707107 -0.222837 -0.671076 0"/>
+    <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.0293016 0.00106436 0" type="sphere"/>
     <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="entry_left" class="sheath" size="0.002 0.0020273" pos="-0.002 0.0052773 0" quat="0.707107 0.707107 0 0"/>
     <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
@@ -88,75 +109,57 @@
       <body name="link_0">
         <joint name="hinge_0" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
         <geom name="link_0_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991764 0.991764"/>
-        <site name="link_0_center" class="robot" pos="0.0025 0 0"/>
         <body name="link_1" pos="0.005 0 0">
           <joint name="hinge_1" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
           <geom name="link_1_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.991812 0.991812"/>
-          <site name="link_1_center" class="robot" pos="0.0025 0 0"/>
           <body name="link_2" pos="0.005 0 0">
             <joint name="hinge_2" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
             <geom name="link_2_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99193 0.99193"/>
-            <site name="link_2_center" class="robot" pos="0.0025 0 0"/>
             <body name="link_3" pos="0.005 0 0">
               <joint name="hinge_3" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
               <geom name="link_3_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992133 0.992133"/>
-              <site name="link_3_center" class="robot" pos="0.0025 0 0"/>
               <body name="link_4" pos="0.005 0 0">
                 <joint name="hinge_4" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                 <geom name="link_4_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992424 0.992424"/>
-                <site name="link_4_center" class="robot" pos="0.0025 0 0"/>
                 <body name="link_5" pos="0.005 0 0">
                   <joint name="hinge_5" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                   <geom name="link_5_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.992795 0.992795"/>
-                  <site name="link_5_center" class="robot" pos="0.0025 0 0"/>
                   <body name="link_6" pos="0.005 0 0">
                     <joint name="hinge_6" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                     <geom name="link_6_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.993229 0.993229"/>
-                    <site name="link_6_center" class="robot" pos="0.0025 0 0"/>
                     <body name="link_7" pos="0.005 0 0">
                       <joint name="hinge_7" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                       <geom name="link_7_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.99371 0.99371"/>
-                      <site name="link_7_center" class="robot" pos="0.0025 0 0"/>
                       <body name="link_8" pos="0.005 0 0">
                         <joint name="hinge_8" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                         <geom name="link_8_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994217 0.994217"/>
-                        <site name="link_8_center" class="robot" pos="0.0025 0 0"/>
                         <body name="link_9" pos="0.005 0 0">
                           <joint name="hinge_9" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                           <geom name="link_9_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.994735 0.994735"/>
-                          <site name="link_9_center" class="robot" pos="0.0025 0 0"/>
                           <body name="link_10" pos="0.005 0 0">
                             <joint name="hinge_10" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                             <geom name="link_10_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995247 0.995247"/>
-                            <site name="link_10_center" class="robot" pos="0.0025 0 0"/>
                             <body name="link_11" pos="0.005 0 0">
                               <joint name="hinge_11" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                               <geom name="link_11_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.995743 0.995743"/>
-                              <site name="link_11_center" class="robot" pos="0.0025 0 0"/>
                               <body name="link_12" pos="0.005 0 0">
                                 <joint name="hinge_12" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                 <geom name="link_12_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996212 0.996212"/>
-                                <site name="link_12_center" class="robot" pos="0.0025 0 0"/>
                                 <body name="link_13" pos="0.005 0 0">
                                   <joint name="hinge_13" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                   <geom name="link_13_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.996648 0.996648"/>
-                                  <site name="link_13_center" class="robot" pos="0.0025 0 0"/>
                                   <body name="link_14" pos="0.005 0 0">
                                     <joint name="hinge_14" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                     <geom name="link_14_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997048 0.997048"/>
-                                    <site name="link_14_center" class="robot" pos="0.0025 0 0"/>
                                     <body name="link_15" pos="0.005 0 0">
                                       <joint name="hinge_15" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                       <geom name="link_15_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997409 0.997409"/>
-                                      <site name="link_15_center" class="robot" pos="0.0025 0 0"/>
                                       <body name="link_16" pos="0.005 0 0">
                                         <joint name="hinge_16" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                         <geom name="link_16_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.997732 0.997732"/>
-                                        <site name="link_16_center" class="robot" pos="0.0025 0 0"/>
                                         <body name="link_17" pos="0.005 0 0">
                                           <joint name="hinge_17" class="robot" stiffness="0.02" range="-0.785398 0.785398" armature="5e-06" damping="0.001"/>
                                           <geom name="link_17_geom" class="robot" size="0.001 0.0025" pos="0.0025 0 0" quat="0.707107 0 -0.707107 0" solref="0.01 1.5" solimp="0.998017 0.998017" material="robot_tip"/>
-                                          <site name="link_17_center" class="robot" pos="0.0025 0 0"/>
                                           <site name="tip" class="robot" pos="0.005 0 0"/>
                                         </body>
                                       </body>
@@ -189,6 +192,6 @@
 
   <actuator>
     <general name="insert" joint="insertion" ctrlrange="0 0.09" ctrllimited="true" forcelimited="true" forcerange="-0.1 0.1" input="pos" biastype="affine" gainprm="100" biasprm="0 -100"/>
-    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.015708 0.015708" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
+    <general name="bend" tendon="bend" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-0.0115192 0.0115192" input="pos" biastype="affine" gainprm="0.0266667" biasprm="0 -0.02"/>
   </actuator>
 </mujoco>

@@ -101,7 +101,8 @@ def probe_wall(
     """Press link ``link`` of the clamped chain with a lateral force [N] into a short wall capsule.
 
     The wall (``wall_probe``, 2 mm long, so that the neighbouring links cannot reach it) just touches the
-    link's side at its centre; the force acts at the link's centre of mass.
+    link's side at its centre; the force acts at the contact point. The joint springs still carry a share
+    of the push near the clamped base (their lateral stiffness at link 2 is about 90 N/m, at link 6 7 N/m).
     """
     robot = robot or RobotParams()
     spec = build_model(Lumen(WIDE), robot, wall_stiffness=wall_stiffness)
@@ -115,8 +116,16 @@ def probe_wall(
         size=[WALL_RADIUS, 0.0, 0.0],
     )
     mech = _clamped_chain(robot, spec, wall_stiffness)
-    mech.data.xfrc_applied[mech.link_bodies[link], 1] = force
+    data, body = mech.data, mech.link_bodies[link]
+    push = np.array([0.0, force, 0.0])
+    data.xfrc_applied[body, :3] = push
     _settle_fully(mech)
+    # Then push at the contact point itself (force at the centre of mass plus the moment of the offset),
+    # so that the wall, not the joint springs, balances the push: the contact force is then F.
+    for _ in range(2):
+        if data.ncon:
+            data.xfrc_applied[body, 3:] = np.cross(data.contact.pos[0] - data.xipos[body], push)
+            _settle_fully(mech)
     load = mech.wall_load()
     return WallProbe(
         link=link,

@@ -13,15 +13,15 @@ arms and is light, a proximal one heavy, by four orders of magnitude along the d
 geom gets its own impedance and time constant, solved from its A for the wanted k2 (the link geoms have a
 higher ``priority`` than the walls, so theirs are the settings used):
 
-- τ = ``CONTACT_TIMECONST_STEPS`` × timestep (the fastest time constant that stays stable), ζ = 1, and
-  d = 1 − 1/(k2·τ²·A), the usual case;
+- τ = ``CONTACT_TIMECONST_STEPS`` × timestep (the fastest time constant that stays stable),
+  ζ = ``CONTACT_DAMPRATIO`` and d = 1 − 1/(k2·τ²·ζ²·A), the usual case;
 - where that d falls below ``MIN_IMPEDANCE`` (heavy proximal links: the contact would be too stiff even
-  at low impedance) d is held there and τ grows instead: τ = sqrt(1/((1 − d)·k2·A));
+  at low impedance) d is held there and τ grows instead: τ = sqrt(1/((1 − d)·k2·ζ²·A));
 - where it exceeds ``MAX_IMPEDANCE`` the wall cannot be made that stiff at this timestep: a ValueError
   names the largest k2 the model supports.
 
 Because A is the constant MuJoCo itself uses, the map is exact at rest and independent of the chain's
-configuration; ``tests/test_physics.py`` holds Δ = F/k2 within 25% at several links, and
+configuration; ``tests/test_physics.py`` holds Δ = F/k2 within 2% at several links, and
 ``python -m train.calibrate_walls`` prints the measured stiffness link by link.
 """
 
@@ -39,7 +39,10 @@ CONTACT_DAMPRATIO = 1.5
 """Contact damping ratio ζ of the reference dynamics; above 1 damps chatter of a link wedged between walls."""
 
 MIN_IMPEDANCE = 0.05
+"""Lowest impedance d used; heavier contacts get a longer time constant instead."""
+
 MAX_IMPEDANCE = 0.9999
+"""MuJoCo's largest impedance; a k2 that would need more is refused."""
 
 
 def link_contact_settings(

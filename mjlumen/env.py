@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.lumen import SETUPS, Lumen, LumenParams, wrap_angle
 from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics
 from mjlumen.model import WALL_GROUPS, WALL_RADIUS, build_model
 from mjlumen.robot import RobotParams
@@ -36,6 +36,8 @@ OBSERVATION_NAMES = (
     "tip_heading_sin",
     "bend",
     "insertion",
+    "bend_measured",
+    "insertion_measured",
     "goal_forward",
     "goal_left",
     *(f"ray_{k}" for k in range(len(RAY_ANGLES))),
@@ -50,10 +52,6 @@ OBSERVATION_NAMES = (
 )
 
 _SEGMENT_OTHER = {"branch": "main", "main": "branch"}
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 class LumenEnv(gym.Env):
@@ -77,7 +75,7 @@ class LumenEnv(gym.Env):
     | 3 | retract (extended only): insertion target −= ``advance_step`` (clipped at 0) |
 
     ## Observation space
-    ``Box(21,)`` float32 with finite bounds (values are clipped into them):
+    ``Box(23,)`` float32 with finite bounds (values are clipped into them):
 
     | idx | name | meaning | unit | range |
     |---|---|---|---|---|
@@ -85,14 +83,16 @@ class LumenEnv(gym.Env):
     | 2–3 | tip_heading_cos/sin | tip heading (entry frame) | – | ±1 |
     | 4 | bend | commanded tip bend | rad | ±bend_limit |
     | 5 | insertion | commanded insertion depth | m | [0, chain length] |
-    | 6–7 | goal_forward, goal_left | goal relative to the tip, tip frame | m | ±0.25 |
-    | 8–12 | ray_0 … ray_4 | wall distance from the tip at −90°, −45°, 0°, 45°, 90° of the heading | m | [0, 0.03] |
-    | 13 | goal_distance | distance along the centerlines from the tip to the goal | m | [0, 0.5] |
-    | 14 | lateral_offset | tip offset from the centerline / half the lumen width (+ = left) | – | ±2 |
-    | 15 | heading_error | tip heading − centerline tangent | rad | ±π |
-    | 16 | carina_distance | distance along the centerlines to the carina on the target side (+ = before) | m | ±0.25 |
-    | 17 | target_side | +1 if the target daughter lies left (CCW) of the other one, −1 if right | – | ±1 |
-    | 18–20 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
+    | 6 | bend_measured | actual tip bend (sum of the bending-section hinges) | rad | ±bend_joints·joint_range |
+    | 7 | insertion_measured | actual insertion depth (carriage position) | m | [0, chain length] |
+    | 8–9 | goal_forward, goal_left | goal relative to the tip, tip frame | m | ±0.25 |
+    | 10–14 | ray_0 … ray_4 | wall distance from the tip at −90°, −45°, 0°, 45°, 90° of the heading | m | [0, 0.03] |
+    | 15 | goal_distance | distance along the centerlines from the tip to the goal | m | [0, 0.5] |
+    | 16 | lateral_offset | tip offset from the centerline / half the lumen width (+ = left) | – | ±2 |
+    | 17 | heading_error | tip heading − centerline tangent | rad | ±π |
+    | 18 | carina_distance | centerline distance to the carina (target side from the trunk; + = before) | m | ±0.25 |
+    | 19 | target_side | +1 if the target daughter lies left (CCW) of the other one, −1 if right | – | ±1 |
+    | 20–22 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
 
     ## Rewards
     The reward is the sum of these terms, each reported in ``info`` under its name:
@@ -101,7 +101,7 @@ class LumenEnv(gym.Env):
     - ``reward_step`` = −``step_cost`` every step;
     - ``reward_goal`` = +``goal_bonus`` when the tip reaches the goal;
     - ``reward_wrong_branch`` = −``wrong_branch_penalty`` when the tip commits to the wrong daughter;
-    - ``reward_escape`` = −``wrong_branch_penalty`` if the tip leaves the lumen (tunnelling; should not happen);
+    - ``reward_escape`` = −``escape_penalty`` if the tip leaves the lumen (tunnelling; should not happen);
     - ``reward_wall_force`` = −``wall_force_weight`` × max(0, peak wall force − ``safe_wall_force``) [1/N × N].
 
     ## Starting state
@@ -127,7 +127,7 @@ class LumenEnv(gym.Env):
     - ``actions``: ``"paper"`` (default) or ``"extended"``.
     - ``bend_step`` [rad], ``advance_step`` [m]: action increments (default 15°, 2 mm).
     - ``progress_weight`` [1/m], ``step_cost``, ``goal_bonus``, ``wrong_branch_penalty``,
-      ``wall_force_weight`` [1/N], ``safe_wall_force`` [N]: reward terms.
+      ``escape_penalty``, ``wall_force_weight`` [1/N], ``safe_wall_force`` [N]: reward terms.
     - ``goal_past_carina``, ``commit_past_carina``: distances past the carina in target/other diameters.
     - ``reset_noise_scale``: spread of the starting insertion (fraction of ``advance_step``).
     - ``timestep``: integration timestep [s] (default 5 ms); the settled shapes do not depend on it.
@@ -156,6 +156,7 @@ class LumenEnv(gym.Env):
         step_cost: float = 0.05,
         goal_bonus: float = 10.0,
         wrong_branch_penalty: float = 10.0,
+        escape_penalty: float = 10.0,
         wall_force_weight: float = 10.0,
         safe_wall_force: float = 0.05,
         goal_past_carina: float = 1.0,
@@ -195,11 +196,14 @@ class LumenEnv(gym.Env):
             ("step_cost", step_cost, 0.0, math.inf),
             ("goal_bonus", goal_bonus, 0.0, math.inf),
             ("wrong_branch_penalty", wrong_branch_penalty, 0.0, math.inf),
+            ("escape_penalty", escape_penalty, 0.0, math.inf),
+            ("wall_stiffness", wall_stiffness, 1.0, 1e5),
             ("wall_force_weight", wall_force_weight, 0.0, math.inf),
             ("safe_wall_force", safe_wall_force, 0.0, math.inf),
         ):
-            if not (isinstance(value, int | float) and low <= value <= high and not math.isnan(value)):
-                raise ValueError(f"{name}={value!r}: must be a number in [{low:g}, {high:g}]")
+            number = isinstance(value, int | float) and not isinstance(value, bool)
+            if not (number and math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
         for name, value in (("width", width), ("height", height)):
             if not (isinstance(value, int) and 16 <= value <= 1280):
                 raise ValueError(f"{name}={value!r}: must be an integer in [16, 1280] (the model's offscreen buffer)")
@@ -216,6 +220,7 @@ class LumenEnv(gym.Env):
         self.step_cost = float(step_cost)
         self.goal_bonus = float(goal_bonus)
         self.wrong_branch_penalty = float(wrong_branch_penalty)
+        self.escape_penalty = float(escape_penalty)
         self.wall_force_weight = float(wall_force_weight)
         self.safe_wall_force = float(safe_wall_force)
         self.goal_past_carina = float(goal_past_carina)
@@ -228,14 +233,17 @@ class LumenEnv(gym.Env):
         self.width, self.height = width, height
 
         self.action_space = spaces.Discrete(4 if actions == "extended" else 3)
+        self._bend_bound = robot.bend_joints * robot.joint_range  # the hinge limits bound the measured bend
         low = np.array(
-            [-POSITION_BOUND, -POSITION_BOUND, -1, -1, -robot.bend_limit, 0.0, -POSITION_BOUND, -POSITION_BOUND]
+            [-POSITION_BOUND, -POSITION_BOUND, -1, -1, -robot.bend_limit, 0.0, -self._bend_bound, 0.0]
+            + [-POSITION_BOUND, -POSITION_BOUND]
             + [0.0] * len(RAY_ANGLES)
             + [0.0, -2.0, -math.pi, -POSITION_BOUND, -1.0, 0.0, 0.0, 0.0],
             dtype=np.float32,
         )
         high = np.array(
-            [POSITION_BOUND, POSITION_BOUND, 1, 1, robot.bend_limit, robot.length, POSITION_BOUND, POSITION_BOUND]
+            [POSITION_BOUND, POSITION_BOUND, 1, 1, robot.bend_limit, robot.length, self._bend_bound, robot.length]
+            + [POSITION_BOUND, POSITION_BOUND]
             + [RAY_RANGE] * len(RAY_ANGLES)
             + [2 * POSITION_BOUND, 2.0, math.pi, POSITION_BOUND, 1.0, 1.0, 1.0, 1.0],
             dtype=np.float32,
@@ -269,6 +277,8 @@ class LumenEnv(gym.Env):
         self.data = mujoco.MjData(self.model)
         self.mechanics = Mechanics(self.model, self.data, self.robot.n_links, self.wall_stiffness)
         self._slide_qpos = self.data.qpos[self.mechanics.slide_qpos : self.mechanics.slide_qpos + 1]
+        first_bend = self.mechanics.hinge_qpos[-self.robot.bend_joints]
+        self._bend_angles = self.data.qpos[first_bend : first_bend + self.robot.bend_joints]
         self.lumen = lumen
         self.goal = goal
         self.goal_arclength = goal_arclength
@@ -286,11 +296,15 @@ class LumenEnv(gym.Env):
             self._renderer = None
 
     # -- gymnasium API -------------------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         options = options or {}
         params = options.get("lumen", self.fixed_lumen)
         if isinstance(params, str):
+            if params not in SETUPS:
+                raise ValueError(f"options['lumen']={params!r}: must be one of {sorted(SETUPS)} or a LumenParams")
             params = SETUPS[params]
         if params is None:
             params = LumenParams.sample(self.np_random)
@@ -308,9 +322,10 @@ class LumenEnv(gym.Env):
         obs, state = self._observe()
         self._goal_distance = state["goal_distance"]
         self.substeps, self.settled = 0, True
-        return obs, self._info(state, {}, 0.0)
+        self.episode_step = 0
+        return obs, self._info(state, {})
 
-    def step(self, action):
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.mechanics is None:
             raise RuntimeError("call reset() before step()")
         action = int(action)
@@ -330,6 +345,7 @@ class LumenEnv(gym.Env):
         self.data.ctrl[0] = self.insertion
         self.data.ctrl[1] = self.bend
         self.substeps, self.settled = self.mechanics.settle(self.max_substeps, self.settle_tolerance)
+        self.episode_step += 1
 
         obs, state = self._observe()
         success = state["segment"] == self.target and state["arclength"] >= self.goal_arclength
@@ -344,12 +360,12 @@ class LumenEnv(gym.Env):
             "reward_step": -self.step_cost,
             "reward_goal": self.goal_bonus if success else 0.0,
             "reward_wrong_branch": -self.wrong_branch_penalty if wrong else 0.0,
-            "reward_escape": -self.wrong_branch_penalty if escaped else 0.0,
+            "reward_escape": -self.escape_penalty if escaped else 0.0,
             "reward_wall_force": -self.wall_force_weight * max(0.0, peak - self.safe_wall_force),
         }
         self._goal_distance = state["goal_distance"]
         reward = sum(terms.values())
-        info = self._info(state, terms, reward)
+        info = self._info(state, terms)
         info["is_success"] = success
         info["wrong_branch"] = wrong
         info["escaped"] = escaped
@@ -375,15 +391,12 @@ class LumenEnv(gym.Env):
         tip_xy = np.array((tip_x, tip_y))
         proj = self.lumen.project((tip_x, tip_y))
         segment, s = proj.segment, proj.arclength
+        goal_distance = self.lumen.centerline_distance(segment, s, self.target, self.goal_arclength)
+        # Signed distance to the carina on the target side (+ before it); from the other daughter, to its own.
         if segment == "trunk":
-            goal_distance = self._trunk_length - s + self.goal_arclength
             carina_distance = self._trunk_length - s + self._carina_target
-        elif segment == self.target:
-            goal_distance = abs(self.goal_arclength - s)
-            carina_distance = self._carina_target - s
         else:
-            goal_distance = s + self.goal_arclength
-            carina_distance = self._carina_other - s
+            carina_distance = (self._carina_target if segment == self.target else self._carina_other) - s
         dx, dy = self.goal[0] - tip_x, self.goal[1] - tip_y
         peak_force, wall_energy = mech.wall_summary()
         # Clamp what can leave the (generous) bounds; the rest is bounded by construction.
@@ -396,12 +409,14 @@ class LumenEnv(gym.Env):
                 sin_h,
                 self.bend,
                 self.insertion,
+                min(max(float(self._bend_angles.sum()), -self._bend_bound), self._bend_bound),
+                min(max(float(self._slide_qpos[0]), 0.0), self.robot.length),
                 min(max(cos_h * dx + sin_h * dy, -p), p),
                 min(max(-sin_h * dx + cos_h * dy, -p), p),
                 *rays,
                 min(goal_distance, g),
                 min(max(lateral, -2.0), 2.0),
-                _wrap(heading - proj.tangent_angle),
+                wrap_angle(heading - proj.tangent_angle),
                 min(max(carina_distance, -p), p),
                 self._target_side,
                 segment == "trunk",
@@ -422,7 +437,7 @@ class LumenEnv(gym.Env):
         }
         return obs, state
 
-    def _info(self, state: dict[str, Any], terms: dict[str, float], reward: float) -> dict[str, Any]:
+    def _info(self, state: dict[str, Any], terms: dict[str, float]) -> dict[str, Any]:
         mech = self.mechanics
         joint = mech.joint_energy()
         wall = state["energy_wall"]
@@ -443,7 +458,7 @@ class LumenEnv(gym.Env):
         return info
 
     # -- rendering -----------------------------------------------------------------------------------
-    def render(self):
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to the env")
             return None

@@ -64,6 +64,8 @@ ROBOT_CLEARANCE_FACTOR = 2.0
 """Every lumen diameter must exceed this times the robot diameter."""
 DAUGHTER_EXTRA_DIAMETERS = 3.0
 """Daughter length = max over daughters of (carina arc length + this * daughter diameter)."""
+MAX_GOAL_PAST_CARINA = DAUGHTER_EXTRA_DIAMETERS - 0.5
+"""Farthest goal past the carina [daughter diameters]: at least half a diameter before the end cap."""
 CARINA_SEARCH_DIAMETERS = 20.0
 """The inner walls must meet within this many diameters of P (else the bifurcation angle is too shallow)."""
 
@@ -72,7 +74,7 @@ _SEG_INDEX = {name: i for i, name in enumerate(SEGMENTS)}
 _SEARCH_SAGITTA = 1e-5  # [m] polyline resolution used to bracket wall crossings before Newton refinement
 
 
-def _wrap(angle: float) -> float:
+def wrap_angle(angle: float) -> float:
     """Wrap an angle [rad] to [-pi, pi)."""
     return (angle + math.pi) % _TWO_PI - math.pi
 
@@ -86,10 +88,12 @@ def _wrap(angle: float) -> float:
 class SamplerRanges:
     """Ranges of :meth:`LumenParams.sample` (lobar/segmental bronchi scale, suitable for a ~2 mm robot).
 
-    Grounding: diameters and lengths of generations 2-5 after Weibel, "Morphometry of the Human Lung"
+    Grounding: diameters and lengths of generations 1-2 (main and lobar bronchi: 12.2 and 8.3 mm wide,
+    47.6 and 19 mm long) after Weibel, "Morphometry of the Human Lung"
     (1963); branching angles after Horsfield & Cumming (1967), J Appl Physiol 24:373; daughter/parent
     diameter ratio around 2^(-1/3) ~= 0.79 (Murray's law, Weibel's homothety ratio) up to 1 for the larger
-    daughter of an asymmetric bifurcation.
+    daughter of an asymmetric bifurcation. The in-plane radii of curvature have no morphometric source
+    here: they are chosen at five or more lumen diameters, so that walls curve gently and never fold.
 
     Attributes:
         diameter: uniform range of the main lumen diameter [m].
@@ -177,6 +181,7 @@ class LumenParams:
                 value = self.diameter
             object.__setattr__(self, f.name, _decode(f.name, value))
         self.validate()
+        Lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
 
     @property
     def branch_turn(self) -> float:
@@ -595,7 +600,11 @@ class Lumen:
         parent = _Arc((0.0, 0.0), 0.0, p.main_radius, s_p + length)
         corner = _wall_crossing(branch_tmp, side * wb, branch_tmp.length, parent, side * w, s_p + s_cm)
         if corner is None:
-            raise ValueError("outer branch wall does not meet the parent wall before the carina")
+            raise ValueError(
+                "outer branch wall does not meet the parent wall before the carina: "
+                f"bifurcation_angle={p.bifurcation_angle:.6g} rad with diameter={p.diameter:.6g} m and "
+                f"branch_diameter={p.branch_diameter:.6g} m (a wider angle, or a narrower branch, is needed)"
+            )
         s_kb, s_kp, point_k = corner
 
         self._s_p = s_p
@@ -626,7 +635,11 @@ class Lumen:
 
         xmin = min(float(pl[:, 0].min()) for pl in self._walls.values())
         if xmin < -1e-9:
-            raise ValueError(f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m): lumen curls back")
+            raise ValueError(
+                f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m), the lumen curls back: "
+                f"main_radius={p.main_radius:.6g} m, bifurcation_distance={p.bifurcation_distance:.6g} m, "
+                f"branch_radius={p.branch_radius:.6g} m, bifurcation_angle={p.bifurcation_angle:.6g} rad"
+            )
         crossing = _find_crossing_walls(self._walls)
         if crossing is not None:
             a, b, at = crossing
@@ -763,8 +776,11 @@ class Lumen:
         Returns:
             (arc length along ``segment`` [m], point (2,) [m]).
         """
-        if not 0.0 <= past_carina <= 2.5:
-            raise ValueError(f"past_carina={past_carina!r}: must be in [0, 2.5] diameters (the daughter ends at 3)")
+        if not 0.0 <= past_carina <= MAX_GOAL_PAST_CARINA:
+            raise ValueError(
+                f"past_carina={past_carina!r}: must be in [0, {MAX_GOAL_PAST_CARINA}] diameters "
+                f"(the daughter ends {DAUGHTER_EXTRA_DIAMETERS:g} diameters past the carina)"
+            )
         arclength = self.carina_arclength(segment) + past_carina * 2.0 * self.half_width(segment)
         return arclength, self.point_at(segment, arclength)[0]
 
@@ -777,7 +793,7 @@ class Lumen:
         arc = self._arcs[self._check(segment)]
         if not -1e-12 <= arclength <= arc.length + 1e-12:
             raise ValueError(f"arclength={arclength:.6g} m: must be in [0, {arc.length:.6g}] m for {segment!r}")
-        return np.array(arc.point(arclength)), _wrap(arc.heading(arclength))
+        return np.array(arc.point(arclength)), wrap_angle(arc.heading(arclength))
 
     @staticmethod
     def _check(segment: str) -> int:
@@ -798,13 +814,13 @@ class Lumen:
         arcs = self._arcs
         best = arcs[0].project(px, py)
         if best[1] <= self._s_p + 1e-12 and abs(best[2]) <= self._hw[0]:
-            return Projection("trunk", best[0], best[2], _wrap(best[4]))
+            return Projection("trunk", best[0], best[2], wrap_angle(best[4]))
         k = 0
         for i in (1, 2):
             r = arcs[i].project(px, py)
             if r[3] < best[3] * (1.0 - 1e-9) - 1e-24:
                 best, k = r, i
-        return Projection(SEGMENTS[k], best[0], best[2], _wrap(best[4]))
+        return Projection(SEGMENTS[k], best[0], best[2], wrap_angle(best[4]))
 
     def project_many(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised :meth:`project` of (k, 2) points.
@@ -893,7 +909,7 @@ class Lumen:
 #   C:          curved trunk (|main_radius| <= 120 mm) curving away from the branch side; |angle| < 50 deg.
 #   D (hard):   curved trunk (|main_radius| <= 120 mm) curving away from the branch side; |angle| >= 50 deg;
 #               branch_diameter <= 0.85 diameter.
-SETUP_SEEDS: dict[str, int] = {"A": 7, "B": 13, "C": 5, "D": 43}
+SETUP_SEEDS: dict[str, int] = {"A": 7, "B": 13, "C": 1, "D": 43}
 
 
 def setup_criteria(name: str, p: LumenParams) -> bool:

@@ -2,10 +2,10 @@
 
 The paper relaxes the chain after every action by following the energy gradient,
 ``c ← c + ε∇E``, until ``E = ½Σk1θ² + ½Σk2Δ²`` plateaus. Here MuJoCo does the relaxing: every env step
-sets the actuator targets, then steps the damped dynamics until the chain is quasi-static (every joint
-speed below a tolerance) or a substep cap is hit. The settled configuration is a property of the
-mechanics (springs k1, walls k2), not of the integrator: a test holds that two different
-timestep/damping choices settle to the same shape.
+sets the actuator targets, then steps the damped dynamics until the chain is quasi-static (the norm of
+the hinge speeds below a tolerance, and the carriage at rest) or a substep cap is hit. The settled
+configuration is a property of the mechanics (springs k1, walls k2), not of the integrator: a test holds
+that two different timestep/damping choices settle to the same shape.
 
 Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.contact`, fixed at build time.
 """
@@ -47,8 +47,14 @@ class WallLoad:
 
     @property
     def peak_force(self) -> float:
-        """Largest wall contact force [N] (0 without contact)."""
-        return float(self.force.max()) if self.force.size else 0.0
+        """Largest total wall force on one link [N] (0 without contact).
+
+        A link touching two wall capsules where a wall polyline bends (a capsule joint) has two contacts;
+        their forces add up, as the tissue there feels both.
+        """
+        if not self.force.size:
+            return 0.0
+        return float(np.bincount(self.link, weights=self.force).max())
 
 
 _NO_LOAD = WallLoad(np.zeros(0), np.zeros(0), np.zeros(0, dtype=int))
@@ -73,7 +79,6 @@ class Mechanics:
         obj = mujoco.mjtObj
         self.link_geoms = np.array([name(model, obj.mjOBJ_GEOM, f"link_{i}_geom") for i in range(n_links)])
         self.link_bodies = np.array([name(model, obj.mjOBJ_BODY, f"link_{i}") for i in range(n_links)])
-        self.link_centers = np.array([name(model, obj.mjOBJ_SITE, f"link_{i}_center") for i in range(n_links)])
         hinges = [name(model, obj.mjOBJ_JOINT, f"hinge_{i}") for i in range(n_links)]
         self.hinge_joints = np.array(hinges)
         self.hinge_qpos = model.jnt_qposadr[hinges]
@@ -85,7 +90,8 @@ class Mechanics:
         self.stiffness = model.jnt_stiffness[hinges].copy()
         self.link_length = float(model.body_pos[self.link_bodies[1], 0])
         # Views into MjData, cached: the settle loop reads them after every chunk of substeps.
-        assert (np.diff(self.hinge_dof) == 1).all() and (np.diff(self.hinge_qpos) == 1).all(), "chain order"
+        if (np.diff(self.hinge_dof) != 1).any() or (np.diff(self.hinge_qpos) != 1).any():
+            raise ValueError("model layout: the hinges must be consecutive degrees of freedom (chain order)")
         self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
         self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
@@ -105,6 +111,7 @@ class Mechanics:
         self.geom_link[self.link_geoms] = np.arange(n_links)
         self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
         self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
+        self._geom_link_list = self.geom_link.tolist()
         if (model.geom_bodyid[self.geom_tissue] != 0).any():
             raise ValueError("model layout: the wall_* geoms must belong to the world body")
 
@@ -113,14 +120,6 @@ class Mechanics:
         """Chain straight and retracted (tip at the lumen entry), actuators at zero, derived quantities computed."""
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
-
-    def hinge_angles(self) -> np.ndarray:
-        """Hinge angles θ [rad] (a view into ``data.qpos``)."""
-        return self._hinge_angles
-
-    def tip_pose(self) -> tuple[np.ndarray, float]:
-        """Tip position (x, y) [m] and heading [rad] in the entry frame."""
-        return self.data.site_xpos[self.tip_site, :2].copy(), float(self._hinge_angles.sum())
 
     # -- settling ----------------------------------------------------------------------------------
     def settle(self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE) -> tuple[int, bool]:
@@ -193,17 +192,22 @@ class Mechanics:
             return 0.0, 0.0
         # A Python loop over a handful of contacts beats a chain of small numpy calls here.
         contact = d.contact
-        tissue = self._tissue_set
-        force = d.efc_force
-        peak = penetration2 = 0.0
-        for geom, dist, address in zip(
-            contact.geom[:, 0].tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
+        tissue, link_of, force = self._tissue_set, self._geom_link_list, d.efc_force
+        per_link: dict[int, float] = {}
+        penetration2 = 0.0
+        for wall, link, dist, address in zip(
+            contact.geom[:, 0].tolist(),
+            contact.geom[:, 1].tolist(),
+            contact.dist.tolist(),
+            contact.efc_address.tolist(),
+            strict=True,
         ):
-            if geom in tissue:
-                peak = max(peak, float(force[address]))
+            if wall in tissue:
+                per_link[link_of[link]] = per_link.get(link_of[link], 0.0) + float(force[address])
                 if dist < 0.0:
                     penetration2 += dist * dist
-        return peak, 0.5 * self.wall_stiffness * penetration2
+        peak = max(per_link.values(), default=0.0)
+        return max(peak, 0.0), 0.5 * self.wall_stiffness * penetration2
 
     def joint_energy(self) -> float:
         """½Σk1θ² [J]."""

@@ -10,14 +10,14 @@ lights, cameras); :func:`build_model` adds only what repeats, dm_control style:
   ``bend`` [rad] (the tip bend);
 - the sites ``tip`` (distal end, +x = tip heading) and ``goal`` (green marker);
 - the wall capsules ``<wall name>_<k>`` (e.g. ``wall_trunk_left_3``) along every wall polyline of the
-  :class:`~mjlumen.lumen.Lumen`, offset outward so that their inner surface is the lumen wall;
+  :class:`~mjlumen.lumen.Lumen` and ``wall_carina_tip``, offset outward so that their inner surface is
+  the lumen wall (:mod:`mjlumen.walls`);
 - the sheath (instrument channel) ``sheath_left``/``sheath_right`` that guides the chain before the entry,
   and the entry faces ``entry_left``/``entry_right`` closing the gap between sheath and lumen.
 
 Wall compliance (k2 in N/m) comes from soft-contact settings on the link geoms (which have the higher
-``priority``, so their ``solref``/``solimp`` are the ones used); see :mod:`mjlumen.mechanics` for how k2
-maps to ``solref`` and how it was calibrated. The spec carries a nominal ``solref`` so that the exported
-XML behaves sensibly in MuJoCo's viewer; the environment refines it every step.
+``priority``, so their ``solref``/``solimp`` are the ones used), solved per link at build time; see
+:mod:`mjlumen.contact` for how k2 maps to ``solref``/``solimp`` and how it was calibrated.
 """
 
 from __future__ import annotations
@@ -34,10 +34,10 @@ from mjlumen.contact import link_contact_settings
 if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
+from mjlumen.walls import WALL_RADIUS, wall_capsules
 
-WALL_RADIUS = 0.002
-"""Radius of a wall capsule [m]; the capsule's inner surface lies on the lumen wall. The wall is twice this
-thick, far more than any wall deformation F/k2 of the default robot, so the chain cannot tunnel through."""
+GOAL_MARKER_SIZE = 0.175
+"""Radius of the goal marker, in lumen diameters (visual only)."""
 
 SHEATH_CLEARANCE = 0.00025
 """Radial clearance between the robot and the sheath wall [m]."""
@@ -93,7 +93,6 @@ def _add_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
             size=[robot.link_radius, 0.0, 0.0],
             material="robot_tip" if tip else "robot",
         )
-        link.add_site(name=f"link_{i}_center", default=spec.find_default("robot"), pos=[robot.link_length / 2, 0, 0])
         if tip:
             link.add_site(name="tip", default=spec.find_default("robot"), pos=[robot.link_length, 0.0, 0.0])
         parent = link
@@ -120,48 +119,41 @@ def _add_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     bend.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
 
 
-def _capsule(body: mujoco.MjsBody, name: str, classname: mujoco.MjsDefault, a: np.ndarray, b: np.ndarray) -> None:
+def _capsule(
+    body: mujoco.MjsBody, name: str, default: mujoco.MjsDefault, a: np.ndarray, b: np.ndarray, radius: float
+) -> None:
     body.add_geom(
         name=name,
-        default=classname,
+        default=default,
         fromto=[float(a[0]), float(a[1]), 0.0, float(b[0]), float(b[1]), 0.0],
-        size=[WALL_RADIUS, 0.0, 0.0],
+        size=[radius, 0.0, 0.0],
     )
-
-
-def _outward_offset(lumen: Lumen, name: str) -> np.ndarray:
-    """Edges of wall polyline ``name`` shifted outward by WALL_RADIUS; returns (k-1, 2, 2) [m]."""
-    polyline = lumen.walls[name]
-    offset = WALL_RADIUS * lumen.outward_normals(name)
-    return np.stack([polyline[:-1] + offset, polyline[1:] + offset], axis=1)
 
 
 def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
     world = spec.worldbody
     wall = spec.find_default("wall")
-    for name in lumen.walls:
-        for k, (a, b) in enumerate(_outward_offset(lumen, name)):
-            _capsule(world, f"{name}_{k}", wall, a, b)
+    for capsule in wall_capsules(lumen):
+        if np.array_equal(capsule.start, capsule.end):  # the carina's tip: a sphere
+            world.add_geom(
+                name=capsule.name,
+                default=wall,
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                pos=[float(capsule.start[0]), float(capsule.start[1]), 0.0],
+                size=[capsule.radius, 0.0, 0.0],
+            )
+        else:
+            _capsule(world, capsule.name, wall, capsule.start, capsule.end, capsule.radius)
 
     sheath = spec.find_default("sheath")
     y_sheath = robot.link_radius + SHEATH_CLEARANCE + WALL_RADIUS
     x_back = -robot.length - 2 * robot.link_length
     half_width = 0.5 * lumen.params.diameter
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        _capsule(
-            world,
-            f"sheath_{side}",
-            sheath,
-            np.array([x_back, sign * y_sheath]),
-            np.array([-WALL_RADIUS, sign * y_sheath]),
-        )
-        _capsule(
-            world,
-            f"entry_{side}",
-            sheath,
-            np.array([-WALL_RADIUS, sign * y_sheath]),
-            np.array([-WALL_RADIUS, sign * (half_width + WALL_RADIUS)]),
-        )
+        start, corner = np.array([x_back, sign * y_sheath]), np.array([-WALL_RADIUS, sign * y_sheath])
+        _capsule(world, f"sheath_{side}", sheath, start, corner, WALL_RADIUS)
+        face_end = np.array([-WALL_RADIUS, sign * (half_width + WALL_RADIUS)])
+        _capsule(world, f"entry_{side}", sheath, corner, face_end, WALL_RADIUS)
 
 
 def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
@@ -226,7 +218,7 @@ def build_model(
         name="goal",
         default=spec.find_default("visual"),
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[0.35 * lumen.params.diameter * 0.5, 0, 0],
+        size=[GOAL_MARKER_SIZE * lumen.params.diameter, 0, 0],
         pos=marker,
         material="goal",
     )

@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 
 from mjlumen.env import LumenEnv
+from mjlumen.lumen import wrap_angle
 
 
 class RandomPolicy:
@@ -44,8 +45,8 @@ class Heuristic:
     a wall, typically the carina), the largest bend it allows drops by one step;
     every advance that makes progress raises it again by one step.
 
-    It reads the lumen geometry from the env (``env.unwrapped``), which a learning agent does not; it
-    keeps the previous observation, so call :meth:`reset` (or make a new one) at each episode start.
+    It reads the lumen geometry from the env (``env.unwrapped``), which a learning agent does not, and
+    the env's step counter to notice a new episode (it keeps the previous tip position).
 
     Args:
         env: the environment (wrapped or not).
@@ -64,7 +65,6 @@ class Heuristic:
     def reset(self) -> None:
         """Forget the previous step (call at every episode start)."""
         self._previous_tip: tuple[float, float] | None = None
-        self._previous_insertion = 0.0
         self._advanced = False
         self._bend_cap = self.env.robot.bend_limit
 
@@ -72,8 +72,7 @@ class Heuristic:
         env = self.env
         robot, lumen, target = env.robot, env.lumen, env.target
         x, y, cos_h, sin_h, bend = (float(v) for v in observation[:5])
-        insertion = float(observation[5])
-        if self._previous_tip is None or insertion < self._previous_insertion:
+        if self._previous_tip is None or env.episode_step == 0:
             self.reset()  # first call, or a new episode began
         if self._advanced:
             moved = math.hypot(x - self._previous_tip[0], y - self._previous_tip[1])
@@ -82,7 +81,6 @@ class Heuristic:
             else:
                 self._bend_cap = min(robot.bend_limit, self._bend_cap + env.bend_step)
         self._previous_tip = (x, y)
-        self._previous_insertion = insertion
 
         # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
         # other daughter counts as the trunk's end).
@@ -102,7 +100,7 @@ class Heuristic:
             x -= robot.link_length * math.cos(link_heading)
             y -= robot.link_length * math.sin(link_heading)
         alpha = math.atan2(point[1] - y, point[0] - x) - base_heading
-        alpha = (alpha + math.pi) % (2 * math.pi) - math.pi
+        alpha = wrap_angle(alpha)
         cap = self._bend_cap
         error = max(-cap, min(cap, self.gain * alpha)) - bend
         self._advanced = False

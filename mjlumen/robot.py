@@ -57,7 +57,7 @@ class RobotParams:
     bend_joints: int = 3
     bend_limit: float = math.radians(90.0)
     bend_gain: float = 0.02
-    bend_torque_limit: float = 1.5
+    bend_torque_limit: float = 1.1
     insertion_gain: float = 100.0
     insertion_force_limit: float = 0.1
     insertion_damping: float = 0.5
@@ -78,7 +78,7 @@ class RobotParams:
 
     def validate(self) -> None:
         """Raise ValueError naming the offending parameter, its value and the allowed range."""
-        if not isinstance(self.n_links, int) or not 4 <= self.n_links <= 60:
+        if isinstance(self.n_links, bool) or not isinstance(self.n_links, int) or not 4 <= self.n_links <= 60:
             raise ValueError(f"n_links={self.n_links!r}: must be an integer in [4, 60]")
         if not isinstance(self.bend_joints, int) or not 1 <= self.bend_joints <= self.n_links - 1:
             raise ValueError(
@@ -99,7 +99,8 @@ class RobotParams:
         }
         for name, (low, high) in positive.items():
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and low <= value <= high):
+            number = isinstance(value, int | float) and not isinstance(value, bool)
+            if not (number and math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
         if not 2 * self.link_radius < self.link_length:
             raise ValueError(

@@ -106,17 +106,26 @@ def test_random_steps_stay_finite_without_warnings(env_id):
             obs, _ = env.reset()
 
 
-def test_reward_terms_sum_to_reward():
+def test_reward_terms_sum_to_reward_and_follow_their_definitions():
     env = gym.make("mjlumen/Bifurcation-B-v0")
-    obs, _ = env.reset(seed=0)
+    unwrapped = env.unwrapped
+    obs, info = env.reset(seed=0)
     policy = RandomPolicy(env, seed=0)
     seen = set()
     for _ in range(150):
+        previous_distance = info["goal_distance"]
         obs, reward, terminated, truncated, info = env.step(policy(obs))
+        assert {k for k in info if k.startswith("reward_")} == set(REWARD_TERMS)
         assert reward == pytest.approx(sum(info[t] for t in REWARD_TERMS), abs=1e-12)
+        assert info["reward_progress"] == pytest.approx(
+            unwrapped.progress_weight * (previous_distance - info["goal_distance"]), abs=1e-12
+        )
+        assert info["reward_step"] == -unwrapped.step_cost
+        excess = max(0.0, info["peak_wall_force"] - unwrapped.safe_wall_force)
+        assert info["reward_wall_force"] == pytest.approx(-unwrapped.wall_force_weight * excess)
         seen.update(t for t in REWARD_TERMS if info[t] != 0.0)
         if terminated or truncated:
-            obs, _ = env.reset()
+            obs, info = env.reset()
     assert {"reward_progress", "reward_step"} <= seen
 
 
@@ -159,18 +168,29 @@ def test_reset_options_override_the_lumen():
     assert env.unwrapped.lumen.params == SETUPS["A"]
     with pytest.raises(ValueError, match="options\\['lumen'\\]"):
         env.reset(options={"lumen": 3})
+    with pytest.raises(ValueError, match="options\\['lumen'\\]"):
+        env.reset(options={"lumen": "E"})
 
 
 def test_info_reports_energy_and_mechanics():
+    """The paper's energy, recomputed from the state: ½Σk1θ² over the hinges, ½Σk2Δ² over wall contacts."""
     env = LumenEnv(lumen="D")
     env.reset(seed=0)
     for _ in range(30):
         _, _, terminated, _, info = env.step(2)
         if terminated:
             break
+    theta = env.data.qpos[env.mechanics.hinge_qpos]
+    assert info["energy_joint"] == pytest.approx(0.5 * env.robot.joint_stiffness * np.sum(theta**2))
+    load = env.mechanics.wall_load()
+    assert load.penetration.size > 0
+    assert info["energy_wall"] == pytest.approx(0.5 * env.wall_stiffness * np.sum(load.penetration**2))
+    assert info["peak_wall_force"] == pytest.approx(load.peak_force) and info["peak_wall_force"] > 0
     assert info["energy"] == pytest.approx(info["energy_joint"] + info["energy_wall"])
-    assert info["energy_joint"] > 0 and info["peak_wall_force"] >= 0
     assert isinstance(info["substeps"], int) and isinstance(info["settled"], bool)
+    bend = OBSERVATION_NAMES.index("bend_measured")
+    obs = env._observe()[0]
+    assert obs[bend] == pytest.approx(theta[-env.robot.bend_joints :].sum(), abs=1e-6)
 
 
 @pytest.mark.parametrize(
@@ -191,6 +211,14 @@ def test_info_reports_energy_and_mechanics():
         ({"joint_stiffness": math.nan}, "joint_stiffness"),
         ({"timestep": 1.0}, "timestep"),
         ({"settle_tolerance": 0.0}, "settle_tolerance"),
+        ({"max_substeps": 1}, "max_substeps"),
+        ({"goal_past_carina": 3.0}, "goal_past_carina"),
+        ({"commit_past_carina": -1.0}, "commit_past_carina"),
+        ({"goal_bonus": -1.0}, "goal_bonus"),
+        ({"step_cost": math.inf}, "step_cost"),
+        ({"height": 8}, "height"),
+        ({"bend_step": True}, "bend_step"),
+        ({"lumen": None, "wall_stiffness": -1.0}, "wall_stiffness"),
     ],
 )
 def test_bad_arguments_name_the_parameter(kwargs, name):

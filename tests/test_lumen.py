@@ -379,9 +379,9 @@ def test_branch_diameter_default() -> None:
     ],
 )
 def test_geometric_errors(kw: dict, pattern: str) -> None:
-    p = straight(**kw)  # parameters alone are fine
+    """LumenParams itself refuses a geometrically impossible lumen (it builds the walls to check)."""
     with pytest.raises(ValueError, match=pattern):
-        Lumen(p)
+        straight(**kw)
 
 
 # ---- serialisation --------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -9,9 +10,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjlumen.lumen import SETUPS, Lumen
-from mjlumen.model import WALL_RADIUS, build_model
+from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.model import build_model
 from mjlumen.robot import RobotParams
+from mjlumen.walls import CARINA_TIP_RADIUS, wall_capsules
 from train.export_assets import setup_xml
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
@@ -59,23 +61,56 @@ def test_links_touch_walls_only(model_d):
     links = [i for i, g in enumerate(geoms) if g.startswith("link_")]
     walls = [i for i, g in enumerate(geoms) if g.startswith(("wall_", "sheath_", "entry_"))]
     assert all(not _collides(m, a, b) for a in links for b in links)
-    assert all(not _collides(m, a, b) for a in walls[:20] for b in walls[:20])
+    assert all(not _collides(m, a, b) for a in walls for b in walls)
     assert all(_collides(m, a, b) for a in links for b in walls)
     assert (m.geom_priority[links] > m.geom_priority[walls[0]]).all(), "link contact settings win"
     assert (m.geom_condim[links] == 1).all()
 
 
-def test_wall_capsules_sit_outside_the_lumen(model_d):
-    """The capsules' inner surfaces lie on the wall polylines: their axes are WALL_RADIUS outside."""
-    m = model_d
-    data = mujoco.MjData(m)
-    mujoco.mj_forward(m, data)
-    lumen = Lumen(SETUPS["D"])
-    geoms = _names(m, mujoco.mjtObj.mjOBJ_GEOM, m.ngeom)
-    centers = np.array([data.geom_xpos[i, :2] for i, g in enumerate(geoms) if g.startswith("wall_")])
-    slack = 1e-4  # chord sagitta of curved walls (0.05 mm) plus rounding
-    assert not lumen.contains_many(centers, margin=WALL_RADIUS - slack).any()
-    assert lumen.contains_many(centers, margin=WALL_RADIUS + slack).all()
+def _clearance(points: np.ndarray, capsules) -> np.ndarray:
+    """Distance [m] from each point to the nearest capsule surface (< 0: inside a capsule)."""
+    starts = np.array([c.start for c in capsules])
+    axes = np.array([c.end - c.start for c in capsules])
+    radii = np.array([c.radius for c in capsules])
+    rel = points[:, None, :] - starts[None]
+    t = np.clip(np.einsum("pkd,kd->pk", rel, axes) / np.maximum(np.einsum("kd,kd->k", axes, axes), 1e-24), 0, 1)
+    return (np.linalg.norm(rel - t[..., None] * axes[None], axis=2) - radii[None]).min(axis=1)
+
+
+def _lumens() -> list[Lumen]:
+    rng = np.random.default_rng(0)
+    return [Lumen(p) for p in SETUPS.values()] + [Lumen(LumenParams.sample(rng)) for _ in range(30)]
+
+
+def test_wall_capsules_never_reach_into_the_lumen():
+    """Every point inside the lumen is outside every wall capsule (up to the chord sagitta)."""
+    for lumen in _lumens():
+        xmin, ymin, xmax, ymax = lumen.bounds()
+        grid = np.stack(np.meshgrid(np.arange(xmin, xmax, 2e-4), np.arange(ymin, ymax, 2e-4)), axis=-1).reshape(-1, 2)
+        inside = grid[lumen.contains_many(grid)]
+        assert _clearance(inside, wall_capsules(lumen)).min() > -(lumen.max_sagitta + 1e-6), lumen.params
+
+
+def test_wall_capsules_cover_the_walls():
+    """The capsules' surfaces follow every wall line, except the rounded carina tip and filleted corner K."""
+    for lumen in _lumens():
+        capsules = wall_capsules(lumen)
+        for name, polyline in lumen.walls.items():
+            t = np.linspace(0.0, 1.0, 40)[:, None]
+            points = np.concatenate([a + t * (b - a) for a, b in itertools.pairwise(polyline)])
+            points = points[
+                (np.linalg.norm(points - lumen.carina, axis=1) > 1.5e-3)
+                & (np.linalg.norm(points - lumen.outer_corner, axis=1) > 1.5e-3)
+            ]
+            gap = _clearance(points, capsules)
+            assert gap.max() < 2 * lumen.max_sagitta + 1e-5, f"{name}: {gap.max() * 1e3:.3f} mm"
+        # The recesses stay small: the carina tip and the corner are rounded, not removed. The tip sphere
+        # lies R·(1/sin α − 1) behind the geometric tip (α: half the wedge angle), plus the taper step.
+        w1, w2 = (lumen.walls[n][1] - lumen.walls[n][0] for n in ("wall_main_inner", "wall_branch_inner"))
+        half_angle = 0.5 * np.arccos(np.dot(w1, w2) / np.linalg.norm(w1) / np.linalg.norm(w2))
+        rounding = CARINA_TIP_RADIUS * (1 / np.sin(half_angle) - 1)
+        assert _clearance(lumen.carina[None], capsules)[0] < rounding + 1e-4
+        assert _clearance(lumen.outer_corner[None], capsules)[0] < 0.5e-3
 
 
 def test_tendon_and_actuators(model_d):

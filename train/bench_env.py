@@ -3,8 +3,8 @@
 For every setup this runs seeded rollouts (the geometric heuristic with 20% random actions, so that the
 chain meets the walls, and a uniformly random policy), timing each ``env.step``. Right before each step
 the MuJoCo state is copied into a scratch ``MjData``; right after it, the same controls and the same
-number of substeps are replayed on the scratch copy with a bare Python loop of ``mujoco.mj_step`` — the
-physics the env needed, from the same state, interleaved so that the shared machine's drifts cancel.
+number of substeps are replayed on the scratch copy by one bare ``mujoco.mj_step(model, data, n)`` call —
+the physics the env needed, from the same state, interleaved so that the shared machine's drifts cancel.
 ``env/bare`` is the ratio of the two times: what the env adds on top of the physics (observation,
 rangefinders, reward, checks). Each row is the median over ``--repeats`` runs.
 
@@ -44,16 +44,15 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
         env_time += time.perf_counter() - t0
         n = info["substeps"]
         scratch.ctrl[:] = env.data.ctrl
-        m = env.model
         t0 = time.perf_counter()
-        for _ in range(n):
-            mujoco.mj_step(m, scratch)
+        mujoco.mj_step(env.model, scratch, n)  # the least the physics costs: all n substeps in one C call
         bare_time += time.perf_counter() - t0
         substeps.append(n)
         settled += info["settled"]
         contact.append(info["peak_wall_force"] > 0.0)
         if terminated or truncated or env.unwrapped.insertion >= env.robot.length:
             obs, _ = env.reset()
+            scratch = mujoco.MjData(env.model)  # Bifurcation-v0 builds a new model at every reset
             heuristic.reset()
     return {
         "env_rate": steps / env_time,
@@ -72,7 +71,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="env steps per run")
     parser.add_argument("--repeats", type=int, default=5, help="runs per row; the median is reported")
-    parser.add_argument("--setups", default="ABCD", help="fixed setups to measure")
+    parser.add_argument("--setups", default="ABCD", help="fixed setups to measure (then Bifurcation-v0)")
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
     run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
@@ -87,8 +86,8 @@ def _run(args: argparse.Namespace) -> None:
         "| steps with wall contact % | substeps median, contact / free |"
     )
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for name in args.setups:
-        env = LumenEnv(lumen=name)
+    for name in [*args.setups, "random"]:
+        env = LumenEnv(lumen=None if name == "random" else name)
         for policy in ("heuristic", "random"):
             runs = [measure(env, args.steps, seed, policy) for seed in range(args.repeats)]
             med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}

@@ -1,8 +1,9 @@
 """Print the measured wall stiffness link by link, and the spring-chain tip deflection.
 
 For each wall stiffness k2 and link, :func:`mjlumen.calibration.probe_wall` presses the link into a short
-wall with 0.02 N and reports the contact's penetration Δ and force F; F/Δ is the stiffness the soft-contact
-settings of :mod:`mjlumen.contact` actually give.
+wall with 0.02 N at the contact point and reports the contact's penetration Δ and force; force/Δ is the
+stiffness the soft-contact settings of :mod:`mjlumen.contact` actually give, and Δ is compared with the
+applied force over k2 (near the clamped base, at link 2, the joint springs change the contact force).
 
     python -m train.calibrate_walls [--stiffness 200 1000 5000] [--links 2 6 10 14 17]
 """
@@ -31,14 +32,19 @@ def _run(args: argparse.Namespace) -> None:
         f"tip deflection under {tip.force * 1e3:.2f} mN: measured {tip.measured * 1e3:.4f} mm, "
         f"spring chain {tip.expected * 1e3:.4f} mm ({100 * (tip.measured / tip.expected - 1):+.2f}%)\n"
     )
-    print("| k2 [N/m] | link | contact force [mN] | penetration [mm] | F/Δ [N/m] | error |")
-    print("|---:|---:|---:|---:|---:|---:|")
+    print(
+        "| k2 [N/m] | link | applied F [mN] | contact force [mN] | penetration Δ [mm] | contact force/Δ [N/m] "
+        "| error | Δ vs applied F/k2 |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     for stiffness in args.stiffness:
         for link in args.links:
             p = probe_wall(link, wall_stiffness=stiffness)
             print(
-                f"| {stiffness:.0f} | {link} | {p.contact_force * 1e3:.2f} | {p.penetration * 1e3:.4f} | "
-                f"{p.measured_stiffness:.0f} | {100 * (p.measured_stiffness / stiffness - 1):+.1f}% |"
+                f"| {stiffness:.0f} | {link} | {p.applied_force * 1e3:.1f} | {p.contact_force * 1e3:.2f} | "
+                f"{p.penetration * 1e3:.4f} | {p.measured_stiffness:.0f} | "
+                f"{100 * (p.measured_stiffness / stiffness - 1):+.1f}% | "
+                f"{100 * (p.penetration * stiffness / p.applied_force - 1):+.1f}% |"
             )
 
 

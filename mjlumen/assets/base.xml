@@ -9,7 +9,7 @@
 <mujoco model="mjlumen">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- timestep, damping and armature set the quasi-static settling speed; see mjlumen/model.py. -->
+  <!-- Timestep, joint damping and armature set the quasi-static settling speed: see mjlumen/robot.py. -->
   <option timestep="0.005" integrator="implicitfast" gravity="0 0 0" cone="pyramidal" jacobian="dense">
     <flag energy="disable" warmstart="enable"/>
   </option>
@@ -33,8 +33,9 @@
 
   <default>
     <default class="robot">
-      <!-- Links never collide with each other (contype 2 & conaffinity 2 is 0 between links' own bits),
-           only with walls; priority 1 makes the link's per-geom solref the one used in link-wall contacts. -->
+      <!-- Links never collide with each other (a link's contype 2 and conaffinity 1 share no bit), only
+           with walls (contype 1, conaffinity 2); priority 1 makes the link's per-geom solref/solimp the
+           ones used in link-wall contacts (mjlumen/contact.py). -->
       <geom type="capsule" contype="2" conaffinity="1" condim="1" priority="1" material="robot" density="1000"
             group="2"/>
       <joint type="hinge" axis="0 0 1" limited="true"/>
