@@ -42,43 +42,25 @@
     <geom name="wall_trunk_left_0" class="wall" size="0.002 0.0166854" pos="0.0166854 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="wall_trunk_right_0" class="wall" size="0.002 0.0177569" pos="0.0177569 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="wall_main_outer_0" class="wall" size="0.002 0.0238326" pos="0.0593463 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.000131944 0.000238555" pos="0.0523934 0.00538214 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.000263889 0.000238555" pos="0.0528705 0.00551408 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.000395833 0.000238555" pos="0.0533476 0.00564602 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.000527778 0.000238555" pos="0.0538247 0.00577797 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.000659722 0.000238555" pos="0.0543019 0.00590991 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_6" class="wall" size="0.000791667 0.000238555" pos="0.054779 0.00604186 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_7" class="wall" size="0.000923611 0.000238555" pos="0.0552561 0.0061738 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_8" class="wall" size="0.00105556 0.000238555" pos="0.0557332 0.00630575 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_9" class="wall" size="0.0011875 0.000238555" pos="0.0562103 0.00643769 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_10" class="wall" size="0.00131944 0.000238555" pos="0.0566874 0.00656964 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_11" class="wall" size="0.00145139 0.000238555" pos="0.0571645 0.00670158 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_12" class="wall" size="0.00158333 0.000238555" pos="0.0576416 0.00683352 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_13" class="wall" size="0.00171528 0.000238555" pos="0.0581187 0.00696547 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_14" class="wall" size="0.00184722 0.000238555" pos="0.0585958 0.00709741 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_15" class="wall" size="0.00197917 0.000238555" pos="0.059073 0.00722936 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_16" class="wall" size="0.002 0.000238555" pos="0.0595501 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_17" class="wall" size="0.002 0.000238555" pos="0.0600272 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_18" class="wall" size="0.002 0.0114566" pos="0.0717223 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000263889 0.000477109" pos="0.0531091 0.00551408 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000527778 0.000477109" pos="0.0540633 0.00577797 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000791667 0.000477109" pos="0.0550175 0.00604186 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.00105556 0.000477109" pos="0.0559717 0.00630575 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.00131944 0.000477109" pos="0.056926 0.00656964 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.00158333 0.000477109" pos="0.0578802 0.00683352 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.00184722 0.000477109" pos="0.0588344 0.00709741 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.002 0.000477109" pos="0.0597886 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.002 0.0114566" pos="0.0717223 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
     <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0225931" pos="0.05174 0.0204041 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.000131944 0.000238555" pos="0.0523364 0.00555958 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.000263889 0.000238555" pos="0.0528012 0.00573008 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.000395833 0.000238555" pos="0.0532659 0.00590059 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.000527778 0.000238555" pos="0.0537306 0.00607109 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.000659722 0.000238555" pos="0.0541953 0.00624159 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_6" class="wall" size="0.000791667 0.000238555" pos="0.0546601 0.00641209 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_7" class="wall" size="0.000923611 0.000238555" pos="0.0551248 0.00658259 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_8" class="wall" size="0.00105556 0.000238555" pos="0.0555895 0.00675309 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_9" class="wall" size="0.0011875 0.000238555" pos="0.0560543 0.0069236 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_10" class="wall" size="0.00131944 0.000238555" pos="0.056519 0.0070941 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_11" class="wall" size="0.00145139 0.000238555" pos="0.0569837 0.0072646 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_12" class="wall" size="0.00158333 0.000238555" pos="0.0574484 0.0074351 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_13" class="wall" size="0.00171528 0.000238555" pos="0.0579132 0.0076056 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_14" class="wall" size="0.00184722 0.000238555" pos="0.0583779 0.00777611 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_15" class="wall" size="0.00197917 0.000238555" pos="0.0588426 0.00794661 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_16" class="wall" size="0.002 0.000238555" pos="0.0592427 0.00820745 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_17" class="wall" size="0.002 0.000238555" pos="0.0596306 0.00848523 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_18" class="wall" size="0.002 0.0114393" pos="0.0691251 0.0152842 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.000263889 0.000477109" pos="0.0529951 0.00586897 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.000527778 0.000477109" pos="0.0539246 0.00620998 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.000791667 0.000477109" pos="0.054854 0.00655098 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.00105556 0.000477109" pos="0.0557835 0.00689198 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.00131944 0.000477109" pos="0.0567129 0.00723299 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.00158333 0.000477109" pos="0.0576424 0.00757399 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.00184722 0.000477109" pos="0.0585719 0.00791499 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.002 0.000477109" pos="0.0594366 0.00834634 0" quat="0.707107 0.411685 -0.574905 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.002 0.0114393" pos="0.0691251 0.0152842 0" quat="0.707107 0.411685 -0.574905 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.00525019" pos="0.0851789 0 0" quat="0.707107 0.707107 0 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00514226" pos="0.0758934 0.0289156 0" quat="0.707107 -0.574905 -0.411685 0"/>
     <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.052612 0.00555019 0" type="sphere"/>

@@ -55,27 +55,18 @@
     <geom name="wall_main_outer_3" class="wall" size="0.002 0.00425288" pos="0.0629185 0.0188233 0" quat="0.707107 0.240842 -0.664827 0"/>
     <geom name="wall_main_outer_4" class="wall" size="0.002 0.00425288" pos="0.0707606 0.021868 0" quat="0.707107 0.270861 -0.653173 0"/>
     <geom name="wall_main_outer_5" class="wall" size="0.002 0.00425288" pos="0.0784561 0.0252665 0" quat="0.707107 0.300318 -0.640164 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.000125842 0.000245818" pos="0.0560648 0.0022483 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.000251684 0.000245818" pos="0.0565715 0.00227598 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.000377525 0.000245818" pos="0.0570783 0.00230367 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.000503367 0.000245818" pos="0.057585 0.00233135 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.000629209 0.000245818" pos="0.0580917 0.00235903 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_6" class="wall" size="0.000755051 0.000245818" pos="0.0585984 0.00238671 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_7" class="wall" size="0.000880892 0.000245818" pos="0.0591052 0.0024144 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_8" class="wall" size="0.00100673 0.000245818" pos="0.0596119 0.00244208 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_9" class="wall" size="0.00113258 0.000245818" pos="0.0601186 0.00246976 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_10" class="wall" size="0.00125842 0.000245818" pos="0.0606254 0.00249744 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_11" class="wall" size="0.00138426 0.000245818" pos="0.0611321 0.00252512 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_12" class="wall" size="0.0015101 0.000245818" pos="0.0616388 0.00255281 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_13" class="wall" size="0.00163594 0.000245818" pos="0.0621456 0.00258049 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_14" class="wall" size="0.00176178 0.000245818" pos="0.0626523 0.00260817 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_15" class="wall" size="0.00188763 0.000245818" pos="0.063159 0.00263585 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_16" class="wall" size="0.002 0.000245818" pos="0.0636617 0.00267638 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_17" class="wall" size="0.002 0.000245818" pos="0.0641306 0.00282409 0" quat="0.707107 0.212447 -0.674438 0"/>
-    <geom name="wall_main_inner_18" class="wall" size="0.002 0.000214577" pos="0.0646512 0.0030002 0" quat="0.707107 0.242336 -0.664284 0"/>
-    <geom name="wall_main_inner_19" class="wall" size="0.002 0.00421015" pos="0.068808 0.00451662 0" quat="0.707107 0.242336 -0.664284 0"/>
-    <geom name="wall_main_inner_20" class="wall" size="0.002 0.00442473" pos="0.0769313 0.00769239 0" quat="0.707107 0.271741 -0.652807 0"/>
-    <geom name="wall_main_inner_21" class="wall" size="0.002 0.00442473" pos="0.0851028 0.01131 0" quat="0.707107 0.300605 -0.640028 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000251684 0.000491636" pos="0.056806 0.00234984 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000503367 0.000491636" pos="0.0578194 0.0024052 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000755051 0.000491636" pos="0.0588329 0.00246057 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.00100673 0.000491636" pos="0.0598464 0.00251593 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.00125842 0.000491636" pos="0.0608598 0.0025713 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.0015101 0.000491636" pos="0.0618733 0.00262666 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.00176178 0.000491636" pos="0.0628868 0.00268203 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.002 0.000491636" pos="0.0638962 0.00275024 0" quat="0.707107 0.212447 -0.674438 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.002 0.000214577" pos="0.0646512 0.0030002 0" quat="0.707107 0.242336 -0.664284 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.002 0.00421015" pos="0.068808 0.00451662 0" quat="0.707107 0.242336 -0.664284 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.002 0.00442473" pos="0.0769313 0.00769239 0" quat="0.707107 0.271741 -0.652807 0"/>
+    <geom name="wall_main_inner_12" class="wall" size="0.002 0.00442473" pos="0.0851028 0.01131 0" quat="0.707107 0.300605 -0.640028 0"/>
     <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00347962" pos="0.0386013 -0.00587136 0" quat="0.707107 -0.264354 -0.655833 0"/>
     <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00375944" pos="0.04548 -0.00843206 0" quat="0.707107 -0.230171 -0.668597 0"/>
     <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00375944" pos="0.0527462 -0.0107256 0" quat="0.707107 -0.195375 -0.67958 0"/>
@@ -83,28 +74,19 @@
     <geom name="wall_branch_outer_4" class="wall" size="0.002 0.00375944" pos="0.0675849 -0.0141739 0" quat="0.707107 -0.124316 -0.696093 0"/>
     <geom name="wall_branch_outer_5" class="wall" size="0.002 0.00375944" pos="0.0751179 -0.0153196 0" quat="0.707107 -0.0882424 -0.701579 0"/>
     <geom name="wall_branch_outer_6" class="wall" size="0.002 0.00375944" pos="0.0826999 -0.0160751 0" quat="0.707107 -0.051934 -0.705197 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.000127317 0.0002487" pos="0.0560771 0.00207503 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.000254634 0.0002487" pos="0.0565905 0.00206817 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.000381952 0.0002487" pos="0.0571039 0.00206131 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.000509269 0.0002487" pos="0.0576172 0.00205446 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.000636586 0.0002487" pos="0.0581306 0.0020476 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_6" class="wall" size="0.000763903 0.0002487" pos="0.058644 0.00204074 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_7" class="wall" size="0.00089122 0.0002487" pos="0.0591574 0.00203389 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_8" class="wall" size="0.00101854 0.0002487" pos="0.0596708 0.00202703 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_9" class="wall" size="0.00114585 0.0002487" pos="0.0601842 0.00202017 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_10" class="wall" size="0.00127317 0.0002487" pos="0.0606976 0.00201331 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_11" class="wall" size="0.00140049 0.0002487" pos="0.061211 0.00200646 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_12" class="wall" size="0.00152781 0.0002487" pos="0.0617244 0.0019996 0" quat="0.707107 -0.184474 -0.682619 0"/>
-    <geom name="wall_branch_inner_13" class="wall" size="0.00165512 0.000234367" pos="0.0621494 0.00202632 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_14" class="wall" size="0.00176596 0.000234367" pos="0.062631 0.00203417 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_15" class="wall" size="0.00187679 0.000234367" pos="0.0631125 0.00204202 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_16" class="wall" size="0.00198762 0.000234367" pos="0.0635941 0.00204987 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_17" class="wall" size="0.002 0.000234367" pos="0.0640546 0.00196155 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_18" class="wall" size="0.002 0.000234367" pos="0.0645125 0.00186114 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_19" class="wall" size="0.002 0.0018269" pos="0.0665259 0.00141958 0" quat="0.707107 -0.151473 -0.690692 0"/>
-    <geom name="wall_branch_inner_20" class="wall" size="0.002 0.0032331" pos="0.0714038 0.000506466 0" quat="0.707107 -0.118122 -0.697171 0"/>
-    <geom name="wall_branch_inner_21" class="wall" size="0.002 0.0032331" pos="0.0777063 -0.000406206 0" quat="0.707107 -0.0844986 -0.70204 0"/>
-    <geom name="wall_branch_inner_22" class="wall" size="0.002 0.0032331" pos="0.0840453 -0.00101509 0" quat="0.707107 -0.0506799 -0.705288 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.000236446 0.000461872" pos="0.0567229 0.00201354 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.000472892 0.000461872" pos="0.0576764 0.0020008 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.000709339 0.000461872" pos="0.0586298 0.00198807 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.000945785 0.000461872" pos="0.0595832 0.00197533 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.00118223 0.000461872" pos="0.0605367 0.0019626 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.00141868 0.000461872" pos="0.0614901 0.00194986 0" quat="0.707107 -0.184474 -0.682619 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.00165512 0.000468733" pos="0.0623783 0.00197611 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.00187679 0.000468733" pos="0.0633415 0.00199181 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.002 0.000468733" pos="0.0642836 0.00191134 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.002 0.0018269" pos="0.0665259 0.00141958 0" quat="0.707107 -0.151473 -0.690692 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.002 0.0032331" pos="0.0714038 0.000506466 0" quat="0.707107 -0.118122 -0.697171 0"/>
+    <geom name="wall_branch_inner_12" class="wall" size="0.002 0.0032331" pos="0.0777063 -0.000406206 0" quat="0.707107 -0.0844986 -0.70204 0"/>
+    <geom name="wall_branch_inner_13" class="wall" size="0.002 0.0032331" pos="0.0840453 -0.00101509 0" quat="0.707107 -0.0506799 -0.705288 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.0057296" pos="0.0874975 0.0210221 0" quat="0.707107 -0.633159 -0.314816 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00556378" pos="0.0888592 -0.00889451 0" quat="0.707107 0.706302 -0.0337218 0"/>
     <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.056392 0.00216879 0" type="sphere"/>

@@ -61,30 +61,21 @@
     <geom name="wall_main_outer_5" class="wall" size="0.002 0.00266172" pos="0.053895 0.031566 0" quat="0.707107 0.531948 -0.465866 0"/>
     <geom name="wall_main_outer_6" class="wall" size="0.002 0.00266172" pos="0.0571619 0.03558 0" quat="0.707107 0.564193 -0.426247 0"/>
     <geom name="wall_main_outer_7" class="wall" size="0.002 0.00266172" pos="0.0601305 0.0398195 0" quat="0.707107 0.593493 -0.384403 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.000123745 0.000245569" pos="0.0510897 0.0121575 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.00024749 0.000245569" pos="0.0515498 0.0123691 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.000371235 0.000245569" pos="0.05201 0.0125806 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.00049498 0.000245569" pos="0.0524702 0.0127922 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.000618725 0.000245569" pos="0.0529304 0.0130037 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_6" class="wall" size="0.00074247 0.000245569" pos="0.0533906 0.0132153 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_7" class="wall" size="0.000866215 0.000245569" pos="0.0538508 0.0134268 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_8" class="wall" size="0.00098996 0.000245569" pos="0.054311 0.0136384 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_9" class="wall" size="0.00111371 0.000245569" pos="0.0547712 0.0138499 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_10" class="wall" size="0.00123745 0.000245569" pos="0.0552314 0.0140615 0" quat="0.707107 0.443362 -0.550845 0"/>
-    <geom name="wall_main_inner_11" class="wall" size="0.00135712 0.000223541" pos="0.0557288 0.0143303 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_12" class="wall" size="0.00146863 0.000223541" pos="0.0561337 0.0145503 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_13" class="wall" size="0.00158013 0.000223541" pos="0.0565385 0.0147703 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_14" class="wall" size="0.00169164 0.000223541" pos="0.0569434 0.0149903 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_15" class="wall" size="0.00180315 0.000223541" pos="0.0573483 0.0152103 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_16" class="wall" size="0.00191466 0.000223541" pos="0.0577531 0.0154303 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_17" class="wall" size="0.002 0.000223541" pos="0.0581403 0.0156695 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_18" class="wall" size="0.002 0.000223541" pos="0.0584698 0.0159717 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_19" class="wall" size="0.002 0.000223541" pos="0.0587993 0.0162739 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_20" class="wall" size="0.002 0.000689388" pos="0.0594722 0.0168909 0" quat="0.707107 0.477918 -0.521147 0"/>
-    <geom name="wall_main_inner_21" class="wall" size="0.002 0.00270125" pos="0.0619415 0.0193971 0" quat="0.707107 0.510489 -0.489286 0"/>
-    <geom name="wall_main_inner_22" class="wall" size="0.002 0.00270125" pos="0.0656365 0.0235096 0" quat="0.707107 0.540941 -0.455393 0"/>
-    <geom name="wall_main_inner_23" class="wall" size="0.002 0.00270125" pos="0.0690589 0.0278515 0" quat="0.707107 0.569147 -0.419609 0"/>
-    <geom name="wall_main_inner_24" class="wall" size="0.002 0.00270125" pos="0.0721946 0.0324048 0" quat="0.707107 0.59499 -0.382083 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000226866 0.000450209" pos="0.0516326 0.0124621 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000453732 0.000450209" pos="0.0524762 0.01285 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.000680598 0.000450209" pos="0.0533199 0.0132378 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.000907464 0.000450209" pos="0.0541636 0.0136257 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.00113433 0.000450209" pos="0.0550073 0.0140135 0" quat="0.707107 0.443362 -0.550845 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.00135712 0.000402373" pos="0.0558606 0.0144512 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.00155783 0.000402373" pos="0.0565894 0.0148472 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.00175855 0.000402373" pos="0.0573181 0.0152431 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.00195926 0.000402373" pos="0.0580469 0.0156391 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.002 0.000402373" pos="0.0586675 0.016153 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.002 0.000689388" pos="0.0594722 0.0168909 0" quat="0.707107 0.477918 -0.521147 0"/>
+    <geom name="wall_main_inner_12" class="wall" size="0.002 0.00270125" pos="0.0619415 0.0193971 0" quat="0.707107 0.510489 -0.489286 0"/>
+    <geom name="wall_main_inner_13" class="wall" size="0.002 0.00270125" pos="0.0656365 0.0235096 0" quat="0.707107 0.540941 -0.455393 0"/>
+    <geom name="wall_main_inner_14" class="wall" size="0.002 0.00270125" pos="0.0690589 0.0278515 0" quat="0.707107 0.569147 -0.419609 0"/>
+    <geom name="wall_main_inner_15" class="wall" size="0.002 0.00270125" pos="0.0721946 0.0324048 0" quat="0.707107 0.59499 -0.382083 0"/>
     <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0022881" pos="0.0391181 0.00105783 0" quat="0.707107 -0.0584554 -0.704686 0"/>
     <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00254394" pos="0.0440809 0.000828198 0" quat="0.707107 -0.0093972 -0.707044 0"/>
     <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00254394" pos="0.0493034 0.000940219 0" quat="0.707107 0.0397063 -0.705991 0"/>
@@ -94,30 +85,20 @@
     <geom name="wall_branch_outer_6" class="wall" size="0.002 0.00254394" pos="0.06974 0.00497937 0" quat="0.707107 0.231856 -0.668014 0"/>
     <geom name="wall_branch_outer_7" class="wall" size="0.002 0.00254394" pos="0.0746124 0.00686256 0" quat="0.707107 0.277669 -0.650308 0"/>
     <geom name="wall_branch_outer_8" class="wall" size="0.002 0.00254394" pos="0.0793424 0.00907943 0" quat="0.707107 0.322141 -0.629464 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.00011489 0.000227996" pos="0.0511038 0.011987 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.00022978 0.000227996" pos="0.051543 0.0121551 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.00034467 0.000227996" pos="0.0519821 0.0123231 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.00045956 0.000227996" pos="0.0524213 0.0124911 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.000574451 0.000227996" pos="0.0528605 0.0126592 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_6" class="wall" size="0.000689341 0.000227996" pos="0.0532997 0.0128272 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_7" class="wall" size="0.000804231 0.000227996" pos="0.0537389 0.0129952 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_8" class="wall" size="0.000919121 0.000227996" pos="0.0541781 0.0131633 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_9" class="wall" size="0.00103401 0.000227996" pos="0.0546173 0.0133313 0" quat="0.707107 0.0836629 -0.70214 0"/>
-    <geom name="wall_branch_inner_10" class="wall" size="0.0011489 0.000227996" pos="0.0549737 0.0135028 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_11" class="wall" size="0.00125052 0.000227996" pos="0.0554024 0.0136884 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_12" class="wall" size="0.00135214 0.000227996" pos="0.0558312 0.0138741 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_13" class="wall" size="0.00145377 0.000227996" pos="0.0562599 0.0140597 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_14" class="wall" size="0.00155578 0.000227996" pos="0.0566885 0.0142457 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_15" class="wall" size="0.00166815 0.000227996" pos="0.0571152 0.0144419 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_16" class="wall" size="0.00178188 0.000227996" pos="0.0575416 0.0146394 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_17" class="wall" size="0.0018956 0.000227996" pos="0.0579681 0.014837 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_18" class="wall" size="0.002 0.000227996" pos="0.0583963 0.0150253 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_19" class="wall" size="0.002 0.000227996" pos="0.0588441 0.0151111 0" quat="0.707107 0.133093 -0.694468 0"/>
-    <geom name="wall_branch_inner_20" class="wall" size="0.002 0.000153196" pos="0.0590782 0.0151619 0" quat="0.707107 0.181857 -0.683321 0"/>
-    <geom name="wall_branch_inner_21" class="wall" size="0.002 0.00212676" pos="0.0612814 0.0157483 0" quat="0.707107 0.181857 -0.683321 0"/>
-    <geom name="wall_branch_inner_22" class="wall" size="0.002 0.00227996" pos="0.0653576 0.0169947 0" quat="0.707107 0.229711 -0.668755 0"/>
-    <geom name="wall_branch_inner_23" class="wall" size="0.002 0.00227996" pos="0.0694803 0.018576 0" quat="0.707107 0.276416 -0.650841 0"/>
-    <geom name="wall_branch_inner_24" class="wall" size="0.002 0.00227996" pos="0.073481 0.0204448 0" quat="0.707107 0.321737 -0.629671 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.00022978 0.000455992" pos="0.0517693 0.012182 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.00045956 0.000455992" pos="0.0526477 0.0125181 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.000689341 0.000455992" pos="0.0535261 0.0128542 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.000919121 0.000455992" pos="0.0544045 0.0131902 0" quat="0.707107 0.0836629 -0.70214 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.0011489 0.000455992" pos="0.0551977 0.0135457 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.00135214 0.000455992" pos="0.0560551 0.013917 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.00155578 0.000455992" pos="0.0569124 0.0142886 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.00178188 0.000455992" pos="0.0577656 0.0146824 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.002 0.000455992" pos="0.0586202 0.0150682 0" quat="0.707107 0.133093 -0.694468 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.002 0.000153196" pos="0.0590782 0.0151619 0" quat="0.707107 0.181857 -0.683321 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.002 0.00212676" pos="0.0612814 0.0157483 0" quat="0.707107 0.181857 -0.683321 0"/>
+    <geom name="wall_branch_inner_12" class="wall" size="0.002 0.00227996" pos="0.0653576 0.0169947 0" quat="0.707107 0.229711 -0.668755 0"/>
+    <geom name="wall_branch_inner_13" class="wall" size="0.002 0.00227996" pos="0.0694803 0.018576 0" quat="0.707107 0.276416 -0.650841 0"/>
+    <geom name="wall_branch_inner_14" class="wall" size="0.002 0.00227996" pos="0.073481 0.0204448 0" quat="0.707107 0.321737 -0.629671 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.00507629" pos="0.0686397 0.0400792 0" quat="0.707107 -0.362715 -0.606991 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00439579" pos="0.0803062 0.0168324 0" quat="0.707107 0.617897 0.343808 0"/>
     <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.0514404 0.0122135 0" type="sphere"/>

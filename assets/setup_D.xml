@@ -54,44 +54,34 @@
     <geom name="wall_main_outer_4" class="wall" size="0.002 0.00262896" pos="0.0401589 -0.0175505 0" quat="0.707107 -0.337597 -0.621312 0"/>
     <geom name="wall_main_outer_5" class="wall" size="0.002 0.00262896" pos="0.0445925 -0.0201378 0" quat="0.707107 -0.374868 -0.599561 0"/>
     <geom name="wall_main_outer_6" class="wall" size="0.002 0.00262896" pos="0.0488601 -0.0229908 0" quat="0.707107 -0.410744 -0.575577 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.000215909 0.000239501" pos="0.0295604 0.000886397 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.000431818 0.000239501" pos="0.0300836 0.000934743 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.000647727 0.000239501" pos="0.0306068 0.00098309 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.000863636 0.000239501" pos="0.03113 0.00103144 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.00107955 0.000239501" pos="0.0316531 0.00107978 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_6" class="wall" size="0.00129545 0.000239501" pos="0.0321763 0.00112813 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_7" class="wall" size="0.00151136 0.000239501" pos="0.0326995 0.00117648 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_8" class="wall" size="0.00172727 0.000239501" pos="0.0332227 0.00122482 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_9" class="wall" size="0.00194318 0.000239501" pos="0.0337459 0.00127317 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_10" class="wall" size="0.002 0.000239501" pos="0.0342173 0.00117108 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_11" class="wall" size="0.002 0.000171226" pos="0.0346057 0.00103747 0" quat="0.707107 -0.230022 -0.668648 0"/>
-    <geom name="wall_main_inner_12" class="wall" size="0.002 0.00280574" pos="0.0374719 -0.000124093 0" quat="0.707107 -0.268395 -0.65419 0"/>
-    <geom name="wall_main_inner_13" class="wall" size="0.002 0.00280574" pos="0.0427033 -0.00244982 0" quat="0.707107 -0.305865 -0.637532 0"/>
-    <geom name="wall_main_inner_14" class="wall" size="0.002 0.00280574" pos="0.0477911 -0.0050749 0" quat="0.707107 -0.342307 -0.618729 0"/>
-    <geom name="wall_main_inner_15" class="wall" size="0.002 0.00280574" pos="0.0527182 -0.00799048 0" quat="0.707107 -0.377597 -0.597846 0"/>
-    <geom name="wall_main_inner_16" class="wall" size="0.002 0.00280574" pos="0.057468 -0.0111868 0" quat="0.707107 -0.411618 -0.574953 0"/>
+    <geom name="wall_main_inner_1" class="wall" size="0.000395833 0.000439086" pos="0.0301851 0.000861761 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_2" class="wall" size="0.000791667 0.000439086" pos="0.0311443 0.000950396 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_3" class="wall" size="0.0011875 0.000439086" pos="0.0321035 0.00103903 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_4" class="wall" size="0.00158333 0.000439086" pos="0.0330626 0.00112767 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_5" class="wall" size="0.00197917 0.000439086" pos="0.0340218 0.0012163 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_6" class="wall" size="0.002 0.000171226" pos="0.0346057 0.00103747 0" quat="0.707107 -0.230022 -0.668648 0"/>
+    <geom name="wall_main_inner_7" class="wall" size="0.002 0.00280574" pos="0.0374719 -0.000124093 0" quat="0.707107 -0.268395 -0.65419 0"/>
+    <geom name="wall_main_inner_8" class="wall" size="0.002 0.00280574" pos="0.0427033 -0.00244982 0" quat="0.707107 -0.305865 -0.637532 0"/>
+    <geom name="wall_main_inner_9" class="wall" size="0.002 0.00280574" pos="0.0477911 -0.0050749 0" quat="0.707107 -0.342307 -0.618729 0"/>
+    <geom name="wall_main_inner_10" class="wall" size="0.002 0.00280574" pos="0.0527182 -0.00799048 0" quat="0.707107 -0.377597 -0.597846 0"/>
+    <geom name="wall_main_inner_11" class="wall" size="0.002 0.00280574" pos="0.057468 -0.0111868 0" quat="0.707107 -0.411618 -0.574953 0"/>
     <geom name="wall_branch_outer_0" class="wall" size="0.002 0.00221951" pos="0.0202072 0.0071811 0" quat="0.707107 0.542305 -0.453767 0"/>
     <geom name="wall_branch_outer_1" class="wall" size="0.002 0.00280024" pos="0.0231934 0.0110409 0" quat="0.707107 0.572046 -0.415648 0"/>
     <geom name="wall_branch_outer_2" class="wall" size="0.002 0.00280024" pos="0.0262503 0.0155655 0" quat="0.707107 0.599113 -0.375585 0"/>
     <geom name="wall_branch_outer_3" class="wall" size="0.002 0.00280024" pos="0.0289908 0.0202885 0" quat="0.707107 0.623378 -0.333766 0"/>
     <geom name="wall_branch_outer_4" class="wall" size="0.002 0.00280024" pos="0.0314021 0.0251877 0" quat="0.707107 0.644729 -0.290387 0"/>
     <geom name="wall_branch_outer_5" class="wall" size="0.002 0.00280024" pos="0.033473 0.0302402 0" quat="0.707107 0.663066 -0.24565 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.000215909 0.000239501" pos="0.0294184 0.00135591 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.000431818 0.000239501" pos="0.0298808 0.00160553 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.000647727 0.000239501" pos="0.0303431 0.00185514 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.000863636 0.000239501" pos="0.0308054 0.00210476 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.00107955 0.000239501" pos="0.0312678 0.00235438 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_6" class="wall" size="0.00129545 0.000239501" pos="0.0317301 0.00260399 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_7" class="wall" size="0.00151136 0.000239501" pos="0.0321924 0.00285361 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_8" class="wall" size="0.00172727 0.000239501" pos="0.0326548 0.00310322 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_9" class="wall" size="0.00194318 0.000239501" pos="0.0331171 0.00335284 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_10" class="wall" size="0.002 0.000239501" pos="0.033453 0.00369902 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_11" class="wall" size="0.002 9.33347e-05" pos="0.033655 0.00396353 0" quat="0.707107 0.561947 -0.429203 0"/>
-    <geom name="wall_branch_inner_12" class="wall" size="0.002 0.00272785" pos="0.0353041 0.0063994 0" quat="0.707107 0.586792 -0.394557 0"/>
-    <geom name="wall_branch_inner_13" class="wall" size="0.002 0.00272785" pos="0.0382733 0.0111165 0" quat="0.707107 0.609503 -0.358477 0"/>
-    <geom name="wall_branch_inner_14" class="wall" size="0.002 0.00272785" pos="0.0409529 0.0160039 0" quat="0.707107 0.629999 -0.321094 0"/>
-    <geom name="wall_branch_inner_15" class="wall" size="0.002 0.00272785" pos="0.0433331 0.0210439 0" quat="0.707107 0.648204 -0.282544 0"/>
-    <geom name="wall_branch_inner_16" class="wall" size="0.002 0.00272785" pos="0.0454052 0.0262183 0" quat="0.707107 0.664054 -0.242967 0"/>
+    <geom name="wall_branch_inner_1" class="wall" size="0.000395833 0.000439086" pos="0.0299249 0.00172254 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_2" class="wall" size="0.000791667 0.000439086" pos="0.0307725 0.00218017 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_3" class="wall" size="0.0011875 0.000439086" pos="0.0316201 0.0026378 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_4" class="wall" size="0.00158333 0.000439086" pos="0.0324677 0.00309543 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_5" class="wall" size="0.00197917 0.000439086" pos="0.0333153 0.00355306 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_6" class="wall" size="0.002 9.33347e-05" pos="0.033655 0.00396353 0" quat="0.707107 0.561947 -0.429203 0"/>
+    <geom name="wall_branch_inner_7" class="wall" size="0.002 0.00272785" pos="0.0353041 0.0063994 0" quat="0.707107 0.586792 -0.394557 0"/>
+    <geom name="wall_branch_inner_8" class="wall" size="0.002 0.00272785" pos="0.0382733 0.0111165 0" quat="0.707107 0.609503 -0.358477 0"/>
+    <geom name="wall_branch_inner_9" class="wall" size="0.002 0.00272785" pos="0.0409529 0.0160039 0" quat="0.707107 0.629999 -0.321094 0"/>
+    <geom name="wall_branch_inner_10" class="wall" size="0.002 0.00272785" pos="0.0433331 0.0210439 0" quat="0.707107 0.648204 -0.282544 0"/>
+    <geom name="wall_branch_inner_11" class="wall" size="0.002 0.00272785" pos="0.0454052 0.0262183 0" quat="0.707107 0.664054 -0.242967 0"/>
     <geom name="wall_main_cap_0" class="wall" size="0.002 0.0053046" pos="0.0569653 -0.019879 0" quat="0.707107 0.562776 -0.428116 0"/>
     <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00429012" pos="0.0410231 0.0327173 0" quat="0.707107 -0.222837 -0.671076 0"/>
     <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.0293016 0.00106436 0" type="sphere"/>

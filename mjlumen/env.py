@@ -14,10 +14,8 @@ from gymnasium import spaces
 from mjlumen.lumen import SETUPS, Lumen, LumenParams, wrap_angle
 from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics
 from mjlumen.model import WALL_GROUPS, WALL_RADIUS, build_model
+from mjlumen.observation import RAY_ANGLES
 from mjlumen.robot import RobotParams
-
-RAY_ANGLES = (-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2)
-"""Rangefinder directions relative to the tip heading [rad] (right, front-right, front, front-left, left)."""
 
 RAY_RANGE = 0.03
 """Rangefinder cut-off [m]; farther walls read as this value."""
@@ -28,28 +26,6 @@ capsules (tunnelling). Closer, it is a wall deformation Δ = F/k2, which the wal
 
 POSITION_BOUND = 0.25
 """Bound of positions in the observation [m]."""
-
-OBSERVATION_NAMES = (
-    "tip_x",
-    "tip_y",
-    "tip_heading_cos",
-    "tip_heading_sin",
-    "bend",
-    "insertion",
-    "bend_measured",
-    "insertion_measured",
-    "goal_forward",
-    "goal_left",
-    *(f"ray_{k}" for k in range(len(RAY_ANGLES))),
-    "goal_distance",
-    "lateral_offset",
-    "heading_error",
-    "carina_distance",
-    "target_side",
-    "in_trunk",
-    "in_target",
-    "in_other",
-)
 
 _SEGMENT_OTHER = {"branch": "main", "main": "branch"}
 

@@ -35,7 +35,7 @@ CARINA_TIP_RADIUS = 0.0003
 MIN_RADIUS = 0.0001
 """Thinnest tapered capsule [m]; the wedge's tip closer to the carina is inside the tip sphere."""
 
-CARINA_STEP = 0.0005
+CARINA_STEP = 0.001
 """Edge length [m] of the inner walls where they taper near the carina."""
 
 

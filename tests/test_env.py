@@ -10,9 +10,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import mjlumen
-from mjlumen.env import OBSERVATION_NAMES, LumenEnv
+from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS, LumenParams
 from mjlumen.mechanics import SimulationUnstableError
+from mjlumen.observation import OBSERVATION_NAMES
 from mjlumen.policies import RandomPolicy
 
 REWARD_TERMS = (

@@ -1,0 +1,304 @@
+"""Tabular Q-learning, the founding paper's agent: a discretiser and a dense Q-table (numpy only).
+
+State. The paper used the tip position and orientation. Positions mean different things in different
+lumens, so the discretiser uses the env's lumen-relative observations instead; the same table then means
+the same thing in every setup (a test holds that it transfers at least in its layout):
+
+| variable | observation | bins | why |
+|---|---|---|---|
+| segment | in_trunk, in_target, in_other | 3 | past the carina the task changes |
+| carina distance | carina_distance [m] | 11: edges −10, −5, 0, 3, 6, 9, 12, 16, 20, 28 mm | when to bend |
+| lateral offset | lateral_offset [half-widths] | 5: edges −0.5, −0.15, 0.15, 0.5 | leaning on a wall? |
+| heading error | heading_error [rad] | 5: edges −30°, −10°, 10°, 30° | where the tip points |
+| tip bend | bend (commanded) [rad] | 13: one per bend step, −90°…90° | the paper's bend angle |
+| target side | target_side | 2 | branch to the left or right |
+
+The carina distance is what tells the agent to bend "well before the bifurcation", as the paper puts it.
+19,500 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
+
+Learning. ``Q(s,a) ← Q(s,a) + α[r + γ·max Q(s',·) − Q(s,a)]``; no bootstrap when the episode terminated
+(success, wrong branch, escape), bootstrap when it was truncated by the time limit. Epsilon-greedy with
+an exponential decay per episode, ε_k = max(ε_end, ε_start·(ε_end/ε_start)^(k/n_decay)), n_decay = the
+episodes of the decay; ties between equal Q-values are broken uniformly at random. One seeded
+``numpy.random.Generator`` drives exploration and tie-breaking.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import zipfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjlumen.observation import INDEX, OBSERVATION_NAMES
+
+FORMAT_VERSION = 1
+"""Version of the saved-table format; files of another version are refused."""
+
+
+def _default_carina_edges() -> tuple[float, ...]:
+    return (-0.010, -0.005, 0.0, 0.003, 0.006, 0.009, 0.012, 0.016, 0.020, 0.028)
+
+
+@dataclass(frozen=True)
+class Discretiser:
+    """Maps an observation of :class:`mjlumen.env.LumenEnv` to a state index (see the module docstring).
+
+    Attributes:
+        carina_edges: bin edges of carina_distance [m].
+        lateral_edges: bin edges of lateral_offset [half-widths].
+        heading_edges: bin edges of heading_error [rad].
+        bend_step: the env's bend increment [rad]; bend levels are multiples of it.
+        bend_limit: the robot's bend limit [rad].
+    """
+
+    carina_edges: tuple[float, ...] = field(default_factory=_default_carina_edges)
+    lateral_edges: tuple[float, ...] = (-0.5, -0.15, 0.15, 0.5)
+    heading_edges: tuple[float, ...] = tuple(math.radians(a) for a in (-30.0, -10.0, 10.0, 30.0))
+    bend_step: float = math.radians(15.0)
+    bend_limit: float = math.radians(90.0)
+
+    def __post_init__(self) -> None:
+        for name in ("carina_edges", "lateral_edges", "heading_edges"):
+            edges = np.asarray(getattr(self, name), dtype=float)
+            if edges.ndim != 1 or edges.size == 0 or not np.all(np.diff(edges) > 0) or not np.isfinite(edges).all():
+                raise ValueError(f"{name}={getattr(self, name)!r}: must be a non-empty, strictly increasing sequence")
+            object.__setattr__(self, name, tuple(float(e) for e in edges))
+        if not (0 < self.bend_step <= self.bend_limit):
+            raise ValueError(f"bend_step={self.bend_step!r} rad: must be in (0, bend_limit={self.bend_limit!r}]")
+        object.__setattr__(self, "_shape", self.shape)
+
+    @property
+    def n_bend_levels(self) -> int:
+        return 2 * round(self.bend_limit / self.bend_step) + 1
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Bins per variable: segment, carina distance, lateral, heading, bend, target side."""
+        return (
+            3,
+            len(self.carina_edges) + 1,
+            len(self.lateral_edges) + 1,
+            len(self.heading_edges) + 1,
+            self.n_bend_levels,
+            2,
+        )
+
+    @property
+    def n_states(self) -> int:
+        return int(np.prod(self.shape))
+
+    def indices(self, observation: np.ndarray) -> tuple[int, ...]:
+        """The bin of every state variable."""
+        o = observation
+        segment = int(np.argmax(o[[INDEX["in_trunk"], INDEX["in_target"], INDEX["in_other"]]]))
+        carina = int(np.searchsorted(self.carina_edges, o[INDEX["carina_distance"]], side="right"))
+        lateral = int(np.searchsorted(self.lateral_edges, o[INDEX["lateral_offset"]], side="right"))
+        heading = int(np.searchsorted(self.heading_edges, o[INDEX["heading_error"]], side="right"))
+        half = self.n_bend_levels // 2
+        bend = min(max(round(float(o[INDEX["bend"]]) / self.bend_step), -half), half) + half
+        side = int(o[INDEX["target_side"]] > 0)
+        return segment, carina, lateral, heading, bend, side
+
+    def __call__(self, observation: np.ndarray) -> int:
+        """State index in [0, n_states)."""
+        return int(np.ravel_multi_index(self.indices(observation), self._shape))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Discretiser:
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+@dataclass(frozen=True)
+class QLearningConfig:
+    """Hyperparameters of :class:`QLearningAgent`.
+
+    Attributes:
+        alpha: learning rate α.
+        gamma: discount factor γ.
+        epsilon_start: exploration rate at the first episode.
+        epsilon_end: exploration rate after the decay.
+        decay_episodes: episodes over which ε decays exponentially from start to end.
+        initial_q: initial value of every Q(s, a).
+    """
+
+    alpha: float = 0.2
+    gamma: float = 0.98
+    epsilon_start: float = 1.0
+    epsilon_end: float = 0.02
+    decay_episodes: int = 800
+    initial_q: float = 0.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "alpha": (0.0, 1.0, False),
+            "gamma": (0.0, 1.0, True),
+            "epsilon_start": (0.0, 1.0, True),
+            "epsilon_end": (0.0, 1.0, True),
+        }
+        for name, (low, high, closed_low) in checks.items():
+            value = getattr(self, name)
+            ok = (low <= value if closed_low else low < value) and value <= high
+            if not (isinstance(value, int | float) and math.isfinite(value) and ok):
+                bracket = "[" if closed_low else "("
+                raise ValueError(f"{name}={value!r}: must be in {bracket}{low:g}, {high:g}]")
+        if self.epsilon_end > self.epsilon_start:
+            raise ValueError(f"epsilon_end={self.epsilon_end!r}: must not exceed epsilon_start={self.epsilon_start!r}")
+        if not (isinstance(self.decay_episodes, int) and self.decay_episodes >= 1):
+            raise ValueError(f"decay_episodes={self.decay_episodes!r}: must be an integer >= 1")
+        if not math.isfinite(self.initial_q):
+            raise ValueError(f"initial_q={self.initial_q!r}: must be finite")
+
+    def epsilon(self, episode: int) -> float:
+        """Exploration rate of episode ``episode`` (0-based)."""
+        if self.epsilon_end == self.epsilon_start or self.epsilon_start == 0.0:
+            return self.epsilon_start
+        if self.epsilon_end == 0.0:
+            return self.epsilon_start if episode < self.decay_episodes else 0.0
+        fraction = min(episode / self.decay_episodes, 1.0)
+        return max(self.epsilon_end, self.epsilon_start * (self.epsilon_end / self.epsilon_start) ** fraction)
+
+
+class QLearningAgent:
+    """A dense ``(n_states, n_actions)`` Q-table with epsilon-greedy action selection.
+
+    Args:
+        discretiser: observation → state map.
+        n_actions: number of discrete actions.
+        config: hyperparameters.
+        seed: seed of the agent's generator (exploration and tie-breaking).
+    """
+
+    def __init__(
+        self, discretiser: Discretiser, n_actions: int, config: QLearningConfig | None = None, seed: int | None = None
+    ) -> None:
+        if not (isinstance(n_actions, int) and n_actions >= 2):
+            raise ValueError(f"n_actions={n_actions!r}: must be an integer >= 2")
+        self.discretiser = discretiser
+        self.n_actions = n_actions
+        self.config = config or QLearningConfig()
+        self.rng = np.random.default_rng(seed)
+        self.q = np.full((discretiser.n_states, n_actions), self.config.initial_q, dtype=np.float64)
+        self.epsilon = self.config.epsilon_start
+        self.metadata: dict[str, Any] = {}
+
+    def greedy(self, state: int) -> int:
+        """argmax_a Q(state, a), ties broken uniformly at random."""
+        values = self.q[state]
+        best = np.flatnonzero(values == values.max())
+        return int(best[0]) if best.size == 1 else int(self.rng.choice(best))
+
+    def act(self, state: int, epsilon: float | None = None) -> int:
+        """Epsilon-greedy action (``epsilon`` defaults to the current exploration rate)."""
+        epsilon = self.epsilon if epsilon is None else epsilon
+        if self.rng.random() < epsilon:
+            return int(self.rng.integers(self.n_actions))
+        return self.greedy(state)
+
+    def policy(self, epsilon: float = 0.0):
+        """A callable from observation to action (``epsilon`` = 0: greedy)."""
+        return lambda observation: self.act(self.discretiser(observation), epsilon)
+
+    def update(self, state: int, action: int, reward: float, next_state: int, terminated: bool) -> float:
+        """One Q-learning update; returns the TD error.
+
+        ``terminated`` (success, failure) stops the bootstrap; a time-limit truncation is not a
+        termination, so pass ``terminated=False`` then and the value of ``next_state`` is bootstrapped.
+        """
+        target = reward if terminated else reward + self.config.gamma * float(self.q[next_state].max())
+        error = target - self.q[state, action]
+        self.q[state, action] += self.config.alpha * error
+        return float(error)
+
+    def start_episode(self, episode: int) -> None:
+        """Set the exploration rate of episode ``episode`` (0-based) from the decay schedule."""
+        self.epsilon = self.config.epsilon(episode)
+
+    # -- persistence -----------------------------------------------------------------------------
+    def save(self, path: str | Path, **metadata: Any) -> Path:
+        """Write the table and its metadata (env id, lumen, discretiser, hyperparameters, versions) to .npz."""
+        from mjlumen import __version__
+
+        path = Path(path)
+        meta = {
+            "format_version": FORMAT_VERSION,
+            "mjlumen_version": __version__,
+            "observation_names": list(OBSERVATION_NAMES),
+            "n_actions": self.n_actions,
+            "shape": list(self.q.shape),
+            "discretiser": self.discretiser.to_dict(),
+            "config": asdict(self.config),
+            **self.metadata,
+            **metadata,
+        }
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "wb") as file:
+            np.savez_compressed(file, q=self.q, metadata=np.array(json.dumps(meta)))
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, env: Any | None = None, seed: int | None = None) -> QLearningAgent:
+        """Read a table written by :meth:`save`; refuse files that do not fit.
+
+        Args:
+            path: the .npz file.
+            env: if given, the table must fit it: same observation layout, number of actions, env id and
+                (for a fixed lumen) lumen parameters.
+            seed: seed of the loaded agent's generator.
+
+        Raises:
+            FileNotFoundError: no such file.
+            ValueError: a corrupt file, another format version, a table whose shape does not match its
+                metadata, or a table that does not fit ``env`` (the message says which).
+        """
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"Q-table {path}: no such file")
+        try:
+            with np.load(path, allow_pickle=False) as archive:
+                q = archive["q"]
+                meta = json.loads(str(archive["metadata"]))
+        except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as error:
+            raise ValueError(f"Q-table {path}: not a readable mjlumen Q-table ({error})") from error
+        if meta.get("format_version") != FORMAT_VERSION:
+            raise ValueError(
+                f"Q-table {path}: format_version={meta.get('format_version')!r}, this mjlumen reads {FORMAT_VERSION}"
+            )
+        if meta.get("observation_names") != list(OBSERVATION_NAMES):
+            raise ValueError(f"Q-table {path}: saved for another observation layout than this mjlumen's")
+        discretiser = Discretiser.from_dict(meta["discretiser"])
+        expected = [discretiser.n_states, meta["n_actions"]]
+        if list(q.shape) != expected or meta.get("shape") != expected:
+            raise ValueError(f"Q-table {path}: table shape {list(q.shape)} does not match its metadata {expected}")
+        if env is not None:
+            _check_fits(path, meta, env)
+        agent = cls(discretiser, int(meta["n_actions"]), QLearningConfig(**meta["config"]), seed=seed)
+        agent.q = q.astype(np.float64)
+        agent.metadata = {k: v for k, v in meta.items() if k in ("env_id", "lumen", "env_kwargs")}
+        return agent
+
+
+def _check_fits(path: Path, meta: dict[str, Any], env: Any) -> None:
+    unwrapped = env.unwrapped
+    n_actions = int(env.action_space.n)
+    if n_actions != meta["n_actions"]:
+        raise ValueError(f"Q-table {path}: {meta['n_actions']} actions, the env has {n_actions}")
+    saved_id = meta.get("env_id")
+    env_id = env.spec.id if env.spec is not None else None
+    if saved_id is not None and env_id is not None and saved_id != env_id:
+        raise ValueError(f"Q-table {path}: trained on {saved_id}, not {env_id}")
+    saved_lumen = meta.get("lumen")
+    fixed = getattr(unwrapped, "fixed_lumen", None)
+    if saved_lumen is not None and fixed is not None and saved_lumen != fixed.to_dict():
+        raise ValueError(f"Q-table {path}: trained on lumen {saved_lumen}, the env has {fixed.to_dict()}")
+    bend_step = getattr(unwrapped, "bend_step", None)
+    discretiser = meta["discretiser"]
+    if bend_step is not None and not math.isclose(bend_step, discretiser["bend_step"]):
+        raise ValueError(f"Q-table {path}: bend_step {discretiser['bend_step']} rad, the env uses {bend_step} rad")

@@ -1,0 +1,24 @@
+"""The ``mjlumen`` command: ``mjlumen tabular ...``, ``mjlumen paper ...`` (the same as ``python -m train.X``)."""
+
+from __future__ import annotations
+
+import sys
+
+COMMANDS = {
+    "tabular": ("mjlumen.experiments.tabular", "train and evaluate tabular Q-learning on one env"),
+    "paper": ("mjlumen.experiments.paper", "the founding paper's protocol: 50 runs over setups A-D"),
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in COMMANDS:
+        lines = [f"  {name:<9} {help_}" for name, (_, help_) in COMMANDS.items()]
+        print("usage: mjlumen COMMAND [ARGS]\n\ncommands:\n" + "\n".join(lines))
+        return 0 if argv and argv[0] in ("-h", "--help") else 2
+    module = __import__(COMMANDS[argv[0]][0], fromlist=["main"])
+    return module.main(argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,308 @@
+"""Train and evaluate the tabular Q-learning agent on one registered env.
+
+    python -m train.tabular --env mjlumen/Bifurcation-A-v0 --episodes 1000 --seed 0 --out runs/tabular_A
+    python -m train.tabular --env mjlumen/Bifurcation-A-v0 --evaluate runs/tabular_A/qtable.npz
+
+Writes to ``--out``: ``qtable.npz`` (the table and its metadata), ``metrics.csv`` (per episode: return,
+length, success, epsilon, peak wall force [N], wall-clock [s]), ``learning_curve.png`` (rolling success
+rate and return against episodes), ``eval.json`` (greedy and epsilon-greedy evaluation), ``config.json``
+(the configuration and the command line that ran it).
+
+Evaluation runs ``eval_episodes`` episodes on seeds disjoint from training (2,000,000,000 + k), so the env's
+start-state noise (insertion depth U(±0.25 advance steps) at every reset) makes success a rate: once
+greedy, once epsilon-greedy with ``eval_epsilon`` as the paper does after learning (it keeps the agent out
+of loops between states).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import mjlumen
+from mjlumen.agents.tabular import Discretiser, QLearningAgent, QLearningConfig
+
+EVAL_SEED_OFFSET = 2_000_000_000
+"""Evaluation episodes use seeds EVAL_SEED_OFFSET + k; training episode k of run seed s uses
+s·100,003 + k, so the two never meet for s < 19,000."""
+
+
+@dataclass(frozen=True)
+class TabularConfig:
+    """One training run.
+
+    Attributes:
+        env_id: a registered mjlumen id.
+        episodes: training episodes.
+        seed: seed of the agent and of the env resets (episode k resets with seed·100,003 + k); < 19,000.
+        agent: Q-learning hyperparameters.
+        eval_episodes: evaluation episodes (each of greedy and epsilon-greedy).
+        eval_epsilon: exploration rate of the epsilon-greedy evaluation.
+        window: episodes of the rolling success rate in the progress bar and the learning curve.
+        env_kwargs: extra keyword arguments of ``gymnasium.make``.
+    """
+
+    env_id: str = "mjlumen/Bifurcation-A-v0"
+    episodes: int = 1000
+    seed: int = 0
+    agent: QLearningConfig = field(default_factory=QLearningConfig)
+    eval_episodes: int = 50
+    eval_epsilon: float = 0.05
+    window: int = 50
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.env_id not in mjlumen.ENV_IDS:
+            raise ValueError(f"env_id={self.env_id!r}: must be one of {mjlumen.ENV_IDS}")
+        for name, low in (("episodes", 1), ("eval_episodes", 0), ("window", 1)):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= low):
+                raise ValueError(f"{name}={value!r}: must be an integer >= {low}")
+        if not (isinstance(self.seed, int) and 0 <= self.seed < 19_000):
+            raise ValueError(f"seed={self.seed!r}: must be an integer in [0, 19000) (disjoint from evaluation)")
+        if not 0.0 <= self.eval_epsilon <= 1.0:
+            raise ValueError(f"eval_epsilon={self.eval_epsilon!r}: must be in [0, 1]")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def make_agent(env: gym.Env, config: TabularConfig) -> QLearningAgent:
+    """A fresh agent whose discretiser matches the env's bend levels."""
+    unwrapped = env.unwrapped
+    discretiser = Discretiser(bend_step=unwrapped.bend_step, bend_limit=unwrapped.robot.bend_limit)
+    agent = QLearningAgent(discretiser, int(env.action_space.n), config.agent, seed=config.seed)
+    lumen = unwrapped.fixed_lumen
+    agent.metadata = {
+        "env_id": config.env_id,
+        "lumen": lumen.to_dict() if lumen is not None else None,
+        "env_kwargs": config.env_kwargs,
+    }
+    return agent
+
+
+def run_episode(env: gym.Env, agent: QLearningAgent, seed: int, epsilon: float | None, learn: bool) -> dict:
+    """One episode; learns if ``learn``. Returns return, length, success, peak wall force and the outcome."""
+    obs, info = env.reset(seed=seed)
+    state = agent.discretiser(obs)
+    total, length, forces = 0.0, 0, []
+    while True:
+        action = agent.act(state, epsilon)
+        obs, reward, terminated, truncated, info = env.step(action)
+        next_state = agent.discretiser(obs)
+        if learn:
+            agent.update(state, action, reward, next_state, terminated)
+        state = next_state
+        total += reward
+        length += 1
+        forces.append(info["peak_wall_force"])
+        if terminated or truncated:
+            break
+    return {
+        "return": total,
+        "length": length,
+        "success": bool(info["is_success"]),
+        "peak_wall_force": max(forces),
+        "mean_wall_force": float(np.mean(forces)),
+        "segment": info["segment"],
+    }
+
+
+def evaluate(env: gym.Env, agent: QLearningAgent, episodes: int, epsilon: float) -> dict[str, float]:
+    """Success rate, mean steps to the goal (successful episodes), mean and peak wall force [N]."""
+    if episodes == 0:
+        return {}
+    results = [run_episode(env, agent, EVAL_SEED_OFFSET + k, epsilon, learn=False) for k in range(episodes)]
+    successes = [r for r in results if r["success"]]
+    return {
+        "episodes": episodes,
+        "epsilon": epsilon,
+        "success_rate": float(np.mean([r["success"] for r in results])),
+        "mean_steps_to_goal": float(np.mean([r["length"] for r in successes])) if successes else float("nan"),
+        "mean_wall_force": float(np.mean([r["mean_wall_force"] for r in results])),
+        "peak_wall_force": float(np.max([r["peak_wall_force"] for r in results])),
+    }
+
+
+def train(config: TabularConfig, out: Path | None = None, progress: bool = True, command: str | None = None) -> dict:
+    """Train, evaluate, and (if ``out``) write every output file. Returns the summary."""
+    env = gym.make(config.env_id, **config.env_kwargs)
+    agent = make_agent(env, config)
+    rows, successes = [], []
+    start = time.perf_counter()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=config.episodes, desc=config.env_id.removeprefix("mjlumen/"), unit="ep", dynamic_ncols=True)
+    for episode in range(config.episodes):
+        agent.start_episode(episode)
+        result = run_episode(env, agent, config.seed * 100_003 + episode, None, learn=True)
+        successes.append(result["success"])
+        rows.append(
+            {
+                "episode": episode,
+                "return": result["return"],
+                "length": result["length"],
+                "success": int(result["success"]),
+                "epsilon": agent.epsilon,
+                "peak_wall_force": result["peak_wall_force"],
+                "wall_clock_s": time.perf_counter() - start,
+            }
+        )
+        if bar is not None:
+            rolling = float(np.mean(successes[-config.window :]))
+            bar.set_postfix(
+                ret=f"{result['return']:.1f}", success=f"{rolling:.0%}", eps=f"{agent.epsilon:.3f}", refresh=False
+            )
+            bar.update()
+    if bar is not None:
+        bar.close()
+    train_seconds = time.perf_counter() - start
+    first = next((i for i, s in enumerate(successes) if s), None)
+    summary = {
+        "env_id": config.env_id,
+        "seed": config.seed,
+        "episodes": config.episodes,
+        "first_success_episode": first,
+        "final_rolling_success": float(np.mean(successes[-config.window :])),
+        "train_seconds": train_seconds,
+        "greedy": evaluate(env, agent, config.eval_episodes, 0.0),
+        "epsilon_greedy": evaluate(env, agent, config.eval_episodes, config.eval_epsilon),
+    }
+    summary["wall_clock_s"] = time.perf_counter() - start
+    if out is not None:
+        write_outputs(out, config, agent, rows, summary, command)
+    env.close()
+    return summary
+
+
+def write_outputs(
+    out: Path, config: TabularConfig, agent: QLearningAgent, rows: list[dict], summary: dict, command: str | None
+) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    agent.save(out / "qtable.npz", seed=config.seed, episodes=config.episodes)
+    with open(out / "metrics.csv", "w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    (out / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "config.json").write_text(
+        json.dumps({"config": config.to_dict(), "command": command or " ".join(sys.argv)}, indent=2) + "\n"
+    )
+    plot_learning_curve(rows, config.window, out / "learning_curve.png", title=config.env_id)
+
+
+def rolling_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing mean over up to ``window`` values (shorter at the start)."""
+    cumulative = np.cumsum(np.insert(np.asarray(values, dtype=float), 0, 0.0))
+    index = np.arange(1, len(values) + 1)
+    return (cumulative[index] - cumulative[np.maximum(index - window, 0)]) / np.minimum(index, window)
+
+
+def plot_learning_curve(rows: list[dict], window: int, path: Path, title: str) -> None:
+    """Rolling success rate and return against episodes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    episodes = np.array([r["episode"] for r in rows])
+    success = rolling_mean(np.array([r["success"] for r in rows]), window)
+    returns = rolling_mean(np.array([r["return"] for r in rows]), window)
+    fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
+    ax.plot(episodes, 100 * success, color="tab:blue", label=f"success rate (rolling {window})")
+    ax.set_xlabel("episode")
+    ax.set_ylabel("success [%]", color="tab:blue")
+    ax.set_ylim(-3, 103)
+    twin = ax.twinx()
+    twin.plot(episodes, returns, color="tab:orange", alpha=0.8, label=f"return (rolling {window})")
+    twin.set_ylabel("return", color="tab:orange")
+    ax.set_title(f"tabular Q-learning, {title}")
+    ax.grid(alpha=0.3)
+    fig.legend(loc="lower right", bbox_to_anchor=(0.88, 0.2), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _evaluate_saved(args: argparse.Namespace) -> int:
+    """Evaluate a saved table on ``--env``: greedy and epsilon-greedy; writes eval.json to ``--out`` if given."""
+    env = gym.make(args.env)
+    try:
+        agent = QLearningAgent.load(args.evaluate, env=env, seed=args.seed)
+    except (FileNotFoundError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    report = {
+        "qtable": str(args.evaluate),
+        "env_id": args.env,
+        "greedy": evaluate(env, agent, args.eval_episodes, 0.0),
+        "epsilon_greedy": evaluate(env, agent, args.eval_episodes, args.eval_epsilon),
+    }
+    print(json.dumps(report, indent=2))
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "eval.json").write_text(json.dumps(report, indent=2) + "\n")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m train.tabular", description=__doc__.splitlines()[0])
+    defaults, agent_defaults = TabularConfig(), QLearningConfig()
+    parser.add_argument("--env", default=defaults.env_id, help="registered env id")
+    parser.add_argument("--episodes", type=int, default=defaults.episodes)
+    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--out", type=Path, help="output folder (required to train)")
+    parser.add_argument("--evaluate", type=Path, metavar="QTABLE", help="evaluate a saved table instead of training")
+    parser.add_argument("--alpha", type=float, default=agent_defaults.alpha)
+    parser.add_argument("--gamma", type=float, default=agent_defaults.gamma)
+    parser.add_argument("--epsilon-start", type=float, default=agent_defaults.epsilon_start)
+    parser.add_argument("--epsilon-end", type=float, default=agent_defaults.epsilon_end)
+    parser.add_argument("--decay-episodes", type=int, default=agent_defaults.decay_episodes)
+    parser.add_argument("--eval-episodes", type=int, default=defaults.eval_episodes)
+    parser.add_argument("--eval-epsilon", type=float, default=defaults.eval_epsilon)
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    if args.evaluate is not None:
+        return _evaluate_saved(args)
+    if args.out is None:
+        parser.error("--out is required to train (or pass --evaluate QTABLE)")
+    try:
+        config = TabularConfig(
+            env_id=args.env,
+            episodes=args.episodes,
+            seed=args.seed,
+            agent=QLearningConfig(
+                alpha=args.alpha,
+                gamma=args.gamma,
+                epsilon_start=args.epsilon_start,
+                epsilon_end=args.epsilon_end,
+                decay_episodes=args.decay_episodes,
+            ),
+            eval_episodes=args.eval_episodes,
+            eval_epsilon=args.eval_epsilon,
+        )
+    except ValueError as error:
+        parser.error(str(error))
+    command = "python -m train.tabular " + " ".join(sys.argv[1:] if argv is None else argv)
+    summary = train(config, args.out, progress=not args.no_progress, command=command)
+    greedy, explore = summary["greedy"], summary["epsilon_greedy"]
+    print(
+        f"{config.env_id}: first success at episode {summary['first_success_episode']}, "
+        f"training {summary['train_seconds']:.1f} s; evaluation over {config.eval_episodes} episodes: "
+        f"greedy {greedy.get('success_rate', float('nan')):.0%}, "
+        f"epsilon={config.eval_epsilon} {explore.get('success_rate', float('nan')):.0%}, "
+        f"mean steps to goal {greedy.get('mean_steps_to_goal', float('nan')):.1f}, "
+        f"peak wall force {1e3 * greedy.get('peak_wall_force', float('nan')):.0f} mN; wrote {args.out}"
+    )
+    return 0

@@ -1,0 +1,277 @@
+"""Tabular Q-learning: update rule, exploration, discretiser, persistence, learning, and the scripts."""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mjlumen
+from mjlumen.agents.tabular import Discretiser, QLearningAgent, QLearningConfig
+from mjlumen.experiments import paper, tabular
+from mjlumen.observation import INDEX, OBSERVATION_NAMES
+
+
+def _agent(**config) -> QLearningAgent:
+    return QLearningAgent(Discretiser(), 3, QLearningConfig(**config), seed=0)
+
+
+def test_update_rule_matches_a_hand_computed_example():
+    agent = _agent(alpha=0.5, gamma=0.9)
+    agent.q[7] = [1.0, 3.0, 2.0]
+    error = agent.update(state=4, action=1, reward=1.0, next_state=7, terminated=False)
+    # target = 1 + 0.9 * max(1, 3, 2) = 3.7; Q(4, 1) = 0 + 0.5 * (3.7 - 0) = 1.85
+    assert error == pytest.approx(3.7)
+    assert agent.q[4, 1] == pytest.approx(1.85)
+    agent.update(state=4, action=1, reward=1.0, next_state=7, terminated=False)
+    assert agent.q[4, 1] == pytest.approx(1.85 + 0.5 * (3.7 - 1.85))
+
+
+def test_no_bootstrap_on_termination():
+    agent = _agent(alpha=0.5, gamma=0.9)
+    agent.q[7] = [1.0, 3.0, 2.0]
+    agent.update(state=4, action=0, reward=-10.0, next_state=7, terminated=True)
+    assert agent.q[4, 0] == pytest.approx(-5.0)
+
+
+class _TruncatingEnv(gym.Env):
+    """Two steps in a fixed state, then the time limit: truncated, not terminated."""
+
+    def __init__(self, observation: np.ndarray) -> None:
+        self.observation = observation
+        self.action_space = gym.spaces.Discrete(3)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, observation.shape, np.float32)
+        self.steps = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.steps = 0
+        return self.observation, {}
+
+    def step(self, action):
+        self.steps += 1
+        info = {"is_success": False, "peak_wall_force": 0.0, "segment": "trunk"}
+        return self.observation, 0.0, False, self.steps >= 2, info
+
+
+def test_truncation_bootstraps():
+    obs = np.zeros(len(OBSERVATION_NAMES), dtype=np.float32)
+    obs[INDEX["in_trunk"]] = 1.0
+    agent = _agent(alpha=0.5, gamma=0.9, epsilon_start=0.0, epsilon_end=0.0)
+    state = agent.discretiser(obs)
+    agent.q[state] = [2.0, 0.0, 0.0]  # the greedy action is 0, and max Q(s', ·) = 2
+    tabular.run_episode(_TruncatingEnv(obs), agent, seed=0, epsilon=0.0, learn=True)
+    # Two updates of Q(s, 0) with r = 0, bootstrapping γ·max Q(s', ·) each time (s' = s):
+    first = 2.0 + 0.5 * (0.9 * 2.0 - 2.0)
+    second = first + 0.5 * (0.9 * first - first)
+    assert agent.q[state, 0] == pytest.approx(second)
+
+
+def test_ties_are_broken_at_random_but_seeded():
+    first, second = _agent(), _agent()
+    actions = [first.greedy(0) for _ in range(60)]
+    assert set(actions) == {0, 1, 2}, "all-equal Q-values: every action gets picked"
+    assert actions == [second.greedy(0) for _ in range(60)]
+    first.q[0, 2] = 1e-9
+    assert {first.greedy(0) for _ in range(20)} == {2}
+
+
+def test_epsilon_schedule():
+    config = QLearningConfig(epsilon_start=1.0, epsilon_end=0.01, decay_episodes=100)
+    assert config.epsilon(0) == 1.0
+    assert config.epsilon(50) == pytest.approx(0.1)
+    assert config.epsilon(100) == pytest.approx(0.01) and config.epsilon(5000) == pytest.approx(0.01)
+    assert all(config.epsilon(k) >= config.epsilon(k + 1) for k in range(200))
+
+
+def test_discretiser_covers_the_observation_space():
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    space = env.observation_space
+    discretiser = Discretiser(bend_step=env.unwrapped.bend_step)
+    rng = np.random.default_rng(0)
+    samples = [space.low, space.high, *(rng.uniform(space.low, space.high) for _ in range(2000))]
+    states = [discretiser(np.asarray(s, dtype=np.float32)) for s in samples]
+    assert all(0 <= s < discretiser.n_states for s in states)
+    assert discretiser.n_states == 3 * 11 * 5 * 5 * 13 * 2
+    # Stable under reordering: the map has no memory.
+    assert [discretiser(np.asarray(s, dtype=np.float32)) for s in reversed(samples)] == states[::-1]
+    # Every bend level has its own bin.
+    bends = set()
+    for level in range(-6, 7):
+        obs = np.asarray(space.low, dtype=np.float32).copy()
+        obs[INDEX["bend"]] = level * env.unwrapped.bend_step
+        bends.add(discretiser.indices(obs)[4])
+    assert bends == set(range(13))
+
+
+def test_discretiser_rejects_bad_bins():
+    with pytest.raises(ValueError, match="lateral_edges"):
+        Discretiser(lateral_edges=(0.5, -0.5))
+    with pytest.raises(ValueError, match="bend_step"):
+        Discretiser(bend_step=0.0)
+    with pytest.raises(ValueError, match="alpha"):
+        QLearningConfig(alpha=0.0)
+    with pytest.raises(ValueError, match="epsilon_end"):
+        QLearningConfig(epsilon_start=0.1, epsilon_end=0.5)
+
+
+def test_the_agent_imports_neither_mujoco_nor_gymnasium():
+    source = Path(mjlumen.agents.tabular.__file__).read_text()
+    imported = {
+        alias.name.split(".")[0]
+        for node in ast.walk(ast.parse(source))
+        if isinstance(node, ast.Import | ast.ImportFrom)
+        for alias in (node.names if isinstance(node, ast.Import) else [ast.alias(node.module or "")])
+    }
+    assert not imported & {"mujoco", "gymnasium", "dm_control"}
+
+
+def _trained(tmp_path: Path) -> tuple[QLearningAgent, Path]:
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    config = tabular.TabularConfig(env_id="mjlumen/Bifurcation-A-v0", episodes=3, eval_episodes=0)
+    agent = tabular.make_agent(env, config)
+    agent.q[:] = np.random.default_rng(0).normal(size=agent.q.shape)
+    return agent, agent.save(tmp_path / "q.npz", seed=0)
+
+
+def test_save_load_round_trip(tmp_path):
+    agent, path = _trained(tmp_path)
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    loaded = QLearningAgent.load(path, env=env)
+    assert np.array_equal(loaded.q, agent.q)
+    assert loaded.discretiser == agent.discretiser and loaded.config == agent.config
+    assert loaded.metadata["env_id"] == "mjlumen/Bifurcation-A-v0"
+
+
+def test_mismatched_and_corrupt_files_are_refused(tmp_path):
+    agent, path = _trained(tmp_path)
+    with pytest.raises(ValueError, match="trained on mjlumen/Bifurcation-A-v0"):
+        QLearningAgent.load(path, env=gym.make("mjlumen/Bifurcation-B-v0"))
+    with pytest.raises(ValueError, match="actions"):
+        QLearningAgent.load(path, env=gym.make("mjlumen/Bifurcation-A-v0", actions="extended"))
+    with pytest.raises(ValueError, match="bend_step"):
+        QLearningAgent.load(path, env=gym.make("mjlumen/Bifurcation-A-v0", bend_step=0.2))
+    corrupt = tmp_path / "corrupt.npz"
+    corrupt.write_bytes(b"not a table" * 10)
+    with pytest.raises(ValueError, match="not a readable"):
+        QLearningAgent.load(corrupt)
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(path.read_bytes()[:200])
+    with pytest.raises(ValueError, match="not a readable"):
+        QLearningAgent.load(truncated)
+    with pytest.raises(FileNotFoundError):
+        QLearningAgent.load(tmp_path / "missing.npz")
+    for key, value, message in [
+        ("format_version", 99, "format_version"),
+        ("shape", [5, 3], "shape"),
+        ("observation_names", ["tip_x"], "observation layout"),
+    ]:
+        with np.load(path) as archive:
+            meta = json.loads(str(archive["metadata"]))
+            q = archive["q"]
+        meta[key] = value
+        bad = tmp_path / f"bad_{key}.npz"
+        np.savez(bad, q=q, metadata=np.array(json.dumps(meta)))
+        with pytest.raises(ValueError, match=message):
+            QLearningAgent.load(bad)
+
+
+def test_short_training_clearly_beats_the_untrained_agent():
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    config = tabular.TabularConfig(
+        env_id="mjlumen/Bifurcation-A-v0",
+        episodes=150,
+        agent=QLearningConfig(decay_episodes=100),
+        eval_episodes=0,
+    )
+    untrained = tabular.make_agent(env, config)
+    before = tabular.evaluate(env, untrained, 10, 0.0)["success_rate"]
+    trained = tabular.make_agent(env, config)
+    for episode in range(config.episodes):
+        trained.start_episode(episode)
+        tabular.run_episode(env, trained, episode, None, learn=True)
+    after = tabular.evaluate(env, trained, 10, 0.0)["success_rate"]
+    assert before <= 0.5 and after >= 0.9, (before, after)
+
+
+def test_train_tabular_script_writes_every_output(tmp_path):
+    out = tmp_path / "run"
+    code = tabular.main(
+        [
+            "--env",
+            "mjlumen/Bifurcation-B-v0",
+            "--episodes",
+            "5",
+            "--eval-episodes",
+            "2",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    assert {p.name for p in out.iterdir()} == {
+        "qtable.npz",
+        "metrics.csv",
+        "learning_curve.png",
+        "eval.json",
+        "config.json",
+    }
+    config = json.loads((out / "config.json").read_text())
+    assert config["config"]["env_id"] == "mjlumen/Bifurcation-B-v0" and "--episodes 5" in config["command"]
+    lines = (out / "metrics.csv").read_text().splitlines()
+    assert lines[0] == "episode,return,length,success,epsilon,peak_wall_force,wall_clock_s" and len(lines) == 6
+    QLearningAgent.load(out / "qtable.npz", env=gym.make("mjlumen/Bifurcation-B-v0"))
+    with pytest.raises(SystemExit):
+        tabular.main(["--env", "mjlumen/Nope-v0", "--out", str(out)])
+    # Evaluating the saved table: on its env it works, on another it is refused with a message.
+    evaluation = tmp_path / "evaluation"
+    args = ["--eval-episodes", "2", "--evaluate", str(out / "qtable.npz"), "--out", str(evaluation)]
+    assert tabular.main(["--env", "mjlumen/Bifurcation-B-v0", *args]) == 0
+    assert json.loads((evaluation / "eval.json").read_text())["greedy"]["episodes"] == 2
+    assert tabular.main(["--env", "mjlumen/Bifurcation-C-v0", *args]) == 2
+
+
+def test_train_paper_script_writes_every_output(tmp_path):
+    code = paper.main(
+        [
+            "--runs",
+            "4",
+            "--episodes",
+            "4",
+            "--eval-episodes",
+            "1",
+            "--workers",
+            "2",
+            "--out",
+            str(tmp_path / "res"),
+            "--runs-dir",
+            str(tmp_path / "runs"),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    assert {p.name for p in (tmp_path / "res").iterdir()} == {"paper.csv", "paper.md", "paper_curves.png"}
+    rows = (tmp_path / "res" / "paper.csv").read_text().splitlines()
+    assert len(rows) == 5 and rows[1].split(",")[1] == "A" and rows[4].split(",")[1] == "D"
+    assert "| all | 4 |" in (tmp_path / "res" / "paper.md").read_text()
+
+
+def test_bootstrap_interval():
+    low, high = paper.bootstrap_ci(np.array([0.0, 1.0, 1.0, 1.0, 0.5, 1.0, 0.75, 1.0]))
+    assert 0.45 < low < 0.8 < high <= 1.0
+    assert paper.bootstrap_ci(np.ones(5)) == (1.0, 1.0)
+    assert math.isclose(np.mean([0.0, 1.0]), 0.5)
+
+
+def test_mjlumen_command_dispatches(capsys):
+    from mjlumen import cli
+
+    assert cli.main(["--help"]) == 0
+    assert "tabular" in capsys.readouterr().out
+    assert cli.main(["nope"]) == 2
