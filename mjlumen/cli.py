@@ -1,4 +1,4 @@
-"""The ``mjlumen`` command: ``mjlumen tabular ...``, ``mjlumen paper ...`` (the same as ``python -m train.X``)."""
+"""The ``mjlumen`` command: ``mjlumen tabular|paper|render ...`` (``python -m train.X`` runs the same code)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import sys
 COMMANDS = {
     "tabular": ("mjlumen.experiments.tabular", "train and evaluate tabular Q-learning on one env"),
     "paper": ("mjlumen.experiments.paper", "the founding paper's protocol: 50 runs over setups A-D"),
+    "render": ("mjlumen.experiments.render", "render a policy's rollout to MP4 and a snapshot strip, headless"),
 }
 
 

@@ -29,6 +29,50 @@ POSITION_BOUND = 0.25
 
 _SEGMENT_OTHER = {"branch": "main", "main": "branch"}
 
+TRAIL_LENGTH = 80
+"""Past tip positions drawn (fading) in rendered frames."""
+
+PRESSED_FORCE = 0.1
+"""Wall force [N] at which a wall capsule is drawn fully in the 'pressed' colour."""
+
+_TISSUE_RGBA = np.array([0.85, 0.45, 0.45, 1.0], dtype=np.float32)
+_PRESSED_RGBA = np.array([1.0, 0.95, 0.25, 1.0], dtype=np.float32)
+_IDENTITY = np.eye(3).ravel()
+
+
+def _shade_pressed_walls(scene: mujoco.MjvScene, data: mujoco.MjData, tissue: np.ndarray) -> None:
+    """Colour every wall capsule by the contact force on it: tissue red at rest, yellow at PRESSED_FORCE."""
+    if data.ncon == 0:
+        return
+    force = {}
+    for wall, address in zip(data.contact.geom[:, 0].tolist(), data.contact.efc_address.tolist(), strict=True):
+        if tissue[wall]:
+            force[wall] = force.get(wall, 0.0) + max(float(data.efc_force[address]), 0.0)
+    geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
+    for i in range(scene.ngeom):
+        geom = scene.geoms[i]
+        if geom.objtype == geom_type and geom.objid in force:
+            level = min(force[geom.objid] / PRESSED_FORCE, 1.0)
+            geom.rgba[:] = (1 - level) * _TISSUE_RGBA + level * _PRESSED_RGBA
+
+
+def _draw_trail(scene: mujoco.MjvScene, trail: list, radius: float) -> None:
+    """Small spheres at past tip positions, fading with age."""
+    count = len(trail)
+    for age, point in enumerate(reversed(trail)):
+        if scene.ngeom >= scene.maxgeom:
+            return
+        alpha = 0.9 * (1.0 - age / max(count, 1))
+        mujoco.mjv_initGeom(
+            scene.geoms[scene.ngeom],
+            mujoco.mjtGeom.mjGEOM_SPHERE,
+            np.array([0.45 * radius, 0.0, 0.0]),
+            np.array([point[0], point[1], 0.0015]),
+            _IDENTITY,
+            np.array([1.0, 0.85, 0.2, alpha], dtype=np.float32),
+        )
+        scene.ngeom += 1
+
 
 class LumenEnv(gym.Env):
     """Steer a planar hinged chain (bronchoscope-like robot) through a bifurcating lumen to a goal.
@@ -231,6 +275,8 @@ class LumenEnv(gym.Env):
         self.data: mujoco.MjData | None = None
         self.mechanics: Mechanics | None = None
         self._renderer: mujoco.Renderer | None = None
+        self._trail: list[np.ndarray] = []
+        self.episode_step = 0
         self._ray_geom = np.zeros(1, dtype=np.int32)
         self._ray_groups = np.zeros(6, dtype=np.uint8)
         self._ray_groups[list(WALL_GROUPS)] = 1
@@ -299,6 +345,7 @@ class LumenEnv(gym.Env):
         self._goal_distance = state["goal_distance"]
         self.substeps, self.settled = 0, True
         self.episode_step = 0
+        self._trail = [state["tip"]]
         return obs, self._info(state, {})
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -324,6 +371,8 @@ class LumenEnv(gym.Env):
         self.episode_step += 1
 
         obs, state = self._observe()
+        if self.render_mode is not None:
+            self._trail = [*self._trail[-(TRAIL_LENGTH - 1) :], state["tip"]]
         success = state["segment"] == self.target and state["arclength"] >= self.goal_arclength
         wrong = state["segment"] == self.other and state["arclength"] >= self.commit_arclength
         # Inside its own segment's tube the tip is inside the lumen; only near a wall ask the full test.
@@ -451,6 +500,9 @@ class LumenEnv(gym.Env):
             self._scene_option = mujoco.MjvOption()
             self._scene_option.geomgroup[3] = 1  # the instrument sheath
         self._renderer.update_scene(self.data, camera="top", scene_option=self._scene_option)
+        scene = self._renderer.scene
+        _shade_pressed_walls(scene, self.data, self.mechanics.geom_tissue)
+        _draw_trail(scene, self._trail, self.robot.link_radius)
         return self._renderer.render()
 
     def close(self) -> None:

@@ -108,7 +108,7 @@ class SamplerRanges:
             |bifurcation_distance/main_radius + bifurcation_angle|. The sharper the turn, the more the
             default robot (a 90-degree bending tip on a passive chain) rides the outer wall of the wide
             parent and sweeps its tip past the branch opening: the heuristic solves 98% of lumens below
-            0.6 rad, 90% at 0.6-0.8, 74% at 0.8-1.0, 70% at 1.0-1.2 and 36% beyond (200 lumens drawn
+            0.6 rad, 90% at 0.6-0.8, 74% at 0.8-1.0, 67% at 1.0-1.2 and 29% beyond (200 lumens drawn
             without this bound, ``python -m train.study_branch_turn``, results/branch_turn.md). The
             sampler therefore only draws turns up to this bound; such lumens remain valid parameters.
     """

@@ -1,10 +1,16 @@
-"""The demo: setup A, the geometric heuristic, a per-step table of the mechanics, one rendered frame.
+"""The demo (``make demo``): train tabular Q-learning on setup A, evaluate it, and show it.
 
-    python -m train.demo [--setup A] [--out runs/demo] [--steps 60]
+    python -m train.demo [--setup A] [--episodes 400] [--out runs/demo] [--docs docs]
 
-Prints, for every step, the action, the tip position [mm], the substeps MuJoCo needed to settle, the
-joint and wall energies [µJ] and the peak wall force [mN]; writes ``frame.png`` (the last state, top
-camera) and ``steps.csv`` (the same table) to the output folder.
+1. the mechanics: the geometric heuristic on the setup, a per-step table of the tip position [mm], the
+   substeps MuJoCo needed to settle, the joint and wall energies [µJ] and the peak wall force [mN];
+2. tabular Q-learning trained for ``--episodes`` episodes (a progress bar), then evaluated greedy and
+   epsilon-greedy over 50 episodes with start-state noise;
+3. its greedy rollout rendered headless to ``rollout.mp4`` and ``snapshots.png``.
+
+Writes to ``--out``: ``steps.csv`` (the table), ``qtable.npz``, ``metrics.csv``, ``learning_curve.png``,
+``eval.json``, ``config.json``, ``rollout.mp4``, ``snapshots.png``. With ``--docs``, also copies the
+learning curve and the snapshots there (the README's figures).
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -19,52 +26,32 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium as gym
-import mediapy
 
 import mjlumen
+from mjlumen.agents.tabular import QLearningAgent, QLearningConfig
+from mjlumen.experiments import tabular
 from mjlumen.policies import Heuristic
+from mjlumen.render import record_rollout, rollout_frames, snapshot_strip
 
 ACTION_NAMES = {0: "bend CW", 1: "bend CCW", 2: "advance", 3: "retract"}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--setup", default="A", choices=sorted(mjlumen.SETUPS))
-    parser.add_argument("--out", type=Path, default=Path("runs/demo"))
-    parser.add_argument("--steps", type=int, default=60, help="largest number of steps")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--frame", type=Path, help="also write the final frame here (e.g. docs/demo_frame.png)")
-    args = parser.parse_args(argv)
-
-    env = gym.make(f"mjlumen/Bifurcation-{args.setup}-v0", render_mode="rgb_array")
+def mechanics_table(env_id: str, out: Path, seed: int) -> None:
+    """The heuristic on the setup, one printed row per step; also written to steps.csv."""
+    env = gym.make(env_id)
     policy = Heuristic(env)
-    obs, info = env.reset(seed=args.seed)
-    header = [
-        "step",
-        "action",
-        "tip_x_mm",
-        "tip_y_mm",
-        "segment",
-        "substeps",
-        "settled",
-        "energy_joint_uJ",
-        "energy_wall_uJ",
-        "peak_force_mN",
-        "reward",
-    ]
+    obs, info = env.reset(seed=seed)
     rows = []
-    print(f"mjlumen {mjlumen.__version__}: setup {args.setup} {env.unwrapped.lumen.params}")
     print(
         f"{'step':>4} {'action':>8} {'tip x mm':>8} {'tip y mm':>8} {'segment':>7} {'subst':>5} "
         f"{'E_joint µJ':>10} {'E_wall µJ':>9} {'F_peak mN':>9} {'reward':>7}"
     )
-    start = time.perf_counter()
-    for step in range(1, args.steps + 1):
+    while True:
         action = policy(obs)
         obs, reward, terminated, truncated, info = env.step(action)
         x, y = 1e3 * info["tip_position"]
         row = [
-            step,
+            len(rows) + 1,
             ACTION_NAMES[action],
             f"{x:.2f}",
             f"{y:.2f}",
@@ -78,30 +65,80 @@ def main(argv: list[str] | None = None) -> int:
         ]
         rows.append(row)
         print(
-            f"{step:>4} {row[1]:>8} {row[2]:>8} {row[3]:>8} {row[4]:>7} {row[5]:>5} {row[7]:>10} "
+            f"{row[0]:>4} {row[1]:>8} {row[2]:>8} {row[3]:>8} {row[4]:>7} {row[5]:>5} {row[7]:>10} "
             f"{row[8]:>9} {row[9]:>9} {row[10]:>7}"
         )
         if terminated or truncated:
             break
-    elapsed = time.perf_counter() - start
-
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "steps.csv", "w", newline="") as file:
+    with open(out / "steps.csv", "w", newline="") as file:
         writer = csv.writer(file)
-        writer.writerow(header)
+        writer.writerow(
+            [
+                "step",
+                "action",
+                "tip_x_mm",
+                "tip_y_mm",
+                "segment",
+                "substeps",
+                "settled",
+                "energy_joint_uJ",
+                "energy_wall_uJ",
+                "peak_force_mN",
+                "reward",
+            ]
+        )
         writer.writerows(rows)
-    frame = env.render()
-    mediapy.write_image(args.out / "frame.png", frame)
-    if args.frame:
-        args.frame.parent.mkdir(parents=True, exist_ok=True)
-        mediapy.write_image(args.frame, frame)
     outcome = "reached the goal" if info["is_success"] else "did not reach the goal"
-    print(
-        f"\nthe heuristic {outcome} in {len(rows)} steps ({elapsed:.2f} s); "
-        f"wrote {args.out / 'frame.png'} and {args.out / 'steps.csv'}"
+    print(f"the heuristic {outcome} in {len(rows)} steps\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--setup", default="A", choices=sorted(mjlumen.SETUPS))
+    parser.add_argument("--episodes", type=int, default=400, help="tabular training episodes")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=Path("runs/demo"))
+    parser.add_argument("--docs", type=Path, help="also copy learning_curve.png and snapshots.png here")
+    args = parser.parse_args(argv)
+    env_id = f"mjlumen/Bifurcation-{args.setup}-v0"
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+
+    print(f"mjlumen {mjlumen.__version__}: {env_id}, {mjlumen.SETUPS[args.setup]}\n")
+    mechanics_table(env_id, args.out, args.seed)
+
+    config = tabular.TabularConfig(
+        env_id=env_id,
+        episodes=args.episodes,
+        seed=args.seed,
+        agent=QLearningConfig(decay_episodes=max(1, int(0.8 * args.episodes))),
     )
-    env.close()
-    return 0 if info["is_success"] else 1
+    command = "python -m train.demo " + " ".join(sys.argv[1:] if argv is None else argv)
+    summary = tabular.train(config, args.out, progress=True, command=command.strip())
+
+    env = gym.make(env_id, render_mode="rgb_array")
+    agent = QLearningAgent.load(args.out / "qtable.npz", env=env, seed=args.seed)
+    video = record_rollout(env, agent.policy(epsilon=0.0), args.out / "rollout.mp4", seed=args.seed)
+    frames = rollout_frames(env, agent.policy(epsilon=0.0), seed=args.seed)["frames"]
+    snapshot_strip(frames, args.out / "snapshots.png", k=5, title=f"tabular Q-learning, {env_id}, greedy")
+    if args.docs:
+        args.docs.mkdir(parents=True, exist_ok=True)
+        shutil.copy(args.out / "snapshots.png", args.docs / "snapshots.png")
+        shutil.copy(args.out / "learning_curve.png", args.docs / "learning_curve.png")
+
+    greedy, explore = summary["greedy"], summary["epsilon_greedy"]
+    print(
+        f"\ntabular Q-learning on {env_id}: {config.episodes} episodes in {summary['train_seconds']:.0f} s, "
+        f"first success at episode {summary['first_success_episode']}\n"
+        f"  success after learning over {config.eval_episodes} noisy starts: greedy {greedy['success_rate']:.0%}, "
+        f"epsilon-greedy (ε={config.eval_epsilon}) {explore['success_rate']:.0%}\n"
+        f"  mean steps to goal {greedy['mean_steps_to_goal']:.1f}; wall force mean "
+        f"{1e3 * greedy['mean_wall_force']:.1f} mN, peak {1e3 * greedy['peak_wall_force']:.0f} mN\n"
+        f"  rollout: {'success' if video['success'][0] else 'failure'} in {video['steps'][0]} steps\n"
+        f"  files in {args.out}/: qtable.npz, metrics.csv, learning_curve.png, eval.json, config.json, "
+        f"steps.csv, rollout.mp4, snapshots.png  ({time.perf_counter() - start:.0f} s in all)"
+    )
+    return 0 if greedy["success_rate"] > 0.5 else 1
 
 
 if __name__ == "__main__":

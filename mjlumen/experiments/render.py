@@ -1,0 +1,67 @@
+"""Render a policy's rollout to MP4 (and a snapshot strip), headless.
+
+    mjlumen render --env mjlumen/Bifurcation-B-v0 --policy heuristic --out rollout.mp4 --snapshots snaps.png
+    mjlumen render --env mjlumen/Bifurcation-A-v0 --policy runs/tabular_A/qtable.npz --out a.mp4 --episodes 3
+
+``--policy`` is ``heuristic``, ``random`` or the path of a saved Q-table (``qtable.npz``, which must fit the
+env: it was trained on it, same actions). The video shows the top camera at ``--size`` pixels.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+
+import mjlumen
+from mjlumen.agents.tabular import QLearningAgent
+from mjlumen.policies import Heuristic, RandomPolicy
+from mjlumen.render import record_rollout, rollout_frames, snapshot_strip
+
+
+def make_policy(spec: str, env: gym.Env, seed: int):
+    """``heuristic``, ``random`` or a Q-table path → a callable from observation to action."""
+    if spec == "heuristic":
+        return Heuristic(env)
+    if spec == "random":
+        return RandomPolicy(env, seed=seed)
+    path = Path(spec)
+    if path.suffix != ".npz":
+        raise ValueError(f"--policy={spec!r}: must be 'heuristic', 'random' or a Q-table file (.npz)")
+    return QLearningAgent.load(path, env=env, seed=seed).policy(epsilon=0.0)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="mjlumen render", description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="mjlumen/Bifurcation-A-v0", help="registered env id")
+    parser.add_argument("--policy", default="heuristic", help="heuristic | random | path to qtable.npz")
+    parser.add_argument("--out", type=Path, required=True, help="the MP4 to write")
+    parser.add_argument("--snapshots", type=Path, help="also write a snapshot strip (PNG) of the first episode")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=int, default=1)
+    parser.add_argument("--size", type=int, default=480, help="frame width and height [px]")
+    parser.add_argument("--fps", type=int, default=10)
+    args = parser.parse_args(argv)
+    if args.env not in mjlumen.ENV_IDS:
+        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
+    if args.episodes < 1:
+        parser.error(f"--episodes={args.episodes}: must be >= 1")
+    if args.out.suffix.lower() != ".mp4":
+        parser.error(f"--out={args.out}: must end in .mp4")
+    try:
+        env = gym.make(args.env, render_mode="rgb_array", width=args.size, height=args.size)
+        policy = make_policy(args.policy, env, args.seed)
+        result = record_rollout(env, policy, args.out, fps=args.fps, seed=args.seed, episodes=args.episodes)
+        if args.snapshots is not None:
+            frames = rollout_frames(env, make_policy(args.policy, env, args.seed), seed=args.seed)["frames"]
+            snapshot_strip(frames, args.snapshots, k=min(5, len(frames)), title=f"{args.env}, {args.policy}")
+    except (FileNotFoundError, ValueError, PermissionError) as error:
+        print(f"mjlumen render: error: {error}", file=sys.stderr)
+        return 2
+    outcome = ", ".join(
+        f"{'success' if s else 'failure'} in {n} steps" for s, n in zip(result["success"], result["steps"], strict=True)
+    )
+    print(f"wrote {args.out} ({result['frames']} frames): {outcome}")
+    return 0

@@ -1,0 +1,153 @@
+"""Headless rendering: MP4 rollouts and paper-style snapshot figures from the env's ``rgb_array`` frames.
+
+The env draws the frames (top-down camera: lumen walls, chain, goal marker, a fading trail of past tip
+positions, walls shaded where they are pressed); this module records them. MP4s are written with mediapy
+through the ffmpeg binary that ``imageio-ffmpeg`` ships, so no system ffmpeg and no display are needed.
+``MUJOCO_GL=egl`` is the default when unset (``osmesa`` is the software alternative where libOSMesa is
+installed); it must be set before MuJoCo is first imported, which importing :mod:`mjlumen` does.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+Policy = Callable[[np.ndarray], int]
+
+
+def _ffmpeg() -> None:
+    """Point mediapy at imageio-ffmpeg's bundled binary (no system ffmpeg needed)."""
+    import imageio_ffmpeg
+    import mediapy
+
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+
+
+def rollout_frames(env: gym.Env, policy: Policy, seed: int | None = None, max_steps: int | None = None) -> dict:
+    """Run one episode, rendering the initial state and every step.
+
+    Returns:
+        ``frames`` (list of (H, W, 3) uint8), ``infos`` (per step), ``success`` and ``steps``.
+    """
+    if env.unwrapped.render_mode != "rgb_array":
+        raise ValueError(f"render_mode={env.unwrapped.render_mode!r}: record with render_mode='rgb_array'")
+    obs, info = env.reset(seed=seed)
+    if hasattr(policy, "reset"):
+        policy.reset()
+    frames, infos = [env.render()], []
+    limit = max_steps if max_steps is not None else 10_000
+    for _ in range(limit):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        frames.append(env.render())
+        infos.append(info)
+        if terminated or truncated:
+            break
+    return {"frames": frames, "infos": infos, "success": bool(info.get("is_success")), "steps": len(infos)}
+
+
+def write_video(frames: list[np.ndarray], path: str | Path, fps: int) -> Path:
+    """Write (H, W, 3) uint8 frames to an MP4 (H.264) [frames per second: ``fps``]."""
+    import mediapy
+
+    path = Path(path)
+    if not frames:
+        raise ValueError("no frames to write")
+    _check_writable(path)
+    _ffmpeg()
+    mediapy.write_video(path, np.stack(frames), fps=fps)
+    return path
+
+
+def record_rollout(
+    env: gym.Env,
+    policy: Policy,
+    path: str | Path,
+    fps: int | None = None,
+    seed: int | None = None,
+    episodes: int = 1,
+) -> dict:
+    """Roll ``policy`` out for ``episodes`` episodes and write them, one after the other, to an MP4.
+
+    Args:
+        env: an env made with ``render_mode="rgb_array"``.
+        policy: any callable from observation to action (a Q-table's policy, an SB3 model's predict
+            wrapped, the heuristic, random).
+        path: the .mp4 to write.
+        fps: frames per second; defaults to the env's ``metadata["render_fps"]``.
+        seed: seed of the first episode (the next ones continue the env's random stream).
+        episodes: how many episodes to record.
+
+    Returns:
+        ``path``, ``frames`` (count), per-episode ``success`` and ``steps``.
+    """
+    fps = fps or int(env.metadata.get("render_fps", 10))
+    frames, successes, steps = [], [], []
+    for episode in range(episodes):
+        result = rollout_frames(env, policy, seed=seed if episode == 0 else None)
+        frames.extend(result["frames"])
+        successes.append(result["success"])
+        steps.append(result["steps"])
+    write_video(frames, path, fps)
+    return {"path": Path(path), "frames": len(frames), "success": successes, "steps": steps}
+
+
+def snapshot_strip(
+    frames: list[np.ndarray], path: str | Path, k: int = 5, mode: str = "side", title: str | None = None
+) -> Path:
+    """A PNG like the paper's snapshot figures: the chain at ``k`` evenly spaced moments of one rollout.
+
+    Args:
+        frames: the rollout's frames (initial state first).
+        path: the .png to write.
+        k: number of moments (the first and the last included).
+        mode: ``"side"`` (side by side, each labelled with its step) or ``"ghost"`` (overlaid on one image
+            of the lumen, earlier poses fainter, step numbers in the legend).
+        title: a title above the figure.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if mode not in ("side", "ghost"):
+        raise ValueError(f"mode={mode!r}: must be 'side' or 'ghost'")
+    if not (isinstance(k, int) and 2 <= k <= len(frames)):
+        raise ValueError(f"k={k!r}: must be an integer in [2, {len(frames)}] (the number of frames)")
+    path = Path(path)
+    _check_writable(path)
+    steps = np.linspace(0, len(frames) - 1, k).round().astype(int)
+    height, width = frames[0].shape[:2]
+    if mode == "side":
+        fig, axes = plt.subplots(1, k, figsize=(2.4 * k, 2.4 * height / width + 0.5), dpi=120)
+        for ax, step in zip(axes, steps, strict=True):
+            ax.imshow(frames[step])
+            ax.set_title(f"step {step}", fontsize=9)
+            ax.axis("off")
+    else:
+        background = frames[0].astype(float)
+        composite = background.copy()
+        for i, step in enumerate(steps[1:], start=1):
+            changed = np.any(np.abs(frames[step].astype(float) - background) > 12, axis=2, keepdims=True)
+            weight = 0.35 + 0.65 * i / (k - 1)
+            composite = np.where(changed, (1 - weight) * composite + weight * frames[step], composite)
+        fig, ax = plt.subplots(figsize=(5, 5 * height / width + 0.4), dpi=120)
+        ax.imshow(composite.astype(np.uint8))
+        ax.set_title(f"steps {', '.join(str(s) for s in steps)} (later = stronger)", fontsize=9)
+        ax.axis("off")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _check_writable(path: Path) -> None:
+    parent = path.parent if str(path.parent) else Path(".")
+    parent.mkdir(parents=True, exist_ok=True)
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise PermissionError(f"cannot write {path}: the folder or file is not writable")

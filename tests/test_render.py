@@ -1,0 +1,162 @@
+"""Headless rendering: MP4 without a display or a system ffmpeg, snapshot strips, determinism, CLI errors."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import mediapy
+import numpy as np
+import pytest
+
+from mjlumen.experiments import render as render_cli
+from mjlumen.policies import Heuristic
+from mjlumen.render import record_rollout, rollout_frames, snapshot_strip
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _env(size: int = 96) -> gym.Env:
+    return gym.make("mjlumen/Bifurcation-A-v0", render_mode="rgb_array", width=size, height=size)
+
+
+def test_mp4_without_display_or_system_ffmpeg(tmp_path):
+    """In a fresh process with DISPLAY unset and no ffmpeg on PATH, an MP4 is written and reads back."""
+    script = f"""
+import gymnasium as gym, imageio_ffmpeg, numpy as np
+import mjlumen
+from mjlumen.policies import Heuristic
+from mjlumen.render import record_rollout
+env = gym.make("mjlumen/Bifurcation-A-v0", render_mode="rgb_array", width=128, height=96)
+result = record_rollout(env, Heuristic(env), {str(tmp_path / "rollout.mp4")!r}, seed=0)
+# Read back with imageio-ffmpeg's reader (mediapy.read_video passes -vsync, gone from ffmpeg 8).
+reader = imageio_ffmpeg.read_frames({str(tmp_path / "rollout.mp4")!r})
+meta = next(reader)
+width, height = meta["size"]
+video = np.stack([np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader])
+empty = np.full_like(video[0], video[0][0, 0])
+print(result["frames"], result["steps"][0], video.shape[0], video.shape[1], video.shape[2],
+      float(np.abs(video[-1].astype(float) - empty).mean()))
+"""
+    environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    environment["PATH"] = str(Path(sys.executable).parent)  # the venv only: no system ffmpeg
+    assert shutil.which("ffmpeg", path=environment["PATH"]) is None
+    output = subprocess.run(
+        [sys.executable, "-c", script], env=environment, cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    frames, steps, read_frames, height, width, contrast = (float(x) for x in output)
+    assert frames == steps + 1 == read_frames, "one frame per step plus the initial one"
+    assert (height, width) == (96, 128)
+    assert contrast > 5.0, "walls and chain are visible, not a blank frame"
+
+
+def test_snapshot_strip_shows_distinct_poses(tmp_path):
+    env = _env()
+    frames = rollout_frames(env, Heuristic(env), seed=0)["frames"]
+    path = snapshot_strip(frames, tmp_path / "snaps.png", k=4)
+    image = mediapy.read_image(path)
+    assert image.shape[0] > 100 and image.shape[1] > 3 * image.shape[0]  # four panels side by side
+    steps = np.linspace(0, len(frames) - 1, 4).round().astype(int)
+    poses = [frames[s] for s in steps]
+    assert all(np.abs(a.astype(int) - b).sum() > 0 for i, a in enumerate(poses) for b in poses[i + 1 :])
+    ghost = mediapy.read_image(snapshot_strip(frames, tmp_path / "ghost.png", k=4, mode="ghost"))
+    assert ghost.ndim == 3
+    with pytest.raises(ValueError, match="k="):
+        snapshot_strip(frames, tmp_path / "x.png", k=1)
+    with pytest.raises(ValueError, match="mode"):
+        snapshot_strip(frames, tmp_path / "x.png", mode="grid")
+
+
+def test_same_seeded_rollout_renders_identical_frames():
+    env = _env()
+    first = rollout_frames(env, Heuristic(env), seed=3)["frames"]
+    env = _env()
+    second = rollout_frames(env, Heuristic(env), seed=3)["frames"]
+    assert len(first) == len(second)
+    assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=True))
+
+
+def test_frames_show_the_trail_and_pressed_walls(monkeypatch):
+    import mjlumen.env
+
+    env = gym.make("mjlumen/Bifurcation-D-v0", render_mode="rgb_array", width=240, height=240)
+    policy = Heuristic(env)
+    obs, _ = env.reset(seed=0)
+    info = {}
+    while info.get("peak_wall_force", 0.0) < 0.02:  # until the chain presses a wall
+        obs, _, terminated, _, info = env.step(policy(obs))
+        assert not terminated
+    frame = env.render()
+    unwrapped = env.unwrapped
+    trail, unwrapped._trail = unwrapped._trail, []
+    assert len(trail) > 5 and not np.array_equal(frame, env.render()), "the trail is drawn"
+    unwrapped._trail = trail
+    monkeypatch.setattr(mjlumen.env, "PRESSED_FORCE", 1e9)
+    assert not np.array_equal(frame, env.render()), "the pressed wall is shaded"
+
+
+def test_record_video_wrapper_compatible(tmp_path):
+    env = gym.wrappers.RecordVideo(
+        _env(), str(tmp_path / "videos"), episode_trigger=lambda e: True, disable_logger=True
+    )
+    obs, _ = env.reset(seed=0)
+    policy = Heuristic(env)
+    for _ in range(5):
+        obs, *_ = env.step(policy(obs))
+    env.close()
+    assert list((tmp_path / "videos").glob("*.mp4"))
+    assert env.metadata["render_fps"] == 10
+
+
+def test_record_rollout_requires_rgb_array(tmp_path):
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    with pytest.raises(ValueError, match="render_mode"):
+        record_rollout(env, Heuristic(env), tmp_path / "x.mp4")
+
+
+def test_render_cli_errors(tmp_path, capsys):
+    out = str(tmp_path / "r.mp4")
+    assert render_cli.main(["--policy", str(tmp_path / "missing.npz"), "--out", out]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert render_cli.main(["--policy", "greedy", "--out", out]) == 2
+    assert "--policy" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        render_cli.main(["--env", "mjlumen/Nope-v0", "--out", out])
+    with pytest.raises(SystemExit):
+        render_cli.main(["--out", str(tmp_path / "r.avi")])
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if not os.access(locked, os.W_OK):  # root can write anyway
+            assert render_cli.main(["--out", str(locked / "r.mp4"), "--size", "64"]) == 2
+            assert "not writable" in capsys.readouterr().err
+    finally:
+        locked.chmod(0o700)
+
+
+def test_render_cli_with_a_q_table_that_does_not_fit(tmp_path, capsys):
+    from mjlumen.experiments import tabular
+
+    tabular.main(
+        [
+            "--env",
+            "mjlumen/Bifurcation-B-v0",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "0",
+            "--out",
+            str(tmp_path / "q"),
+            "--no-progress",
+        ]
+    )
+    args = ["--policy", str(tmp_path / "q" / "qtable.npz"), "--out", str(tmp_path / "r.mp4"), "--size", "64"]
+    assert render_cli.main(["--env", "mjlumen/Bifurcation-A-v0", *args]) == 2
+    assert "trained on mjlumen/Bifurcation-B-v0" in capsys.readouterr().err
+    assert render_cli.main(["--env", "mjlumen/Bifurcation-B-v0", *args, "--snapshots", str(tmp_path / "s.png")]) == 0
+    assert (tmp_path / "r.mp4").exists() and (tmp_path / "s.png").exists()
