@@ -19,6 +19,15 @@ import numpy as np
 Policy = Callable[[np.ndarray], int]
 
 
+def as_policy(policy) -> Policy:
+    """A callable from observation to action: callables as they are, SB3-style models by ``predict``."""
+    if hasattr(policy, "predict") and not callable(policy):  # e.g. a Stable-Baselines3 model
+        return lambda observation: int(policy.predict(observation, deterministic=True)[0])
+    if not callable(policy):
+        raise TypeError(f"policy={policy!r}: must be a callable from observation to action, or have predict()")
+    return policy
+
+
 def _ffmpeg() -> None:
     """Point mediapy at imageio-ffmpeg's bundled binary (no system ffmpeg needed)."""
     import imageio_ffmpeg
@@ -35,9 +44,8 @@ def rollout_frames(env: gym.Env, policy: Policy, seed: int | None = None, max_st
     """
     if env.unwrapped.render_mode != "rgb_array":
         raise ValueError(f"render_mode={env.unwrapped.render_mode!r}: record with render_mode='rgb_array'")
+    policy = as_policy(policy)
     obs, info = env.reset(seed=seed)
-    if hasattr(policy, "reset"):
-        policy.reset()
     frames, infos = [env.render()], []
     limit = max_steps if max_steps is not None else 10_000
     for _ in range(limit):
@@ -74,8 +82,8 @@ def record_rollout(
 
     Args:
         env: an env made with ``render_mode="rgb_array"``.
-        policy: any callable from observation to action (a Q-table's policy, an SB3 model's predict
-            wrapped, the heuristic, random).
+        policy: any callable from observation to action (a Q-table's ``policy()``, the heuristic, random),
+            or a model with ``predict(obs, deterministic=True)`` such as a Stable-Baselines3 model.
         path: the .mp4 to write.
         fps: frames per second; defaults to the env's ``metadata["render_fps"]``.
         seed: seed of the first episode (the next ones continue the env's random stream).
@@ -148,6 +156,9 @@ def snapshot_strip(
 
 def _check_writable(path: Path) -> None:
     parent = path.parent if str(path.parent) else Path(".")
-    parent.mkdir(parents=True, exist_ok=True)
-    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise PermissionError(f"cannot write {path}: the folder cannot be created ({error})") from error
+    if path.is_dir() or not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
         raise PermissionError(f"cannot write {path}: the folder or file is not writable")

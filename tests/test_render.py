@@ -59,7 +59,8 @@ def test_snapshot_strip_shows_distinct_poses(tmp_path):
     frames = rollout_frames(env, Heuristic(env), seed=0)["frames"]
     path = snapshot_strip(frames, tmp_path / "snaps.png", k=4)
     image = mediapy.read_image(path)
-    assert image.shape[0] > 100 and image.shape[1] > 3 * image.shape[0]  # four panels side by side
+    # figsize (2.4·k, 2.4·h/w + 0.5) inches at 120 dpi: 4 square panels side by side
+    assert image.shape[:2] == (round((2.4 + 0.5) * 120), round(2.4 * 4 * 120))
     steps = np.linspace(0, len(frames) - 1, 4).round().astype(int)
     poses = [frames[s] for s in steps]
     assert all(np.abs(a.astype(int) - b).sum() > 0 for i, a in enumerate(poses) for b in poses[i + 1 :])
@@ -112,6 +113,16 @@ def test_record_video_wrapper_compatible(tmp_path):
     assert env.metadata["render_fps"] == 10
 
 
+def test_record_rollout_takes_models_with_predict(tmp_path):
+    class Model:  # the part of the Stable-Baselines3 interface that rendering uses
+        def predict(self, observation, deterministic=True):
+            return np.array(2), None
+
+    env = _env(64)
+    result = record_rollout(env, Model(), tmp_path / "m.mp4", seed=0)
+    assert result["frames"] == result["steps"][0] + 1 and (tmp_path / "m.mp4").stat().st_size > 0
+
+
 def test_record_rollout_requires_rgb_array(tmp_path):
     env = gym.make("mjlumen/Bifurcation-A-v0")
     with pytest.raises(ValueError, match="render_mode"):
@@ -128,15 +139,10 @@ def test_render_cli_errors(tmp_path, capsys):
         render_cli.main(["--env", "mjlumen/Nope-v0", "--out", out])
     with pytest.raises(SystemExit):
         render_cli.main(["--out", str(tmp_path / "r.avi")])
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o500)
-    try:
-        if not os.access(locked, os.W_OK):  # root can write anyway
-            assert render_cli.main(["--out", str(locked / "r.mp4"), "--size", "64"]) == 2
-            assert "not writable" in capsys.readouterr().err
-    finally:
-        locked.chmod(0o700)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    assert render_cli.main(["--out", str(blocker / "r.mp4"), "--size", "64"]) == 2  # even root cannot
+    assert "cannot write" in capsys.readouterr().err
 
 
 def test_render_cli_with_a_q_table_that_does_not_fit(tmp_path, capsys):
