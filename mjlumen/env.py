@@ -32,28 +32,23 @@ _SEGMENT_OTHER = {"branch": "main", "main": "branch"}
 TRAIL_LENGTH = 80
 """Past tip positions drawn (fading) in rendered frames."""
 
-PRESSED_FORCE = 0.1
-"""Wall force [N] at which a wall capsule is drawn fully in the 'pressed' colour."""
+PRESSED_FORCE = 0.02
+"""Wall force [N] at which a wall capsule is drawn fully in the 'pressed' colour (white)."""
 
-_TISSUE_RGBA = np.array([0.85, 0.45, 0.45, 1.0], dtype=np.float32)
-_PRESSED_RGBA = np.array([1.0, 0.95, 0.25, 1.0], dtype=np.float32)
+_PRESSED_RGBA = np.array([1.0, 1.0, 1.0, 1.0], dtype=np.float32)
 _IDENTITY = np.eye(3).ravel()
 
 
-def _shade_pressed_walls(scene: mujoco.MjvScene, data: mujoco.MjData, tissue: np.ndarray) -> None:
-    """Colour every wall capsule by the contact force on it: tissue red at rest, yellow at PRESSED_FORCE."""
-    if data.ncon == 0:
+def _shade_pressed_walls(scene: mujoco.MjvScene, forces: dict[int, float], tissue_rgba: np.ndarray) -> None:
+    """Colour every pressed wall capsule by its contact force [N]: tissue at rest, white at PRESSED_FORCE."""
+    if not forces:
         return
-    force = {}
-    for wall, address in zip(data.contact.geom[:, 0].tolist(), data.contact.efc_address.tolist(), strict=True):
-        if tissue[wall]:
-            force[wall] = force.get(wall, 0.0) + max(float(data.efc_force[address]), 0.0)
     geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
     for i in range(scene.ngeom):
         geom = scene.geoms[i]
-        if geom.objtype == geom_type and geom.objid in force:
-            level = min(force[geom.objid] / PRESSED_FORCE, 1.0)
-            geom.rgba[:] = (1 - level) * _TISSUE_RGBA + level * _PRESSED_RGBA
+        if geom.objtype == geom_type and geom.objid in forces:
+            level = min(forces[geom.objid] / PRESSED_FORCE, 1.0)
+            geom.rgba[:] = (1 - level) * tissue_rgba + level * _PRESSED_RGBA
 
 
 def _draw_trail(scene: mujoco.MjvScene, trail: list, radius: float) -> None:
@@ -95,7 +90,7 @@ class LumenEnv(gym.Env):
     | 3 | retract (extended only): insertion target −= ``advance_step`` (clipped at 0) |
 
     ## Observation space
-    ``Box(23,)`` float32 with finite bounds (values are clipped into them):
+    ``Box(24,)`` float32 with finite bounds (values are clipped into them):
 
     | idx | name | meaning | unit | range |
     |---|---|---|---|---|
@@ -112,7 +107,8 @@ class LumenEnv(gym.Env):
     | 17 | heading_error | tip heading − centerline tangent | rad | ±π |
     | 18 | carina_distance | centerline distance to the carina (target side from the trunk; + = before) | m | ±0.25 |
     | 19 | target_side | +1 if the target daughter lies left (CCW) of the other one, −1 if right | – | ±1 |
-    | 20–22 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
+    | 20 | target_diameter | diameter of the target daughter (the lumen's scale) | m | [0, 0.05] |
+    | 21–23 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
 
     ## Rewards
     The reward is the sum of these terms, each reported in ``info`` under its name:
@@ -258,14 +254,14 @@ class LumenEnv(gym.Env):
             [-POSITION_BOUND, -POSITION_BOUND, -1, -1, -robot.bend_limit, 0.0, -self._bend_bound, 0.0]
             + [-POSITION_BOUND, -POSITION_BOUND]
             + [0.0] * len(RAY_ANGLES)
-            + [0.0, -2.0, -math.pi, -POSITION_BOUND, -1.0, 0.0, 0.0, 0.0],
+            + [0.0, -2.0, -math.pi, -POSITION_BOUND, -1.0, 0.0, 0.0, 0.0, 0.0],
             dtype=np.float32,
         )
         high = np.array(
             [POSITION_BOUND, POSITION_BOUND, 1, 1, robot.bend_limit, robot.length, self._bend_bound, robot.length]
             + [POSITION_BOUND, POSITION_BOUND]
             + [RAY_RANGE] * len(RAY_ANGLES)
-            + [2 * POSITION_BOUND, 2.0, math.pi, POSITION_BOUND, 1.0, 1.0, 1.0, 1.0],
+            + [2 * POSITION_BOUND, 2.0, math.pi, POSITION_BOUND, 1.0, 0.05, 1.0, 1.0, 1.0],
             dtype=np.float32,
         )
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
@@ -313,6 +309,7 @@ class LumenEnv(gym.Env):
         turn = math.copysign(1.0, params.bifurcation_angle)
         self._target_side = turn if self.target == "branch" else -turn
         self._half_widths = {s: lumen.half_width(s) for s in lumen.segments}
+        self._target_diameter = 2.0 * lumen.half_width(self.target)
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
@@ -444,6 +441,7 @@ class LumenEnv(gym.Env):
                 wrap_angle(heading - proj.tangent_angle),
                 min(max(carina_distance, -p), p),
                 self._target_side,
+                self._target_diameter,
                 segment == "trunk",
                 segment == self.target,
                 segment == self.other,
@@ -497,11 +495,13 @@ class LumenEnv(gym.Env):
                     f"cannot create a headless OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): set "
                     "MUJOCO_GL=egl (or osmesa) before mujoco is first imported, e.g. import mjlumen first"
                 ) from error
+            tissue = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_MATERIAL, "tissue")
+            self._tissue_rgba = self.model.mat_rgba[tissue].copy()
             self._scene_option = mujoco.MjvOption()
             self._scene_option.geomgroup[3] = 1  # the instrument sheath
         self._renderer.update_scene(self.data, camera="top", scene_option=self._scene_option)
         scene = self._renderer.scene
-        _shade_pressed_walls(scene, self.data, self.mechanics.geom_tissue)
+        _shade_pressed_walls(scene, self.mechanics.wall_forces(), self._tissue_rgba)
         _draw_trail(scene, self._trail, self.robot.link_radius)
         return self._renderer.render()
 

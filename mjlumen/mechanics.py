@@ -209,6 +209,17 @@ class Mechanics:
         peak = max(per_link.values(), default=0.0)
         return max(peak, 0.0), 0.5 * self.wall_stiffness * penetration2
 
+    def wall_forces(self) -> dict[int, float]:
+        """Total normal force [N] on each lumen wall geom in contact (geom id → force), for rendering."""
+        d = self.data
+        forces: dict[int, float] = {}
+        if d.ncon == 0:
+            return forces
+        for wall, address in zip(d.contact.geom[:, 0].tolist(), d.contact.efc_address.tolist(), strict=True):
+            if wall in self._tissue_set:
+                forces[wall] = forces.get(wall, 0.0) + max(float(d.efc_force[address]), 0.0)
+        return forces
+
     def joint_energy(self) -> float:
         """½Σk1θ² [J]."""
         theta = self._hinge_angles

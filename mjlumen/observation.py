@@ -27,6 +27,7 @@ OBSERVATION_NAMES = (
     "heading_error",
     "carina_distance",
     "target_side",
+    "target_diameter",
     "in_trunk",
     "in_target",
     "in_other",

@@ -21,6 +21,8 @@ Policy = Callable[[np.ndarray], int]
 
 def as_policy(policy) -> Policy:
     """A callable from observation to action: callables as they are, SB3-style models by ``predict``."""
+    if hasattr(policy, "discretiser") and hasattr(policy, "policy"):  # a QLearningAgent: greedy
+        return policy.policy(epsilon=0.0)
     if hasattr(policy, "predict") and not callable(policy):  # e.g. a Stable-Baselines3 model
         return lambda observation: int(policy.predict(observation, deterministic=True)[0])
     if not callable(policy):
@@ -90,17 +92,25 @@ def record_rollout(
         episodes: how many episodes to record.
 
     Returns:
-        ``path``, ``frames`` (count), per-episode ``success`` and ``steps``.
+        ``path``, ``frames`` (count), ``first_episode_frames`` (for a snapshot strip), per-episode
+        ``success`` and ``steps``.
     """
     fps = fps or int(env.metadata.get("render_fps", 10))
-    frames, successes, steps = [], [], []
+    frames, successes, steps, first = [], [], [], []
     for episode in range(episodes):
         result = rollout_frames(env, policy, seed=seed if episode == 0 else None)
+        first = first or result["frames"]
         frames.extend(result["frames"])
         successes.append(result["success"])
         steps.append(result["steps"])
     write_video(frames, path, fps)
-    return {"path": Path(path), "frames": len(frames), "success": successes, "steps": steps}
+    return {
+        "path": Path(path),
+        "frames": len(frames),
+        "first_episode_frames": first,
+        "success": successes,
+        "steps": steps,
+    }
 
 
 def snapshot_strip(
@@ -113,7 +123,7 @@ def snapshot_strip(
         path: the .png to write.
         k: number of moments (the first and the last included).
         mode: ``"side"`` (side by side, each labelled with its step) or ``"ghost"`` (overlaid on one image
-            of the lumen, earlier poses fainter, step numbers in the legend).
+            of the lumen, earlier poses fainter, the step numbers in the title).
         title: a title above the figure.
     """
     import matplotlib

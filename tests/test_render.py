@@ -39,8 +39,10 @@ meta = next(reader)
 width, height = meta["size"]
 video = np.stack([np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader])
 empty = np.full_like(video[0], video[0][0, 0])
+last = video[-1].astype(int)
+chain = int(((last[..., 2] > 180) & (last[..., 0] < 120)).sum())  # the chain's blue
 print(result["frames"], result["steps"][0], video.shape[0], video.shape[1], video.shape[2],
-      float(np.abs(video[-1].astype(float) - empty).mean()))
+      float(np.abs(last - empty).mean()), chain)
 """
     environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     environment["PATH"] = str(Path(sys.executable).parent)  # the venv only: no system ffmpeg
@@ -48,10 +50,11 @@ print(result["frames"], result["steps"][0], video.shape[0], video.shape[1], vide
     output = subprocess.run(
         [sys.executable, "-c", script], env=environment, cwd=ROOT, capture_output=True, text=True, check=True
     ).stdout.split()
-    frames, steps, read_frames, height, width, contrast = (float(x) for x in output)
+    frames, steps, read_frames, height, width, contrast, chain = (float(x) for x in output)
     assert frames == steps + 1 == read_frames, "one frame per step plus the initial one"
     assert (height, width) == (96, 128)
-    assert contrast > 5.0, "walls and chain are visible, not a blank frame"
+    assert contrast > 5.0, "walls are visible, not a blank frame"
+    assert chain > 30, "the chain is visible"
 
 
 def test_snapshot_strip_shows_distinct_poses(tmp_path):
@@ -61,11 +64,13 @@ def test_snapshot_strip_shows_distinct_poses(tmp_path):
     image = mediapy.read_image(path)
     # figsize (2.4·k, 2.4·h/w + 0.5) inches at 120 dpi: 4 square panels side by side
     assert image.shape[:2] == (round((2.4 + 0.5) * 120), round(2.4 * 4 * 120))
-    steps = np.linspace(0, len(frames) - 1, 4).round().astype(int)
-    poses = [frames[s] for s in steps]
-    assert all(np.abs(a.astype(int) - b).sum() > 0 for i, a in enumerate(poses) for b in poses[i + 1 :])
+    # The PNG's four panels show four different poses.
+    width = image.shape[1] // 4
+    panels = [image[:, i * width : (i + 1) * width].astype(int) for i in range(4)]
+    assert all(np.abs(a - b).mean() > 0.5 for i, a in enumerate(panels) for b in panels[i + 1 :])
     ghost = mediapy.read_image(snapshot_strip(frames, tmp_path / "ghost.png", k=4, mode="ghost"))
-    assert ghost.ndim == 3
+    single = mediapy.read_image(snapshot_strip(frames[:2], tmp_path / "single.png", k=2, mode="ghost"))
+    assert ghost.shape == single.shape and np.abs(ghost.astype(int) - single).mean() > 0.5, "later poses added"
     with pytest.raises(ValueError, match="k="):
         snapshot_strip(frames, tmp_path / "x.png", k=1)
     with pytest.raises(ValueError, match="mode"):

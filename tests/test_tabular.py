@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import ast
 import json
-import math
 from pathlib import Path
 
 import gymnasium as gym
@@ -62,7 +61,7 @@ class _TruncatingEnv(gym.Env):
 def test_truncation_bootstraps():
     obs = np.zeros(len(OBSERVATION_NAMES), dtype=np.float32)
     obs[INDEX["in_trunk"]] = 1.0
-    agent = _agent(alpha=0.5, gamma=0.9, epsilon_start=0.0, epsilon_end=0.0)
+    agent = _agent(alpha=0.5, gamma=0.9)
     state = agent.discretiser(obs)
     agent.q[state] = [2.0, 0.0, 0.0]  # the greedy action is 0, and max Q(s', ·) = 2
     tabular.run_episode(_TruncatingEnv(obs), agent, seed=0, epsilon=0.0, learn=True)
@@ -82,6 +81,9 @@ def test_ties_are_broken_at_random_but_seeded():
 
 
 def test_epsilon_schedule():
+    assert QLearningConfig().for_episodes(1000).decay_episodes == 800
+    with pytest.raises(ValueError, match="for_episodes"):
+        QLearningConfig().epsilon(0)
     config = QLearningConfig(epsilon_start=1.0, epsilon_end=0.01, decay_episodes=100)
     assert config.epsilon(0) == 1.0
     assert config.epsilon(50) == pytest.approx(0.1)
@@ -97,7 +99,7 @@ def test_discretiser_covers_the_observation_space():
     samples = [space.low, space.high, *(rng.uniform(space.low, space.high) for _ in range(2000))]
     states = [discretiser(np.asarray(s, dtype=np.float32)) for s in samples]
     assert all(0 <= s < discretiser.n_states for s in states)
-    assert discretiser.n_states == 3 * 11 * 5 * 5 * 13 * 2
+    assert discretiser.n_states == 3 * 11 * 5 * 5 * 13 * 2 == 21_450
     # Stable under reordering: the map has no memory.
     assert [discretiser(np.asarray(s, dtype=np.float32)) for s in reversed(samples)] == states[::-1]
     # Every bend level has its own bin.
@@ -118,6 +120,8 @@ def test_discretiser_rejects_bad_bins():
         QLearningConfig(alpha=0.0)
     with pytest.raises(ValueError, match="epsilon_end"):
         QLearningConfig(epsilon_start=0.1, epsilon_end=0.5)
+    with pytest.raises(ValueError, match="epsilon_end"):
+        QLearningConfig(epsilon_end=0.0)  # the exponential decay needs a floor above 0
 
 
 def test_the_agent_imports_neither_mujoco_nor_gymnasium():
@@ -156,6 +160,8 @@ def test_mismatched_and_corrupt_files_are_refused(tmp_path):
         QLearningAgent.load(path, env=gym.make("mjlumen/Bifurcation-A-v0", actions="extended"))
     with pytest.raises(ValueError, match="bend_step"):
         QLearningAgent.load(path, env=gym.make("mjlumen/Bifurcation-A-v0", bend_step=0.2))
+    with pytest.raises(ValueError, match="target"):
+        QLearningAgent.load(path, env=gym.make("mjlumen/Bifurcation-A-v0", target="main"))
     corrupt = tmp_path / "corrupt.npz"
     corrupt.write_bytes(b"not a table" * 10)
     with pytest.raises(ValueError, match="not a readable"):
@@ -170,11 +176,19 @@ def test_mismatched_and_corrupt_files_are_refused(tmp_path):
         ("format_version", 99, "format_version"),
         ("shape", [5, 3], "shape"),
         ("observation_names", ["tip_x"], "observation layout"),
+        ("discretiser", None, "invalid metadata"),
+        ("config", {"alpha": 0.1, "colour": 1}, "invalid metadata"),
+        (None, None, "not a mapping"),
     ]:
         with np.load(path) as archive:
             meta = json.loads(str(archive["metadata"]))
             q = archive["q"]
-        meta[key] = value
+        if key is None:
+            meta = [meta]
+        elif value is None:
+            del meta[key]
+        else:
+            meta[key] = value
         bad = tmp_path / f"bad_{key}.npz"
         np.savez(bad, q=q, metadata=np.array(json.dumps(meta)))
         with pytest.raises(ValueError, match=message):
@@ -189,14 +203,15 @@ def test_short_training_clearly_beats_the_untrained_agent():
         agent=QLearningConfig(decay_episodes=100),
         eval_episodes=0,
     )
+    seeds = [tabular.eval_seed(0, k) for k in range(30)]
     untrained = tabular.make_agent(env, config)
-    before = tabular.evaluate(env, untrained, 10, 0.0)["success_rate"]
+    before = tabular.evaluate(env, untrained, 30, 0.0, seeds)["success_rate"]
     trained = tabular.make_agent(env, config)
     for episode in range(config.episodes):
         trained.start_episode(episode)
         tabular.run_episode(env, trained, episode, None, learn=True)
-    after = tabular.evaluate(env, trained, 10, 0.0)["success_rate"]
-    assert before <= 0.5 and after >= 0.9, (before, after)
+    after = tabular.evaluate(env, trained, 30, 0.0, seeds)["success_rate"]
+    assert after >= 0.9 and after - before >= 0.3, (before, after)
 
 
 def test_train_tabular_script_writes_every_output(tmp_path):
@@ -235,6 +250,8 @@ def test_train_tabular_script_writes_every_output(tmp_path):
     assert tabular.main(["--env", "mjlumen/Bifurcation-B-v0", *args]) == 0
     assert json.loads((evaluation / "eval.json").read_text())["greedy"]["episodes"] == 2
     assert tabular.main(["--env", "mjlumen/Bifurcation-C-v0", *args]) == 2
+    assert tabular.main(["--env", "mjlumen/Nope-v0", *args]) == 2
+    assert tabular.main(["--env", "mjlumen/Bifurcation-B-v0", *args[:1], "-1", *args[2:]]) == 2
 
 
 def test_train_paper_script_writes_every_output(tmp_path):
@@ -256,22 +273,69 @@ def test_train_paper_script_writes_every_output(tmp_path):
         ]
     )
     assert code == 0
-    assert {p.name for p in (tmp_path / "res").iterdir()} == {"paper.csv", "paper.md", "paper_curves.png"}
+    assert {p.name for p in (tmp_path / "res").iterdir()} == {
+        "paper.csv",
+        "paper.md",
+        "paper_curves.png",
+        "paper_baselines.csv",
+    }
     rows = (tmp_path / "res" / "paper.csv").read_text().splitlines()
     assert len(rows) == 5 and rows[1].split(",")[1] == "A" and rows[4].split(",")[1] == "D"
     assert "| all | 4 |" in (tmp_path / "res" / "paper.md").read_text()
 
 
-def test_bootstrap_interval():
-    low, high = paper.bootstrap_ci(np.array([0.0, 1.0, 1.0, 1.0, 0.5, 1.0, 0.75, 1.0]))
-    assert 0.45 < low < 0.8 < high <= 1.0
-    assert paper.bootstrap_ci(np.ones(5)) == (1.0, 1.0)
-    assert math.isclose(np.mean([0.0, 1.0]), 0.5)
+def test_confidence_intervals():
+    # 8 runs x 10 starts; run-level rates 0, 1, 1, 1, .5, 1, .7, 1 -> mean 0.775
+    rates = [0.0, 1.0, 1.0, 1.0, 0.5, 1.0, 0.7, 1.0]
+    matrix = np.array([[1] * round(10 * r) + [0] * (10 - round(10 * r)) for r in rates])
+    low, high = paper.hierarchical_bootstrap_ci(matrix)
+    assert matrix.mean() == pytest.approx(0.775) and 0.45 < low < 0.775 < high <= 1.0
+    assert paper.hierarchical_bootstrap_ci(np.ones((5, 10))) == (1.0, 1.0)
+    # Clopper-Pearson: 50 of 50 -> (0.929, 1.0); 10 of 20 -> (0.272, 0.728), the textbook values
+    assert paper.exact_ci(50, 50) == pytest.approx((0.9289, 1.0), abs=1e-4)
+    assert paper.exact_ci(10, 20) == pytest.approx((0.2720, 0.7280), abs=1e-4)
+    assert paper._median_censored([3, "", 5], 100) == "5" and paper._median_censored(["", "", 5], 100) == "> 100"
+    assert tabular.episodes_to([0, 0, 1, 1, 1, 1], 0.75, 4) == 5
+    assert tabular.episodes_to([0, 1, 0, 1], 0.9, 2) is None
 
 
-def test_mjlumen_command_dispatches(capsys):
+def test_mjlumen_command_dispatches(capsys, tmp_path):
     from mjlumen import cli
 
     assert cli.main(["--help"]) == 0
     assert "tabular" in capsys.readouterr().out
     assert cli.main(["nope"]) == 2
+    out = tmp_path / "cli"
+    assert cli.main(["tabular", "--episodes", "2", "--eval-episodes", "0", "--out", str(out), "--no-progress"]) == 0
+    assert (out / "qtable.npz").exists()
+
+
+def test_train_scripts_run_as_modules(tmp_path):
+    """``python -m train.tabular`` (the documented command) runs in a fresh process."""
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parent.parent
+    out = tmp_path / "module"
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "train.tabular",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
+        cwd=root,
+        check=True,
+        capture_output=True,
+    )
+    assert (out / "eval.json").exists()
+    help_text = subprocess.run(
+        [sys.executable, "-m", "train.paper", "--help"], cwd=root, check=True, capture_output=True, text=True
+    ).stdout
+    assert "--runs" in help_text

@@ -17,21 +17,19 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
+import shlex
 import shutil
 import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import gymnasium as gym
 
-import mjlumen
-from mjlumen.agents.tabular import QLearningAgent, QLearningConfig
+import mjlumen  # sets MUJOCO_GL=egl when unset, before MuJoCo loads
+from mjlumen.agents.tabular import QLearningAgent
 from mjlumen.experiments import tabular
 from mjlumen.policies import Heuristic
-from mjlumen.render import record_rollout, rollout_frames, snapshot_strip
+from mjlumen.render import record_rollout, snapshot_strip
 
 ACTION_NAMES = {0: "bend CW", 1: "bend CCW", 2: "advance", 3: "retract"}
 
@@ -107,20 +105,21 @@ def main(argv: list[str] | None = None) -> int:
     print(f"mjlumen {mjlumen.__version__}: {env_id}, {mjlumen.SETUPS[args.setup]}\n")
     mechanics_table(env_id, args.out, args.seed)
 
-    config = tabular.TabularConfig(
-        env_id=env_id,
-        episodes=args.episodes,
-        seed=args.seed,
-        agent=QLearningConfig(decay_episodes=max(1, int(0.8 * args.episodes))),
-    )
-    command = "python -m train.demo " + " ".join(sys.argv[1:] if argv is None else argv)
-    summary = tabular.train(config, args.out, progress=True, command=command.strip())
+    config = tabular.TabularConfig(env_id=env_id, episodes=args.episodes, seed=args.seed)
+    command = shlex.join(["python", "-m", "train.demo", *(sys.argv[1:] if argv is None else argv)])
+    summary = tabular.train(config, args.out, progress=True, command=command)
 
+    # The video starts from an evaluation start, never seen in training.
     env = gym.make(env_id, render_mode="rgb_array")
     agent = QLearningAgent.load(args.out / "qtable.npz", env=env, seed=args.seed)
-    video = record_rollout(env, agent.policy(epsilon=0.0), args.out / "rollout.mp4", seed=args.seed)
-    frames = rollout_frames(env, agent.policy(epsilon=0.0), seed=args.seed)["frames"]
-    snapshot_strip(frames, args.out / "snapshots.png", k=5, title=f"tabular Q-learning, {env_id}, greedy")
+    seed = tabular.BASELINE_SEED_OFFSET
+    video = record_rollout(env, agent, args.out / "rollout.mp4", seed=seed)
+    snapshot_strip(
+        video["first_episode_frames"],
+        args.out / "snapshots.png",
+        k=5,
+        title=f"tabular Q-learning, {env_id}, greedy, an evaluation start",
+    )
     if args.docs:
         args.docs.mkdir(parents=True, exist_ok=True)
         shutil.copy(args.out / "snapshots.png", args.docs / "snapshots.png")
@@ -129,11 +128,11 @@ def main(argv: list[str] | None = None) -> int:
     greedy, explore = summary["greedy"], summary["epsilon_greedy"]
     print(
         f"\ntabular Q-learning on {env_id}: {config.episodes} episodes in {summary['train_seconds']:.0f} s, "
-        f"first success at episode {summary['first_success_episode']}\n"
+        f"first success after {summary['episodes_to_first_success']} episodes\n"
         f"  success after learning over {config.eval_episodes} noisy starts: greedy {greedy['success_rate']:.0%}, "
         f"epsilon-greedy (ε={config.eval_epsilon}) {explore['success_rate']:.0%}\n"
-        f"  mean steps to goal {greedy['mean_steps_to_goal']:.1f}; wall force mean "
-        f"{1e3 * greedy['mean_wall_force']:.1f} mN, peak {1e3 * greedy['peak_wall_force']:.0f} mN\n"
+        f"  mean steps to goal {greedy['mean_steps_to_goal']:.1f}; peak wall force per step, mean "
+        f"{1e3 * greedy['mean_peak_wall_force']:.1f} mN, largest {1e3 * greedy['peak_wall_force']:.0f} mN\n"
         f"  rollout: {'success' if video['success'][0] else 'failure'} in {video['steps'][0]} steps\n"
         f"  files in {args.out}/: qtable.npz, metrics.csv, learning_curve.png, eval.json, config.json, "
         f"steps.csv, rollout.mp4, snapshots.png  ({time.perf_counter() - start:.0f} s in all)"

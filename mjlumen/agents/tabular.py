@@ -1,25 +1,26 @@
 """Tabular Q-learning, the founding paper's agent: a discretiser and a dense Q-table (numpy only).
 
 State. The paper used the tip position and orientation. Positions mean different things in different
-lumens, so the discretiser uses the env's lumen-relative observations instead; the same table then means
-the same thing in every setup (a test holds that it transfers at least in its layout):
+lumens, so the discretiser uses the env's lumen-relative observations instead, scaled by the lumen (its
+target diameter, its half-width), so that a state means the same thing in every setup:
 
 | variable | observation | bins | why |
 |---|---|---|---|
 | segment | in_trunk, in_target, in_other | 3 | past the carina the task changes |
-| carina distance | carina_distance [m] | 11: edges −10, −5, 0, 3, 6, 9, 12, 16, 20, 28 mm | when to bend |
+| carina distance | carina_distance / target_diameter | 11: edges −1, −0.5, 0, 0.3 … 2.8 diameters | when to bend |
 | lateral offset | lateral_offset [half-widths] | 5: edges −0.5, −0.15, 0.15, 0.5 | leaning on a wall? |
 | heading error | heading_error [rad] | 5: edges −30°, −10°, 10°, 30° | where the tip points |
 | tip bend | bend (commanded) [rad] | 13: one per bend step, −90°…90° | the paper's bend angle |
 | target side | target_side | 2 | branch to the left or right |
 
 The carina distance is what tells the agent to bend "well before the bifurcation", as the paper puts it.
-19,500 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
+21,450 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
 
 Learning. ``Q(s,a) ← Q(s,a) + α[r + γ·max Q(s',·) − Q(s,a)]``; no bootstrap when the episode terminated
 (success, wrong branch, escape), bootstrap when it was truncated by the time limit. Epsilon-greedy with
 an exponential decay per episode, ε_k = max(ε_end, ε_start·(ε_end/ε_start)^(k/n_decay)), n_decay = the
-episodes of the decay; ties between equal Q-values are broken uniformly at random. One seeded
+episodes of the decay (default: 80% of the training episodes); ties between equal Q-values are broken
+uniformly at random. One seeded
 ``numpy.random.Generator`` drives exploration and tie-breaking.
 """
 
@@ -28,7 +29,7 @@ from __future__ import annotations
 import json
 import math
 import zipfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +42,7 @@ FORMAT_VERSION = 1
 
 
 def _default_carina_edges() -> tuple[float, ...]:
-    return (-0.010, -0.005, 0.0, 0.003, 0.006, 0.009, 0.012, 0.016, 0.020, 0.028)
+    return (-1.0, -0.5, 0.0, 0.3, 0.6, 0.9, 1.2, 1.6, 2.0, 2.8)
 
 
 @dataclass(frozen=True)
@@ -49,7 +50,7 @@ class Discretiser:
     """Maps an observation of :class:`mjlumen.env.LumenEnv` to a state index (see the module docstring).
 
     Attributes:
-        carina_edges: bin edges of carina_distance [m].
+        carina_edges: bin edges of carina_distance / target_diameter [diameters].
         lateral_edges: bin edges of lateral_offset [half-widths].
         heading_edges: bin edges of heading_error [rad].
         bend_step: the env's bend increment [rad]; bend levels are multiples of it.
@@ -96,7 +97,8 @@ class Discretiser:
         """The bin of every state variable."""
         o = observation
         segment = int(np.argmax(o[[INDEX["in_trunk"], INDEX["in_target"], INDEX["in_other"]]]))
-        carina = int(np.searchsorted(self.carina_edges, o[INDEX["carina_distance"]], side="right"))
+        scaled = o[INDEX["carina_distance"]] / max(float(o[INDEX["target_diameter"]]), 1e-6)
+        carina = int(np.searchsorted(self.carina_edges, scaled, side="right"))
         lateral = int(np.searchsorted(self.lateral_edges, o[INDEX["lateral_offset"]], side="right"))
         heading = int(np.searchsorted(self.heading_edges, o[INDEX["heading_error"]], side="right"))
         half = self.n_bend_levels // 2
@@ -125,7 +127,8 @@ class QLearningConfig:
         gamma: discount factor γ.
         epsilon_start: exploration rate at the first episode.
         epsilon_end: exploration rate after the decay.
-        decay_episodes: episodes over which ε decays exponentially from start to end.
+        decay_episodes: episodes over which ε decays exponentially from start to end; None: 80% of the
+            training episodes (set by the training configuration).
         initial_q: initial value of every Q(s, a).
     """
 
@@ -133,7 +136,7 @@ class QLearningConfig:
     gamma: float = 0.98
     epsilon_start: float = 1.0
     epsilon_end: float = 0.02
-    decay_episodes: int = 800
+    decay_episodes: int | None = None
     initial_q: float = 0.0
 
     def __post_init__(self) -> None:
@@ -141,7 +144,7 @@ class QLearningConfig:
             "alpha": (0.0, 1.0, False),
             "gamma": (0.0, 1.0, True),
             "epsilon_start": (0.0, 1.0, True),
-            "epsilon_end": (0.0, 1.0, True),
+            "epsilon_end": (0.0, 1.0, False),
         }
         for name, (low, high, closed_low) in checks.items():
             value = getattr(self, name)
@@ -151,17 +154,23 @@ class QLearningConfig:
                 raise ValueError(f"{name}={value!r}: must be in {bracket}{low:g}, {high:g}]")
         if self.epsilon_end > self.epsilon_start:
             raise ValueError(f"epsilon_end={self.epsilon_end!r}: must not exceed epsilon_start={self.epsilon_start!r}")
-        if not (isinstance(self.decay_episodes, int) and self.decay_episodes >= 1):
-            raise ValueError(f"decay_episodes={self.decay_episodes!r}: must be an integer >= 1")
+        if self.decay_episodes is not None and not (isinstance(self.decay_episodes, int) and self.decay_episodes >= 1):
+            raise ValueError(f"decay_episodes={self.decay_episodes!r}: must be an integer >= 1 or None")
         if not math.isfinite(self.initial_q):
             raise ValueError(f"initial_q={self.initial_q!r}: must be finite")
 
+    def for_episodes(self, episodes: int) -> QLearningConfig:
+        """This configuration with the decay set to 80% of ``episodes`` if it was left to the default."""
+        if self.decay_episodes is not None:
+            return self
+        return replace(self, decay_episodes=max(1, int(0.8 * episodes)))
+
     def epsilon(self, episode: int) -> float:
         """Exploration rate of episode ``episode`` (0-based)."""
-        if self.epsilon_end == self.epsilon_start or self.epsilon_start == 0.0:
+        if self.decay_episodes is None:
+            raise ValueError("decay_episodes is None: call for_episodes(n) with the training episodes first")
+        if self.epsilon_end == self.epsilon_start:
             return self.epsilon_start
-        if self.epsilon_end == 0.0:
-            return self.epsilon_start if episode < self.decay_episodes else 0.0
         fraction = min(episode / self.decay_episodes, 1.0)
         return max(self.epsilon_end, self.epsilon_start * (self.epsilon_end / self.epsilon_start) ** fraction)
 
@@ -243,6 +252,11 @@ class QLearningAgent:
             np.savez_compressed(file, q=self.q, metadata=np.array(json.dumps(meta)))
         return path
 
+    @staticmethod
+    def read_metadata(path: str | Path) -> dict[str, Any]:
+        """The metadata of a saved table (validated as in :meth:`load`, without an env)."""
+        return QLearningAgent.load(path).metadata
+
     @classmethod
     def load(cls, path: str | Path, env: Any | None = None, seed: int | None = None) -> QLearningAgent:
         """Read a table written by :meth:`save`; refuse files that do not fit.
@@ -267,19 +281,25 @@ class QLearningAgent:
                 meta = json.loads(str(archive["metadata"]))
         except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as error:
             raise ValueError(f"Q-table {path}: not a readable mjlumen Q-table ({error})") from error
+        if not isinstance(meta, dict):
+            raise ValueError(f"Q-table {path}: the metadata is not a mapping")
         if meta.get("format_version") != FORMAT_VERSION:
             raise ValueError(
                 f"Q-table {path}: format_version={meta.get('format_version')!r}, this mjlumen reads {FORMAT_VERSION}"
             )
         if meta.get("observation_names") != list(OBSERVATION_NAMES):
             raise ValueError(f"Q-table {path}: saved for another observation layout than this mjlumen's")
-        discretiser = Discretiser.from_dict(meta["discretiser"])
-        expected = [discretiser.n_states, meta["n_actions"]]
+        try:
+            discretiser = Discretiser.from_dict(meta["discretiser"])
+            config = QLearningConfig(**meta["config"])
+            expected = [discretiser.n_states, int(meta["n_actions"])]
+        except (KeyError, TypeError, ValueError) as error:
+            raise ValueError(f"Q-table {path}: incomplete or invalid metadata ({error!r})") from error
         if list(q.shape) != expected or meta.get("shape") != expected:
             raise ValueError(f"Q-table {path}: table shape {list(q.shape)} does not match its metadata {expected}")
         if env is not None:
             _check_fits(path, meta, env)
-        agent = cls(discretiser, int(meta["n_actions"]), QLearningConfig(**meta["config"]), seed=seed)
+        agent = cls(discretiser, int(meta["n_actions"]), config, seed=seed)
         agent.q = q.astype(np.float64)
         agent.metadata = {k: v for k, v in meta.items() if k in ("env_id", "lumen", "env_kwargs")}
         return agent
@@ -298,7 +318,10 @@ def _check_fits(path: Path, meta: dict[str, Any], env: Any) -> None:
     fixed = getattr(unwrapped, "fixed_lumen", None)
     if saved_lumen is not None and fixed is not None and saved_lumen != fixed.to_dict():
         raise ValueError(f"Q-table {path}: trained on lumen {saved_lumen}, the env has {fixed.to_dict()}")
-    bend_step = getattr(unwrapped, "bend_step", None)
     discretiser = meta["discretiser"]
-    if bend_step is not None and not math.isclose(bend_step, discretiser["bend_step"]):
-        raise ValueError(f"Q-table {path}: bend_step {discretiser['bend_step']} rad, the env uses {bend_step} rad")
+    for name, value in (("bend_step", unwrapped.bend_step), ("bend_limit", unwrapped.robot.bend_limit)):
+        if not math.isclose(value, discretiser[name]):
+            raise ValueError(f"Q-table {path}: {name} {discretiser[name]} rad, the env uses {value} rad")
+    target = (meta.get("env_kwargs") or {}).get("target", "branch")
+    if target != unwrapped.target:
+        raise ValueError(f"Q-table {path}: trained for target={target!r}, the env's target is {unwrapped.target!r}")

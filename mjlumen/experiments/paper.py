@@ -7,9 +7,11 @@ process pool, then is evaluated (greedy and epsilon-greedy, ``eval_episodes`` ea
 :mod:`mjlumen.experiments.tabular`). Writes to ``--out``:
 
 - ``paper.csv``: one row per run;
-- ``paper.md``: per setup and overall, the success rate after learning (mean over runs, 95% bootstrap
-  confidence interval over runs), median episodes to the first success, median wall-clock per run, and
-  the configuration and command;
+- ``paper.md``: per setup and overall, the success rate after learning (mean, a 95% bootstrap interval
+  over runs and starts, an exact interval of the pooled starts), median episodes to the first success and
+  to 90% rolling success, median wall-clock per run, baselines (random, heuristic), the configuration
+  and the command;
+- ``paper_baselines.csv``: the random and heuristic baselines per setup;
 - ``paper_curves.png``: rolling success rate against episodes, median and interquartile range over the
   runs of each setup.
 
@@ -23,16 +25,19 @@ import csv
 import json
 import math
 import os
+import shlex
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from mjlumen.agents.tabular import QLearningConfig
-from mjlumen.experiments.tabular import TabularConfig, rolling_mean, train
+from mjlumen.experiments.tabular import BASELINE_SEED_OFFSET, TabularConfig, evaluate, rolling_mean, train
+from mjlumen.policies import Heuristic, RandomPolicy
 
 SETUP_NAMES = "ABCD"
 SEED_BASE = 1000
@@ -52,6 +57,7 @@ class PaperConfig:
         eval_epsilon: exploration of the epsilon-greedy evaluation (the paper's after-learning mode).
         agent: Q-learning hyperparameters.
         window: episodes of the rolling success rate in the curves.
+        baseline_episodes: starts per setup for the random and heuristic baselines.
     """
 
     runs: int = 50
@@ -60,6 +66,7 @@ class PaperConfig:
     eval_epsilon: float = 0.05
     agent: QLearningConfig = field(default_factory=QLearningConfig)
     window: int = 50
+    baseline_episodes: int = 100
 
 
 def _run(job: tuple[int, PaperConfig, str | None]) -> dict:
@@ -76,32 +83,46 @@ def _run(job: tuple[int, PaperConfig, str | None]) -> dict:
     )
     out = Path(runs_dir) / f"run_{index:02d}_{setup}" if runs_dir else None
     summary = train(tabular, out, progress=False, command=f"python -m train.paper (run {index})")
-    curve = None
-    if out is not None:
-        with open(out / "metrics.csv") as file:
-            curve = [int(row["success"]) for row in csv.DictReader(file)]
-    return {"run": index, "setup": setup, "summary": summary, "curve": curve}
+    return {"run": index, "setup": setup, "summary": summary, "curve": summary["training_successes"]}
 
 
-def bootstrap_ci(values: np.ndarray, seed: int = 0) -> tuple[float, float]:
-    """95% percentile bootstrap interval of the mean over runs (scipy.stats.bootstrap, 10,000 resamples)."""
-    from scipy.stats import bootstrap
-
-    values = np.asarray(values, dtype=float)
-    if values.size < 2 or np.all(values == values[0]):
-        return float(values.mean()), float(values.mean())
-    result = bootstrap(
-        (values,),
-        np.mean,
-        confidence_level=0.95,
-        n_resamples=10_000,
-        method="percentile",
-        random_state=np.random.default_rng(seed),
-    )
-    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+def _baseline(job: tuple[str, str, int]) -> dict:
+    """Random or heuristic policy on one setup, over ``episodes`` starts of the baseline seeds."""
+    setup, name, episodes = job
+    env = gym.make(f"mjlumen/Bifurcation-{setup}-v0")
+    policy = RandomPolicy(env, seed=0) if name == "random" else Heuristic(env)
+    seeds = [BASELINE_SEED_OFFSET + k for k in range(episodes)]
+    return {"setup": setup, "policy": name, **evaluate(env, policy, episodes, 0.0, seeds)}
 
 
-def _rows(results: list[dict]) -> list[dict]:
+def hierarchical_bootstrap_ci(successes: np.ndarray, seed: int = 0, resamples: int = 10_000) -> tuple[float, float]:
+    """95% percentile interval of the mean success, resampling runs, then episodes within each run.
+
+    ``successes`` is (runs, episodes) of 0/1. Two levels because both the runs and the evaluation starts
+    are samples; scipy.stats.bootstrap resamples one level only, hence this short numpy version.
+    """
+    successes = np.asarray(successes, dtype=float)
+    runs, episodes = successes.shape
+    rng = np.random.default_rng(seed)
+    means = np.empty(resamples)
+    for start in range(0, resamples, 1000):
+        n = min(1000, resamples - start)
+        picked_runs = rng.integers(runs, size=(n, runs))
+        picked_episodes = rng.integers(episodes, size=(n, runs, episodes))
+        means[start : start + n] = successes[picked_runs[..., None], picked_episodes].mean(axis=(1, 2))
+    low, high = np.percentile(means, [2.5, 97.5])
+    return float(low), float(high)
+
+
+def exact_ci(successes: int, trials: int) -> tuple[float, float]:
+    """Clopper-Pearson 95% interval of pooled episodes (scipy.stats.binomtest); not zero-width at 100%."""
+    from scipy.stats import binomtest
+
+    interval = binomtest(successes, trials).proportion_ci(confidence_level=0.95, method="exact")
+    return float(interval.low), float(interval.high)
+
+
+def _rows(results: list[dict], window: int) -> list[dict]:
     rows = []
     for r in sorted(results, key=lambda r: r["run"]):
         s = r["summary"]
@@ -111,43 +132,61 @@ def _rows(results: list[dict]) -> list[dict]:
                 "setup": r["setup"],
                 "seed": s["seed"],
                 "episodes": s["episodes"],
-                "first_success_episode": s["first_success_episode"] if s["first_success_episode"] is not None else "",
+                "episodes_to_first_success": s["episodes_to_first_success"] or "",
+                "episodes_to_90pct_rolling": s[f"episodes_to_90pct_rolling_{window}"] or "",
                 "success_greedy": s["greedy"]["success_rate"],
                 "success_epsilon_greedy": s["epsilon_greedy"]["success_rate"],
                 "mean_steps_to_goal": s["greedy"]["mean_steps_to_goal"],
-                "mean_wall_force_N": s["greedy"]["mean_wall_force"],
+                "mean_peak_wall_force_N": s["greedy"]["mean_peak_wall_force"],
                 "peak_wall_force_N": s["greedy"]["peak_wall_force"],
                 "wall_clock_s": s["wall_clock_s"],
+                "epsilon_greedy_successes": "".join(str(x) for x in s["epsilon_greedy"]["successes"]),
             }
         )
     return rows
 
 
-def _table(rows: list[dict]) -> list[str]:
+def _median_censored(values: list, budget: int) -> str:
+    """Median of episode counts where '' means never within ``budget`` (counted as more than the budget)."""
+    median = float(np.median([v if v != "" else math.inf for v in values]))
+    return f"> {budget}" if math.isinf(median) or math.isnan(median) else f"{median:.0f}"
+
+
+def _table(rows: list[dict], budget: int) -> list[str]:
     lines = [
-        "| setup | runs | success after learning, ε-greedy (95% CI) | greedy (95% CI) "
-        "| median episodes to first success | median wall-clock per run [s] | mean steps to goal "
-        "| peak wall force [mN] |",
-        "|---|---:|---|---|---:|---:|---:|---:|",
+        "| setup | runs | success after learning, ε-greedy: mean (95% CI runs × starts) [pooled exact CI] "
+        "| greedy | median episodes to first success | median episodes to 90% rolling success "
+        "| median wall-clock per run [s] | mean steps to goal | peak wall force [mN] |",
+        "|---|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     groups = [(name, [r for r in rows if r["setup"] == name]) for name in SETUP_NAMES] + [("all", rows)]
     for name, group in groups:
         if not group:
             continue
-        eps = np.array([r["success_epsilon_greedy"] for r in group])
-        greedy = np.array([r["success_greedy"] for r in group])
-        first = [r["first_success_episode"] for r in group if r["first_success_episode"] != ""]
-        lo, hi = bootstrap_ci(eps)
-        glo, ghi = bootstrap_ci(greedy)
+        matrix = np.array([[int(c) for c in r["epsilon_greedy_successes"]] for r in group])
+        low, high = hierarchical_bootstrap_ci(matrix)
+        pooled_low, pooled_high = exact_ci(int(matrix.sum()), matrix.size)
+        greedy = np.mean([r["success_greedy"] for r in group])
         steps = [r["mean_steps_to_goal"] for r in group if not math.isnan(r["mean_steps_to_goal"])]
-        first_median = np.median(first) if first else float("nan")
         clock = np.median([r["wall_clock_s"] for r in group])
         mean_steps = np.mean(steps) if steps else float("nan")
         peak = 1e3 * max(r["peak_wall_force_N"] for r in group)
         lines.append(
-            f"| {name} | {len(group)} | {eps.mean():.1%} ({lo:.1%}–{hi:.1%}) | {greedy.mean():.1%} "
-            f"({glo:.1%}–{ghi:.1%}) | {first_median:.0f} | {clock:.1f} | {mean_steps:.1f} | {peak:.0f} |"
+            f"| {name} | {len(group)} | {matrix.mean():.1%} ({low:.1%}–{high:.1%}) "
+            f"[{pooled_low:.1%}–{pooled_high:.1%}] "
+            f"| {greedy:.1%} | {_median_censored([r['episodes_to_first_success'] for r in group], budget)} "
+            f"| {_median_censored([r['episodes_to_90pct_rolling'] for r in group], budget)} "
+            f"| {clock:.1f} | {mean_steps:.1f} | {peak:.0f} |"
         )
+    return lines
+
+
+def _baseline_table(baselines: list[dict]) -> list[str]:
+    lines = ["| policy | " + " | ".join(f"setup {n}" for n in SETUP_NAMES) + " | all |", "|---|" + "---:|" * 5]
+    for name in ("random", "heuristic"):
+        found = {b["setup"]: b for b in baselines if b["policy"] == name}
+        rates = [found[n]["success_rate"] for n in SETUP_NAMES]
+        lines.append(f"| {name} | " + " | ".join(f"{r:.0%}" for r in rates) + f" | {np.mean(rates):.0%} |")
     return lines
 
 
@@ -194,14 +233,24 @@ def run_protocol(
             iterator = tqdm(iterator, total=len(jobs), desc="paper protocol", unit="run", dynamic_ncols=True)
         for result in iterator:
             results.append(result)
+        baselines = list(
+            pool.map(
+                _baseline, [(n, p, config.baseline_episodes) for n in SETUP_NAMES for p in ("random", "heuristic")]
+            )
+        )
     elapsed = time.perf_counter() - start
-    rows = _rows(results)
+    rows = _rows(results, config.window)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "paper.csv", "w", newline="") as file:
         writer = csv.DictWriter(file, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     all_eps = np.array([r["success_epsilon_greedy"] for r in rows])
+    with open(out / "paper_baselines.csv", "w", newline="") as file:
+        fields = ["setup", "policy", "episodes", "success_rate", "mean_steps_to_goal"]
+        writer = csv.DictWriter(file, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows({k: b[k] for k in writer.fieldnames} for b in baselines)
     lines = [
         f"<!-- written by `{command}` -->",
         "",
@@ -209,11 +258,19 @@ def run_protocol(
         "",
         f"{config.runs} independent tabular Q-learning runs over setups A-D "
         f"({config.episodes} training episodes each), "
-        f"each evaluated over {config.eval_episodes} episodes with start-state noise, epsilon-greedy "
-        f"(ε = {config.eval_epsilon}, the paper's after-learning mode) and greedy. Success rates are means over runs; "
-        "the intervals are 95% percentile bootstrap intervals over runs (scipy.stats.bootstrap, 10,000 resamples).",
+        f"each evaluated over {config.eval_episodes} starts of its own (start-state noise), epsilon-greedy "
+        f"(ε = {config.eval_epsilon}, the paper's after-learning mode) and greedy. Success is the mean over runs "
+        "and starts; the first interval resamples runs, then starts within runs (10,000 resamples, percentile), "
+        "the second is the exact (Clopper-Pearson) interval of all starts pooled, which stays informative when "
+        "every start succeeds. Episode counts are 1-based; a run that never gets there counts as more than "
+        "the budget.",
         "",
-        *_table(rows),
+        *_table(rows, config.episodes),
+        "",
+        f"Baselines on the same setups ({config.baseline_episodes} starts each, seeds disjoint from every run): "
+        "a uniformly random policy, and the geometric heuristic that reads the lumen geometry.",
+        "",
+        *_baseline_table(baselines),
         "",
         f"The paper reports above {PAPER_SUCCESS:.0%} success after learning; here {all_eps.mean():.1%} over "
         f"{len(rows)} runs. Whole protocol: {elapsed / 60:.1f} min on {workers} worker processes.",
@@ -221,17 +278,12 @@ def run_protocol(
         "Configuration:",
         "",
         "```json",
-        json.dumps({"protocol": _config_dict(config), "workers": workers}, indent=2),
+        json.dumps({"protocol": asdict(config), "workers": workers}, indent=2),
         "```",
     ]
     (out / "paper.md").write_text("\n".join(lines) + "\n")
-    if all(r["curve"] for r in results):
-        plot_curves(results, config.window, out / "paper_curves.png")
+    plot_curves(results, config.window, out / "paper_curves.png")
     return results
-
-
-def _config_dict(config: PaperConfig) -> dict:
-    return asdict(config)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -240,6 +292,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=defaults.runs)
     parser.add_argument("--episodes", type=int, default=defaults.episodes)
     parser.add_argument("--eval-episodes", type=int, default=defaults.eval_episodes)
+    parser.add_argument("--baseline-episodes", type=int, default=defaults.baseline_episodes)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=Path("results"))
     parser.add_argument("--runs-dir", type=Path, default=Path("runs/paper"))
@@ -248,15 +301,14 @@ def main(argv: list[str] | None = None) -> int:
     for name in ("runs", "episodes", "workers"):
         if getattr(args, name) < 1:
             parser.error(f"--{name}={getattr(args, name)}: must be >= 1")
-    decay = min(defaults.agent.decay_episodes, max(1, int(0.8 * args.episodes)))
     config = replace(
         defaults,
         runs=args.runs,
         episodes=args.episodes,
         eval_episodes=args.eval_episodes,
-        agent=replace(defaults.agent, decay_episodes=decay),
+        baseline_episodes=args.baseline_episodes,
     )
-    command = "python -m train.paper " + " ".join(sys.argv[1:] if argv is None else argv)
+    command = shlex.join(["python", "-m", "train.paper", *(sys.argv[1:] if argv is None else argv)])
     results = run_protocol(config, args.out, args.runs_dir, args.workers, command.strip(), not args.no_progress)
     success = np.mean([r["summary"]["epsilon_greedy"]["success_rate"] for r in results])
     print(

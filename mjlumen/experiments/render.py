@@ -18,7 +18,7 @@ import gymnasium as gym
 import mjlumen
 from mjlumen.agents.tabular import QLearningAgent
 from mjlumen.policies import Heuristic, RandomPolicy
-from mjlumen.render import record_rollout, rollout_frames, snapshot_strip
+from mjlumen.render import record_rollout, snapshot_strip
 
 
 def make_policy(spec: str, env: gym.Env, seed: int):
@@ -55,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
         policy = make_policy(args.policy, env, args.seed)
         result = record_rollout(env, policy, args.out, fps=args.fps, seed=args.seed, episodes=args.episodes)
         if args.snapshots is not None:
-            frames = rollout_frames(env, make_policy(args.policy, env, args.seed), seed=args.seed)["frames"]
+            frames = result["first_episode_frames"]
             snapshot_strip(frames, args.snapshots, k=min(5, len(frames)), title=f"{args.env}, {args.policy}")
     except (FileNotFoundError, ValueError, PermissionError) as error:
         print(f"mjlumen render: error: {error}", file=sys.stderr)

@@ -8,7 +8,7 @@ length, success, epsilon, peak wall force [N], wall-clock [s]), ``learning_curve
 rate and return against episodes), ``eval.json`` (greedy and epsilon-greedy evaluation), ``config.json``
 (the configuration and the command line that ran it).
 
-Evaluation runs ``eval_episodes`` episodes on seeds disjoint from training (2,000,000,000 + k), so the env's
+Evaluation runs ``eval_episodes`` episodes on seeds disjoint from training (see ``EVAL_SEED_OFFSET``), so the env's
 start-state noise (insertion depth U(±0.25 advance steps) at every reset) makes success a rate: once
 greedy, once epsilon-greedy with ``eval_epsilon`` as the paper does after learning (it keeps the agent out
 of loops between states).
@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import shlex
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -32,8 +33,17 @@ import mjlumen
 from mjlumen.agents.tabular import Discretiser, QLearningAgent, QLearningConfig
 
 EVAL_SEED_OFFSET = 2_000_000_000
-"""Evaluation episodes use seeds EVAL_SEED_OFFSET + k; training episode k of run seed s uses
-s·100,003 + k, so the two never meet for s < 19,000."""
+"""Evaluation episode k of run seed s resets with EVAL_SEED_OFFSET + 1000·s + k (k < 1000); training
+episode k of run seed s with 100,003·s + k (k ≤ 100,000): the two sets never meet for s < 19,000, and
+different runs draw different evaluation starts."""
+
+BASELINE_SEED_OFFSET = EVAL_SEED_OFFSET + 19_000_000
+"""Seeds of baseline evaluations (random, heuristic), disjoint from every run's."""
+
+
+def eval_seed(run_seed: int, episode: int) -> int:
+    """Reset seed of evaluation episode ``episode`` of the run with seed ``run_seed``."""
+    return EVAL_SEED_OFFSET + 1000 * run_seed + episode
 
 
 @dataclass(frozen=True)
@@ -63,14 +73,15 @@ class TabularConfig:
     def __post_init__(self) -> None:
         if self.env_id not in mjlumen.ENV_IDS:
             raise ValueError(f"env_id={self.env_id!r}: must be one of {mjlumen.ENV_IDS}")
-        for name, low in (("episodes", 1), ("eval_episodes", 0), ("window", 1)):
+        for name, low, high in (("episodes", 1, 100_000), ("eval_episodes", 0, 1000), ("window", 1, 100_000)):
             value = getattr(self, name)
-            if not (isinstance(value, int) and value >= low):
-                raise ValueError(f"{name}={value!r}: must be an integer >= {low}")
+            if not (isinstance(value, int) and low <= value <= high):
+                raise ValueError(f"{name}={value!r}: must be an integer in [{low}, {high}]")
         if not (isinstance(self.seed, int) and 0 <= self.seed < 19_000):
             raise ValueError(f"seed={self.seed!r}: must be an integer in [0, 19000) (disjoint from evaluation)")
         if not 0.0 <= self.eval_epsilon <= 1.0:
             raise ValueError(f"eval_epsilon={self.eval_epsilon!r}: must be in [0, 1]")
+        object.__setattr__(self, "agent", self.agent.for_episodes(self.episodes))
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -112,25 +123,56 @@ def run_episode(env: gym.Env, agent: QLearningAgent, seed: int, epsilon: float |
         "length": length,
         "success": bool(info["is_success"]),
         "peak_wall_force": max(forces),
-        "mean_wall_force": float(np.mean(forces)),
+        "mean_peak_wall_force": float(np.mean(forces)),
         "segment": info["segment"],
     }
 
 
-def evaluate(env: gym.Env, agent: QLearningAgent, episodes: int, epsilon: float) -> dict[str, float]:
-    """Success rate, mean steps to the goal (successful episodes), mean and peak wall force [N]."""
+def evaluate(env: gym.Env, policy, episodes: int, epsilon: float, seeds: list[int]) -> dict:
+    """Evaluate ``policy`` (a QLearningAgent, or any callable from observation to action) on ``seeds``.
+
+    Returns the success rate, the per-episode successes, mean steps to the goal (successful episodes), the
+    mean over steps of the peak wall force [N] and the largest wall force [N].
+    """
     if episodes == 0:
         return {}
-    results = [run_episode(env, agent, EVAL_SEED_OFFSET + k, epsilon, learn=False) for k in range(episodes)]
+    if isinstance(policy, QLearningAgent):
+        results = [run_episode(env, policy, seeds[k], epsilon, learn=False) for k in range(episodes)]
+    else:
+        results = [_run_policy(env, policy, seeds[k]) for k in range(episodes)]
     successes = [r for r in results if r["success"]]
     return {
         "episodes": episodes,
         "epsilon": epsilon,
         "success_rate": float(np.mean([r["success"] for r in results])),
+        "successes": [int(r["success"]) for r in results],
         "mean_steps_to_goal": float(np.mean([r["length"] for r in successes])) if successes else float("nan"),
-        "mean_wall_force": float(np.mean([r["mean_wall_force"] for r in results])),
+        "mean_peak_wall_force": float(np.mean([r["mean_peak_wall_force"] for r in results])),
         "peak_wall_force": float(np.max([r["peak_wall_force"] for r in results])),
     }
+
+
+def _run_policy(env: gym.Env, policy, seed: int) -> dict:
+    obs, info = env.reset(seed=seed)
+    length, forces = 0, []
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        length += 1
+        forces.append(info["peak_wall_force"])
+        if terminated or truncated:
+            return {
+                "success": bool(info["is_success"]),
+                "length": length,
+                "peak_wall_force": max(forces),
+                "mean_peak_wall_force": float(np.mean(forces)),
+            }
+
+
+def episodes_to(successes: list[int], level: float, window: int) -> int | None:
+    """Training episodes (1-based count) until the rolling success rate first reaches ``level``; None if never."""
+    rolling = rolling_mean(np.array(successes), window)
+    reached = np.flatnonzero((rolling >= level) & (np.arange(1, len(successes) + 1) >= window))
+    return int(reached[0]) + 1 if reached.size else None
 
 
 def train(config: TabularConfig, out: Path | None = None, progress: bool = True, command: str | None = None) -> dict:
@@ -168,16 +210,19 @@ def train(config: TabularConfig, out: Path | None = None, progress: bool = True,
     if bar is not None:
         bar.close()
     train_seconds = time.perf_counter() - start
-    first = next((i for i, s in enumerate(successes) if s), None)
+    first = next((i + 1 for i, s in enumerate(successes) if s), None)
+    seeds = [eval_seed(config.seed, k) for k in range(config.eval_episodes)]
     summary = {
         "env_id": config.env_id,
         "seed": config.seed,
         "episodes": config.episodes,
-        "first_success_episode": first,
+        "episodes_to_first_success": first,
+        f"episodes_to_90pct_rolling_{config.window}": episodes_to([int(s) for s in successes], 0.9, config.window),
         "final_rolling_success": float(np.mean(successes[-config.window :])),
         "train_seconds": train_seconds,
-        "greedy": evaluate(env, agent, config.eval_episodes, 0.0),
-        "epsilon_greedy": evaluate(env, agent, config.eval_episodes, config.eval_epsilon),
+        "greedy": evaluate(env, agent, config.eval_episodes, 0.0, seeds),
+        "epsilon_greedy": evaluate(env, agent, config.eval_episodes, config.eval_epsilon, seeds),
+        "training_successes": [int(s) for s in successes],
     }
     summary["wall_clock_s"] = time.perf_counter() - start
     if out is not None:
@@ -195,7 +240,8 @@ def write_outputs(
         writer = csv.DictWriter(file, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    (out / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+    report = {k: v for k, v in summary.items() if k != "training_successes"}  # metrics.csv has them
+    (out / "eval.json").write_text(json.dumps(report, indent=2) + "\n")
     (out / "config.json").write_text(
         json.dumps({"config": config.to_dict(), "command": command or " ".join(sys.argv)}, indent=2) + "\n"
     )
@@ -237,17 +283,29 @@ def plot_learning_curve(rows: list[dict], window: int, path: Path, title: str) -
 
 def _evaluate_saved(args: argparse.Namespace) -> int:
     """Evaluate a saved table on ``--env``: greedy and epsilon-greedy; writes eval.json to ``--out`` if given."""
-    env = gym.make(args.env)
+    if args.env not in mjlumen.ENV_IDS:
+        print(f"error: --env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}", file=sys.stderr)
+        return 2
+    if not (0 <= args.eval_episodes <= 1000 and 0.0 <= args.eval_epsilon <= 1.0):
+        print(
+            f"error: --eval-episodes={args.eval_episodes} must be in [0, 1000] and --eval-epsilon="
+            f"{args.eval_epsilon} in [0, 1]",
+            file=sys.stderr,
+        )
+        return 2
     try:
+        kwargs = QLearningAgent.read_metadata(args.evaluate).get("env_kwargs") or {}
+        env = gym.make(args.env, **kwargs)
         agent = QLearningAgent.load(args.evaluate, env=env, seed=args.seed)
     except (FileNotFoundError, ValueError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    seeds = [BASELINE_SEED_OFFSET + k for k in range(args.eval_episodes)]
     report = {
         "qtable": str(args.evaluate),
         "env_id": args.env,
-        "greedy": evaluate(env, agent, args.eval_episodes, 0.0),
-        "epsilon_greedy": evaluate(env, agent, args.eval_episodes, args.eval_epsilon),
+        "greedy": evaluate(env, agent, args.eval_episodes, 0.0, seeds),
+        "epsilon_greedy": evaluate(env, agent, args.eval_episodes, args.eval_epsilon, seeds),
     }
     print(json.dumps(report, indent=2))
     if args.out is not None:
@@ -294,11 +352,11 @@ def main(argv: list[str] | None = None) -> int:
         )
     except ValueError as error:
         parser.error(str(error))
-    command = "python -m train.tabular " + " ".join(sys.argv[1:] if argv is None else argv)
+    command = shlex.join(["python", "-m", "train.tabular", *(sys.argv[1:] if argv is None else argv)])
     summary = train(config, args.out, progress=not args.no_progress, command=command)
     greedy, explore = summary["greedy"], summary["epsilon_greedy"]
     print(
-        f"{config.env_id}: first success at episode {summary['first_success_episode']}, "
+        f"{config.env_id}: first success after {summary['episodes_to_first_success']} episodes, "
         f"training {summary['train_seconds']:.1f} s; evaluation over {config.eval_episodes} episodes: "
         f"greedy {greedy.get('success_rate', float('nan')):.0%}, "
         f"epsilon={config.eval_epsilon} {explore.get('success_rate', float('nan')):.0%}, "
