@@ -8,15 +8,19 @@ PIP := $(VENV)/bin/pip
 TORCH_SPEC ?= torch==2.13.0
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test test-slow lint assets bench clean venv
+.PHONY: demo test test-slow lint assets bench clean venv train-deps
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
+	# torch first, from TORCH_SPEC: stable-baselines3 (in the train extra) would otherwise pull a CUDA build.
+	$(PIP) install -q $(TORCH_SPEC)
 	$(PIP) install -q -e ".[dev]"
 	touch $@
 
 venv: $(VENV)/.installed
+
+train-deps: $(VENV)/.installed
 
 demo: $(VENV)/.installed
 	$(PY) -m train.demo --out runs/demo
