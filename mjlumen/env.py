@@ -90,7 +90,7 @@ class LumenEnv(gym.Env):
     | 3 | retract (extended only): insertion target −= ``advance_step`` (clipped at 0) |
 
     ## Observation space
-    ``Box(24,)`` float32 with finite bounds (values are clipped into them):
+    ``Box(24,)`` float32 with finite bounds (values that could leave them are clamped):
 
     | idx | name | meaning | unit | range |
     |---|---|---|---|---|
