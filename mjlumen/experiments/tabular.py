@@ -137,9 +137,8 @@ def evaluate(env: gym.Env, policy, episodes: int, epsilon: float, seeds: list[in
     if episodes == 0:
         return {}
     if isinstance(policy, QLearningAgent):
-        results = [run_episode(env, policy, seeds[k], epsilon, learn=False) for k in range(episodes)]
-    else:
-        results = [_run_policy(env, policy, seeds[k]) for k in range(episodes)]
+        policy = policy.policy(epsilon)
+    results = [_run_policy(env, policy, seeds[k]) for k in range(episodes)]
     successes = [r for r in results if r["success"]]
     return {
         "episodes": episodes,
@@ -153,7 +152,10 @@ def evaluate(env: gym.Env, policy, episodes: int, epsilon: float, seeds: list[in
 
 
 def _run_policy(env: gym.Env, policy, seed: int) -> dict:
+    """One evaluation episode of a callable policy: success, length and wall forces [N]."""
     obs, info = env.reset(seed=seed)
+    if hasattr(policy, "reset"):
+        policy.reset()
     length, forces = 0, []
     while True:
         obs, _, terminated, truncated, info = env.step(policy(obs))
