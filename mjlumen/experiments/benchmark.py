@@ -1,0 +1,441 @@
+"""One benchmark for every agent on the same tasks: tabular Q-learning, DQN, PPO, the heuristic, random.
+
+    python -m train.benchmark [--quick] [--seeds 5] [--workers 2] [--out results]
+
+Tasks: ``setup_A`` … ``setup_D`` (train and evaluate on one fixed setup, the paper's task) and
+``generalisation`` (train on ``Bifurcation-v0``, a new lumen every episode; evaluate on 100 held-out lumens
+drawn from seeds disjoint from every training seed). Every (agent, task, seed) cell is an independent job
+submitted to an executor (a process pool by default: the seam where a cluster backend can be plugged in);
+each finished cell is appended to ``benchmark.csv`` at once, so an interrupted benchmark resumes where it
+stopped. Budgets are env steps, the same for every learning agent on a task.
+
+Per cell: success rate on the evaluation episodes, mean steps to goal, mean and 95th-percentile wall force
+(the per-step peak force over the evaluation episodes) [N], env steps until an evaluation checkpoint first
+reaches 80% success, wall-clock [s]. Aggregates over seeds: mean, interquartile mean, 95% percentile
+bootstrap intervals of the mean (scipy.stats.bootstrap, stratified by setup for the per-setup tasks).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import shlex
+import sys
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from mjlumen.lumen import LumenParams
+
+AGENTS = ("tabular", "dqn", "ppo", "heuristic", "random")
+TASKS = ("setup_A", "setup_B", "setup_C", "setup_D", "generalisation")
+HELDOUT_SEED = 50_000_000
+"""Held-out lumen i of the generalisation task: LumenParams.sample(default_rng(HELDOUT_SEED + i))."""
+EVAL_SEED = 60_000_000
+"""Evaluation episode k of every cell resets with EVAL_SEED + k; training resets use the cell's seed."""
+FIELDS = (
+    "agent",
+    "task",
+    "seed",
+    "budget_steps",
+    "success_rate",
+    "mean_steps_to_goal",
+    "mean_wall_force_N",
+    "p95_wall_force_N",
+    "steps_to_80pct",
+    "wall_clock_s",
+    "curve",
+)
+
+
+@dataclass(frozen=True)
+class BenchmarkConfig:
+    """Budgets [env steps] and evaluation sizes; :meth:`quick` is the smoke-test version."""
+
+    seeds: int = 5
+    setup_steps: int = 40_000
+    generalisation_steps: int = 120_000
+    eval_episodes: int = 50
+    heldout_lumens: int = 100
+    checkpoints: int = 8
+    checkpoint_episodes: int = 10
+
+    @classmethod
+    def quick(cls) -> BenchmarkConfig:
+        return cls(
+            seeds=2,
+            setup_steps=300,
+            generalisation_steps=300,
+            eval_episodes=3,
+            heldout_lumens=3,
+            checkpoints=2,
+            checkpoint_episodes=2,
+        )
+
+    def budget(self, task: str) -> int:
+        return self.generalisation_steps if task == "generalisation" else self.setup_steps
+
+
+def task_env_id(task: str) -> str:
+    """The registered env a task trains on."""
+    return "mjlumen/Bifurcation-v0" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-v0"
+
+
+def evaluate(task: str, make_policy, episodes: int, config: BenchmarkConfig) -> dict[str, float]:
+    """A policy on the task's evaluation episodes (the held-out lumens, for generalisation).
+
+    ``make_policy(env)`` returns the callable to evaluate on ``env`` (the heuristic reads the env it steps).
+    """
+    env = gym.make(task_env_id(task))
+    policy = make_policy(env)
+    lumens = None
+    if task == "generalisation":
+        lumens = [LumenParams.sample(np.random.default_rng(HELDOUT_SEED + i)) for i in range(config.heldout_lumens)]
+        episodes = len(lumens) if episodes >= config.eval_episodes else min(episodes, len(lumens))
+    successes, steps, forces = [], [], []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=EVAL_SEED + k, options={"lumen": lumens[k]} if lumens else None)
+        length = 0
+        while True:
+            obs, _, terminated, truncated, info = env.step(int(policy(obs)))
+            length += 1
+            forces.append(info["peak_wall_force"])
+            if terminated or truncated:
+                break
+        successes.append(bool(info["is_success"]))
+        if info["is_success"]:
+            steps.append(length)
+    return {
+        "success_rate": float(np.mean(successes)),
+        "mean_steps_to_goal": float(np.mean(steps)) if steps else float("nan"),
+        "mean_wall_force_N": float(np.mean(forces)),
+        "p95_wall_force_N": float(np.percentile(forces, 95)),
+    }
+
+
+def _train_tabular(task: str, seed: int, budget: int, checkpoint, config: BenchmarkConfig):
+    from mjlumen.experiments.tabular import TabularConfig, make_agent
+
+    env = gym.make(task_env_id(task))
+    agent = make_agent(env, TabularConfig(env_id=task_env_id(task), episodes=1, seed=seed, eval_episodes=0))
+    # ε decays over 80% of the budget: episodes are counted as the steps fill it (about 40 steps each).
+    agent.config = replace(agent.config, decay_episodes=max(1, int(0.8 * budget / 40)))
+    steps, episode, next_checkpoint = 0, 0, budget / config.checkpoints
+    while steps < budget:
+        agent.start_episode(episode)
+        obs, _ = env.reset(seed=seed * 100_003 + episode)
+        state = agent.discretiser(obs)
+        while True:
+            action = agent.act(state)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            next_state = agent.discretiser(obs)
+            agent.update(state, action, reward, next_state, terminated)
+            state, steps = next_state, steps + 1
+            if terminated or truncated or steps >= budget:
+                break
+        episode += 1
+        while steps >= next_checkpoint - 1e-9:
+            checkpoint(next_checkpoint, agent.policy(epsilon=0.0))
+            next_checkpoint += budget / config.checkpoints
+    return agent.policy(epsilon=0.0)
+
+
+def _train_deep(algo: str, task: str, seed: int, budget: int, checkpoint, config: BenchmarkConfig):
+    import torch
+
+    from mjlumen.experiments.deep import load_hyperparams, make_model
+
+    torch.set_num_threads(1)  # one core per cell: the pool runs cells side by side
+    model = make_model(algo, task_env_id(task), seed, load_hyperparams(algo, task_env_id(task)), None)
+    chunk, done = max(1, budget // config.checkpoints), 0
+    policy = lambda obs: int(model.predict(obs, deterministic=True)[0])  # noqa: E731
+    while done < budget:
+        step = min(chunk, budget - done)
+        model.learn(total_timesteps=step, reset_num_timesteps=done == 0)
+        done += step
+        checkpoint(done, policy)
+    return policy
+
+
+def run_cell(agent: str, task: str, seed: int, config: BenchmarkConfig) -> dict:
+    """Train (learning agents) within the task's budget, evaluating at checkpoints, then evaluate."""
+    from mjlumen.policies import Heuristic, RandomPolicy
+
+    start = time.perf_counter()
+    budget = config.budget(task)
+    curve: list[tuple[int, float]] = []
+
+    def checkpoint(steps: float, policy) -> None:
+        rate = evaluate(task, lambda env: policy, config.checkpoint_episodes, config)["success_rate"]
+        curve.append((round(steps), rate))
+
+    if agent == "tabular":
+        policy = _train_tabular(task, seed, budget, checkpoint, config)
+        make_policy = lambda env: policy  # noqa: E731
+    elif agent in ("dqn", "ppo"):
+        policy = _train_deep(agent, task, seed, budget, checkpoint, config)
+        make_policy = lambda env: policy  # noqa: E731
+    elif agent == "heuristic":
+        make_policy = Heuristic
+    elif agent == "random":
+        make_policy = lambda env: RandomPolicy(env, seed=seed)  # noqa: E731
+    else:
+        raise ValueError(f"agent={agent!r}: must be one of {AGENTS}")
+    result = evaluate(task, make_policy, config.eval_episodes, config)
+    if not curve:  # no training: the same success at every budget
+        curve = [(0, result["success_rate"]), (budget, result["success_rate"])]
+    reached = [s for s, rate in curve if rate >= 0.8]
+    return {
+        "agent": agent,
+        "task": task,
+        "seed": seed,
+        "budget_steps": budget,
+        **result,
+        "steps_to_80pct": reached[0] if reached else "",
+        "wall_clock_s": time.perf_counter() - start,
+        "curve": json.dumps(curve),
+    }
+
+
+def _job(args: tuple[str, str, int, BenchmarkConfig]) -> dict:
+    return run_cell(*args)
+
+
+def read_rows(path: Path) -> list[dict]:
+    """Rows of an existing benchmark.csv (numbers parsed), or [] if there is none."""
+    if not path.exists():
+        return []
+    with open(path, newline="") as file:
+        rows = list(csv.DictReader(file))
+    for row in rows:
+        row["seed"] = int(row["seed"])
+        for key in ("success_rate", "mean_steps_to_goal", "mean_wall_force_N", "p95_wall_force_N", "wall_clock_s"):
+            row[key] = float(row[key])
+    return rows
+
+
+def run_cells(
+    cells: list[tuple[str, str, int]],
+    config: BenchmarkConfig,
+    csv_path: Path,
+    executor: Executor,
+    progress: bool = True,
+) -> None:
+    """Submit every cell not yet in ``csv_path``; append each result as soon as it ends."""
+    done = {(r["agent"], r["task"], r["seed"]) for r in read_rows(csv_path)}
+    todo = [c for c in cells if c not in done]
+    new_file = not csv_path.exists()
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(csv_path, "a", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=FIELDS)
+        if new_file:
+            writer.writeheader()
+            file.flush()
+        futures = [executor.submit(_job, (*cell, config)) for cell in todo]
+        iterator = as_completed(futures)
+        if progress:
+            from tqdm import tqdm
+
+            iterator = tqdm(iterator, total=len(futures), desc="benchmark cells", unit="cell")
+        for future in iterator:
+            writer.writerow(future.result())
+            file.flush()
+
+
+def iqm(values) -> float:
+    """Interquartile mean: the mean of the middle 50% (scipy.stats.trim_mean, 25% cut at each end)."""
+    from scipy.stats import trim_mean
+
+    return float(trim_mean(np.asarray(values, dtype=float), 0.25))
+
+
+def stratified_ci(groups: list[np.ndarray], seed: int = 0) -> tuple[float, float]:
+    """95% percentile bootstrap interval of the mean over all values, resampling within each group."""
+    from scipy.stats import bootstrap
+
+    groups = [np.asarray(g, dtype=float) for g in groups if len(g)]
+    values = np.concatenate(groups)
+    if values.size < 2 or np.all(values == values[0]):
+        return float(values.mean()), float(values.mean())
+    if all(g.size < 2 for g in groups):
+        groups = [values]
+
+    def statistic(*samples, axis=-1):
+        return np.concatenate(samples, axis=axis).mean(axis=axis)
+
+    result = bootstrap(
+        tuple(g for g in groups if g.size >= 2) if len(groups) > 1 else (values,),
+        statistic,
+        n_resamples=10_000,
+        confidence_level=0.95,
+        method="percentile",
+        random_state=np.random.default_rng(seed),
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def _groups() -> list[tuple[str, tuple[str, ...]]]:
+    return [("per-setup (A-D)", TASKS[:4]), ("generalisation (held-out lumens)", ("generalisation",))]
+
+
+def summarise(rows: list[dict]) -> list[dict]:
+    """Per task group and agent: seeds, mean, IQM and stratified 95% CI of success; forces; steps to 80%."""
+    table = []
+    for group, tasks in _groups():
+        for agent in AGENTS:
+            cells = [r for r in rows if r["agent"] == agent and r["task"] in tasks]
+            if not cells:
+                continue
+            success = [r["success_rate"] for r in cells]
+            low, high = stratified_ci([np.array([r["success_rate"] for r in cells if r["task"] == t]) for t in tasks])
+            to80 = [float(r["steps_to_80pct"]) if r["steps_to_80pct"] != "" else math.inf for r in cells]
+            median80 = float(np.median(to80))
+            table.append(
+                {
+                    "group": group,
+                    "agent": agent,
+                    "cells": len(cells),
+                    "mean": float(np.mean(success)),
+                    "iqm": iqm(success),
+                    "ci_low": low,
+                    "ci_high": high,
+                    "steps_to_goal": float(np.nanmean([r["mean_steps_to_goal"] for r in cells]))
+                    if any(not math.isnan(r["mean_steps_to_goal"]) for r in cells)
+                    else float("nan"),
+                    "mean_force": float(np.mean([r["mean_wall_force_N"] for r in cells])),
+                    "p95_force": float(np.mean([r["p95_wall_force_N"] for r in cells])),
+                    "steps_to_80": median80,
+                    "wall_clock": float(np.median([r["wall_clock_s"] for r in cells])),
+                }
+            )
+    return table
+
+
+def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: str) -> None:
+    """benchmark.md (one table per task group) and the two figures."""
+    summary = summarise(rows)
+    lines = [
+        f"<!-- written by `{command}` -->",
+        "",
+        "# Benchmark: tabular Q-learning, DQN, PPO, heuristic, random",
+        "",
+        f"Budgets: {config.setup_steps} env steps per setup task, {config.generalisation_steps} for "
+        f"generalisation; {config.seeds} seeds per agent and task; {config.eval_episodes} evaluation "
+        f"episodes per cell ({config.heldout_lumens} held-out lumens for generalisation). Success: mean "
+        "over seeds (and setups), interquartile mean, 95% percentile bootstrap interval of the mean "
+        "(stratified by setup). Wall force: the per-step peak force on one link [mN].",
+        "",
+    ]
+    for group, _ in _groups():
+        part = [s for s in summary if s["group"] == group]
+        if not part:
+            continue
+        lines += [
+            f"## {group}",
+            "",
+            "| agent | cells | success mean (95% CI) | IQM | steps to goal "
+            "| wall force mean / p95 [mN] | env steps to 80% (median) | wall-clock per cell [s] |",
+            "|---|---:|---|---:|---:|---:|---:|---:|",
+        ]
+        for s in part:
+            to80 = "never" if math.isinf(s["steps_to_80"]) else f"{s['steps_to_80']:.0f}"
+            lines.append(
+                f"| {s['agent']} | {s['cells']} | {s['mean']:.1%} ({s['ci_low']:.1%}–{s['ci_high']:.1%}) | "
+                f"{s['iqm']:.1%} | {s['steps_to_goal']:.1f} | {1e3 * s['mean_force']:.1f} / "
+                f"{1e3 * s['p95_force']:.1f} | {to80} | {s['wall_clock']:.1f} |"
+            )
+        lines.append("")
+    lines += ["Configuration:", "", "```json", json.dumps(asdict(config), indent=2), "```"]
+    (out / "benchmark.md").write_text("\n".join(lines) + "\n")
+    _plot(rows, summary, out)
+
+
+def _plot(rows: list[dict], summary: list[dict], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colors = dict(zip(AGENTS, ("tab:blue", "tab:orange", "tab:green", "tab:gray", "tab:red"), strict=True))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), dpi=110)
+    for ax, (group, tasks) in zip(axes, _groups(), strict=True):
+        for agent in AGENTS:
+            curves = [json.loads(r["curve"]) for r in rows if r["agent"] == agent and r["task"] in tasks]
+            if not curves:
+                continue
+            steps = np.array([s for s, _ in curves[0]], dtype=float)
+            values = np.array([[v for _, v in c][: len(steps)] for c in curves if len(c) >= len(steps)])
+            mean = values.mean(axis=0)
+            ax.plot(steps, 100 * mean, color=colors[agent], label=agent)
+            if len(values) > 1:
+                low, high = np.percentile(values, [2.5, 97.5], axis=0)
+                ax.fill_between(steps, 100 * low, 100 * high, color=colors[agent], alpha=0.15)
+        ax.set_title(group, fontsize=9)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("success [%]")
+        ax.set_ylim(-3, 103)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "benchmark_curves.png")
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5.5, 4), dpi=110)
+    for s in summary:
+        marker = "o" if s["group"].startswith("per-setup") else "s"
+        ax.scatter(
+            1e3 * s["mean_force"],
+            100 * s["mean"],
+            color=colors[s["agent"]],
+            marker=marker,
+            label=f"{s['agent']}, {s['group'].split(' ')[0]}",
+        )
+    ax.set_xlabel("mean per-step peak wall force [mN]")
+    ax.set_ylabel("success [%]")
+    ax.set_title("success against tissue load", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "benchmark_safety.png")
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m train.benchmark", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="a tiny version of everything (CI smoke test)")
+    parser.add_argument("--seeds", type=int, help="seeds per agent and task (default 5; quick 2)")
+    parser.add_argument("--agents", default=",".join(AGENTS))
+    parser.add_argument("--tasks", default=",".join(TASKS))
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--out", type=Path, default=Path("results"))
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    config = BenchmarkConfig.quick() if args.quick else BenchmarkConfig()
+    if args.seeds is not None:
+        if args.seeds < 1:
+            parser.error(f"--seeds={args.seeds}: must be >= 1")
+        config = replace(config, seeds=args.seeds)
+    agents, tasks = args.agents.split(","), args.tasks.split(",")
+    for name, values, allowed in (("--agents", agents, AGENTS), ("--tasks", tasks, TASKS)):
+        if not set(values) <= set(allowed):
+            parser.error(f"{name}={','.join(values)}: must be among {','.join(allowed)}")
+    cells = [(a, t, s) for t in tasks for a in agents for s in range(config.seeds)]
+    csv_path = args.out / "benchmark.csv"
+    command = shlex.join(["python", "-m", "train.benchmark", *(sys.argv[1:] if argv is None else argv)])
+    start = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
+    rows = read_rows(csv_path)
+    write_report(rows, args.out, config, command)
+    print(
+        f"{len(rows)} cells in {csv_path} ({time.perf_counter() - start:.0f} s this run); wrote "
+        f"{args.out / 'benchmark.md'}, benchmark_curves.png, benchmark_safety.png"
+    )
+    return 0
