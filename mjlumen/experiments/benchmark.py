@@ -27,6 +27,7 @@ import sys
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 
 import gymnasium as gym
@@ -88,17 +89,22 @@ def task_env_id(task: str) -> str:
     return "mjlumen/Bifurcation-v0" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-v0"
 
 
+@lru_cache(maxsize=4)
+def heldout_lumens(n: int) -> tuple[LumenParams, ...]:
+    """The generalisation task's held-out lumens (drawn once per process, not at every evaluation)."""
+    return tuple(LumenParams.sample(np.random.default_rng(HELDOUT_SEED + i)) for i in range(n))
+
+
 def evaluate(task: str, make_policy, episodes: int, config: BenchmarkConfig) -> dict[str, float]:
     """A policy on the task's evaluation episodes (the held-out lumens, for generalisation).
 
     ``make_policy(env)`` returns the callable to evaluate on ``env`` (the heuristic reads the env it steps).
+    For generalisation, ``episodes`` is the number of held-out lumens used (at most ``heldout_lumens``).
     """
     env = gym.make(task_env_id(task))
     policy = make_policy(env)
-    lumens = None
-    if task == "generalisation":
-        lumens = [LumenParams.sample(np.random.default_rng(HELDOUT_SEED + i)) for i in range(config.heldout_lumens)]
-        episodes = len(lumens) if episodes >= config.eval_episodes else min(episodes, len(lumens))
+    lumens = heldout_lumens(config.heldout_lumens)[:episodes] if task == "generalisation" else None
+    episodes = len(lumens) if lumens else episodes
     successes, steps, forces = [], [], []
     for k in range(episodes):
         obs, _ = env.reset(seed=EVAL_SEED + k, options={"lumen": lumens[k]} if lumens else None)
@@ -188,7 +194,8 @@ def run_cell(agent: str, task: str, seed: int, config: BenchmarkConfig) -> dict:
         make_policy = lambda env: RandomPolicy(env, seed=seed)  # noqa: E731
     else:
         raise ValueError(f"agent={agent!r}: must be one of {AGENTS}")
-    result = evaluate(task, make_policy, config.eval_episodes, config)
+    final_episodes = config.heldout_lumens if task == "generalisation" else config.eval_episodes
+    result = evaluate(task, make_policy, final_episodes, config)
     if not curve:  # no training: the same success at every budget
         curve = [(0, result["success_rate"]), (budget, result["success_rate"])]
     reached = [s for s, rate in curve if rate >= 0.8]
