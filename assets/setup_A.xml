@@ -1,7 +1,9 @@
 <mujoco model="mjlumen">
   <compiler angle="radian"/>
 
-  <option timestep="0.005" gravity="0 0 0" integrator="implicitfast" jacobian="dense"/>
+  <option timestep="0.005" gravity="0 0 0" integrator="implicitfast" jacobian="dense">
+    <flag midphase="disable"/>
+  </option>
 
   <visual>
     <global fovy="30" offwidth="1280" offheight="1280"/>
@@ -39,35 +41,6 @@
 
   <worldbody>
     <geom name="floor" class="visual" size="1 1 0.01" pos="0 0 -0.004" type="plane" material="floor"/>
-    <geom name="wall_trunk_left_0" class="wall" size="0.002 0.0166854" pos="0.0166854 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_trunk_right_0" class="wall" size="0.002 0.0177569" pos="0.0177569 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_outer_0" class="wall" size="0.002 0.0238326" pos="0.0593463 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_1" class="wall" size="0.000263889 0.000477109" pos="0.0531091 0.00551408 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_2" class="wall" size="0.000527778 0.000477109" pos="0.0540633 0.00577797 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_3" class="wall" size="0.000791667 0.000477109" pos="0.0550175 0.00604186 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_4" class="wall" size="0.00105556 0.000477109" pos="0.0559717 0.00630575 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_5" class="wall" size="0.00131944 0.000477109" pos="0.056926 0.00656964 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_6" class="wall" size="0.00158333 0.000477109" pos="0.0578802 0.00683352 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_7" class="wall" size="0.00184722 0.000477109" pos="0.0588344 0.00709741 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_8" class="wall" size="0.002 0.000477109" pos="0.0597886 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_main_inner_9" class="wall" size="0.002 0.0114566" pos="0.0717223 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0225931" pos="0.05174 0.0204041 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_1" class="wall" size="0.000263889 0.000477109" pos="0.0529951 0.00586897 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_2" class="wall" size="0.000527778 0.000477109" pos="0.0539246 0.00620998 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_3" class="wall" size="0.000791667 0.000477109" pos="0.054854 0.00655098 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_4" class="wall" size="0.00105556 0.000477109" pos="0.0557835 0.00689198 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_5" class="wall" size="0.00131944 0.000477109" pos="0.0567129 0.00723299 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_6" class="wall" size="0.00158333 0.000477109" pos="0.0576424 0.00757399 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_7" class="wall" size="0.00184722 0.000477109" pos="0.0585719 0.00791499 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_8" class="wall" size="0.002 0.000477109" pos="0.0594366 0.00834634 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_branch_inner_9" class="wall" size="0.002 0.0114393" pos="0.0691251 0.0152842 0" quat="0.707107 0.411685 -0.574905 0"/>
-    <geom name="wall_main_cap_0" class="wall" size="0.002 0.00525019" pos="0.0851789 0 0" quat="0.707107 0.707107 0 0"/>
-    <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00514226" pos="0.0758934 0.0289156 0" quat="0.707107 -0.574905 -0.411685 0"/>
-    <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.052612 0.00555019 0" type="sphere"/>
-    <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="entry_left" class="sheath" size="0.002 0.0020001" pos="-0.002 0.0052501 0" quat="0.707107 0.707107 0 0"/>
-    <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
-    <geom name="entry_right" class="sheath" size="0.002 0.0020001" pos="-0.002 -0.0052501 0" quat="0.707107 -0.707107 0 0"/>
     <site name="goal" class="visual" size="0.00183757" pos="0.0570456 0.0154188 0" material="goal"/>
     <camera name="top" projection="orthographic" pos="0.0340895 0.0133409 1" fovy="0.10996"/>
     <camera name="oblique" quat="0.956286 0.292434 0 0" pos="0.0340895 -0.0724282 0.114359"/>
@@ -148,6 +121,55 @@
           </body>
         </body>
       </body>
+    </body>
+    <body name="wall_trunk_left">
+      <geom name="wall_trunk_left_0" class="wall" size="0.002 0.0166854" pos="0.0166854 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    </body>
+    <body name="wall_trunk_right">
+      <geom name="wall_trunk_right_0" class="wall" size="0.002 0.0177569" pos="0.0177569 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    </body>
+    <body name="wall_main_outer">
+      <geom name="wall_main_outer_0" class="wall" size="0.002 0.0238326" pos="0.0593463 -0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    </body>
+    <body name="wall_main_inner">
+      <geom name="wall_main_inner_1" class="wall" size="0.000263889 0.000477109" pos="0.0531091 0.00551408 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_2" class="wall" size="0.000527778 0.000477109" pos="0.0540633 0.00577797 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_3" class="wall" size="0.000791667 0.000477109" pos="0.0550175 0.00604186 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_4" class="wall" size="0.00105556 0.000477109" pos="0.0559717 0.00630575 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_5" class="wall" size="0.00131944 0.000477109" pos="0.056926 0.00656964 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_6" class="wall" size="0.00158333 0.000477109" pos="0.0578802 0.00683352 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_7" class="wall" size="0.00184722 0.000477109" pos="0.0588344 0.00709741 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_8" class="wall" size="0.002 0.000477109" pos="0.0597886 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="wall_main_inner_9" class="wall" size="0.002 0.0114566" pos="0.0717223 0.00725019 0" quat="0.707107 0 -0.707107 0"/>
+    </body>
+    <body name="wall_branch_outer">
+      <geom name="wall_branch_outer_0" class="wall" size="0.002 0.0225931" pos="0.05174 0.0204041 0" quat="0.707107 0.411685 -0.574905 0"/>
+    </body>
+    <body name="wall_branch_inner">
+      <geom name="wall_branch_inner_1" class="wall" size="0.000263889 0.000477109" pos="0.0529951 0.00586897 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_2" class="wall" size="0.000527778 0.000477109" pos="0.0539246 0.00620998 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_3" class="wall" size="0.000791667 0.000477109" pos="0.054854 0.00655098 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_4" class="wall" size="0.00105556 0.000477109" pos="0.0557835 0.00689198 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_5" class="wall" size="0.00131944 0.000477109" pos="0.0567129 0.00723299 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_6" class="wall" size="0.00158333 0.000477109" pos="0.0576424 0.00757399 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_7" class="wall" size="0.00184722 0.000477109" pos="0.0585719 0.00791499 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_8" class="wall" size="0.002 0.000477109" pos="0.0594366 0.00834634 0" quat="0.707107 0.411685 -0.574905 0"/>
+      <geom name="wall_branch_inner_9" class="wall" size="0.002 0.0114393" pos="0.0691251 0.0152842 0" quat="0.707107 0.411685 -0.574905 0"/>
+    </body>
+    <body name="wall_main_cap">
+      <geom name="wall_main_cap_0" class="wall" size="0.002 0.00525019" pos="0.0851789 0 0" quat="0.707107 0.707107 0 0"/>
+    </body>
+    <body name="wall_branch_cap">
+      <geom name="wall_branch_cap_0" class="wall" size="0.002 0.00514226" pos="0.0758934 0.0289156 0" quat="0.707107 -0.574905 -0.411685 0"/>
+    </body>
+    <body name="wall_carina_tip">
+      <geom name="wall_carina_tip" class="wall" size="0.0003" pos="0.052612 0.00555019 0" type="sphere"/>
+    </body>
+    <body name="sheath">
+      <geom name="sheath_left" class="sheath" size="0.002 0.049" pos="-0.051 0.00325 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="entry_left" class="sheath" size="0.002 0.0020001" pos="-0.002 0.0052501 0" quat="0.707107 0.707107 0 0"/>
+      <geom name="sheath_right" class="sheath" size="0.002 0.049" pos="-0.051 -0.00325 0" quat="0.707107 0 -0.707107 0"/>
+      <geom name="entry_right" class="sheath" size="0.002 0.0020001" pos="-0.002 -0.0052501 0" quat="0.707107 -0.707107 0 0"/>
     </body>
   </worldbody>
 

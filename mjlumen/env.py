@@ -277,7 +277,9 @@ class LumenEnv(gym.Env):
         self._ray_groups = np.zeros(6, dtype=np.uint8)
         self._ray_groups[list(WALL_GROUPS)] = 1
         # Ray directions in the tip frame; rotated into the entry frame by one matrix product per step.
-        self._ray_base = np.stack([np.cos(RAY_ANGLES), np.sin(RAY_ANGLES), np.zeros(len(RAY_ANGLES))], axis=1)
+        # Ray directions in the tip frame, and one world-frame direction buffer per ray (reused every step).
+        self._ray_tip_frame = [(math.cos(a), math.sin(a)) for a in RAY_ANGLES]
+        self._ray_dirs = [np.zeros(3) for _ in RAY_ANGLES]
         if self.fixed_lumen is not None:
             self._load(self.fixed_lumen)
 
@@ -402,11 +404,12 @@ class LumenEnv(gym.Env):
         frame = d.site_xmat[mech.tip_site]  # the tip's x axis is its heading: (cos, sin) in column 0
         cos_h, sin_h = float(frame[0]), float(frame[3])
         heading = math.atan2(sin_h, cos_h)
-        dirs = np.dot(self._ray_base, ((cos_h, sin_h, 0.0), (-sin_h, cos_h, 0.0), (0.0, 0.0, 1.0)))
         # One mj_ray per direction is faster here than mj_multiRay (measured 7.8 vs 11.5 µs for 5 rays).
         model, groups, geom = self.model, self._ray_groups, self._ray_geom
         rays = []
-        for direction in dirs:
+        for (ray_cos, ray_sin), direction in zip(self._ray_tip_frame, self._ray_dirs, strict=True):
+            direction[0] = ray_cos * cos_h - ray_sin * sin_h  # the ray rotated by the tip heading
+            direction[1] = ray_cos * sin_h + ray_sin * cos_h
             distance = mujoco.mj_ray(model, d, tip, direction, groups, 1, -1, geom)
             rays.append(RAY_RANGE if distance < 0.0 or distance > RAY_RANGE else distance)
 
@@ -431,7 +434,7 @@ class LumenEnv(gym.Env):
                 sin_h,
                 self.bend,
                 self.insertion,
-                min(max(float(self._bend_angles.sum()), -self._bend_bound), self._bend_bound),
+                min(max(sum(self._bend_angles.tolist()), -self._bend_bound), self._bend_bound),
                 min(max(float(self._slide_qpos[0]), 0.0), self.robot.length),
                 min(max(cos_h * dx + sin_h * dy, -p), p),
                 min(max(-sin_h * dx + cos_h * dy, -p), p),

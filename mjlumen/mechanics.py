@@ -13,6 +13,7 @@ Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import attrgetter
 
 import mujoco
 import numpy as np
@@ -22,6 +23,14 @@ SETTLE_TOLERANCE = 0.05
 
 SETTLE_CHUNK = 2
 """Substeps run in C between two convergence checks."""
+
+SETTLE_CHECKS = (2, 8)
+"""Substep counts of the first convergence checks; then every ``SETTLE_CHUNK``.
+
+An action that changes nothing (the bend at its limit) settles after 2 substeps; nearly every other needs
+at least 8 (a free bend step 10; of 6,000 random and heuristic steps in A-D one settled at 6, none at 4),
+so the checks at 4 and 6 are skipped: each costs about as much Python as a substep costs physics.
+"""
 
 MAX_SUBSTEPS = 200
 """Substep cap of one env step."""
@@ -57,6 +66,7 @@ class WallLoad:
         return float(np.bincount(self.link, weights=self.force).max())
 
 
+_NUMBER = attrgetter("number")
 _NO_LOAD = WallLoad(np.zeros(0), np.zeros(0), np.zeros(0, dtype=int))
 
 
@@ -106,19 +116,21 @@ class Mechanics:
                 warning.mjWARN_CNSTRFULL,
             )
         ]
+        self._warnings_seen = self._warning_count()  # counted once per step; reset() zeroes it
         # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
         self.geom_link = np.full(model.ngeom, -1)
         self.geom_link[self.link_geoms] = np.arange(n_links)
         self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
         self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
         self._geom_link_list = self.geom_link.tolist()
-        if (model.geom_bodyid[self.geom_tissue] != 0).any():
-            raise ValueError("model layout: the wall_* geoms must belong to the world body")
+        if (model.body_weldid[model.geom_bodyid[self.geom_tissue]] != 0).any():
+            raise ValueError("model layout: the wall_* geoms must belong to static bodies (welded to the world)")
 
     # -- state -----------------------------------------------------------------------------------
     def reset(self) -> None:
         """Chain straight and retracted (tip at the lumen entry), actuators at zero, derived quantities computed."""
-        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_resetData(self.model, self.data)  # also zeroes the warning counters
+        self._warnings_seen = 0
         mujoco.mj_forward(self.model, self.data)
 
     # -- settling ----------------------------------------------------------------------------------
@@ -126,17 +138,20 @@ class Mechanics:
         """Step until quasi-static or the cap; returns (substeps run, settled).
 
         Quasi-static: the Euclidean norm of the hinge speeds is below ``tolerance`` [rad/s] and the
-        carriage speed below ``tolerance`` × link_length [m/s]. Checked every ``SETTLE_CHUNK`` substeps.
+        carriage speed below ``tolerance`` × link_length [m/s]. Checked after ``SETTLE_CHECKS`` substeps,
+        then every ``SETTLE_CHUNK``.
         """
         m, d = self.model, self.data
         hinge_speed, slide_speed = self._hinge_qvel, self._slide_qvel
         slide_tolerance = tolerance * self.link_length
-        warnings_before = self._warning_count()
+        warnings_before = self._warnings_seen
         substeps = 0
         settled = False
+        checks = iter(SETTLE_CHECKS)
         while substeps < max_substeps:
-            mujoco.mj_step(m, d, SETTLE_CHUNK)
-            substeps += SETTLE_CHUNK
+            chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
+            mujoco.mj_step(m, d, chunk)
+            substeps += chunk
             if mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance:
                 settled = True
                 break
@@ -144,7 +159,7 @@ class Mechanics:
         return substeps, settled
 
     def _warning_count(self) -> int:
-        return sum(w.number for w in self._warnings)
+        return sum(map(_NUMBER, self._warnings))
 
     def check_stable(self, warnings_before: int = 0) -> None:
         """Raise SimulationUnstableError on MuJoCo warnings raised since ``warnings_before``.
@@ -153,7 +168,9 @@ class Mechanics:
         (mjWARN_BADQPOS, BADQVEL, BADQACC); it then resets the data and carries on, which would hide the
         divergence. Full contact/constraint buffers would drop contacts (tunnelling). Either is an error.
         """
-        if self._warning_count() > warnings_before:
+        count = self._warning_count()
+        self._warnings_seen = count
+        if count > warnings_before:
             d = self.data
             fired = [f"{mujoco.mjtWarning(i).name} (x{w.number})" for i, w in enumerate(d.warning) if w.number > 0]
             raise SimulationUnstableError(
@@ -171,15 +188,17 @@ class Mechanics:
             return _NO_LOAD
         contact = d.contact
         geom = contact.geom
-        # MuJoCo lists a contact's geoms in body order: the world's wall geom comes first.
-        tissue = self.geom_tissue[geom[:, 0]]
+        # Either column may hold the wall geom (MuJoCo orders a pair by geom type, then by body).
+        first_is_wall = self.geom_tissue[geom[:, 0]]
+        tissue = first_is_wall | self.geom_tissue[geom[:, 1]]
         if not tissue.any():
             return _NO_LOAD
         penetration = -contact.dist[tissue]
         np.maximum(penetration, 0.0, out=penetration)
         force = d.efc_force[contact.efc_address[tissue]]
         np.maximum(force, 0.0, out=force)
-        return WallLoad(penetration, force, self.geom_link[geom[tissue, 1]])
+        link_geom = np.where(first_is_wall, geom[:, 1], geom[:, 0])[tissue]
+        return WallLoad(penetration, force, self.geom_link[link_geom])
 
     def wall_summary(self) -> tuple[float, float]:
         """(peak wall contact force [N], wall energy ½Σk2Δ² [J]) of the current state, cheaply.
@@ -195,17 +214,18 @@ class Mechanics:
         tissue, link_of, force = self._tissue_set, self._geom_link_list, d.efc_force
         per_link: dict[int, float] = {}
         penetration2 = 0.0
-        for wall, link, dist, address in zip(
-            contact.geom[:, 0].tolist(),
-            contact.geom[:, 1].tolist(),
-            contact.dist.tolist(),
-            contact.efc_address.tolist(),
-            strict=True,
+        for (first, second), dist, address in zip(
+            contact.geom.tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
         ):
-            if wall in tissue:
-                per_link[link_of[link]] = per_link.get(link_of[link], 0.0) + float(force[address])
-                if dist < 0.0:
-                    penetration2 += dist * dist
+            if first in tissue:
+                link = link_of[second]
+            elif second in tissue:
+                link = link_of[first]
+            else:
+                continue
+            per_link[link] = per_link.get(link, 0.0) + float(force[address])
+            if dist < 0.0:
+                penetration2 += dist * dist
         peak = max(per_link.values(), default=0.0)
         return max(peak, 0.0), 0.5 * self.wall_stiffness * penetration2
 
@@ -215,15 +235,17 @@ class Mechanics:
         forces: dict[int, float] = {}
         if d.ncon == 0:
             return forces
-        for wall, address in zip(d.contact.geom[:, 0].tolist(), d.contact.efc_address.tolist(), strict=True):
-            if wall in self._tissue_set:
+        tissue = self._tissue_set
+        for pair, address in zip(d.contact.geom.tolist(), d.contact.efc_address.tolist(), strict=True):
+            wall = pair[0] if pair[0] in tissue else pair[1] if pair[1] in tissue else None
+            if wall is not None:
                 forces[wall] = forces.get(wall, 0.0) + max(float(d.efc_force[address]), 0.0)
         return forces
 
     def joint_energy(self) -> float:
-        """½Σk1θ² [J]."""
-        theta = self._hinge_angles
-        return 0.5 * float(np.dot(theta, self.stiffness * theta))
+        """½Σk1θ² [J], from ``mj_energyPos`` (the joint springs' potential; no gravity, no tendon springs)."""
+        mujoco.mj_energyPos(self.model, self.data)
+        return float(self.data.energy[0])
 
     def wall_energy(self, load: WallLoad | None = None) -> float:
         """½Σk2Δ² over wall contacts [J]."""

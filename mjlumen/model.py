@@ -131,11 +131,21 @@ def _capsule(
 
 
 def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
+    # Each wall polyline's capsules go in one static body named after the wall (``wall_main_outer`` holds
+    # ``wall_main_outer_0`` ...), the sheath's in ``sheath``: the broadphase then prunes whole walls far from
+    # a link, where one world body holding every capsule sends each link through the whole wall tree
+    # (about 25% of a substep, measured by ``python -m train.bench_env``). Static bodies never collide with
+    # each other or move, so the physics is the same.
     world = spec.worldbody
     wall = spec.find_default("wall")
+    bodies: dict[str, mujoco.MjsBody] = {}
     for capsule in wall_capsules(lumen):
+        wall_name = capsule.name.rsplit("_", 1)[0] if capsule.name[-1].isdigit() else capsule.name
+        if wall_name not in bodies:
+            bodies[wall_name] = world.add_body(name=wall_name)
+        body = bodies[wall_name]
         if np.array_equal(capsule.start, capsule.end):  # the carina's tip: a sphere
-            world.add_geom(
+            body.add_geom(
                 name=capsule.name,
                 default=wall,
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -143,17 +153,17 @@ def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
                 size=[capsule.radius, 0.0, 0.0],
             )
         else:
-            _capsule(world, capsule.name, wall, capsule.start, capsule.end, capsule.radius)
+            _capsule(body, capsule.name, wall, capsule.start, capsule.end, capsule.radius)
 
-    sheath = spec.find_default("sheath")
+    sheath, sheath_body = spec.find_default("sheath"), world.add_body(name="sheath")
     y_sheath = robot.link_radius + SHEATH_CLEARANCE + WALL_RADIUS
     x_back = -robot.length - 2 * robot.link_length
     half_width = 0.5 * lumen.params.diameter
     for side, sign in (("left", 1.0), ("right", -1.0)):
         start, corner = np.array([x_back, sign * y_sheath]), np.array([-WALL_RADIUS, sign * y_sheath])
-        _capsule(world, f"sheath_{side}", sheath, start, corner, WALL_RADIUS)
+        _capsule(sheath_body, f"sheath_{side}", sheath, start, corner, WALL_RADIUS)
         face_end = np.array([-WALL_RADIUS, sign * (half_width + WALL_RADIUS)])
-        _capsule(world, f"entry_{side}", sheath, corner, face_end, WALL_RADIUS)
+        _capsule(sheath_body, f"entry_{side}", sheath, corner, face_end, WALL_RADIUS)
 
 
 def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:

@@ -47,6 +47,34 @@ def test_wall_summary_matches_wall_load():
     assert peak > 0
 
 
+def test_wall_readers_count_contacts_in_either_geom_order():
+    """MuJoCo lists a wall geom first or second in a contact; every reader must find the wall and the link."""
+    env = LumenEnv(lumen="D")
+    env.reset(seed=0)
+    mech, model, rng, orders = env.mechanics, env.model, np.random.default_rng(1), set()
+    for _ in range(300):
+        _, _, terminated, truncated, _ = env.step(int(rng.integers(3)))
+        expected: dict[int, float] = {}  # link index -> summed wall force [N], read from the geom names
+        for pair, address in zip(env.data.contact.geom, env.data.contact.efc_address, strict=True):
+            names = [model.geom(int(g)).name for g in pair]
+            if not any(n.startswith("wall_") for n in names):
+                continue
+            wall_column = 0 if names[0].startswith("wall_") else 1
+            orders.add(wall_column)
+            link = int(names[1 - wall_column].removeprefix("link_").removesuffix("_geom"))
+            expected[link] = expected.get(link, 0.0) + max(float(env.data.efc_force[address]), 0.0)
+        load = mech.wall_load()
+        measured: dict[int, float] = {}
+        for link, force in zip(load.link.tolist(), load.force.tolist(), strict=True):
+            measured[link] = measured.get(link, 0.0) + force
+        assert measured == pytest.approx(expected)
+        assert sum(mech.wall_forces().values()) == pytest.approx(sum(expected.values()))
+        assert mech.wall_summary()[0] == pytest.approx(max(expected.values(), default=0.0))
+        if terminated or truncated:
+            env.reset()
+    assert orders == {0, 1}, "both geom orders occurred"
+
+
 def _replay(actions: list[int], **env_kwargs) -> tuple[np.ndarray, np.ndarray]:
     """Tip positions and settled flags after each action."""
     env = LumenEnv(lumen="D", reset_noise_scale=0.0, **env_kwargs)
