@@ -1,4 +1,4 @@
-"""The ``mjlumen`` command: ``mjlumen tabular|paper|render ...`` (``python -m train.X`` runs the same code)."""
+"""The ``mjlumen`` command: ``mjlumen tabular|paper|render|bench ...`` (``python -m train.X`` runs the same code)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ COMMANDS = {
     "tabular": ("mjlumen.experiments.tabular", "train and evaluate tabular Q-learning on one env"),
     "paper": ("mjlumen.experiments.paper", "the founding paper's protocol: 50 runs over setups A-D"),
     "render": ("mjlumen.experiments.render", "render a policy's rollout to MP4 and a snapshot strip, headless"),
+    "bench": ("mjlumen.experiments.benchmark", "tabular Q-learning, DQN, PPO, heuristic, random on the same tasks"),
 }
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 from concurrent.futures import Future
 
 import pytest
@@ -127,3 +128,59 @@ def test_bad_arguments(tmp_path):
         benchmark.main(["--tasks", "setup_E", "--out", str(tmp_path)])
     with pytest.raises(ValueError, match="agent"):
         benchmark.run_cell("sac", "setup_A", 0, benchmark.BenchmarkConfig.quick())
+
+
+def _fake_rows(success: float) -> list[dict]:
+    return [
+        {
+            "agent": "random",
+            "task": "setup_A",
+            "seed": s,
+            "budget_steps": 10,
+            "success_rate": success,
+            "mean_steps_to_goal": 40.0,
+            "mean_wall_force_N": 0.002,
+            "p95_wall_force_N": 0.004,
+            "steps_to_80pct": "",
+            "wall_clock_s": 1.0,
+            "curve": "[[0, 0.5], [10, 0.5]]",
+        }
+        for s in range(2)
+    ]
+
+
+def _write_csv(path, rows) -> None:
+    with open(path, "w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=benchmark.FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def test_hand_written_reading_is_kept_and_flagged_when_the_results_change(tmp_path):
+    config, report = benchmark.BenchmarkConfig.quick(), tmp_path / "benchmark.md"
+    _write_csv(tmp_path / "benchmark.csv", rows := _fake_rows(0.5))
+    benchmark.write_report(rows, tmp_path, config, "cmd")
+    text = report.read_text()
+    digest = hashlib.sha256((tmp_path / "benchmark.csv").read_bytes()).hexdigest()[:16]
+    header = benchmark.READING_START.format(digest=digest)
+    assert f"No reading yet: write one between `{header}`" in text
+    report.write_text(f"{text}\n{header}\nRandom wins.\n{benchmark.READING_END}\n")
+
+    benchmark.write_report(rows, tmp_path, config, "cmd")  # same results: kept as written
+    text = report.read_text()
+    assert "Random wins." in text and "Stale" not in text and "No reading yet" not in text
+
+    _write_csv(tmp_path / "benchmark.csv", rows := _fake_rows(0.9))
+    benchmark.write_report(rows, tmp_path, config, "cmd")  # new results: kept, flagged once
+    text = report.read_text()
+    assert "Random wins." in text and text.count("**Stale:**") == 1
+    benchmark.write_report(rows, tmp_path, config, "cmd")
+    assert report.read_text().count("**Stale:**") == 1
+
+
+def test_mjlumen_bench_command_is_the_benchmark(capsys):
+    from mjlumen.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", "--help"])
+    assert exit_info.value.code == 0 and "--quick" in capsys.readouterr().out

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import math
 import os
@@ -325,9 +326,40 @@ def summarise(rows: list[dict]) -> list[dict]:
     return table
 
 
+READING_START = "<!-- reading: written by hand for benchmark.csv sha256 {digest} -->"
+READING_END = "<!-- /reading -->"
+
+
+def _kept_reading(report: Path, digest: str) -> list[str]:
+    """The hand-written reading of an existing report (kept when the tables are regenerated).
+
+    The reading records the digest of the CSV it was written for; when the results changed since, the
+    reading is kept but flagged, so that a stale interpretation never passes for a current one.
+    """
+    if not report.exists():
+        return []
+    lines = report.read_text().splitlines()
+    starts = [i for i, line in enumerate(lines) if line.startswith("<!-- reading: ")]
+    ends = [i for i, line in enumerate(lines) if line == READING_END]
+    if not starts or not ends or ends[-1] < starts[0]:
+        return []
+    header = lines[starts[0]]
+    body = [line for line in lines[starts[0] + 1 : ends[-1]] if not line.startswith("> **Stale:")]
+    if digest not in header:
+        body = [
+            "> **Stale:** this reading was written for other results than the tables above; re-read and "
+            "update it (then put the new digest in the comment line).",
+            *body,
+        ]
+    return [header, *body, READING_END]
+
+
 def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: str) -> None:
-    """benchmark.md (one table per task group) and the two figures."""
+    """benchmark.md (one table per task group, the kept hand-written reading) and the two figures."""
     summary = summarise(rows)
+    csv_path = out / "benchmark.csv"
+    digest = hashlib.sha256(csv_path.read_bytes()).hexdigest()[:16] if csv_path.exists() else "none"
+    reading = _kept_reading(out / "benchmark.md", digest)
     lines = [
         f"<!-- written by `{command}` -->",
         "",
@@ -359,6 +391,13 @@ def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: 
                 f"{1e3 * s['p95_force']:.1f} | {to80} | {s['wall_clock']:.1f} |"
             )
         lines.append("")
+    if reading:
+        lines += [*reading, ""]
+    else:
+        lines += [
+            f"No reading yet: write one between `{READING_START.format(digest=digest)}` and `{READING_END}`.",
+            "",
+        ]
     lines += ["Configuration:", "", "```json", json.dumps(asdict(config), indent=2), "```"]
     (out / "benchmark.md").write_text("\n".join(lines) + "\n")
     _plot(rows, summary, out)
