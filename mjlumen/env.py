@@ -276,7 +276,6 @@ class LumenEnv(gym.Env):
         self._ray_geom = np.zeros(1, dtype=np.int32)
         self._ray_groups = np.zeros(6, dtype=np.uint8)
         self._ray_groups[list(WALL_GROUPS)] = 1
-        # Ray directions in the tip frame; rotated into the entry frame by one matrix product per step.
         # Ray directions in the tip frame, and one world-frame direction buffer per ray (reused every step).
         self._ray_tip_frame = [(math.cos(a), math.sin(a)) for a in RAY_ANGLES]
         self._ray_dirs = [np.zeros(3) for _ in RAY_ANGLES]
