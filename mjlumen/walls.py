@@ -57,17 +57,27 @@ def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
     return np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
 
 
+MIN_EDGE = 1e-5
+"""Shortest wall capsule axis [m] that subdivision leaves (10 µm; the setups' shortest is 0.19 mm)."""
+
+
 def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
-    """Insert points so that edges within arc length ``length`` of the start are at most ``step`` long."""
+    """Insert points so that edges within arc length ``length`` of the start are at most ``step`` long.
+
+    Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex: MuJoCo
+    refuses a capsule whose ends are that close.
+    """
     points, travelled = [polyline[0]], 0.0
     for a, b in itertools.pairwise(polyline):
         edge = float(np.linalg.norm(b - a))
-        if travelled < length:
+        if travelled < length - MIN_EDGE:
             pieces = max(1, math.ceil(min(edge, length - travelled) / step))
             covered = min(edge, length - travelled)
             points.extend(a + (b - a) * (covered * i / pieces / edge) for i in range(1, pieces + 1))
-            if covered < edge:
+            if edge - covered >= MIN_EDGE:
                 points.append(b)
+            elif covered < edge:
+                points[-1] = b
         else:
             points.append(b)
         travelled += edge

@@ -184,3 +184,28 @@ def test_mjlumen_bench_command_is_the_benchmark(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["bench", "--help"])
     assert exit_info.value.code == 0 and "--quick" in capsys.readouterr().out
+
+
+class _FailingRecorder(_Recorder):
+    """Cells of seed 1 raise, as a cell whose simulation went unstable would."""
+
+    def submit(self, fn, job):
+        if job[2] == 1:
+            self.cells.append(job[:3])
+            future = Future()
+            future.set_exception(RuntimeError("simulation unstable"))
+            return future
+        return super().submit(fn, job)
+
+
+def test_a_failing_cell_does_not_stop_the_others_and_is_retried(tmp_path, capsys):
+    path = tmp_path / "benchmark.csv"
+    cells = [("random", "setup_A", s) for s in range(3)]
+    config = benchmark.BenchmarkConfig.quick()
+    failures = benchmark.run_cells(cells, config, path, _FailingRecorder(), progress=False)
+    assert failures == [(("random", "setup_A", 1), "RuntimeError: simulation unstable")]
+    assert "failed" in capsys.readouterr().err
+    assert sorted(r["seed"] for r in benchmark.read_rows(path)) == [0, 2]
+    retry = _Recorder()
+    assert benchmark.run_cells(cells, config, path, retry, progress=False) == []
+    assert retry.cells == [("random", "setup_A", 1)]

@@ -9,11 +9,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from gymnasium.utils import seeding
 
 from mjlumen.lumen import SETUPS, Lumen, LumenParams
 from mjlumen.model import build_model
 from mjlumen.robot import RobotParams
-from mjlumen.walls import CARINA_TIP_RADIUS, wall_capsules
+from mjlumen.walls import CARINA_TIP_RADIUS, MIN_EDGE, wall_capsules
 from train.export_assets import setup_xml
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
@@ -89,6 +90,25 @@ def test_wall_capsules_never_reach_into_the_lumen():
         grid = np.stack(np.meshgrid(np.arange(xmin, xmax, 2e-4), np.arange(ymin, ymax, 2e-4)), axis=-1).reshape(-1, 2)
         inside = grid[lumen.contains_many(grid)]
         assert _clearance(inside, wall_capsules(lumen)).min() > -(lumen.max_sagitta + 1e-6), lumen.params
+
+
+TIP = "wall_carina_tip"  # the one sphere among the wall geoms
+
+
+@pytest.mark.parametrize("seed", [619, 868, 1404])  # sampled lumens whose carina taper left µm-short capsules
+def test_sampled_lumens_compile(seed):
+    params = LumenParams.sample(seeding.np_random(seed)[0])
+    capsules = [c for c in wall_capsules(Lumen(params)) if c.name != TIP]
+    assert min(np.linalg.norm(c.end - c.start) for c in capsules) >= MIN_EDGE
+    build_model(Lumen(params)).compile()
+
+
+def test_wall_capsules_are_never_degenerate():
+    lengths = [
+        min(np.linalg.norm(c.end - c.start) for c in wall_capsules(Lumen(LumenParams.sample(rng))) if c.name != TIP)
+        for rng in (np.random.default_rng(seed) for seed in range(300))
+    ]
+    assert min(lengths) >= MIN_EDGE
 
 
 def test_wall_capsules_cover_the_walls():

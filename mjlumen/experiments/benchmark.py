@@ -235,26 +235,38 @@ def run_cells(
     csv_path: Path,
     executor: Executor,
     progress: bool = True,
-) -> None:
-    """Submit every cell not yet in ``csv_path``; append each result as soon as it ends."""
+) -> list[tuple[tuple[str, str, int], str]]:
+    """Submit every cell not yet in ``csv_path``; append each result as soon as it ends.
+
+    A cell that raises does not stop the others: it is left out of the CSV (so that the next run retries
+    it) and returned with its error, for the caller to report.
+    """
     done = {(r["agent"], r["task"], r["seed"]) for r in read_rows(csv_path)}
     todo = [c for c in cells if c not in done]
     new_file = not csv_path.exists()
     csv_path.parent.mkdir(parents=True, exist_ok=True)
+    failures: list[tuple[tuple[str, str, int], str]] = []
     with open(csv_path, "a", newline="") as file:
         writer = csv.DictWriter(file, fieldnames=FIELDS)
         if new_file:
             writer.writeheader()
             file.flush()
-        futures = [executor.submit(_job, (*cell, config)) for cell in todo]
+        futures = {executor.submit(_job, (*cell, config)): cell for cell in todo}
         iterator = as_completed(futures)
         if progress:
             from tqdm import tqdm
 
             iterator = tqdm(iterator, total=len(futures), desc="benchmark cells", unit="cell")
         for future in iterator:
-            writer.writerow(future.result())
+            try:
+                row = future.result()
+            except Exception as error:  # reported below, and retried by the next run
+                failures.append((futures[future], f"{type(error).__name__}: {error}"))
+                print(f"cell {futures[future]} failed: {type(error).__name__}: {error}", file=sys.stderr)
+                continue
+            writer.writerow(row)
             file.flush()
+    return failures
 
 
 def iqm(values) -> float:
@@ -477,11 +489,16 @@ def main(argv: list[str] | None = None) -> int:
     command = shlex.join(["python", "-m", "train.benchmark", *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
+        failures = run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
     rows = read_rows(csv_path)
     write_report(rows, args.out, config, command)
     print(
         f"{len(rows)} cells in {csv_path} ({time.perf_counter() - start:.0f} s this run); wrote "
         f"{args.out / 'benchmark.md'}, benchmark_curves.png, benchmark_safety.png"
     )
+    if failures:
+        print(f"{len(failures)} cells failed (not in the CSV; run the command again to retry them):", file=sys.stderr)
+        for cell, error in failures:
+            print(f"  {cell}: {error}", file=sys.stderr)
+        return 1
     return 0
