@@ -381,7 +381,10 @@ def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: 
         f"generalisation; {config.seeds} seeds per agent and task; {config.eval_episodes} evaluation "
         f"episodes per cell ({config.heldout_lumens} held-out lumens for generalisation). Success: mean "
         "over seeds (and setups), interquartile mean, 95% percentile bootstrap interval of the mean "
-        "(stratified by setup). Wall force: the per-step peak force on one link [mN].",
+        "(stratified by setup). Wall force: the per-step peak force on one link [mN]. Env steps to 80% and "
+        f"the curves come from {config.checkpoints} checkpoint evaluations per cell of "
+        f"{config.checkpoint_episodes} episodes each (for generalisation the first {config.checkpoint_episodes} "
+        "held-out lumens), so they are coarser and noisier than the final evaluation in the tables.",
         "",
     ]
     for group, _ in _groups():
@@ -425,17 +428,23 @@ def _plot(rows: list[dict], summary: list[dict], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), dpi=110)
     for ax, (group, tasks) in zip(axes, _groups(), strict=True):
         for agent in AGENTS:
-            curves = [json.loads(r["curve"]) for r in rows if r["agent"] == agent and r["task"] in tasks]
-            if not curves:
+            cells = [r for r in rows if r["agent"] == agent and r["task"] in tasks]
+            if not cells:
                 continue
+            curves = [json.loads(r["curve"]) for r in cells]
             steps = np.array([s for s, _ in curves[0]], dtype=float)
-            values = np.array([[v for _, v in c][: len(steps)] for c in curves if len(c) >= len(steps)])
-            mean = values.mean(axis=0)
-            ax.plot(steps, 100 * mean, color=colors[agent], label=agent)
-            if len(values) > 1:
-                low, high = np.percentile(values, [2.5, 97.5], axis=0)
+            keep = [i for i, c in enumerate(curves) if len(c) >= len(steps)]
+            values = np.array([[v for _, v in curves[i]][: len(steps)] for i in keep])
+            ax.plot(steps, 100 * values.mean(axis=0), color=colors[agent], label=agent)
+            if len(values) > 1:  # the same stratified bootstrap interval of the mean as in the tables
+                task_of = [cells[i]["task"] for i in keep]
+                bands = [
+                    stratified_ci([values[[t == task for t in task_of], j] for task in tasks])
+                    for j in range(len(steps))
+                ]
+                low, high = np.array(bands).T
                 ax.fill_between(steps, 100 * low, 100 * high, color=colors[agent], alpha=0.15)
-        ax.set_title(group, fontsize=9)
+        ax.set_title(f"{group}: mean, 95% CI", fontsize=9)
         ax.set_xlabel("env steps")
         ax.set_ylabel("success [%]")
         ax.set_ylim(-3, 103)
@@ -455,6 +464,7 @@ def _plot(rows: list[dict], summary: list[dict], out: Path) -> None:
             marker=marker,
             label=f"{s['agent']}, {s['group'].split(' ')[0]}",
         )
+    ax.set_xscale("log")  # random presses the walls ten times harder than any learned policy
     ax.set_xlabel("mean per-step peak wall force [mN]")
     ax.set_ylabel("success [%]")
     ax.set_title("success against tissue load", fontsize=9)
