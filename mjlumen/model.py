@@ -133,9 +133,9 @@ def _capsule(
 def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
     # Each wall polyline's capsules go in one static body named after the wall (``wall_main_outer`` holds
     # ``wall_main_outer_0`` ...), the sheath's in ``sheath``: the broadphase then prunes whole walls far from
-    # a link, where one world body holding every capsule sends each link through the whole wall tree
-    # (about 25% of a substep, measured by ``python -m train.bench_env``). Static bodies never collide with
-    # each other or move, so the physics is the same.
+    # a link, where one world body holding every capsule sends each link through the whole wall tree. With
+    # the midphase off a substep costs 23-32% less than that (``python -m train.bench_collision``). Static
+    # bodies never collide with each other or move, so the physics is the same.
     world = spec.worldbody
     wall = spec.find_default("wall")
     bodies: dict[str, mujoco.MjsBody] = {}

@@ -198,3 +198,25 @@ def test_wall_stiffness_beyond_what_the_timestep_supports_is_refused():
 def test_robot_params_validation_names_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         RobotParams(**{field: value})
+
+
+def test_walls_sit_in_one_static_body_per_wall_and_the_collision_benchmark_unwraps_them():
+    from train.bench_collision import _world_body_xml
+
+    xml = build_model(Lumen(SETUPS["D"])).to_xml()
+    shipped, flat = mujoco.MjModel.from_xml_string(xml), mujoco.MjModel.from_xml_string(_world_body_xml(xml))
+    walls = [g for g in range(shipped.ngeom) if shipped.geom(g).name.startswith(("wall_", "sheath_", "entry_"))]
+    for g in walls:
+        body = shipped.body(int(shipped.geom_bodyid[g]))
+        assert shipped.body_weldid[body.id] == 0, "static"
+        name = shipped.geom(g).name  # wall_main_outer_3 sits in wall_main_outer; sheath_left, entry_left in sheath
+        if name.startswith(("sheath_", "entry_")):
+            expected = "sheath"
+        else:
+            expected = name.rsplit("_", 1)[0] if name[-1].isdigit() else name
+        assert body.name == expected, "a wall's capsules sit in the body named after the wall"
+    assert flat.ngeom == shipped.ngeom and flat.nbody < shipped.nbody
+    for g in walls:  # the same geom, now in the world body (geom ids differ: MuJoCo orders geoms by body)
+        twin = flat.geom(shipped.geom(g).name)
+        assert flat.geom_bodyid[twin.id] == 0
+        np.testing.assert_array_equal(twin.size, shipped.geom_size[g])

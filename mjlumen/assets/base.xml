@@ -11,7 +11,7 @@
 
   <!-- Timestep, joint damping and armature set the quasi-static settling speed: see mjlumen/robot.py.
        Midphase off: every body holds one link or one wall's few capsules, and testing those pairs directly
-       is cheaper than walking a bounding-volume tree (5-15% of a substep, python -m train.bench_env). -->
+       is cheaper than walking a bounding-volume tree (5-20% of a substep, python -m train.bench_collision). -->
   <option timestep="0.005" integrator="implicitfast" gravity="0 0 0" cone="pyramidal" jacobian="dense">
     <flag energy="disable" warmstart="enable" midphase="disable"/>
   </option>
