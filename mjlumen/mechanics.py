@@ -200,30 +200,35 @@ class Mechanics:
         link_geom = np.where(first_is_wall, geom[:, 1], geom[:, 0])[tissue]
         return WallLoad(penetration, force, self.geom_link[link_geom])
 
+    def _tissue_contacts(self) -> list[tuple[int, int, float, float]]:
+        """(wall geom, link index, distance [m], normal force [N]) of every link-wall contact.
+
+        Either geom of a MuJoCo contact may be the wall (it orders a pair by geom type, then by body).
+        A Python loop over a handful of contacts beats a chain of small numpy calls here.
+        """
+        d = self.data
+        if d.ncon == 0:
+            return []
+        contact, tissue, link_of, force = d.contact, self._tissue_set, self._geom_link_list, d.efc_force
+        found = []
+        for (first, second), dist, address in zip(
+            contact.geom.tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
+        ):
+            if first in tissue:
+                found.append((first, link_of[second], dist, float(force[address])))
+            elif second in tissue:
+                found.append((second, link_of[first], dist, float(force[address])))
+        return found
+
     def wall_summary(self) -> tuple[float, float]:
         """(peak wall contact force [N], wall energy ½Σk2Δ² [J]) of the current state, cheaply.
 
         The same numbers as :meth:`wall_load`, for the env's hot path (no per-contact arrays kept).
         """
-        d = self.data
-        ncon = d.ncon
-        if ncon == 0:
-            return 0.0, 0.0
-        # A Python loop over a handful of contacts beats a chain of small numpy calls here.
-        contact = d.contact
-        tissue, link_of, force = self._tissue_set, self._geom_link_list, d.efc_force
         per_link: dict[int, float] = {}
         penetration2 = 0.0
-        for (first, second), dist, address in zip(
-            contact.geom.tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
-        ):
-            if first in tissue:
-                link = link_of[second]
-            elif second in tissue:
-                link = link_of[first]
-            else:
-                continue
-            per_link[link] = per_link.get(link, 0.0) + float(force[address])
+        for _, link, dist, force in self._tissue_contacts():
+            per_link[link] = per_link.get(link, 0.0) + force
             if dist < 0.0:
                 penetration2 += dist * dist
         peak = max(per_link.values(), default=0.0)
@@ -231,15 +236,9 @@ class Mechanics:
 
     def wall_forces(self) -> dict[int, float]:
         """Total normal force [N] on each lumen wall geom in contact (geom id → force), for rendering."""
-        d = self.data
         forces: dict[int, float] = {}
-        if d.ncon == 0:
-            return forces
-        tissue = self._tissue_set
-        for pair, address in zip(d.contact.geom.tolist(), d.contact.efc_address.tolist(), strict=True):
-            wall = pair[0] if pair[0] in tissue else pair[1] if pair[1] in tissue else None
-            if wall is not None:
-                forces[wall] = forces.get(wall, 0.0) + max(float(d.efc_force[address]), 0.0)
+        for wall, _, _, force in self._tissue_contacts():
+            forces[wall] = forces.get(wall, 0.0) + max(force, 0.0)
         return forces
 
     def joint_energy(self) -> float:

@@ -140,10 +140,9 @@ def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
     wall = spec.find_default("wall")
     bodies: dict[str, mujoco.MjsBody] = {}
     for capsule in wall_capsules(lumen):
-        wall_name = capsule.name.rsplit("_", 1)[0] if capsule.name[-1].isdigit() else capsule.name
-        if wall_name not in bodies:
-            bodies[wall_name] = world.add_body(name=wall_name)
-        body = bodies[wall_name]
+        if capsule.wall not in bodies:
+            bodies[capsule.wall] = world.add_body(name=capsule.wall)
+        body = bodies[capsule.wall]
         if np.array_equal(capsule.start, capsule.end):  # the carina's tip: a sphere
             body.add_geom(
                 name=capsule.name,

@@ -40,12 +40,14 @@ CARINA_STEP = 0.001
 
 
 class WallCapsule(NamedTuple):
-    """One wall capsule: axis from ``start`` to ``end`` (2,) [m] (equal for a sphere), radius [m], geom name."""
+    """One wall capsule: axis from ``start`` to ``end`` (2,) [m] (equal for a sphere), radius [m], geom name,
+    and the wall it belongs to (``wall_main_outer`` for ``wall_main_outer_3``; the tip sphere is its own)."""
 
     name: str
     start: np.ndarray
     end: np.ndarray
     radius: float
+    wall: str
 
 
 def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
@@ -146,9 +148,9 @@ def wall_capsules(lumen: Lumen) -> list[WallCapsule]:
         for k, (a, b, n, r) in enumerate(zip(polyline[:-1], polyline[1:], normals, radii, strict=True)):
             if r < MIN_RADIUS:
                 continue  # the wedge's thin tip: covered by the tip sphere
-            capsules.append(WallCapsule(f"{name}_{k}", a + r * n, b + r * n, float(r)))
+            capsules.append(WallCapsule(f"{name}_{k}", a + r * n, b + r * n, float(r), name))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
-    capsules.append(WallCapsule("wall_carina_tip", center, center.copy(), CARINA_TIP_RADIUS))
+    capsules.append(WallCapsule("wall_carina_tip", center, center.copy(), CARINA_TIP_RADIUS, "wall_carina_tip"))
     return capsules
