@@ -45,6 +45,24 @@ def test_quick_benchmark_writes_every_output(tmp_path):
     assert "## per-setup (A-D)" in text and "## generalisation" in text and "| ppo |" in text
 
 
+def _row(agent: str, task: str, seed: int, **values) -> dict:
+    """One benchmark.csv row with canned metrics; ``values`` override them."""
+    row = {
+        "agent": agent,
+        "task": task,
+        "seed": seed,
+        "budget_steps": 1,
+        "success_rate": 1.0,
+        "mean_steps_to_goal": 30.0,
+        "mean_wall_force_N": 0.001,
+        "p95_wall_force_N": 0.002,
+        "steps_to_80pct": 1,
+        "wall_clock_s": 0.1,
+        "curve": "[[0, 1.0], [1, 1.0]]",
+    }
+    return row | values
+
+
 class _Recorder:
     """An executor that records the cells it is given and answers with canned results."""
 
@@ -55,21 +73,7 @@ class _Recorder:
         agent, task, seed, _ = job
         self.cells.append((agent, task, seed))
         future = Future()
-        future.set_result(
-            {
-                "agent": agent,
-                "task": task,
-                "seed": seed,
-                "budget_steps": 1,
-                "success_rate": 1.0,
-                "mean_steps_to_goal": 30.0,
-                "mean_wall_force_N": 0.001,
-                "p95_wall_force_N": 0.002,
-                "steps_to_80pct": 1,
-                "wall_clock_s": 0.1,
-                "curve": "[[0, 1.0], [1, 1.0]]",
-            }
-        )
+        future.set_result(_row(agent, task, seed))
         return future
 
 
@@ -131,22 +135,7 @@ def test_bad_arguments(tmp_path):
 
 
 def _fake_rows(success: float) -> list[dict]:
-    return [
-        {
-            "agent": "random",
-            "task": "setup_A",
-            "seed": s,
-            "budget_steps": 10,
-            "success_rate": success,
-            "mean_steps_to_goal": 40.0,
-            "mean_wall_force_N": 0.002,
-            "p95_wall_force_N": 0.004,
-            "steps_to_80pct": "",
-            "wall_clock_s": 1.0,
-            "curve": "[[0, 0.5], [10, 0.5]]",
-        }
-        for s in range(2)
-    ]
+    return [_row("random", "setup_A", s, success_rate=success, steps_to_80pct="") for s in range(2)]
 
 
 def _write_csv(path, rows) -> None:

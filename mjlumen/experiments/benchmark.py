@@ -340,6 +340,7 @@ def summarise(rows: list[dict]) -> list[dict]:
 
 READING_START = "<!-- reading: written by hand for benchmark.csv sha256 {digest} -->"
 READING_END = "<!-- /reading -->"
+_READING_PREFIX = READING_START.partition("{digest}")[0]
 
 
 def _kept_reading(report: Path, digest: str) -> list[str]:
@@ -351,7 +352,7 @@ def _kept_reading(report: Path, digest: str) -> list[str]:
     if not report.exists():
         return []
     lines = report.read_text().splitlines()
-    starts = [i for i, line in enumerate(lines) if line.startswith("<!-- reading: ")]
+    starts = [i for i, line in enumerate(lines) if line.startswith(_READING_PREFIX)]
     ends = [i for i, line in enumerate(lines) if line == READING_END]
     if not starts or not ends or ends[-1] < starts[0]:
         return []
