@@ -9,12 +9,17 @@ import os
 # Headless rendering by default; MuJoCo reads MUJOCO_GL when it is first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import gymnasium
+from mjlumen import _gl
 
-from mjlumen.env import LumenEnv
-from mjlumen.lumen import SETUPS, Lumen, LumenParams
-from mjlumen.model import build_model
-from mjlumen.robot import RobotParams
+# Before MuJoCo loads the backend: a missing libOSMesa would otherwise surface as PyOpenGL's AttributeError.
+_gl.check_backend()
+
+import gymnasium  # noqa: E402 (after the backend check)
+
+from mjlumen.env import LumenEnv  # noqa: E402 (after the backend check)
+from mjlumen.lumen import SETUPS, Lumen, LumenParams  # noqa: E402 (after the backend check)
+from mjlumen.model import build_model  # noqa: E402 (after the backend check)
+from mjlumen.robot import RobotParams  # noqa: E402 (after the backend check)
 
 __version__ = "0.1.0"
 
