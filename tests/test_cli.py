@@ -42,3 +42,72 @@ def test_osmesa_without_libosmesa_is_a_clear_error():
     last = result.stderr.strip().splitlines()[-1]
     assert last.startswith("mjlumen._gl.GLBackendError: MUJOCO_GL='osmesa' needs libOSMesa"), result.stderr
     assert "AttributeError" not in result.stderr
+
+
+# -- refused before any work -----------------------------------------------------------------------------
+def _refused(main, argv: list[str], capsys, *needles: str) -> str:
+    """``main(argv)`` exits 2 in argparse's way (no traceback), its message holding every needle."""
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and all(n in err for n in needles), err
+    return err
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Any training or rollout started is a failure: the checks must come first."""
+    from mjlumen.experiments import deep, render, tabular
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("work started before the arguments were checked")
+
+    for module, name in ((deep, "train"), (tabular, "train"), (tabular, "evaluate"), (render, "record_rollout")):
+        monkeypatch.setattr(module, name, forbidden)
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        (["--timesteps", "0"], ("--timesteps", "0 is out of range", "[1, 1000000000]")),
+        (["--timesteps", "-5"], ("--timesteps", "-5 is out of range")),
+        (["--seed", "-1"], ("--seed", "-1 is out of range", "[0, 1000000000]")),
+        (["--eval-episodes", "0"], ("--eval-episodes", "[1, 1000]")),
+        (["--eval-freq", "0"], ("--eval-freq", ">= 1")),
+        (["--hyperparams", "missing.yml"], ("missing.yml: no such file",)),
+    ],
+)
+@pytest.mark.parametrize("algo", ["dqn", "ppo"])
+def test_deep_arguments_are_refused_before_training(algo, argv, needles, tmp_path, capsys, no_work):
+    from mjlumen.experiments import deep
+
+    main = {"dqn": deep.main_dqn, "ppo": deep.main_ppo}[algo]
+    _refused(main, ["--out", str(tmp_path / "run"), *argv], capsys, *needles)
+    assert not (tmp_path / "run").exists()
+
+
+def test_deep_output_and_hyperparameter_files_are_checked_first(tmp_path, capsys, no_work, monkeypatch):
+    pytest.importorskip("yaml")
+    from mjlumen.experiments import deep
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    _refused(deep.main_dqn, ["--out", str(blocker / "run")], capsys, "--out=", "is a file")
+    bad = tmp_path / "bad.yml"
+    bad.write_text("default: [unclosed\n")
+    _refused(deep.main_dqn, ["--out", str(tmp_path / "r"), "--hyperparams", str(bad)], capsys, "not valid YAML")
+    bad.write_text("default:\n  total_timesteps: 0\n")
+    _refused(deep.main_ppo, ["--out", str(tmp_path / "r"), "--hyperparams", str(bad)], capsys, "total_timesteps in")
+    monkeypatch.setattr(deep, "find_spec", lambda name: None if name == "torch" else object())
+    _refused(deep.main_dqn, ["--out", str(tmp_path / "r")], capsys, "train extra", "torch", "mjlumen[train]")
+    assert not (tmp_path / "r").exists()
+
+
+def test_deep_train_refuses_zero_timesteps_instead_of_the_files_budget(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from mjlumen.experiments import deep
+
+    with pytest.raises(ValueError, match=r"timesteps=0: must be an integer >= 1"):
+        deep.train("dqn", "mjlumen/Bifurcation-A-v0", 0, tmp_path / "run", timesteps=0, progress=False)
+    assert not (tmp_path / "run").exists()

@@ -50,6 +50,7 @@ def test_tiny_training_writes_model_config_logs_and_reloads(algo, tmp_path):
     assert list((out / "tb").rglob("events.out.tfevents.*")), "TensorBoard logs"
     config = json.loads((out / "config.json").read_text())
     assert config["algo"] == algo and config["command"] == "test"
+    assert config["hyperparams_file"] == f"mjlumen/experiments/hyperparams/{algo}.yml (packaged)"
     cls = {"dqn": sb3.DQN, "ppo": sb3.PPO}[algo]
     model = cls.load(out / "model.zip")
     again = cls.load(out / "model.zip")

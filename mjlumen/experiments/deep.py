@@ -1,14 +1,15 @@
-"""Stable-Baselines3 DQN and PPO on the mjlumen envs (``python -m train.dqn``, ``python -m train.ppo``).
+"""Stable-Baselines3 DQN and PPO on the mjlumen envs (``mjlumen dqn|ppo``, ``python -m train.dqn|ppo``).
 
     python -m train.dqn --env mjlumen/Bifurcation-A-v0 --seed 0 --out runs/dqn_A [--timesteps N]
-    python -m train.ppo --env mjlumen/Bifurcation-v0 --seed 0 --out runs/ppo_random
+    mjlumen ppo --env mjlumen/Bifurcation-v0 --seed 0 --out runs/ppo_random [--hyperparams my_ppo.yml]
 
-Hyperparameters come from ``train/hyperparams/<algo>.yml`` (a ``default`` block, overridden per env id,
-rl-baselines3-zoo style). Training envs are wrapped in ``Monitor`` reading ``info["is_success"]`` and
-vectorised (``n_envs``, a ``DummyVecEnv``: one process, as the env steps in a few hundred µs and a
-subprocess pipe would cost more than it saves); an ``EvalCallback`` evaluates on a separate env with seeds
-disjoint from training; TensorBoard logs go to ``<out>/tb``. Writes ``model.zip``, ``best_model.zip``,
-``evaluations.npz``, ``config.json`` (the hyperparameters and the command line) to ``--out``.
+Hyperparameters come from ``<algo>.yml``, package data in ``mjlumen/experiments/hyperparams/`` (a
+``default`` block, overridden per env id, rl-baselines3-zoo style), or from the file ``--hyperparams``
+names. Training envs are wrapped in ``Monitor`` reading ``info["is_success"]`` and vectorised
+(``n_envs``, a ``DummyVecEnv``: one process, as the env steps in a few hundred µs and a subprocess pipe
+would cost more than it saves); an ``EvalCallback`` evaluates on a separate env with seeds disjoint from
+training; TensorBoard logs go to ``<out>/tb``. Writes ``model.zip``, ``best_model.zip``,
+``evaluations.npz``, ``config.json`` (the hyperparameters, their file and the command line) to ``--out``.
 
 Needs the ``train`` extra (stable-baselines3, torch, tensorboard, pyyaml); on the reference machine install
 ``torch==2.13.0`` (a CPU build on local disk) first: ``make train-deps``.
@@ -22,28 +23,45 @@ import json
 import shlex
 import sys
 import time
+from importlib import resources
+from importlib.util import find_spec
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 
 import mjlumen
+from mjlumen.experiments.arguments import check_output_dir, int_in
 
-HYPERPARAMS = Path(__file__).resolve().parents[2] / "train" / "hyperparams"
+HYPERPARAMS = resources.files("mjlumen.experiments") / "hyperparams"
+"""The packaged hyperparameter files ``dqn.yml`` and ``ppo.yml`` (inside the installed package, also from a wheel)."""
+ALGOS = ("dqn", "ppo")
 EVAL_SEED = 1_500_000_000
 """Seed of the evaluation env of EvalCallback (training envs use seed, seed + 1, ...)."""
+MAX_SEED = 1_000_000_000
+"""Largest ``--seed``: training seeds (seed + env index) stay below EVAL_SEED, the eval seed below 2**32."""
+
+
+def hyperparams_source(algo: str, path: Path | None = None) -> str:
+    """Where the hyperparameters come from, as recorded in config.json: the file, or the packaged resource."""
+    return str(Path(path).resolve()) if path is not None else f"mjlumen/experiments/hyperparams/{algo}.yml (packaged)"
 
 
 def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
-    """The ``default`` block of ``<algo>.yml`` updated by the env id's block."""
+    """The ``default`` block of ``<algo>.yml`` (packaged, or ``path``) updated by the env id's block."""
     import yaml
 
-    path = path or HYPERPARAMS / f"{algo}.yml"
-    if not path.exists():
-        raise FileNotFoundError(f"hyperparameters {path}: no such file")
-    table = yaml.safe_load(path.read_text()) or {}
-    if "default" not in table:
-        raise ValueError(f"hyperparameters {path}: needs a 'default' block")
+    if algo not in ALGOS:
+        raise ValueError(f"algo={algo!r}: must be one of {ALGOS}")
+    source = HYPERPARAMS / f"{algo}.yml" if path is None else Path(path)
+    if not source.is_file():
+        raise FileNotFoundError(f"hyperparameters {source}: no such file")
+    try:
+        table = yaml.safe_load(source.read_text()) or {}
+    except yaml.YAMLError as error:
+        raise ValueError(f"hyperparameters {source}: not valid YAML ({error})") from None
+    if not isinstance(table, dict) or not isinstance(table.get("default"), dict):
+        raise ValueError(f"hyperparameters {source}: needs a 'default' block (a mapping)")
     params = dict(table["default"])
     params.update(table.get(env_id) or {})
     return params
@@ -84,15 +102,23 @@ def train(
     eval_freq: int = 5000,
     eval_episodes: int = 20,
     command: str | None = None,
+    hyperparams: Path | None = None,
 ) -> dict[str, Any]:
-    """Train, evaluate along the way, and write the model, the best model and the config to ``out``."""
+    """Train, evaluate along the way, and write the model, the best model and the config to ``out``.
+
+    ``timesteps`` None trains for the hyperparameters' ``total_timesteps``; ``hyperparams`` None reads the
+    packaged ``<algo>.yml``.
+    """
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.monitor import Monitor
 
     if env_id not in mjlumen.ENV_IDS:
         raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ENV_IDS}")
-    params = load_hyperparams(algo, env_id)
-    total = int(timesteps or params["total_timesteps"])
+    params = load_hyperparams(algo, env_id, hyperparams)
+    total = _total_timesteps(params, timesteps, hyperparams_source(algo, hyperparams))
+    for name, value in (("eval_freq", eval_freq), ("eval_episodes", eval_episodes)):
+        if not (isinstance(value, int) and value >= 1):
+            raise ValueError(f"{name}={value!r}: must be an integer >= 1")
     out.mkdir(parents=True, exist_ok=True)
     model = make_model(algo, env_id, seed, params, out)
     eval_env = Monitor(gym.make(env_id), info_keywords=("is_success",))
@@ -115,6 +141,7 @@ def train(
                 "seed": seed,
                 "total_timesteps": total,
                 "hyperparams": params,
+                "hyperparams_file": hyperparams_source(algo, hyperparams),
                 "command": command or shlex.join(sys.argv),
                 "mjlumen_version": mjlumen.__version__,
             },
@@ -136,19 +163,52 @@ def train(
     }
 
 
-def main(algo: str, argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog=f"python -m train.{algo}", description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="mjlumen/Bifurcation-A-v0")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--timesteps", type=int, help="override total_timesteps of the hyperparameters")
-    parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evaluations")
-    parser.add_argument("--eval-episodes", type=int, default=20)
+def _total_timesteps(params: dict[str, Any], timesteps: int | None, source: str) -> int:
+    """``timesteps``, or the hyperparameters' ``total_timesteps`` when None; either must be an integer >= 1."""
+    if timesteps is not None:  # not `timesteps or ...`: 0 must be refused, not replaced by the file's budget
+        name, value = "timesteps", timesteps
+    else:
+        name, value = f"total_timesteps in {source}", params.get("total_timesteps")
+    if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+        raise ValueError(f"{name}={value!r}: must be an integer >= 1")
+    return value
+
+
+def _missing_train_extra() -> list[str]:
+    """The ``train`` extra's modules that are not installed (looked up without importing torch)."""
+    return [name for name in ("stable_baselines3", "torch", "tensorboard", "yaml") if find_spec(name) is None]
+
+
+def main(algo: str, argv: list[str] | None = None, prog: str | None = None) -> int:
+    """``python -m train.dqn`` / ``mjlumen dqn`` (and ppo): every argument is checked before training starts."""
+    prog = prog or f"python -m train.{algo}"
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="mjlumen/Bifurcation-A-v0", help="registered env id")
+    parser.add_argument("--seed", type=int_in(0, MAX_SEED), default=0)
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument(
+        "--timesteps",
+        type=int_in(1, 10**9),
+        help="env steps to train (default: total_timesteps of the hyperparameters)",
+    )
+    parser.add_argument(
+        "--hyperparams", type=Path, metavar="YML", help=f"hyperparameter file (default: packaged {algo}.yml)"
+    )
+    parser.add_argument("--eval-freq", type=int_in(1), default=5000, help="env steps between evaluations")
+    parser.add_argument("--eval-episodes", type=int_in(1, 1000), default=20, help="episodes per evaluation")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     if args.env not in mjlumen.ENV_IDS:
         parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
-    command = shlex.join(["python", "-m", f"train.{algo}", *(sys.argv[1:] if argv is None else argv)])
+    if missing := _missing_train_extra():
+        parser.error(f"needs the train extra, missing {', '.join(missing)}: pip install 'mjlumen[train]'")
+    try:
+        params = load_hyperparams(algo, args.env, args.hyperparams)
+        _total_timesteps(params, args.timesteps, hyperparams_source(algo, args.hyperparams))
+        check_output_dir(args.out, "--out")
+    except (OSError, ValueError) as error:
+        parser.error(str(error))
+    command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     summary = train(
         algo,
         args.env,
@@ -159,6 +219,15 @@ def main(algo: str, argv: list[str] | None = None) -> int:
         args.eval_freq,
         args.eval_episodes,
         command,
+        args.hyperparams,
     )
     print(json.dumps(summary, indent=2))
     return 0
+
+
+def main_dqn(argv: list[str] | None = None, prog: str = "python -m train.dqn") -> int:
+    return main("dqn", argv, prog)
+
+
+def main_ppo(argv: list[str] | None = None, prog: str = "python -m train.ppo") -> int:
+    return main("ppo", argv, prog)
