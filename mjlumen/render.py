@@ -66,6 +66,7 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: int) -> Path:
     path = Path(path)
     if not frames:
         raise ValueError("no frames to write")
+    _check_fps(fps)
     _check_writable(path)
     _ffmpeg()
     mediapy.write_video(path, np.stack(frames), fps=fps)
@@ -95,7 +96,8 @@ def record_rollout(
         ``path``, ``frames`` (count), ``first_episode_frames`` (for a snapshot strip), per-episode
         ``success`` and ``steps``.
     """
-    fps = fps or int(env.metadata.get("render_fps", 10))
+    fps = int(env.metadata.get("render_fps", 10)) if fps is None else fps  # not `fps or`: 0 is refused
+    _check_fps(fps)
     frames, successes, steps, first = [], [], [], []
     for episode in range(episodes):
         result = rollout_frames(env, policy, seed=seed if episode == 0 else None)
@@ -162,6 +164,11 @@ def snapshot_strip(
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def _check_fps(fps: int) -> None:
+    if not (isinstance(fps, int) and not isinstance(fps, bool) and fps >= 1):
+        raise ValueError(f"fps={fps!r}: must be an integer >= 1")
 
 
 def _check_writable(path: Path) -> None:

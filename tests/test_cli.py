@@ -3,6 +3,7 @@ allowed), help naming the command that was typed, the rendering backend checked 
 
 from __future__ import annotations
 
+import inspect
 import os
 import subprocess
 import sys
@@ -111,3 +112,81 @@ def test_deep_train_refuses_zero_timesteps_instead_of_the_files_budget(tmp_path)
     with pytest.raises(ValueError, match=r"timesteps=0: must be an integer >= 1"):
         deep.train("dqn", "mjlumen/Bifurcation-A-v0", 0, tmp_path / "run", timesteps=0, progress=False)
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        (["--episodes", "0"], ("--episodes", "[1, 100000]")),
+        (["--seed", "-1"], ("--seed", "[0, 18999]")),
+        (["--seed", "19000"], ("--seed", "[0, 18999]")),
+        (["--eval-episodes", "-3"], ("--eval-episodes", "[0, 1000]")),
+        (["--eval-epsilon", "1.5"], ("--eval-epsilon", "[0, 1]")),
+        (["--alpha", "0"], ("alpha=0.0: must be in (0, 1]",)),
+        (["--decay-episodes", "0"], ("--decay-episodes", ">= 1")),
+        (["--epsilon-start", "0.1", "--epsilon-end", "0.5"], ("epsilon_end=0.5",)),
+    ],
+)
+def test_tabular_counts_are_refused_before_training(argv, needles, tmp_path, capsys, no_work):
+    from mjlumen.experiments import tabular
+
+    _refused(tabular.main, ["--out", str(tmp_path / "run"), *argv], capsys, *needles)
+    assert not (tmp_path / "run").exists()
+
+
+def test_tabular_out_under_a_file_is_refused_before_training(tmp_path, capsys, no_work):
+    """It used to train, then crash with a raw NotADirectoryError and save nothing."""
+    from mjlumen.experiments import tabular
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    _refused(tabular.main, ["--out", str(blocker / "run")], capsys, f"--out={blocker / 'run'}", "is a file")
+    _refused(tabular.main, ["--out", str(blocker)], capsys, "exists and is not a folder")
+    # Evaluating a saved table checks its --out before evaluating too.
+    qtable = tmp_path / "qtable.npz"
+    qtable.write_bytes(b"")
+    _refused(tabular.main, ["--evaluate", str(qtable), "--out", str(blocker / "e")], capsys, "is a file")
+
+
+# -- help and the recorded command name the command that was typed ---------------------------------------
+@pytest.mark.parametrize("name", ["tabular", "dqn", "ppo", "render", "paper", "bench"])
+def test_subcommand_help_names_itself(name, capsys):
+    from mjlumen import cli
+
+    takes_prog = "prog" in inspect.signature(cli.command_main(name)).parameters
+    if not takes_prog:
+        pytest.xfail(f"{cli.COMMANDS[name][0]} does not take prog= yet (owned by the benchmark/paper work)")
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main([name, "--help"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.startswith(f"usage: mjlumen {name} ")
+
+
+@pytest.mark.parametrize("name", ["tabular", "dqn", "ppo", "paper", "benchmark"])
+def test_entry_script_help_names_itself(name):
+    result = _run(["-m", f"train.{name}", "--help"])
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith(f"usage: python -m train.{name} ")
+
+
+def test_top_level_command_errors(capsys):
+    from mjlumen import cli
+
+    assert cli.main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in cli.COMMANDS)
+    assert cli.main(["nope"]) == 2
+    assert "mjlumen: error: unknown command 'nope'" in capsys.readouterr().err
+    assert cli.main([]) == 2
+    assert "a command is required" in capsys.readouterr().err
+
+
+def test_mjlumen_tabular_records_the_command_it_was_run_as(tmp_path):
+    import json
+
+    from mjlumen import cli
+
+    out = tmp_path / "run"
+    argv = ["--episodes", "2", "--eval-episodes", "0", "--out", str(out), "--no-progress"]
+    assert cli.main(["tabular", *argv]) == 0
+    assert json.loads((out / "config.json").read_text())["command"].startswith("mjlumen tabular --episodes 2")

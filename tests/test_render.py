@@ -135,19 +135,34 @@ def test_record_rollout_requires_rgb_array(tmp_path):
 
 
 def test_render_cli_errors(tmp_path, capsys):
+    """Every argument is refused before the env is built: exit 2, the option and what is allowed."""
     out = str(tmp_path / "r.mp4")
-    assert render_cli.main(["--policy", str(tmp_path / "missing.npz"), "--out", out]) == 2
-    assert "no such file" in capsys.readouterr().err
-    assert render_cli.main(["--policy", "greedy", "--out", out]) == 2
-    assert "--policy" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        render_cli.main(["--env", "mjlumen/Nope-v0", "--out", out])
-    with pytest.raises(SystemExit):
-        render_cli.main(["--out", str(tmp_path / "r.avi")])
     blocker = tmp_path / "a_file"
     blocker.write_text("not a folder")
-    assert render_cli.main(["--out", str(blocker / "r.mp4"), "--size", "64"]) == 2  # even root cannot
-    assert "cannot write" in capsys.readouterr().err
+    for argv, needle in (
+        (["--policy", str(tmp_path / "missing.npz"), "--out", out], "no such file"),
+        (["--policy", "greedy", "--out", out], "--policy='greedy'"),
+        (["--env", "mjlumen/Nope-v0", "--out", out], "--env="),
+        (["--out", str(tmp_path / "r.avi")], "must end in .mp4"),
+        (["--out", str(blocker / "r.mp4")], "exists and is not a folder"),  # even root cannot
+        (["--out", out, "--snapshots", str(blocker / "s.png")], "--snapshots (its folder)"),
+        (["--out", out, "--snapshots", str(tmp_path / "s.txt")], "must end in .png"),
+        (["--out", out, "--seed", "-1"], "argument --seed: -1 is out of range (allowed: >= 0)"),
+        (["--out", out, "--fps", "0"], "argument --fps: 0 is out of range (allowed: [1, 240])"),
+        (["--out", out, "--episodes", "0"], "argument --episodes: 0 is out of range (allowed: [1, 1000])"),
+        (["--out", out, "--size", "8"], "argument --size: 8 is out of range (allowed: [16, 1280])"),
+    ):
+        with pytest.raises(SystemExit) as exit_info:
+            render_cli.main(argv)
+        err = capsys.readouterr().err
+        assert exit_info.value.code == 2 and needle in err and "Traceback" not in err, (argv, err)
+    assert not (tmp_path / "r.mp4").exists()
+
+
+def test_fps_zero_is_refused_not_replaced(tmp_path):
+    env = _env(32)
+    with pytest.raises(ValueError, match=r"fps=0: must be an integer >= 1"):
+        record_rollout(env, Heuristic(env), tmp_path / "x.mp4", fps=0)
 
 
 def test_render_cli_with_a_q_table_that_does_not_fit(tmp_path, capsys):

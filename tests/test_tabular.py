@@ -250,8 +250,9 @@ def test_train_tabular_script_writes_every_output(tmp_path):
     assert tabular.main(["--env", "mjlumen/Bifurcation-B-v0", *args]) == 0
     assert json.loads((evaluation / "eval.json").read_text())["greedy"]["episodes"] == 2
     assert tabular.main(["--env", "mjlumen/Bifurcation-C-v0", *args]) == 2
-    assert tabular.main(["--env", "mjlumen/Nope-v0", *args]) == 2
-    assert tabular.main(["--env", "mjlumen/Bifurcation-B-v0", *args[:1], "-1", *args[2:]]) == 2
+    for bad in (["--env", "mjlumen/Nope-v0", *args], ["--env", "mjlumen/Bifurcation-B-v0", *args[:1], "-1", *args[2:]]):
+        with pytest.raises(SystemExit, match="2"):
+            tabular.main(bad)
 
 
 def test_train_paper_script_writes_every_output(tmp_path):

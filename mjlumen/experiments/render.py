@@ -17,39 +17,61 @@ import gymnasium as gym
 
 import mjlumen
 from mjlumen.agents.tabular import QLearningAgent
+from mjlumen.experiments.arguments import check_output_file, int_in
 from mjlumen.policies import Heuristic, RandomPolicy
 from mjlumen.render import record_rollout, snapshot_strip
+
+POLICIES = ("heuristic", "random")
+MAX_FPS = 240
+
+
+def check_policy(spec: str) -> None:
+    """Refuse a ``--policy`` that is neither a built-in nor an existing .npz, before any env is built."""
+    if spec in POLICIES:
+        return
+    path = Path(spec)
+    if path.suffix != ".npz":
+        raise ValueError(f"--policy={spec!r}: must be 'heuristic', 'random' or a Q-table file (.npz)")
+    if not path.is_file():
+        raise ValueError(f"--policy={spec}: no such file")
 
 
 def make_policy(spec: str, env: gym.Env, seed: int):
     """``heuristic``, ``random`` or a Q-table path → a callable from observation to action."""
+    check_policy(spec)
     if spec == "heuristic":
         return Heuristic(env)
     if spec == "random":
         return RandomPolicy(env, seed=seed)
-    path = Path(spec)
-    if path.suffix != ".npz":
-        raise ValueError(f"--policy={spec!r}: must be 'heuristic', 'random' or a Q-table file (.npz)")
-    return QLearningAgent.load(path, env=env, seed=seed).policy(epsilon=0.0)
+    return QLearningAgent.load(Path(spec), env=env, seed=seed).policy(epsilon=0.0)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="mjlumen render", description=__doc__.splitlines()[0])
+def _parser(prog: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     parser.add_argument("--env", default="mjlumen/Bifurcation-A-v0", help="registered env id")
     parser.add_argument("--policy", default="heuristic", help="heuristic | random | path to qtable.npz")
     parser.add_argument("--out", type=Path, required=True, help="the MP4 to write")
     parser.add_argument("--snapshots", type=Path, help="also write a snapshot strip (PNG) of the first episode")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--episodes", type=int, default=1)
-    parser.add_argument("--size", type=int, default=480, help="frame width and height [px]")
-    parser.add_argument("--fps", type=int, default=10)
+    parser.add_argument("--seed", type=int_in(0), default=0, help="reset seed of the first episode (>= 0)")
+    parser.add_argument("--episodes", type=int_in(1, 1000), default=1)
+    parser.add_argument("--size", type=int_in(16, 1280), default=480, help="frame width and height [px]")
+    parser.add_argument("--fps", type=int_in(1, MAX_FPS), default=10, help="frames per second of the MP4")
+    return parser
+
+
+def main(argv: list[str] | None = None, prog: str = "mjlumen render") -> int:
+    """``mjlumen render``: every argument is checked before the env is built."""
+    parser = _parser(prog)
     args = parser.parse_args(argv)
     if args.env not in mjlumen.ENV_IDS:
         parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
-    if args.episodes < 1:
-        parser.error(f"--episodes={args.episodes}: must be >= 1")
-    if args.out.suffix.lower() != ".mp4":
-        parser.error(f"--out={args.out}: must end in .mp4")
+    try:
+        check_policy(args.policy)
+        check_output_file(args.out, "--out", suffixes=(".mp4",))
+        if args.snapshots is not None:
+            check_output_file(args.snapshots, "--snapshots", suffixes=(".png",))
+    except ValueError as error:
+        parser.error(str(error))
     try:
         env = gym.make(args.env, render_mode="rgb_array", width=args.size, height=args.size)
         policy = make_policy(args.policy, env, args.seed)
@@ -58,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
             frames = result["first_episode_frames"]
             snapshot_strip(frames, args.snapshots, k=min(5, len(frames)), title=f"{args.env}, {args.policy}")
     except (FileNotFoundError, ValueError, PermissionError) as error:
-        print(f"mjlumen render: error: {error}", file=sys.stderr)
+        print(f"{prog}: error: {error}", file=sys.stderr)
         return 2
     outcome = ", ".join(
         f"{'success' if s else 'failure'} in {n} steps" for s, n in zip(result["success"], result["steps"], strict=True)

@@ -31,6 +31,7 @@ import numpy as np
 
 import mjlumen
 from mjlumen.agents.tabular import Discretiser, QLearningAgent, QLearningConfig
+from mjlumen.experiments.arguments import check_output_dir, float_in, int_in
 
 EVAL_SEED_OFFSET = 2_000_000_000
 """Evaluation episode k of run seed s resets with EVAL_SEED_OFFSET + 1000·s + k (k < 1000); training
@@ -285,16 +286,6 @@ def plot_learning_curve(rows: list[dict], window: int, path: Path, title: str) -
 
 def _evaluate_saved(args: argparse.Namespace) -> int:
     """Evaluate a saved table on ``--env``: greedy and epsilon-greedy; writes eval.json to ``--out`` if given."""
-    if args.env not in mjlumen.ENV_IDS:
-        print(f"error: --env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}", file=sys.stderr)
-        return 2
-    if not (0 <= args.eval_episodes <= 1000 and 0.0 <= args.eval_epsilon <= 1.0):
-        print(
-            f"error: --eval-episodes={args.eval_episodes} must be in [0, 1000] and --eval-epsilon="
-            f"{args.eval_epsilon} in [0, 1]",
-            file=sys.stderr,
-        )
-        return 2
     try:
         kwargs = QLearningAgent.read_metadata(args.evaluate).get("env_kwargs") or {}
         env = gym.make(args.env, **kwargs)
@@ -311,31 +302,40 @@ def _evaluate_saved(args: argparse.Namespace) -> int:
     }
     print(json.dumps(report, indent=2))
     if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "eval.json").write_text(json.dumps(report, indent=2) + "\n")
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m train.tabular", description=__doc__.splitlines()[0])
+def _parser(prog: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     defaults, agent_defaults = TabularConfig(), QLearningConfig()
     parser.add_argument("--env", default=defaults.env_id, help="registered env id")
-    parser.add_argument("--episodes", type=int, default=defaults.episodes)
-    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--episodes", type=int_in(1, 100_000), default=defaults.episodes)
+    parser.add_argument("--seed", type=int_in(0, 18_999), default=defaults.seed, help="< 19000: see EVAL_SEED_OFFSET")
     parser.add_argument("--out", type=Path, help="output folder (required to train)")
     parser.add_argument("--evaluate", type=Path, metavar="QTABLE", help="evaluate a saved table instead of training")
-    parser.add_argument("--alpha", type=float, default=agent_defaults.alpha)
-    parser.add_argument("--gamma", type=float, default=agent_defaults.gamma)
-    parser.add_argument("--epsilon-start", type=float, default=agent_defaults.epsilon_start)
-    parser.add_argument("--epsilon-end", type=float, default=agent_defaults.epsilon_end)
-    parser.add_argument("--decay-episodes", type=int, default=agent_defaults.decay_episodes)
-    parser.add_argument("--eval-episodes", type=int, default=defaults.eval_episodes)
-    parser.add_argument("--eval-epsilon", type=float, default=defaults.eval_epsilon)
+    parser.add_argument("--alpha", type=float_in(0, 1), default=agent_defaults.alpha, help="in (0, 1]")
+    parser.add_argument("--gamma", type=float_in(0, 1), default=agent_defaults.gamma)
+    parser.add_argument("--epsilon-start", type=float_in(0, 1), default=agent_defaults.epsilon_start)
+    parser.add_argument("--epsilon-end", type=float_in(0, 1), default=agent_defaults.epsilon_end, help="in (0, 1]")
+    parser.add_argument(
+        "--decay-episodes", type=int_in(1), default=agent_defaults.decay_episodes, help="default: 80%% of --episodes"
+    )
+    parser.add_argument(
+        "--eval-episodes", type=int_in(0, 1000), default=defaults.eval_episodes, help="0: no evaluation"
+    )
+    parser.add_argument("--eval-epsilon", type=float_in(0, 1), default=defaults.eval_epsilon)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def main(argv: list[str] | None = None, prog: str = "python -m train.tabular") -> int:
+    """``python -m train.tabular`` / ``mjlumen tabular``: every argument is checked before training starts."""
+    parser = _parser(prog)
     args = parser.parse_args(argv)
-    if args.evaluate is not None:
-        return _evaluate_saved(args)
-    if args.out is None:
+    if args.env not in mjlumen.ENV_IDS:
+        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
+    if args.evaluate is None and args.out is None:
         parser.error("--out is required to train (or pass --evaluate QTABLE)")
     try:
         config = TabularConfig(
@@ -352,9 +352,13 @@ def main(argv: list[str] | None = None) -> int:
             eval_episodes=args.eval_episodes,
             eval_epsilon=args.eval_epsilon,
         )
+        if args.out is not None:
+            check_output_dir(args.out, "--out")
     except ValueError as error:
         parser.error(str(error))
-    command = shlex.join(["python", "-m", "train.tabular", *(sys.argv[1:] if argv is None else argv)])
+    if args.evaluate is not None:
+        return _evaluate_saved(args)
+    command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     summary = train(config, args.out, progress=not args.no_progress, command=command)
     greedy, explore = summary["greedy"], summary["epsilon_greedy"]
     print(
