@@ -190,3 +190,26 @@ def test_mjlumen_tabular_records_the_command_it_was_run_as(tmp_path):
     argv = ["--episodes", "2", "--eval-episodes", "0", "--out", str(out), "--no-progress"]
     assert cli.main(["tabular", *argv]) == 0
     assert json.loads((out / "config.json").read_text())["command"].startswith("mjlumen tabular --episodes 2")
+
+
+def test_tabular_evaluate_needs_an_existing_file(tmp_path, capsys, no_work):
+    from mjlumen.experiments import tabular
+
+    _refused(tabular.main, ["--evaluate", str(tmp_path)], capsys, f"--evaluate={tmp_path}: no such file")
+    _refused(tabular.main, ["--evaluate", str(tmp_path / "q.npz")], capsys, "no such file")
+
+
+@pytest.mark.skipif(bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")), reason="a display")
+def test_render_without_an_opengl_context_is_one_line_before_the_rollout(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    result = subprocess.run(
+        [sys.executable, "-m", "mjlumen.cli", "render", "--out", str(tmp_path / "r.mp4"), "--size", "32"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**env, "MUJOCO_GL": "glfw"},
+        timeout=120,
+    )
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert "mjlumen render: error: cannot create a headless OpenGL context (MUJOCO_GL='glfw')" in result.stderr
+    assert not (tmp_path / "r.mp4").exists()

@@ -46,6 +46,16 @@ def make_policy(spec: str, env: gym.Env, seed: int):
     return QLearningAgent.load(Path(spec), env=env, seed=seed).policy(epsilon=0.0)
 
 
+def _probe_rendering(env: gym.Env, seed: int) -> None:
+    """Draw one frame before the rollout: no OpenGL context (e.g. MUJOCO_GL=glfw without a display) is then a
+    one-line error up front, not a traceback (the rollout resets with the same seed, so nothing changes)."""
+    env.reset(seed=seed)
+    try:
+        env.render()
+    except RuntimeError as error:
+        raise ValueError(str(error)) from None
+
+
 def _parser(prog: str) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     parser.add_argument("--env", default="mjlumen/Bifurcation-A-v0", help="registered env id")
@@ -74,6 +84,7 @@ def main(argv: list[str] | None = None, prog: str = "mjlumen render") -> int:
         parser.error(str(error))
     try:
         env = gym.make(args.env, render_mode="rgb_array", width=args.size, height=args.size)
+        _probe_rendering(env, args.seed)
         policy = make_policy(args.policy, env, args.seed)
         result = record_rollout(env, policy, args.out, fps=args.fps, seed=args.seed, episodes=args.episodes)
         if args.snapshots is not None:

@@ -352,6 +352,8 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.tabular") -
             eval_episodes=args.eval_episodes,
             eval_epsilon=args.eval_epsilon,
         )
+        if args.evaluate is not None and not args.evaluate.is_file():
+            raise ValueError(f"--evaluate={args.evaluate}: no such file")
         if args.out is not None:
             check_output_dir(args.out, "--out")
     except ValueError as error:
