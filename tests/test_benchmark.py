@@ -38,7 +38,7 @@ def test_quick_benchmark_writes_every_output(tmp_path):
     assert {(r["agent"], r["task"]) for r in rows} == {
         (a, t) for a in benchmark.AGENTS for t in ("setup_A", "generalisation")
     }
-    assert all(0.0 <= r["success_rate"] <= 1.0 and r["budget_steps"] == "300" for r in rows)
+    assert all(0.0 <= r["success_rate"] <= 1.0 and r["budget_steps"] == 300 for r in rows)
     heuristic = [r for r in rows if r["agent"] == "heuristic"]
     assert all(r["success_rate"] == 1.0 for r in heuristic)
     text = (tmp_path / "benchmark.md").read_text()

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 
@@ -86,3 +86,20 @@ def check_output_file(path: Path, option: str, suffixes: tuple[str, ...] = ()) -
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"{option}={path}: the file exists and is not writable")
     return path
+
+
+def choice_list(allowed: Sequence[str]) -> Callable[[str], tuple[str, ...]]:
+    """An argparse ``type``: comma-separated names from ``allowed``, repeats dropped (first kept, in order)."""
+
+    def parse(text: str) -> tuple[str, ...]:
+        names = [name.strip() for name in text.split(",")]
+        unknown = [name for name in names if name not in allowed]
+        if unknown:
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: {', '.join(repr(n) for n in unknown)} not allowed (allowed: comma-separated names "
+                f"from {','.join(allowed)})"
+            )
+        return tuple(dict.fromkeys(names))
+
+    parse.__name__ = "list"
+    return parse

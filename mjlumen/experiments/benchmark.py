@@ -20,13 +20,14 @@ from __future__ import annotations
 import argparse
 import csv
 import hashlib
+import io
 import json
 import math
 import os
 import shlex
 import sys
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from pathlib import Path
@@ -34,6 +35,9 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from mjlumen.experiments.arguments import check_output_dir, choice_list, int_in
+from mjlumen.experiments.backend import INTERRUPTED, WorkerPool, as_finished
+from mjlumen.experiments.store import ResultsError, append_line, locked_folder, repair_torn_tail, warn
 from mjlumen.lumen import LumenParams
 
 AGENTS = ("tabular", "dqn", "ppo", "heuristic", "random")
@@ -42,6 +46,13 @@ HELDOUT_SEED = 50_000_000
 """Held-out lumen i of the generalisation task: LumenParams.sample(default_rng(HELDOUT_SEED + i))."""
 EVAL_SEED = 60_000_000
 """Evaluation episode k of every cell resets with EVAL_SEED + k; training resets use the cell's seed."""
+FULL_OUT = Path("results")
+QUICK_OUT = Path("runs/benchmark-quick")
+"""--quick's own default folder: a smoke test never touches the full results."""
+CONFIG_FILE = "benchmark_config.json"
+"""Beside benchmark.csv: the configuration of its rows (all but the seeds), checked before adding rows."""
+MAX_SEEDS = 100
+"""Training resets use seed·100,003 + episode: 100 seeds keep them far below HELDOUT_SEED and EVAL_SEED."""
 FIELDS = (
     "agent",
     "task",
@@ -216,17 +227,168 @@ def _job(args: tuple[str, str, int, BenchmarkConfig]) -> dict:
     return run_cell(*args)
 
 
-def read_rows(path: Path) -> list[dict]:
-    """Rows of an existing benchmark.csv (numbers parsed), or [] if there is none."""
+_FLOAT_FIELDS = ("success_rate", "mean_steps_to_goal", "mean_wall_force_N", "p95_wall_force_N", "wall_clock_s")
+_FIX = "fix or delete that line (the cells of the other lines are kept), or move the file away to start anew"
+
+
+def _parse_row(values: list[str]) -> dict:
+    """One CSV row with its numbers parsed; ValueError saying what is wrong with it."""
+    if len(values) != len(FIELDS):
+        raise ValueError(f"{len(values)} fields, expected {len(FIELDS)}")
+    row: dict = dict(zip(FIELDS, values, strict=True))
+    if row["agent"] not in AGENTS:
+        raise ValueError(f"agent={row['agent']!r} is not one of {AGENTS}")
+    if row["task"] not in TASKS:
+        raise ValueError(f"task={row['task']!r} is not one of {TASKS}")
+    for key in ("seed", "budget_steps"):
+        row[key] = int(row[key])
+    for key in _FLOAT_FIELDS:
+        row[key] = float(row[key])
+    if row["steps_to_80pct"] != "":
+        row["steps_to_80pct"] = int(row["steps_to_80pct"])
+    curve = json.loads(row["curve"])
+    if not (isinstance(curve, list) and curve and all(isinstance(p, list) and len(p) == 2 for p in curve)):
+        raise ValueError(f"curve={row['curve']!r} is not a list of [steps, success] pairs")
+    return row
+
+
+def _cell(row: dict) -> tuple[str, str, int]:
+    return row["agent"], row["task"], row["seed"]
+
+
+def _load(path: Path) -> tuple[list[dict], str | None, list[str]]:
+    """(rows, the torn last line or None, notes on the duplicate rows left out) of a benchmark.csv.
+
+    Raises ResultsError naming the line of anything else that cannot be read: rows are written whole, one
+    at a time, so only the last line can be torn by a kill; a bad line elsewhere is damage to look at.
+    """
     if not path.exists():
-        return []
-    with open(path, newline="") as file:
-        rows = list(csv.DictReader(file))
+        return [], None, []
+    data = path.read_bytes()
+    torn = None
+    if data and not data.endswith(b"\n"):
+        cut = data.rfind(b"\n") + 1
+        torn, data = data[cut:].decode(errors="replace"), data[:cut]
+    try:
+        text = data.decode()
+    except UnicodeDecodeError as error:
+        line = data[: error.start].count(b"\n") + 1
+        raise ResultsError(f"{path}, line {line}: not text ({error.reason}); {_FIX}") from None
+    if not text:
+        return [], torn, []
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows, first_line, duplicates = [], {}, []
+    try:
+        if tuple(header := next(reader)) != FIELDS:
+            raise ResultsError(f"{path}, line 1: the header is {header}, expected {list(FIELDS)}")
+        for values in reader:
+            try:
+                row = _parse_row(values)
+            except (ValueError, KeyError) as error:
+                raise ResultsError(f"{path}, line {reader.line_num}: {error}; {_FIX}") from None
+            if (cell := _cell(row)) in first_line:
+                duplicates.append(f"{cell} on line {reader.line_num} (kept line {first_line[cell]})")
+                continue
+            first_line[cell] = reader.line_num
+            rows.append(row)
+    except csv.Error as error:
+        raise ResultsError(f"{path}, line {reader.line_num}: {error}; {_FIX}") from None
+    return rows, torn, duplicates
+
+
+def _warn_duplicates(path: Path, duplicates: list[str]) -> None:
+    if duplicates:
+        warn(f"{path}: left out {len(duplicates)} duplicate cells (each cell counts once): {'; '.join(duplicates)}")
+
+
+def _unique_cells(rows: list[dict]) -> list[dict]:
+    first: dict[tuple[str, str, int], dict] = {}
     for row in rows:
-        row["seed"] = int(row["seed"])
-        for key in ("success_rate", "mean_steps_to_goal", "mean_wall_force_N", "p95_wall_force_N", "wall_clock_s"):
-            row[key] = float(row[key])
+        first.setdefault(_cell(row), row)
+    if len(first) < len(rows):
+        extra = sorted({_cell(r) for r in rows if first[_cell(r)] is not r})
+        warn(f"left out {len(rows) - len(first)} duplicate rows of cells {extra} (each cell counts once)")
+    return list(first.values())
+
+
+def read_rows(path: Path) -> list[dict]:
+    """Rows of an existing benchmark.csv (numbers parsed), or [] if there is none (or it is empty).
+
+    A torn last row is left out and a duplicate cell keeps its first row, each with a ResultsWarning; any
+    other damage raises ResultsError naming the line.
+    """
+    rows, torn, duplicates = _load(path)
+    if torn is not None:
+        warn(f"{path}: left out an incomplete last row (a run was killed while writing it): {torn[:60]!r}")
+    _warn_duplicates(path, duplicates)
     return rows
+
+
+def open_results(path: Path) -> list[dict]:
+    """Make benchmark.csv ready to append to, before any work; returns its rows.
+
+    Cuts a torn last row (its cell runs again), refuses a damaged line elsewhere (ResultsError), and
+    starts a missing or empty file with the header.
+    """
+    rows, torn, duplicates = _load(path)  # raises before the file is touched
+    if torn is not None:
+        repair_torn_tail(path)
+        warn(
+            f"{path}: dropped an incomplete last row (a run was killed while writing it; that cell runs "
+            f"again): {torn[:60]!r}"
+        )
+    _warn_duplicates(path, duplicates)
+    if not path.exists() or path.stat().st_size == 0:
+        with open(path, "ab") as file:
+            append_line(file, _csv_line(dict(zip(FIELDS, FIELDS, strict=True))))
+    return rows
+
+
+def _csv_line(row: dict) -> str:
+    buffer = io.StringIO(newline="")
+    csv.DictWriter(buffer, fieldnames=FIELDS).writerow(row)
+    return buffer.getvalue()
+
+
+def _comparable_config(config: BenchmarkConfig) -> dict:
+    """What makes two rows comparable: every setting but the number of seeds (more seeds extend a run)."""
+    return {k: v for k, v in asdict(config).items() if k != "seeds"}
+
+
+def _config_differences(csv_path: Path, rows: list[dict], config: BenchmarkConfig) -> list[str]:
+    saved_path = csv_path.with_name(CONFIG_FILE)
+    if saved_path.exists():
+        try:
+            saved = json.loads(saved_path.read_text())
+        except (OSError, ValueError) as error:
+            raise ResultsError(
+                f"{saved_path}: unreadable ({error}); it records the configuration of the rows of "
+                f"{csv_path.name}: restore it, or delete it to compare the rows' budgets instead"
+            ) from None
+        wanted = _comparable_config(config)
+        return [f"{k}={saved.get(k)!r} there, {v!r} here" for k, v in wanted.items() if saved.get(k) != v]
+    # results from before the configuration was saved beside them: their budgets are all the rows record
+    budgets = sorted({(r["task"], r["budget_steps"]) for r in rows})
+    return [f"{t} budget_steps={b} there, {config.budget(t)} here" for t, b in budgets if b != config.budget(t)]
+
+
+def check_config(csv_path: Path, rows: list[dict], config: BenchmarkConfig) -> None:
+    """Refuse to add rows of another configuration to ``csv_path``'s; save the configuration beside it.
+
+    Rows of different budgets in one table would be averaged together (a --quick run over the full
+    results once did exactly that).
+    """
+    if rows and (differences := _config_differences(csv_path, rows, config)):
+        raise ResultsError(
+            f"{csv_path} holds results of another configuration ({'; '.join(differences)}); they cannot be "
+            f"mixed with this run's. Use another --out (--quick writes to {QUICK_OUT} by default), or the "
+            "options that wrote them."
+        )
+    saved_path = csv_path.with_name(CONFIG_FILE)
+    if not rows or not saved_path.exists():
+        partial = saved_path.with_name(f".{saved_path.name}.partial")
+        partial.write_text(json.dumps(_comparable_config(config), indent=2) + "\n")
+        os.replace(partial, saved_path)  # atomic: never a half-written configuration
 
 
 def run_cells(
@@ -238,34 +400,31 @@ def run_cells(
 ) -> list[tuple[tuple[str, str, int], str]]:
     """Submit every cell not yet in ``csv_path``; append each result as soon as it ends.
 
-    A cell that raises does not stop the others: it is left out of the CSV (so that the next run retries
-    it) and returned with its error, for the caller to report.
+    Before anything is submitted, the CSV is checked (:func:`open_results`) and its configuration
+    compared with ``config`` (:func:`check_config`); both raise ResultsError. Each row is written whole
+    and fsynced, so a kill loses at most the row being written. A cell that raises does not stop the
+    others: it is left out of the CSV (so that the next run retries it) and returned with its error.
     """
-    done = {(r["agent"], r["task"], r["seed"]) for r in read_rows(csv_path)}
-    todo = [c for c in cells if c not in done]
-    new_file = not csv_path.exists()
     csv_path.parent.mkdir(parents=True, exist_ok=True)
+    rows = open_results(csv_path)
+    check_config(csv_path, rows, config)
+    done = {_cell(r) for r in rows}
+    todo = [c for c in dict.fromkeys(cells) if c not in done]
     failures: list[tuple[tuple[str, str, int], str]] = []
-    with open(csv_path, "a", newline="") as file:
-        writer = csv.DictWriter(file, fieldnames=FIELDS)
-        if new_file:
-            writer.writeheader()
-            file.flush()
-        futures = {executor.submit(_job, (*cell, config)): cell for cell in todo}
-        iterator = as_completed(futures)
+    with open(csv_path, "ab") as file:
+        iterator = as_finished(executor, _job, [(*cell, config) for cell in todo])
         if progress:
             from tqdm import tqdm
 
-            iterator = tqdm(iterator, total=len(futures), desc="benchmark cells", unit="cell")
-        for future in iterator:
+            iterator = tqdm(iterator, total=len(todo), desc="benchmark cells", unit="cell")
+        for job, future in iterator:
             try:
                 row = future.result()
             except Exception as error:  # reported below, and retried by the next run
-                failures.append((futures[future], f"{type(error).__name__}: {error}"))
-                print(f"cell {futures[future]} failed: {type(error).__name__}: {error}", file=sys.stderr)
+                failures.append((job[:3], f"{type(error).__name__}: {error}"))
+                print(f"cell {job[:3]} failed: {type(error).__name__}: {error}", file=sys.stderr)
                 continue
-            writer.writerow(row)
-            file.flush()
+            append_line(file, _csv_line(row))
     return failures
 
 
@@ -368,7 +527,12 @@ def _kept_reading(report: Path, digest: str) -> list[str]:
 
 
 def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: str) -> None:
-    """benchmark.md (one table per task group, the kept hand-written reading) and the two figures."""
+    """benchmark.md (one table per task group, the kept hand-written reading) and the two figures.
+
+    A cell given more than once counts once (its first row; a ResultsWarning names the others): a
+    duplicate would narrow the intervals as if it were another seed.
+    """
+    rows = _unique_cells(rows)
     summary = summarise(rows)
     csv_path = out / "benchmark.csv"
     digest = hashlib.sha256(csv_path.read_bytes()).hexdigest()[:16] if csv_path.exists() else "none"
@@ -476,36 +640,61 @@ def _plot(rows: list[dict], summary: list[dict], out: Path) -> None:
     plt.close(fig)
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m train.benchmark", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a tiny version of everything (CI smoke test)")
-    parser.add_argument("--seeds", type=int, help="seeds per agent and task (default 5; quick 2)")
-    parser.add_argument("--agents", default=",".join(AGENTS))
-    parser.add_argument("--tasks", default=",".join(TASKS))
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--out", type=Path, default=Path("results"))
+    parser.add_argument(
+        "--seeds", type=int_in(1, MAX_SEEDS), help=f"seeds per agent and task, 1 to {MAX_SEEDS} (default 5; quick 2)"
+    )
+    parser.add_argument("--agents", type=choice_list(AGENTS), default=AGENTS, help=f"from {','.join(AGENTS)}")
+    parser.add_argument("--tasks", type=choice_list(TASKS), default=TASKS, help=f"from {','.join(TASKS)}")
+    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes (>= 1)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help=f"output folder (default {FULL_OUT}; with --quick {QUICK_OUT}, apart from the full results)",
+    )
     parser.add_argument("--no-progress", action="store_true")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Every check (arguments, output folder, its lock, the CSV and its configuration) before any cell runs.
+
+    Ctrl-C stops the workers at once; the finished cells stay in the CSV, and the same command resumes.
+    """
+    parser = _parser()
     args = parser.parse_args(argv)
     config = BenchmarkConfig.quick() if args.quick else BenchmarkConfig()
     if args.seeds is not None:
-        if args.seeds < 1:
-            parser.error(f"--seeds={args.seeds}: must be >= 1")
         config = replace(config, seeds=args.seeds)
-    agents, tasks = args.agents.split(","), args.tasks.split(",")
-    for name, values, allowed in (("--agents", agents, AGENTS), ("--tasks", tasks, TASKS)):
-        if not set(values) <= set(allowed):
-            parser.error(f"{name}={','.join(values)}: must be among {','.join(allowed)}")
-    cells = [(a, t, s) for t in tasks for a in agents for s in range(config.seeds)]
-    csv_path = args.out / "benchmark.csv"
+    out = args.out if args.out is not None else QUICK_OUT if args.quick else FULL_OUT
+    try:
+        check_output_dir(out, "--out")
+    except ValueError as error:
+        parser.error(str(error))
+    cells = [(a, t, s) for t in args.tasks for a in args.agents for s in range(config.seeds)]
+    csv_path = out / "benchmark.csv"
     command = shlex.join(["python", "-m", "train.benchmark", *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        failures = run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
-    rows = read_rows(csv_path)
-    write_report(rows, args.out, config, command)
+    try:
+        with locked_folder(out, "benchmark"), WorkerPool(min(args.workers, len(cells))) as pool:
+            failures = run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
+            rows = _load(csv_path)[0]  # its warnings were given before the run
+            write_report(rows, out, config, command)
+    except ResultsError as error:  # raised before any cell was submitted
+        parser.error(str(error))
+    except KeyboardInterrupt:
+        kept = len({_cell(r) for r in _load(csv_path)[0]} & set(cells)) if csv_path.exists() else 0
+        print(
+            f"\ninterrupted: {kept} of {len(cells)} cells are done and kept in {csv_path}; "
+            f"to resume, run again: {command}",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
     print(
         f"{len(rows)} cells in {csv_path} ({time.perf_counter() - start:.0f} s this run); wrote "
-        f"{args.out / 'benchmark.md'}, benchmark_curves.png, benchmark_safety.png"
+        f"{out / 'benchmark.md'}, benchmark_curves.png, benchmark_safety.png"
     )
     if failures:
         print(f"{len(failures)} cells failed (not in the CSV; run the command again to retry them):", file=sys.stderr)
