@@ -16,6 +16,10 @@ process pool, then is evaluated (greedy and epsilon-greedy, ``eval_episodes`` ea
   runs of each setup.
 
 Per-run folders (Q-table, metrics, learning curve) go to ``--runs-dir`` (default ``runs/paper``).
+
+While the protocol is unfinished, ``--out`` also holds ``paper_progress.jsonl``: every finished run and
+baseline, so that an interrupted protocol (Ctrl-C, a kill) continues where it stopped when the same
+command runs again. It is removed once the outputs above are written.
 """
 
 from __future__ import annotations
@@ -28,7 +32,6 @@ import os
 import shlex
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -36,11 +39,17 @@ import gymnasium as gym
 import numpy as np
 
 from mjlumen.agents.tabular import QLearningConfig
+from mjlumen.experiments.arguments import check_output_dir, int_in
+from mjlumen.experiments.backend import INTERRUPTED, WorkerPool, as_finished
+from mjlumen.experiments.store import ResultsError, append_line, locked_folder, repair_torn_tail, warn
 from mjlumen.experiments.tabular import BASELINE_SEED_OFFSET, TabularConfig, evaluate, rolling_mean, train
 from mjlumen.policies import Heuristic, RandomPolicy
 
 SETUP_NAMES = "ABCD"
 SEED_BASE = 1000
+
+PROGRESS_FILE = "paper_progress.jsonl"
+"""In ``--out`` while a protocol is unfinished: one JSON line per finished run or baseline, for resuming."""
 
 PAPER_SUCCESS = 0.70
 """The paper: "above 70%" success after learning, over 50 experiments in 4 lumen setups."""
@@ -218,27 +227,129 @@ def plot_curves(results: list[dict], window: int, path: Path) -> None:
     plt.close(fig)
 
 
+def _job(job: tuple[str, tuple]) -> dict:
+    kind, args = job
+    return _run(args) if kind == "run" else _baseline(args)
+
+
+def _progress_header(config: PaperConfig) -> dict:
+    """What a finished job's result depends on: everything but the number of runs (more runs extend it)."""
+    protocol = json.loads(json.dumps({k: v for k, v in asdict(config).items() if k != "runs"}))
+    return {"paper_progress": 1, "protocol": protocol}
+
+
+def _open_progress(path: Path, config: PaperConfig) -> tuple[dict[int, dict], dict[tuple[str, str], dict]]:
+    """The runs and baselines an interrupted protocol finished, from ``path`` (created if new).
+
+    Cuts a torn last line (that job runs again); refuses, naming the line, anything else unreadable and
+    the progress of another configuration.
+    """
+    dropped = repair_torn_tail(path)
+    if dropped is not None:
+        warn(f"{path}: dropped an incomplete last line (a run was killed while writing it; that job runs again)")
+    header = _progress_header(config)
+    lines = path.read_text().splitlines() if path.exists() else []
+    if not lines:
+        with open(path, "wb") as file:
+            append_line(file, json.dumps(header) + "\n")
+        return {}, {}
+    runs, baselines = {}, {}
+    for number, line in enumerate(lines, start=1):
+        try:
+            record = json.loads(line)
+            if number == 1:
+                if record != header:
+                    raise ResultsError(
+                        f"{path} holds the unfinished protocol of another configuration ({record.get('protocol')}, "
+                        f"this run: {header['protocol']}); resume it with its own options, or delete the file to "
+                        "start this one"
+                    )
+            elif "run" in record:
+                run = record["run"]
+                runs[run["run"]] = {**run, "curve": run["summary"]["training_successes"]}
+            else:
+                baseline = record["baseline"]
+                baselines[baseline["setup"], baseline["policy"]] = baseline
+        except (ValueError, KeyError, TypeError, AttributeError) as error:
+            if isinstance(error, ResultsError):
+                raise
+            raise ResultsError(
+                f"{path}, line {number}: unreadable ({type(error).__name__}: {error}); fix or delete that line "
+                "(the other finished jobs are kept), or delete the file to start anew"
+            ) from None
+    return runs, baselines
+
+
+class ProtocolIncomplete(RuntimeError):
+    """Some jobs raised; the others are kept in the progress file and the next run retries the failed ones."""
+
+
 def run_protocol(
     config: PaperConfig, out: Path, runs_dir: Path | None, workers: int, command: str, progress: bool = True
 ) -> list[dict]:
-    """Run every job over a process pool and write paper.csv, paper.md and paper_curves.png."""
-    jobs = [(i, config, str(runs_dir) if runs_dir else None) for i in range(config.runs)]
-    start = time.perf_counter()
-    results = []
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        iterator = pool.map(_run, jobs)
-        if progress:
-            from tqdm import tqdm
+    """Run every job over a worker pool and write paper.csv, paper_baselines.csv, paper.md and paper_curves.png.
 
-            iterator = tqdm(iterator, total=len(jobs), desc="paper protocol", unit="run", dynamic_ncols=True)
-        for result in iterator:
-            results.append(result)
-        baselines = list(
-            pool.map(
-                _baseline, [(n, p, config.baseline_episodes) for n in SETUP_NAMES for p in ("random", "heuristic")]
-            )
+    Each finished run or baseline is written to ``paper_progress.jsonl`` in ``out`` at once, so that an
+    interrupted protocol (Ctrl-C, a kill) resumes with its finished jobs; the file is removed once the
+    outputs are written. Raises ResultsError before any job runs when ``out`` is in use by another run or
+    holds the progress of another configuration, and ProtocolIncomplete when jobs failed.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    with locked_folder(out, "paper"):
+        progress_path = out / PROGRESS_FILE
+        runs, baselines = _open_progress(progress_path, config)
+        resumed = sum(i < config.runs for i in runs)
+        pairs = [(n, p) for n in SETUP_NAMES for p in ("random", "heuristic")]
+        jobs = [("run", (i, config, str(runs_dir) if runs_dir else None)) for i in range(config.runs) if i not in runs]
+        jobs += [("baseline", (n, p, config.baseline_episodes)) for n, p in pairs if (n, p) not in baselines]
+        start = time.perf_counter()
+        failures = []
+        with WorkerPool(max(1, min(workers, len(jobs)))) as pool, open(progress_path, "ab") as file:
+            iterator = as_finished(pool, _job, jobs)
+            if progress:
+                from tqdm import tqdm
+
+                total = config.runs + len(pairs)
+                iterator = tqdm(
+                    iterator,
+                    total=total,
+                    initial=total - len(jobs),
+                    desc="paper protocol",
+                    unit="job",
+                    dynamic_ncols=True,
+                )
+            for (kind, args), future in iterator:
+                try:
+                    result = future.result()
+                except Exception as error:  # the others go on; the next run retries this one
+                    failures.append(f"{kind} {args[:2]}: {type(error).__name__}: {error}")
+                    continue
+                if kind == "run":
+                    runs[result["run"]] = result
+                    record = {k: result[k] for k in ("run", "setup", "summary")}  # the curve is in the summary
+                else:
+                    baselines[result["setup"], result["policy"]] = record = result
+                append_line(file, json.dumps({kind: record}) + "\n")
+        if failures:
+            raise ProtocolIncomplete(f"{len(failures)} jobs failed (the others are kept): " + "; ".join(failures))
+        results = [runs[i] for i in range(config.runs)]
+        _write_outputs(
+            config, out, results, [baselines[p] for p in pairs], workers, command, time.perf_counter() - start, resumed
         )
-    elapsed = time.perf_counter() - start
+        progress_path.unlink()
+    return results
+
+
+def _write_outputs(
+    config: PaperConfig,
+    out: Path,
+    results: list[dict],
+    baselines: list[dict],
+    workers: int,
+    command: str,
+    elapsed: float,
+    resumed: int,
+) -> None:
     rows = _rows(results, config.window)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "paper.csv", "w", newline="") as file:
@@ -273,7 +384,8 @@ def run_protocol(
         *_baseline_table(baselines),
         "",
         f"The paper reports above {PAPER_SUCCESS:.0%} success after learning; here {all_eps.mean():.1%} over "
-        f"{len(rows)} runs. Whole protocol: {elapsed / 60:.1f} min on {workers} worker processes.",
+        f"{len(rows)} runs. Whole protocol: {elapsed / 60:.1f} min on {workers} worker processes"
+        + (f" (this session; {resumed} runs came from an interrupted earlier one)." if resumed else "."),
         "",
         "Configuration:",
         "",
@@ -283,24 +395,37 @@ def run_protocol(
     ]
     (out / "paper.md").write_text("\n".join(lines) + "\n")
     plot_curves(results, config.window, out / "paper_curves.png")
-    return results
+
+
+MAX_RUNS = 19_000 - SEED_BASE
+"""Run i trains with seed SEED_BASE + i, and TabularConfig takes seeds below 19,000."""
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Every check (arguments, output folders, the lock, the progress file) before any run starts.
+
+    Ctrl-C stops the workers at once; the finished runs are kept, and the same command resumes.
+    """
     parser = argparse.ArgumentParser(prog="python -m train.paper", description=__doc__.splitlines()[0])
     defaults = PaperConfig()
-    parser.add_argument("--runs", type=int, default=defaults.runs)
-    parser.add_argument("--episodes", type=int, default=defaults.episodes)
-    parser.add_argument("--eval-episodes", type=int, default=defaults.eval_episodes)
-    parser.add_argument("--baseline-episodes", type=int, default=defaults.baseline_episodes)
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--runs", type=int_in(1, MAX_RUNS), default=defaults.runs)
+    parser.add_argument("--episodes", type=int_in(1, 100_000), default=defaults.episodes)
+    parser.add_argument(
+        "--eval-episodes", type=int_in(1, 1000), default=defaults.eval_episodes, help="per run, greedy and ε-greedy"
+    )
+    parser.add_argument(
+        "--baseline-episodes", type=int_in(1, 100_000), default=defaults.baseline_episodes, help="per setup and policy"
+    )
+    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=Path("results"))
     parser.add_argument("--runs-dir", type=Path, default=Path("runs/paper"))
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    for name in ("runs", "episodes", "workers"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name}={getattr(args, name)}: must be >= 1")
+    try:
+        check_output_dir(args.out, "--out")
+        check_output_dir(args.runs_dir, "--runs-dir")
+    except ValueError as error:
+        parser.error(str(error))
     config = replace(
         defaults,
         runs=args.runs,
@@ -309,10 +434,31 @@ def main(argv: list[str] | None = None) -> int:
         baseline_episodes=args.baseline_episodes,
     )
     command = shlex.join(["python", "-m", "train.paper", *(sys.argv[1:] if argv is None else argv)])
-    results = run_protocol(config, args.out, args.runs_dir, args.workers, command.strip(), not args.no_progress)
+    try:
+        results = run_protocol(config, args.out, args.runs_dir, args.workers, command, not args.no_progress)
+    except ResultsError as error:  # raised before any job was submitted
+        parser.error(str(error))
+    except ProtocolIncomplete as error:
+        print(f"{error}\nrun the command again to retry them: {command}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(
+            f"\ninterrupted: {_finished_runs(args.out / PROGRESS_FILE)} of {config.runs} runs are done and kept in "
+            f"{args.out / PROGRESS_FILE}; to resume, run again: {command}",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
     success = np.mean([r["summary"]["epsilon_greedy"]["success_rate"] for r in results])
     print(
         f"{len(results)} runs: success after learning {success:.1%} (paper: above {PAPER_SUCCESS:.0%}); "
         f"wrote {args.out / 'paper.md'}"
     )
     return 0
+
+
+def _finished_runs(path: Path) -> int:
+    """Runs recorded in a progress file (for the message after Ctrl-C; 0 if it cannot be read)."""
+    try:
+        return sum(line.startswith('{"run"') for line in path.read_text().splitlines())
+    except OSError:
+        return 0
