@@ -4,13 +4,20 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import re
+import subprocess
+import sys
+import time
+import warnings
 from concurrent.futures import Future
+from pathlib import Path
 
 import pytest
 
 pytest.importorskip("stable_baselines3", reason="the train extra (make train-deps) is not installed")
 
 from mjlumen.experiments import benchmark
+from mjlumen.experiments.store import ResultsWarning
 
 
 def test_quick_benchmark_writes_every_output(tmp_path):
@@ -198,3 +205,195 @@ def test_a_failing_cell_does_not_stop_the_others_and_is_retried(tmp_path, capsys
     retry = _Recorder()
     assert benchmark.run_cells(cells, config, path, retry, progress=False) == []
     assert retry.cells == [("random", "setup_A", 1)]
+
+
+# --- damaged, duplicated and mixed results; arguments checked before any work ---------------------------------
+
+
+def _cells(n: int) -> list[tuple[str, str, int]]:
+    return [("random", "setup_A", s) for s in range(n)]
+
+
+def _finished(tmp_path, n: int = 3):
+    """A benchmark.csv of ``n`` finished cells, as run_cells writes it."""
+    path = tmp_path / "benchmark.csv"
+    benchmark.run_cells(_cells(n), benchmark.BenchmarkConfig.quick(), path, _Recorder(), progress=False)
+    return path, path.read_bytes()
+
+
+@pytest.mark.parametrize(
+    "cut",
+    [
+        pytest.param(lambda last: last[: len(last) // 3], id="mid-line"),
+        pytest.param(lambda last: last[: last.index(b'"[[') + 7], id="inside-the-quoted-curve"),
+        pytest.param(lambda last: last[:-1], id="between-cr-and-lf"),
+    ],
+)
+def test_a_torn_last_row_is_dropped_with_a_warning_and_its_cell_runs_again(tmp_path, cut):
+    path, whole = _finished(tmp_path)
+    head, last = whole[: whole.rstrip().rfind(b"\n") + 1], whole[whole.rstrip().rfind(b"\n") + 1 :]
+    path.write_bytes(head + cut(last))
+    with pytest.warns(ResultsWarning, match="incomplete last row"):
+        kept = benchmark.read_rows(path)  # read-only: left out, the file untouched
+    assert len(kept) == 2 and path.read_bytes() == head + cut(last)
+    again = _Recorder()
+    with pytest.warns(ResultsWarning, match="dropped an incomplete last row"):
+        benchmark.run_cells(_cells(3), benchmark.BenchmarkConfig.quick(), path, again, progress=False)
+    assert again.cells == sorted(set(_cells(3)) - {benchmark._cell(r) for r in kept})
+    assert path.read_bytes() == whole  # repaired, then the cell appended whole
+
+
+@pytest.mark.parametrize(
+    ("damage", "line"),
+    [
+        (lambda rows: [*rows[:2], rows[2].replace(b"1.0,30.0", b"x,30.0"), *rows[3:]], 3),
+        (lambda rows: [*rows[:2], b"random,setup_A\r\n", *rows[2:]], 3),
+        (lambda rows: [*rows[:1], b"\x00" * 12 + b"\r\n", *rows[1:]], 2),
+        (lambda rows: [b"agent,task\r\n", *rows[1:]], 1),
+    ],
+    ids=["bad-number", "short-row", "zeroed-block", "wrong-header"],
+)
+def test_a_damaged_row_before_the_last_is_refused_with_its_line_number(tmp_path, damage, line):
+    path, whole = _finished(tmp_path)
+    path.write_bytes(b"".join(damage(whole.splitlines(keepends=True))))
+    damaged = path.read_bytes()
+    with pytest.raises(benchmark.ResultsError, match=f"benchmark.csv, line {line}: "):
+        benchmark.run_cells(_cells(3), benchmark.BenchmarkConfig.quick(), path, _Recorder(), progress=False)
+    assert path.read_bytes() == damaged, "nothing changed"
+
+
+def test_the_cli_refuses_a_damaged_csv_before_any_cell(tmp_path, capsys, monkeypatch):
+    path, whole = _finished(tmp_path)
+    lines = whole.splitlines(keepends=True)
+    path.write_bytes(b"".join([*lines[:2], re.sub(rb"^random,setup_A,\d+,", b"random,setup_A,one,", lines[2])]))
+    monkeypatch.setattr(benchmark.WorkerPool, "submit", _no_work)
+    with pytest.raises(SystemExit) as exit_info:
+        benchmark.main(["--quick", "--agents", "random", "--tasks", "setup_A", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "benchmark.csv, line 3: invalid literal for int() with base 10: 'one'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content", [b"", b"agent,task,se", ",".join(benchmark.FIELDS).encode() + b"\r\n"])
+def test_an_empty_csv_is_a_new_one(tmp_path, content):
+    path = tmp_path / "benchmark.csv"
+    path.write_bytes(content)
+    recorder = _Recorder()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        benchmark.run_cells(_cells(2), benchmark.BenchmarkConfig.quick(), path, recorder, progress=False)
+    torn_header = content == b"agent,task,se"  # killed while writing the header: dropped like any torn row
+    assert [("incomplete last row" in str(w.message)) for w in caught] == ([True] if torn_header else [])
+    assert recorder.cells == _cells(2) and len(benchmark.read_rows(path)) == 2
+
+
+def test_duplicate_cells_are_counted_once_with_a_warning(tmp_path):
+    path, whole = _finished(tmp_path)
+    lines = whole.splitlines(keepends=True)
+    path.write_bytes(whole + lines[2])  # seed 1 again, as two runs on one folder used to write it
+    with pytest.warns(
+        ResultsWarning, match=r"1 duplicate cells.*\('random', 'setup_A', \d\) on line 5 \(kept line 3\)"
+    ):
+        rows = benchmark.read_rows(path)
+    assert sorted(r["seed"] for r in rows) == [0, 1, 2]
+    with pytest.warns(ResultsWarning, match="duplicate rows of cells"):
+        benchmark.write_report([*rows, rows[1]], tmp_path, benchmark.BenchmarkConfig.quick(), "cmd")
+    assert "| random | 3 |" in (tmp_path / "benchmark.md").read_text()
+
+
+def test_repeated_tasks_and_agents_run_once(tmp_path):
+    args = ["--quick", "--seeds", "1", "--agents", "heuristic,heuristic", "--tasks", "setup_A,setup_A"]
+    assert benchmark.main([*args, "--workers", "1", "--out", str(tmp_path), "--no-progress"]) == 0
+    assert _data_rows(tmp_path / "benchmark.csv") == 1
+
+
+def _data_rows(path) -> int:
+    return len(path.read_text().splitlines()) - 1
+
+
+def test_quick_runs_have_their_own_folder_and_never_mix_with_other_budgets(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    tiny = ["--agents", "heuristic", "--tasks", "setup_A", "--seeds", "1", "--workers", "1", "--no-progress"]
+    assert benchmark.main(["--quick", *tiny]) == 0
+    assert _data_rows(tmp_path / "runs" / "benchmark-quick" / "benchmark.csv") == 1
+    assert not (tmp_path / "results").exists()
+
+    monkeypatch.setattr(benchmark.WorkerPool, "submit", _no_work)
+    with pytest.raises(SystemExit) as exit_info:  # full budgets onto the quick results
+        benchmark.main([*tiny, "--out", "runs/benchmark-quick"])
+    assert exit_info.value.code == 2
+    assert "holds results of another configuration (setup_steps=300 there, 40000 here" in capsys.readouterr().err
+
+    full = tmp_path / "full"  # results from before the configuration was saved: their rows' budgets decide
+    full.mkdir()
+    _write_csv(full / "benchmark.csv", [_row("heuristic", "setup_A", 0, budget_steps=40_000)])
+    with pytest.raises(SystemExit):
+        benchmark.main(["--quick", *tiny, "--out", str(full)])
+    assert "setup_A budget_steps=40000 there, 300 here" in capsys.readouterr().err
+    assert _data_rows(full / "benchmark.csv") == 1 and not (full / "benchmark.md").exists()
+
+
+def _no_work(*args, **kwargs):
+    raise AssertionError("a job was submitted although the arguments were refused")
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--workers", "0"], "--workers: 0 is out of range (allowed: >= 1)"),
+        (["--seeds", "0"], "--seeds: 0 is out of range (allowed: [1, 100])"),
+        (["--seeds", "101"], "--seeds: 101 is out of range (allowed: [1, 100])"),
+        (["--tasks", "setup_A,setup_E"], "--tasks: 'setup_A,setup_E': 'setup_E' not allowed"),
+        (["--agents", ""], "--agents: '': '' not allowed"),
+        (["--out", "{file}/sub"], "--out={file}/sub: {file} is a file, so {file}/sub cannot be a folder"),
+        (["--out", "{file}"], "--out={file}: {file} exists and is not a folder"),
+    ],
+)
+def test_bad_arguments_are_refused_before_any_work(tmp_path, monkeypatch, capsys, args, message):
+    (tmp_path / "file").write_text("")
+    monkeypatch.setattr(benchmark.WorkerPool, "submit", _no_work)
+    monkeypatch.chdir(tmp_path)
+    start = time.perf_counter()
+    with pytest.raises(SystemExit) as exit_info:
+        benchmark.main(["--quick", *[a.format(file=tmp_path / "file") for a in args]])
+    assert exit_info.value.code == 2 and time.perf_counter() - start < 1.0
+    assert message.format(file=tmp_path / "file") in capsys.readouterr().err
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--eval-episodes", "0"], "--eval-episodes: 0 is out of range (allowed: [1, 1000])"),
+        (["--baseline-episodes", "0"], "--baseline-episodes: 0 is out of range (allowed: [1, 100000])"),
+        (["--baseline-episodes", "-3"], "--baseline-episodes: -3 is out of range (allowed: [1, 100000])"),
+        (["--workers", "0"], "--workers: 0 is out of range (allowed: >= 1)"),
+        (["--runs", "0"], "--runs: 0 is out of range (allowed: [1, 18000])"),
+        (["--episodes", "0"], "--episodes: 0 is out of range (allowed: [1, 100000])"),
+        (["--out", "{file}/res"], "--out={file}/res: {file} is a file"),
+        (["--runs-dir", "{file}/runs"], "--runs-dir={file}/runs: {file} is a file"),
+    ],
+)
+def test_bad_paper_arguments_are_refused_before_any_run(tmp_path, monkeypatch, capsys, args, message):
+    from mjlumen.experiments import paper
+
+    (tmp_path / "file").write_text("")
+    monkeypatch.setattr(paper, "run_protocol", _no_work)
+    monkeypatch.chdir(tmp_path)
+    start = time.perf_counter()
+    with pytest.raises(SystemExit) as exit_info:
+        paper.main([*[a.format(file=tmp_path / "file") for a in args]])
+    assert exit_info.value.code == 2 and time.perf_counter() - start < 1.0
+    assert message.format(file=tmp_path / "file") in capsys.readouterr().err
+
+
+def test_out_under_a_file_fails_in_a_subprocess_without_a_traceback(tmp_path):
+    (tmp_path / "file").write_text("")
+    for module in ("train.benchmark", "train.paper"):
+        result = subprocess.run(
+            [sys.executable, "-m", module, "--out", str(tmp_path / "file" / "out")],
+            cwd=Path(__file__).resolve().parents[1],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert result.returncode == 2 and "is a file" in result.stderr and "Traceback" not in result.stderr
