@@ -203,6 +203,8 @@ def test_the_paper_progress_file_drops_a_torn_line_and_refuses_damage_or_another
 
     with pytest.raises(paper.ResultsError, match="another configuration"):
         paper._open_progress(path, paper.PaperConfig(runs=2, episodes=4))
-    path.write_text(whole.replace('"baseline"', '"basel'))
-    with pytest.raises(paper.ResultsError, match="line 2: unreadable"):
-        paper._open_progress(path, config)
+    for damaged in (whole.replace('"baseline"', '"basel').encode(), whole.encode().replace(b"random", b"\xff\xfe")):
+        path.write_bytes(damaged)
+        with pytest.raises(paper.ResultsError, match="line 2: unreadable"):
+            paper._open_progress(path, config)
+        assert path.read_bytes() == damaged

@@ -5,9 +5,14 @@
 Tasks: ``setup_A`` … ``setup_D`` (train and evaluate on one fixed setup, the paper's task) and
 ``generalisation`` (train on ``Bifurcation-v0``, a new lumen every episode; evaluate on 100 held-out lumens
 drawn from seeds disjoint from every training seed). Every (agent, task, seed) cell is an independent job
-submitted to an executor (a process pool by default: the seam where a cluster backend can be plugged in);
-each finished cell is appended to ``benchmark.csv`` at once, so an interrupted benchmark resumes where it
-stopped. Budgets are env steps, the same for every learning agent on a task.
+submitted to an executor (a :class:`~mjlumen.experiments.backend.WorkerPool` by default: the seam where a
+cluster backend can be plugged in); each finished cell is appended to ``benchmark.csv`` at once, whole and
+fsynced, so an interrupted benchmark (Ctrl-C, a kill) resumes where it stopped. Budgets are env steps, the
+same for every learning agent on a task.
+
+The output folder is locked while a run uses it, and ``benchmark_config.json`` beside the CSV records the
+configuration of its rows: rows of another configuration are refused, never averaged in. ``--quick`` writes
+to ``runs/benchmark-quick`` unless told otherwise, apart from the full results.
 
 Per cell: success rate on the evaluation episodes, mean steps to goal, mean and 95th-percentile wall force
 (the per-step peak force over the evaluation episodes) [N], env steps until an evaluation checkpoint first

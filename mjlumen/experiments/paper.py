@@ -244,40 +244,49 @@ def _open_progress(path: Path, config: PaperConfig) -> tuple[dict[int, dict], di
     Cuts a torn last line (that job runs again); refuses, naming the line, anything else unreadable and
     the progress of another configuration.
     """
-    dropped = repair_torn_tail(path)
-    if dropped is not None:
+    if repair_torn_tail(path) is not None:
         warn(f"{path}: dropped an incomplete last line (a run was killed while writing it; that job runs again)")
     header = _progress_header(config)
-    lines = path.read_text().splitlines() if path.exists() else []
+    lines = path.read_bytes().splitlines() if path.exists() else []
     if not lines:
         with open(path, "wb") as file:
             append_line(file, json.dumps(header) + "\n")
         return {}, {}
-    runs, baselines = {}, {}
-    for number, line in enumerate(lines, start=1):
-        try:
-            record = json.loads(line)
-            if number == 1:
-                if record != header:
-                    raise ResultsError(
-                        f"{path} holds the unfinished protocol of another configuration ({record.get('protocol')}, "
-                        f"this run: {header['protocol']}); resume it with its own options, or delete the file to "
-                        "start this one"
-                    )
-            elif "run" in record:
-                run = record["run"]
-                runs[run["run"]] = {**run, "curve": run["summary"]["training_successes"]}
-            else:
-                baseline = record["baseline"]
-                baselines[baseline["setup"], baseline["policy"]] = baseline
-        except (ValueError, KeyError, TypeError, AttributeError) as error:
-            if isinstance(error, ResultsError):
-                raise
-            raise ResultsError(
-                f"{path}, line {number}: unreadable ({type(error).__name__}: {error}); fix or delete that line "
-                "(the other finished jobs are kept), or delete the file to start anew"
-            ) from None
+    records = [_progress_record(path, number, line) for number, line in enumerate(lines, start=1)]
+    if records[0] != header:
+        raise ResultsError(
+            f"{path} holds the unfinished protocol of another configuration ({records[0].get('protocol')}; this "
+            f"run: {header['protocol']}); resume it with its own options, or delete the file to start this one"
+        )
+    runs = {
+        r["run"]["run"]: {**r["run"], "curve": r["run"]["summary"]["training_successes"]}
+        for r in records[1:]
+        if "run" in r
+    }
+    baselines = {
+        (r["baseline"]["setup"], r["baseline"]["policy"]): r["baseline"] for r in records[1:] if "baseline" in r
+    }
     return runs, baselines
+
+
+def _progress_record(path: Path, number: int, line: bytes) -> dict:
+    """One line of a progress file, checked for what the protocol reads from it."""
+    try:
+        record = json.loads(line)
+        if number > 1:
+            ((kind, value),) = record.items()
+            keys = {"run": ("run", "setup", "summary"), "baseline": ("setup", "policy", "success_rate")}[kind]
+            missing = [k for k in keys if k not in value]
+            if missing or (kind == "run" and "training_successes" not in value["summary"]):
+                raise ValueError(f"{kind} record without {missing or 'training_successes'}")
+        elif not isinstance(record, dict):
+            raise ValueError("not a header")
+        return record
+    except (ValueError, KeyError, TypeError, AttributeError) as error:  # json's errors are ValueErrors
+        raise ResultsError(
+            f"{path}, line {number}: unreadable ({type(error).__name__}: {error}); fix or delete that line "
+            "(the other finished jobs are kept), or delete the file to start anew"
+        ) from None
 
 
 class ProtocolIncomplete(RuntimeError):
