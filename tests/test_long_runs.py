@@ -127,6 +127,8 @@ def test_the_workers_die_with_a_killed_driver(running_benchmark):
     took = _wait_until(lambda: not _live_group_members(process.pid), 10, "the orphaned workers' end")
     assert took < 10
     benchmark.open_results(csv_path)  # what the kill left is readable (a torn row would be cut)
+    with locked_folder(csv_path.parent, "benchmark"):  # the dead run's lock file does not block the next one
+        pass
 
 
 def test_a_second_run_on_the_same_folder_is_refused_at_once(running_benchmark, capsys):
