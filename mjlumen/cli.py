@@ -7,7 +7,6 @@ train.tabular`` from the entry script): the command's ``main`` takes the program
 from __future__ import annotations
 
 import importlib
-import inspect
 import sys
 from collections.abc import Callable
 
@@ -44,11 +43,7 @@ def main(argv: list[str] | None = None) -> int:
         problem = f"unknown command {argv[0]!r}" if argv else "a command is required"
         print(f"{_usage()}\nmjlumen: error: {problem}", file=sys.stderr)
         return 2
-    run = command_main(argv[0])
-    # A main without `prog` (not yet converted) still runs; its help then names its entry script.
-    if "prog" in inspect.signature(run).parameters:
-        return run(argv[1:], prog=f"mjlumen {argv[0]}")
-    return run(argv[1:])
+    return command_main(argv[0])(argv[1:], prog=f"mjlumen {argv[0]}")
 
 
 if __name__ == "__main__":

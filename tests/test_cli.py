@@ -3,7 +3,6 @@ allowed), help naming the command that was typed, the rendering backend checked 
 
 from __future__ import annotations
 
-import inspect
 import os
 import subprocess
 import sys
@@ -153,9 +152,6 @@ def test_tabular_out_under_a_file_is_refused_before_training(tmp_path, capsys, n
 def test_subcommand_help_names_itself(name, capsys):
     from mjlumen import cli
 
-    takes_prog = "prog" in inspect.signature(cli.command_main(name)).parameters
-    if not takes_prog:
-        pytest.xfail(f"{cli.COMMANDS[name][0]} does not take prog= yet (owned by the benchmark/paper work)")
     with pytest.raises(SystemExit) as exit_info:
         cli.main([name, "--help"])
     assert exit_info.value.code == 0

@@ -645,8 +645,8 @@ def _plot(rows: list[dict], summary: list[dict], out: Path) -> None:
     plt.close(fig)
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.benchmark", description=__doc__.splitlines()[0])
+def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a tiny version of everything (CI smoke test)")
     parser.add_argument(
         "--seeds", type=int_in(1, MAX_SEEDS), help=f"seeds per agent and task, 1 to {MAX_SEEDS} (default 5; quick 2)"
@@ -663,12 +663,12 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark") -> int:
     """Every check (arguments, output folder, its lock, the CSV and its configuration) before any cell runs.
 
     Ctrl-C stops the workers at once; the finished cells stay in the CSV, and the same command resumes.
     """
-    parser = _parser()
+    parser = _parser(prog)
     args = parser.parse_args(argv)
     config = BenchmarkConfig.quick() if args.quick else BenchmarkConfig()
     if args.seeds is not None:
@@ -680,7 +680,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(str(error))
     cells = [(a, t, s) for t in args.tasks for a in args.agents for s in range(config.seeds)]
     csv_path = out / "benchmark.csv"
-    command = shlex.join(["python", "-m", "train.benchmark", *(sys.argv[1:] if argv is None else argv)])
+    command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
     try:
         with locked_folder(out, "benchmark"), WorkerPool(min(args.workers, len(cells))) as pool:

@@ -410,12 +410,12 @@ MAX_RUNS = 19_000 - SEED_BASE
 """Run i trains with seed SEED_BASE + i, and TabularConfig takes seeds below 19,000."""
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str = "python -m train.paper") -> int:
     """Every check (arguments, output folders, the lock, the progress file) before any run starts.
 
     Ctrl-C stops the workers at once; the finished runs are kept, and the same command resumes.
     """
-    parser = argparse.ArgumentParser(prog="python -m train.paper", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     defaults = PaperConfig()
     parser.add_argument("--runs", type=int_in(1, MAX_RUNS), default=defaults.runs)
     parser.add_argument("--episodes", type=int_in(1, 100_000), default=defaults.episodes)
@@ -442,7 +442,7 @@ def main(argv: list[str] | None = None) -> int:
         eval_episodes=args.eval_episodes,
         baseline_episodes=args.baseline_episodes,
     )
-    command = shlex.join(["python", "-m", "train.paper", *(sys.argv[1:] if argv is None else argv)])
+    command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     try:
         results = run_protocol(config, args.out, args.runs_dir, args.workers, command, not args.no_progress)
     except ResultsError as error:  # raised before any job was submitted
