@@ -29,6 +29,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from mjlumen._checks import check_range
+
+WALL_STIFFNESS_RANGE = (300.0, 2000.0)
+"""Accepted wall stiffness k2 [N/m]: where the model is verified (``python -m train.verify_ranges``,
+``tests/test_ranges.py``). Softer walls deform by F/k2 up to their 4 mm thickness under the bend servo
+(the tip goes through, by the model's own physics); stiffer ones let links sink further than F/k2 (the
+contact cannot react within its time constant of 2 timesteps) and steps stop settling. Far above lies
+the largest k2 the soft contact can represent at all, 1/((1 − MAX_IMPEDANCE)·(2·timestep)²·ζ²·A) for the
+lightest link (the tip's A = 2241 /kg): 1.983e4 N/m for the default robot at 5 ms, refused below."""
+
 SOLIMP_WIDTH = 0.001
 """solimp width [m]; irrelevant with d0 = dwidth (constant impedance), kept for MuJoCo's solimp vector."""
 
@@ -58,6 +68,7 @@ def link_contact_settings(
     Returns:
         solref (n, 2) and solimp (n, 5) arrays for the link geoms.
     """
+    check_range("wall_stiffness", wall_stiffness, WALL_STIFFNESS_RANGE, "N/m")
     invweight = np.asarray(invweight, dtype=float)
     timeconst = np.full(invweight.shape, CONTACT_TIMECONST_STEPS * timestep)
     one_minus_d = 1.0 / (wall_stiffness * timeconst**2 * CONTACT_DAMPRATIO**2 * invweight)

@@ -11,9 +11,10 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
+from mjlumen.contact import WALL_STIFFNESS_RANGE
 from mjlumen.lumen import SETUPS, Lumen, LumenParams, wrap_angle
 from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics
-from mjlumen.model import WALL_GROUPS, WALL_RADIUS, build_model
+from mjlumen.model import WALL_GROUPS, WALL_RADIUS, build_model, check_timestep
 from mjlumen.observation import RAY_ANGLES
 from mjlumen.robot import RobotParams
 
@@ -137,8 +138,9 @@ class LumenEnv(gym.Env):
 
     ## Arguments
     - ``lumen``: ``LumenParams``, a setup name ``"A"``–``"D"``, or ``None`` (new random lumen every reset).
-    - ``robot``: ``RobotParams``; ``n_links`` and ``joint_stiffness`` (k1 [N·m/rad]) override its fields.
-    - ``wall_stiffness``: k2 [N/m] (default 1000).
+    - ``robot``: ``RobotParams``; ``n_links`` (15-60) and ``joint_stiffness`` (k1, 0.0075-0.025 N·m/rad)
+      override its fields.
+    - ``wall_stiffness``: k2 [N/m] (default 1000, accepted 300-2000).
     - ``target``: ``"branch"`` (default) or ``"main"``.
     - ``actions``: ``"paper"`` (default) or ``"extended"``.
     - ``bend_step`` [rad], ``advance_step`` [m]: action increments (default 15°, 2 mm).
@@ -146,7 +148,8 @@ class LumenEnv(gym.Env):
       ``escape_penalty``, ``wall_force_weight`` [1/N], ``safe_wall_force`` [N]: reward terms.
     - ``goal_past_carina``, ``commit_past_carina``: distances past the carina in target/other diameters.
     - ``reset_noise_scale``: spread of the starting insertion (fraction of ``advance_step``).
-    - ``timestep``: integration timestep [s] (default 5 ms); the settled shapes do not depend on it.
+    - ``timestep``: integration timestep [s] (default 5 ms, accepted 2-5 ms); the settled shapes do not depend
+      on it. The accepted ranges are where the model is verified (``python -m train.verify_ranges``).
     - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion and substep cap of one step
       (see :mod:`mjlumen.mechanics`); ``info["settled"]`` is False when the cap was hit.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
@@ -213,13 +216,14 @@ class LumenEnv(gym.Env):
             ("goal_bonus", goal_bonus, 0.0, math.inf),
             ("wrong_branch_penalty", wrong_branch_penalty, 0.0, math.inf),
             ("escape_penalty", escape_penalty, 0.0, math.inf),
-            ("wall_stiffness", wall_stiffness, 1.0, 1e5),
+            ("wall_stiffness", wall_stiffness, *WALL_STIFFNESS_RANGE),
             ("wall_force_weight", wall_force_weight, 0.0, math.inf),
             ("safe_wall_force", safe_wall_force, 0.0, math.inf),
         ):
             number = isinstance(value, int | float) and not isinstance(value, bool)
             if not (number and math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
+        check_timestep(timestep)
         for name, value in (("width", width), ("height", height)):
             if not (isinstance(value, int) and 16 <= value <= 1280):
                 raise ValueError(f"{name}={value!r}: must be an integer in [16, 1280] (the model's offscreen buffer)")

@@ -22,13 +22,13 @@ Wall compliance (k2 in N/m) comes from soft-contact settings on the link geoms (
 
 from __future__ import annotations
 
-import math
 from importlib import resources
 from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
+from mjlumen._checks import check_range
 from mjlumen.contact import link_contact_settings
 
 if TYPE_CHECKING:
@@ -41,6 +41,12 @@ GOAL_MARKER_SIZE = 0.175
 
 SHEATH_CLEARANCE = 0.00025
 """Radial clearance between the robot and the sheath wall [m]."""
+
+TIMESTEP_RANGE = (2e-3, 5e-3)
+"""Accepted integration timesteps [s]: where the model is verified (``python -m train.verify_ranges``,
+``tests/test_ranges.py``). Below 2 ms the settled shapes drift more than 2% of the lumen diameter from the
+5 ms ones (the contact time constant is 2 timesteps) and steps start to hit the substep cap; above 5 ms the
+insertion servo overshoots (kp·dt/b > 1) and the tip tunnels through the walls."""
 
 WALL_GROUPS = (1, 3)
 """Geom groups that rangefinder rays see: lumen walls (1) and sheath (3)."""
@@ -190,6 +196,12 @@ def _set_wall_compliance(spec: mujoco.MjSpec, robot: RobotParams, wall_stiffness
         geom.solimp = solimp[i].tolist()
 
 
+def check_timestep(timestep: float | None) -> None:
+    """Raise ValueError unless ``timestep`` is None (the base model's) or in ``TIMESTEP_RANGE`` [s]."""
+    if timestep is not None:
+        check_range("timestep", timestep, TIMESTEP_RANGE, "s")
+
+
 def build_model(
     lumen: Lumen,
     robot: RobotParams | None = None,
@@ -202,22 +214,20 @@ def build_model(
     Args:
         lumen: the lumen geometry.
         robot: robot parameters; defaults to ``RobotParams()``.
-        wall_stiffness: k2, the lumen wall stiffness [N/m].
+        wall_stiffness: k2, the lumen wall stiffness [N/m], in ``WALL_STIFFNESS_RANGE``.
         goal: position of the goal marker in the entry frame [m]; hidden below the floor if None.
-        timestep: integration timestep [s]; None keeps the base model's 5 ms. The settled shapes do not
-            depend on it (a test holds this); the contact settings are solved for it.
+        timestep: integration timestep [s] in ``TIMESTEP_RANGE``; None keeps the base model's 5 ms. The
+            settled shapes do not depend on it (``tests/test_ranges.py`` holds this); the contact settings
+            are solved for it.
 
     Returns:
         The ``mujoco.MjSpec``; call ``.compile()`` for an ``MjModel`` or ``.to_xml()`` for MJCF text.
     """
     robot = robot or RobotParams()
-    if not (math.isfinite(wall_stiffness) and 1.0 <= wall_stiffness <= 1e5):
-        raise ValueError(f"wall_stiffness={wall_stiffness!r} N/m: must be a finite number in [1, 1e5]")
+    check_timestep(timestep)  # wall_stiffness is checked where it is consumed, by link_contact_settings
     lumen.params.validate(robot_diameter=robot.diameter)
     spec = _base_spec()
     if timestep is not None:
-        if not (math.isfinite(timestep) and 1e-4 <= timestep <= 0.02):
-            raise ValueError(f"timestep={timestep!r} s: must be a finite number in [1e-4, 0.02]")
         spec.option.timestep = timestep
     _add_robot(spec, robot)
     _set_wall_compliance(spec, robot, wall_stiffness)

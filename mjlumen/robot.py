@@ -9,6 +9,27 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from mjlumen._checks import check_range
+
+# The ranges of the chain's main parameters where the model is verified, each with the others at their
+# defaults (``python -m train.verify_ranges``, ``tests/test_ranges.py``): steps settle, no link goes into
+# the walls further than their deformation F/k2, nothing diverges, the heuristic reaches every goal. The
+# damping, armature and servo gains are tuned for the defaults; away from them the model breaks.
+
+N_LINKS_RANGE = (15, 60)
+"""Accepted link counts N (inclusive); shorter chains sink into the walls beyond F/k2 (and below 14 links
+the chain is too short to reach the fixed setups' goals)."""
+
+JOINT_STIFFNESS_RANGE = (7.5e-3, 0.025)
+"""Accepted joint stiffness k1 [N·m/rad]; softer chains creep (settled far from quasi-static), stiffer ones
+push the tip through the walls (the hinge damping is tuned to 1.6× critical at 0.02)."""
+
+LINK_LENGTH_RANGE = (0.005, 0.005)
+"""Accepted link length [m]: only the default is verified (4.5 and 5.5 mm sink into the walls beyond F/k2)."""
+
+LINK_RADIUS_RANGE = (1e-3, 2e-3)
+"""Accepted link radius [m]; thinner links go through the walls."""
+
 
 @dataclass(frozen=True)
 class RobotParams:
@@ -78,30 +99,28 @@ class RobotParams:
 
     def validate(self) -> None:
         """Raise ValueError naming the offending parameter, its value and the allowed range."""
-        if isinstance(self.n_links, bool) or not isinstance(self.n_links, int) or not 4 <= self.n_links <= 60:
-            raise ValueError(f"n_links={self.n_links!r}: must be an integer in [4, 60]")
+        low, high = N_LINKS_RANGE
+        if isinstance(self.n_links, bool) or not isinstance(self.n_links, int) or not low <= self.n_links <= high:
+            raise ValueError(f"n_links={self.n_links!r}: must be an integer in [{low}, {high}]")
         if not isinstance(self.bend_joints, int) or not 1 <= self.bend_joints <= self.n_links - 1:
             raise ValueError(
                 f"bend_joints={self.bend_joints!r}: must be an integer in [1, n_links-1={self.n_links - 1}]"
             )
-        positive = {
-            "link_length": (1e-4, 0.05),
-            "link_radius": (5e-5, 0.01),
-            "joint_stiffness": (1e-5, 10.0),
-            "joint_damping": (1e-7, 10.0),
-            "joint_armature": (1e-9, 1.0),
-            "bend_gain": (1e-5, 1e3),
-            "bend_torque_limit": (1.0, 100.0),
-            "insertion_gain": (1e-2, 1e5),
-            "insertion_force_limit": (1e-4, 100.0),
-            "insertion_damping": (1e-4, 1e4),
-            "insertion_armature": (1e-5, 100.0),
+        positive = {  # name: (range, SI unit)
+            "link_length": (LINK_LENGTH_RANGE, "m"),
+            "link_radius": (LINK_RADIUS_RANGE, "m"),
+            "joint_stiffness": (JOINT_STIFFNESS_RANGE, "N·m/rad"),
+            "joint_damping": ((1e-7, 10.0), "N·m·s/rad"),
+            "joint_armature": ((1e-9, 1.0), "kg·m²"),
+            "bend_gain": ((1e-5, 1e3), "N·m/rad"),
+            "bend_torque_limit": ((1.0, 100.0), ""),
+            "insertion_gain": ((1e-2, 1e5), "N/m"),
+            "insertion_force_limit": ((1e-4, 100.0), "N"),
+            "insertion_damping": ((1e-4, 1e4), "N·s/m"),
+            "insertion_armature": ((1e-5, 100.0), "kg"),
         }
-        for name, (low, high) in positive.items():
-            value = getattr(self, name)
-            number = isinstance(value, int | float) and not isinstance(value, bool)
-            if not (number and math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
+        for name, (bounds, unit) in positive.items():
+            check_range(name, getattr(self, name), bounds, unit)
         if not 2 * self.link_radius < self.link_length:
             raise ValueError(
                 f"link_radius={self.link_radius!r} m: must be below link_length/2={self.link_length / 2:g} m"

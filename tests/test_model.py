@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from gymnasium.utils import seeding
 
+from mjlumen.contact import link_contact_settings
 from mjlumen.lumen import SETUPS, Lumen, LumenParams
 from mjlumen.model import build_model
 from mjlumen.robot import RobotParams
@@ -179,8 +180,10 @@ def test_build_model_rejects_bad_arguments(kwargs, name):
 
 
 def test_wall_stiffness_beyond_what_the_timestep_supports_is_refused():
+    """The contact solver's own refusal, for a link lighter than any accepted robot has (inside the accepted
+    ranges the lightest link, A ≈ 1.2e4 /kg, supports 3.8e3 N/m at 5 ms, above the largest accepted k2)."""
     with pytest.raises(ValueError, match="largest wall stiffness"):
-        build_model(Lumen(SETUPS["A"]), wall_stiffness=9e4)
+        link_contact_settings(2000.0, np.array([100.0, 1e5]), 0.005)
 
 
 @pytest.mark.parametrize(

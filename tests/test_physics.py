@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -11,6 +10,7 @@ from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS
 from mjlumen.policies import RandomPolicy
 from mjlumen.robot import RobotParams
+from mjlumen.verification import link_points, wall_axes, wall_depth
 
 
 def test_tip_deflection_matches_discrete_spring_chain():
@@ -21,7 +21,7 @@ def test_tip_deflection_matches_discrete_spring_chain():
 
 
 @pytest.mark.parametrize("link", [6, 10, 14, 17])
-@pytest.mark.parametrize("wall_stiffness", [200.0, 1000.0, 5000.0])
+@pytest.mark.parametrize("wall_stiffness", [300.0, 1000.0, 2000.0])  # the accepted range's ends and default
 def test_wall_penetration_is_force_over_k2(link, wall_stiffness):
     """A link pressed into a wall with force F settles at penetration F/k2; tolerance 25% (measured < 4%).
 
@@ -118,26 +118,6 @@ def test_settled_shape_does_not_depend_on_integration_settings():
     assert error.max() < tolerance, f"largest tip difference {error.max() * 1e3:.3f} mm"
 
 
-def _wall_axes(env: LumenEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Start points and axis vectors (k, 2) and radii (k,) of the lumen wall geoms, from the compiled model."""
-    model, data = env.model, env.data
-    walls = np.flatnonzero(env.mechanics.geom_tissue)
-    capsule = model.geom_type[walls] == mujoco.mjtGeom.mjGEOM_CAPSULE  # else a sphere: zero-length axis
-    half_length = np.where(capsule, model.geom_size[walls, 1], 0.0)[:, None]
-    axis = data.geom_xmat[walls][:, [2, 5]] * half_length  # half-length along the local z
-    center = data.geom_xpos[walls, :2]
-    return center - axis, 2.0 * axis, model.geom_size[walls, 0]
-
-
-def _penetration(points: np.ndarray, starts: np.ndarray, axes: np.ndarray, radii: np.ndarray, radius: float):
-    """Depth [m] of capsules of `radius` around `points` into the wall geoms (< 0: clearance)."""
-    rel = points[:, None, :] - starts[None, :, :]
-    length2 = np.maximum(np.einsum("kd,kd->k", axes, axes), 1e-18)
-    t = np.clip(np.einsum("pkd,kd->pk", rel, axes) / length2, 0.0, 1.0)
-    distance = np.linalg.norm(rel - t[..., None] * axes[None], axis=2)
-    return (radius + radii[None, :] - distance).max(axis=1)
-
-
 @pytest.mark.parametrize("setup", [*sorted(SETUPS), None])
 def test_no_tunnelling_in_random_rollouts(setup):
     """Over random rollouts the chain never reaches into the walls further than their modelled deformation.
@@ -150,18 +130,13 @@ def test_no_tunnelling_in_random_rollouts(setup):
     are 4 mm thick. ``setup=None`` rolls out on random lumens (``Bifurcation-v0``), eight of them.
     """
     env = LumenEnv(lumen=setup)
-    samples = np.linspace(0.0, 1.0, 5)
     for episode in range(4 if setup else 8):
         policy = RandomPolicy(env, seed=episode)
         obs, _ = env.reset(seed=episode)
-        starts, axes, radii = _wall_axes(env)  # static walls, but a new lumen at every reset of v0
+        walls = wall_axes(env)  # static walls, but a new lumen at every reset of v0
         for _ in range(80):
             obs, _, terminated, truncated, info = env.step(policy(obs))
-            anchors = env.data.xanchor[env.mechanics.hinge_joints, :2]
-            ends = np.vstack([anchors[1:], info["tip_position"][None]])
-            points = (anchors[:, None, :] + samples[None, :, None] * (ends - anchors)[:, None, :]).reshape(-1, 2)
-            points = points[points[:, 0] > 0.0]  # the part in the sheath is not in the lumen
-            depth = _penetration(points, starts, axes, radii, env.robot.link_radius).max()
+            depth = wall_depth(link_points(env), walls, env.robot.link_radius)  # links sampled, sheath left out
             allowed = 1.25 * info["peak_wall_force"] / env.wall_stiffness + 3e-4
             assert depth <= allowed, f"{depth * 1e3:.3f} mm into the wall, forces explain {allowed * 1e3:.3f} mm"
             assert not info["escaped"]

@@ -5,7 +5,7 @@ wall with 0.02 N at the contact point and reports the contact's penetration Δ a
 stiffness the soft-contact settings of :mod:`mjlumen.contact` actually give, and Δ is compared with the
 applied force over k2 (near the clamped base, at link 2, the joint springs change the contact force).
 
-    python -m train.calibrate_walls [--stiffness 200 1000 5000] [--links 2 6 10 14 17]
+    python -m train.calibrate_walls [--stiffness 300 1000 2000] [--links 2 6 10 14 17]
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from train._report import run_with_report
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--stiffness", type=float, nargs="+", default=[200.0, 1000.0, 5000.0])
+    parser.add_argument("--stiffness", type=float, nargs="+", default=[300.0, 1000.0, 2000.0])
     parser.add_argument("--links", type=int, nargs="+", default=[2, 6, 10, 14, 17])
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)

@@ -1,0 +1,123 @@
+"""The accepted ranges of the physical parameters are the verified ones (:mod:`mjlumen.verification`).
+
+At each range's ends and a middle value, in setups A-D (one heuristic episode, its default-setting actions
+replayed and one random episode per setup): steps settle, no tunnelling, no divergence, the heuristic
+reaches the goal, and for the timestep the settled shape stays within 2% of the lumen diameter of the
+default's. Values just outside are refused, naming the parameter. The dense sweep over each range, with
+three heuristic seeds and two random episodes per setup, is the slow test (``python -m train.verify_ranges``
+prints it for every grid value, inside and outside).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from mjlumen.contact import WALL_STIFFNESS_RANGE
+from mjlumen.env import LumenEnv
+from mjlumen.lumen import SETUPS, Lumen
+from mjlumen.model import TIMESTEP_RANGE, build_model
+from mjlumen.robot import JOINT_STIFFNESS_RANGE, LINK_LENGTH_RANGE, LINK_RADIUS_RANGE, N_LINKS_RANGE, RobotParams
+from mjlumen.verification import measure, unchecked_ranges
+
+QUICK = {"seeds": (0,), "random_seeds": (0,)}
+
+RANGES = {
+    "timestep": TIMESTEP_RANGE,
+    "joint_stiffness": JOINT_STIFFNESS_RANGE,
+    "wall_stiffness": WALL_STIFFNESS_RANGE,
+    "n_links": N_LINKS_RANGE,
+    "link_length": LINK_LENGTH_RANGE,
+    "link_radius": LINK_RADIUS_RANGE,
+}
+
+
+def _setting(name: str, value: float) -> dict:
+    if name in ("link_length", "link_radius"):
+        return {"robot": RobotParams().replace(**{name: value})}
+    return {name: value}
+
+
+def _points(name: str) -> list[float]:
+    """The ends and the (geometric, for the stiffnesses) middle of a range."""
+    low, high = RANGES[name]
+    if name == "n_links":
+        return sorted({low, (low + high) // 2, high})
+    middle = math.sqrt(low * high) if name.endswith("stiffness") else 0.5 * (low + high)
+    return sorted({low, middle, high})
+
+
+CASES = [(name, value) for name in RANGES for value in _points(name)]
+
+
+@pytest.mark.parametrize(("name", "value"), CASES, ids=[f"{n}={v:g}" for n, v in CASES])
+def test_model_is_verified_across_the_accepted_range(name, value):
+    tally = measure(**QUICK, **_setting(name, value))
+    assert tally.steps > 400
+    # The timestep should not change the settled shape; k1, k2 and the link count and size do.
+    assert tally.failures(shape=name == "timestep") == []
+
+
+def test_the_verification_fails_outside_the_ranges():
+    """The criteria can fail: just past the timestep's upper end the tip tunnels and the shape changes."""
+    with unchecked_ranges():
+        tally = measure(setups="D", seeds=(0, 1), random_seeds=(), timestep=0.006)
+    assert tally.escapes and tally.shape_error > 0.02
+    assert any(f.startswith("escapes") for f in tally.failures())
+
+
+OUTSIDE = [
+    ("timestep", TIMESTEP_RANGE[0] * 0.99, "s"),
+    ("timestep", TIMESTEP_RANGE[1] * 1.01, "s"),
+    ("wall_stiffness", WALL_STIFFNESS_RANGE[0] * 0.99, "N/m"),
+    ("wall_stiffness", WALL_STIFFNESS_RANGE[1] * 1.01, "N/m"),
+    ("joint_stiffness", JOINT_STIFFNESS_RANGE[0] * 0.99, "N·m/rad"),
+    ("joint_stiffness", JOINT_STIFFNESS_RANGE[1] * 1.01, "N·m/rad"),
+    ("n_links", N_LINKS_RANGE[0] - 1, ""),
+    ("n_links", N_LINKS_RANGE[1] + 1, ""),
+    ("link_length", LINK_LENGTH_RANGE[0] * 0.99, "m"),
+    ("link_length", LINK_LENGTH_RANGE[1] * 1.01, "m"),
+    ("link_radius", LINK_RADIUS_RANGE[0] * 0.99, "m"),
+    ("link_radius", LINK_RADIUS_RANGE[1] * 1.01, "m"),
+]
+
+
+@pytest.mark.parametrize(("name", "value", "unit"), OUTSIDE, ids=[f"{n}={v:g}" for n, v, _ in OUTSIDE])
+def test_values_just_outside_are_refused_naming_the_parameter_and_range(name, value, unit):
+    low, high = RANGES[name]
+    pattern = rf"{name}={value!r}.*\[{low:g}, {high:g}\]"
+    with pytest.raises(ValueError, match=pattern):
+        LumenEnv(lumen=None, **_setting(name, value))  # refused before any model is built
+    unit = f" {unit}" if unit else ""
+    consumed = rf"{name}={value!r}{unit}: .*\[{low:g}, {high:g}\]{unit}"  # where it is consumed, with its SI unit
+    with pytest.raises(ValueError, match=consumed):
+        if name in ("timestep", "wall_stiffness"):
+            build_model(Lumen(SETUPS["A"]), **{name: value})
+        else:
+            RobotParams(**{name: value})
+
+
+def test_ranges_contain_the_defaults():
+    robot = RobotParams()
+    assert TIMESTEP_RANGE[0] <= LumenEnv(lumen="A").model.opt.timestep <= TIMESTEP_RANGE[1]
+    assert WALL_STIFFNESS_RANGE[0] <= LumenEnv(lumen="A").wall_stiffness <= WALL_STIFFNESS_RANGE[1]
+    for name in ("joint_stiffness", "n_links", "link_length", "link_radius"):
+        low, high = RANGES[name]
+        assert low <= getattr(robot, name) <= high, name
+
+
+def _dense(name: str) -> list[float]:
+    from train.verify_ranges import GRIDS
+
+    low, high = RANGES[name]
+    return sorted({*(v for v in GRIDS[name] if low <= v <= high), *_points(name)})
+
+
+DENSE = [(name, value) for name in RANGES for value in _dense(name)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "value"), DENSE, ids=[f"{n}={v:g}" for n, v in DENSE])
+def test_model_is_verified_on_the_dense_grid_inside_the_ranges(name, value):
+    assert measure(**_setting(name, value)).failures(shape=name == "timestep") == []
