@@ -11,11 +11,12 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mjlumen.lumen import SETUPS, Lumen, LumenParams, wrap_angle
-from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics
-from mjlumen.model import WALL_GROUPS, WALL_RADIUS, build_model
+from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, wrap_angle
+from mjlumen.mechanics import MAX_SUBSTEPS, SETTLE_TOLERANCE, Mechanics, SimulationUnstableError
+from mjlumen.model import TIMESTEP_RANGE, WALL_GROUPS, WALL_RADIUS, WALL_STIFFNESS_RANGE, build_model
 from mjlumen.observation import RAY_ANGLES
-from mjlumen.robot import RobotParams
+from mjlumen.robot import ROBOT_RANGES, RobotParams
+from mjlumen.validation import Range
 
 RAY_RANGE = 0.03
 """Rangefinder cut-off [m]; farther walls read as this value."""
@@ -28,6 +29,62 @@ POSITION_BOUND = 0.25
 """Bound of positions in the observation [m]."""
 
 _SEGMENT_OTHER = {"branch": "main", "main": "branch"}
+
+MAX_REWARD_WEIGHT = 1e9
+"""Largest reward weight or bonus: every reward term, and their sum, stays finite."""
+
+ENV_RANGES: dict[str, Range] = {
+    "n_links": ROBOT_RANGES["n_links"],
+    "joint_stiffness": ROBOT_RANGES["joint_stiffness"],
+    "wall_stiffness": WALL_STIFFNESS_RANGE,
+    "timestep": TIMESTEP_RANGE,
+    "bend_step": Range(1e-3, "bend_limit", "rad"),
+    "advance_step": Range(1e-5, "link_length", "m"),
+    "progress_weight": Range(0.0, MAX_REWARD_WEIGHT, "1/m"),
+    "step_cost": Range(0.0, MAX_REWARD_WEIGHT),
+    "goal_bonus": Range(0.0, MAX_REWARD_WEIGHT),
+    "wrong_branch_penalty": Range(0.0, MAX_REWARD_WEIGHT),
+    "escape_penalty": Range(0.0, MAX_REWARD_WEIGHT),
+    "wall_force_weight": Range(0.0, MAX_REWARD_WEIGHT, "1/N"),
+    "safe_wall_force": Range(0.0, MAX_REWARD_WEIGHT, "N"),
+    "goal_past_carina": Range(0.0, MAX_GOAL_PAST_CARINA, "diameters"),
+    "commit_past_carina": Range(0.0, MAX_GOAL_PAST_CARINA, "diameters"),
+    "reset_noise_scale": Range(0.0, 1.0),
+    "settle_tolerance": Range(1e-8, 10.0, "rad/s"),
+    "max_substeps": Range(2, 100000, integer=True),
+    "width": Range(16, 1280, "px", integer=True),  # the model's offscreen buffer
+    "height": Range(16, 1280, "px", integer=True),
+}
+"""Allowed range of every numeric :class:`LumenEnv` argument, the one place these bounds are declared
+(``n_links``, ``joint_stiffness``, ``wall_stiffness`` and ``timestep`` are those of :data:`ROBOT_RANGES` and
+:mod:`mjlumen.model`); a string upper bound names the :class:`RobotParams` field that bounds it. ``None``
+(the default) is also allowed for ``n_links``, ``joint_stiffness`` and ``timestep``."""
+
+RESET_OPTIONS = ("lumen",)
+"""Keys that ``reset(options=...)`` understands."""
+
+
+def _action_index(action: object, space: spaces.Discrete) -> int:
+    """The integer in ``space`` that ``action`` is, or raise naming the action and the space.
+
+    Integers as :meth:`gymnasium.spaces.Discrete.contains` takes them: Python and numpy integers, 0-d and
+    shape-(1,) integer arrays; not bools, floats or strings, which would otherwise be cast silently.
+    """
+    if type(action) is int:  # the common case, first
+        index = action
+    elif isinstance(action, np.integer):
+        index = int(action)
+    elif isinstance(action, np.ndarray) and action.shape in ((), (1,)) and np.issubdtype(action.dtype, np.integer):
+        index = int(action.reshape(()))
+    elif isinstance(action, int) and not isinstance(action, bool):  # an int subclass (e.g. IntEnum)
+        index = int(action)
+    else:
+        kind = type(action).__name__
+        raise TypeError(f"action={action!r}: must be an integer of the action space {space}, not {kind}")
+    if not 0 <= index < space.n:
+        raise ValueError(f"action={action!r}: must be in [0, {space.n - 1}] (the action space {space})")
+    return index
+
 
 TRAIL_LENGTH = 80
 """Past tip positions drawn (fading) in rendered frames."""
@@ -197,56 +254,62 @@ class LumenEnv(gym.Env):
             raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
+        if robot is not None and not isinstance(robot, RobotParams):
+            raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
         robot = robot or RobotParams()
-        overrides = {k: v for k, v in (("n_links", n_links), ("joint_stiffness", joint_stiffness)) if v is not None}
+        overrides = {
+            name: ENV_RANGES[name].check(name, value)
+            for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
+            if value is not None
+        }
         robot = robot.replace(**overrides) if overrides else robot
-        for name, value, low, high in (
-            ("bend_step", bend_step, 1e-3, robot.bend_limit),
-            ("advance_step", advance_step, 1e-5, robot.link_length),
-            ("goal_past_carina", goal_past_carina, 0.0, 2.5),
-            ("commit_past_carina", commit_past_carina, 0.0, 2.5),
-            ("reset_noise_scale", reset_noise_scale, 0.0, 1.0),
-            ("settle_tolerance", settle_tolerance, 1e-8, 10.0),
-            ("max_substeps", max_substeps, 2, 100000),
-            ("progress_weight", progress_weight, 0.0, math.inf),
-            ("step_cost", step_cost, 0.0, math.inf),
-            ("goal_bonus", goal_bonus, 0.0, math.inf),
-            ("wrong_branch_penalty", wrong_branch_penalty, 0.0, math.inf),
-            ("escape_penalty", escape_penalty, 0.0, math.inf),
-            ("wall_stiffness", wall_stiffness, 1.0, 1e5),
-            ("wall_force_weight", wall_force_weight, 0.0, math.inf),
-            ("safe_wall_force", safe_wall_force, 0.0, math.inf),
-        ):
-            number = isinstance(value, int | float) and not isinstance(value, bool)
-            if not (number and math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
-        for name, value in (("width", width), ("height", height)):
-            if not (isinstance(value, int) and 16 <= value <= 1280):
-                raise ValueError(f"{name}={value!r}: must be an integer in [16, 1280] (the model's offscreen buffer)")
+        numbers = {
+            "wall_stiffness": wall_stiffness,
+            "bend_step": bend_step,
+            "advance_step": advance_step,
+            "progress_weight": progress_weight,
+            "step_cost": step_cost,
+            "goal_bonus": goal_bonus,
+            "wrong_branch_penalty": wrong_branch_penalty,
+            "escape_penalty": escape_penalty,
+            "wall_force_weight": wall_force_weight,
+            "safe_wall_force": safe_wall_force,
+            "goal_past_carina": goal_past_carina,
+            "commit_past_carina": commit_past_carina,
+            "reset_noise_scale": reset_noise_scale,
+            "settle_tolerance": settle_tolerance,
+            "max_substeps": max_substeps,
+            "width": width,
+            "height": height,
+        }
+        if timestep is not None:
+            numbers["timestep"] = timestep
+        checked = {name: ENV_RANGES[name].check(name, value, robot) for name, value in numbers.items()}
 
         self.fixed_lumen = lumen
         self.robot = robot
-        self.wall_stiffness = float(wall_stiffness)
+        self.wall_stiffness: float = checked["wall_stiffness"]
         self.target = target
         self.other = _SEGMENT_OTHER[target]
         self.action_mode = actions
-        self.bend_step = float(bend_step)
-        self.advance_step = float(advance_step)
-        self.progress_weight = float(progress_weight)
-        self.step_cost = float(step_cost)
-        self.goal_bonus = float(goal_bonus)
-        self.wrong_branch_penalty = float(wrong_branch_penalty)
-        self.escape_penalty = float(escape_penalty)
-        self.wall_force_weight = float(wall_force_weight)
-        self.safe_wall_force = float(safe_wall_force)
-        self.goal_past_carina = float(goal_past_carina)
-        self.commit_past_carina = float(commit_past_carina)
-        self.reset_noise_scale = float(reset_noise_scale)
-        self.timestep = timestep
-        self.settle_tolerance = float(settle_tolerance)
-        self.max_substeps = int(max_substeps)
+        self.bend_step: float = checked["bend_step"]
+        self.advance_step: float = checked["advance_step"]
+        self.progress_weight: float = checked["progress_weight"]
+        self.step_cost: float = checked["step_cost"]
+        self.goal_bonus: float = checked["goal_bonus"]
+        self.wrong_branch_penalty: float = checked["wrong_branch_penalty"]
+        self.escape_penalty: float = checked["escape_penalty"]
+        self.wall_force_weight: float = checked["wall_force_weight"]
+        self.safe_wall_force: float = checked["safe_wall_force"]
+        self.goal_past_carina: float = checked["goal_past_carina"]
+        self.commit_past_carina: float = checked["commit_past_carina"]
+        self.reset_noise_scale: float = checked["reset_noise_scale"]
+        self.timestep: float | None = checked.get("timestep")
+        self.settle_tolerance: float = checked["settle_tolerance"]
+        self.max_substeps: int = checked["max_substeps"]
         self.render_mode = render_mode
-        self.width, self.height = width, height
+        self.width: int = checked["width"]
+        self.height: int = checked["height"]
 
         self.action_space = spaces.Discrete(4 if actions == "extended" else 3)
         self._bend_bound = robot.bend_joints * robot.joint_range  # the hinge limits bound the measured bend
@@ -273,6 +336,8 @@ class LumenEnv(gym.Env):
         self._renderer: mujoco.Renderer | None = None
         self._trail: list[np.ndarray] = []
         self.episode_step = 0
+        # Why step() is refused (the error to raise), None when it is not.
+        self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
         self._ray_geom = np.zeros(1, dtype=np.int32)
         self._ray_groups = np.zeros(6, dtype=np.uint8)
         self._ray_groups[list(WALL_GROUPS)] = 1
@@ -295,9 +360,7 @@ class LumenEnv(gym.Env):
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.mechanics = Mechanics(self.model, self.data, self.robot.n_links, self.wall_stiffness)
-        self._slide_qpos = self.data.qpos[self.mechanics.slide_qpos : self.mechanics.slide_qpos + 1]
-        first_bend = self.mechanics.hinge_qpos[-self.robot.bend_joints]
-        self._bend_angles = self.data.qpos[first_bend : first_bend + self.robot.bend_joints]
+        self._bind()
         self.lumen = lumen
         self.goal = goal
         self.goal_arclength = goal_arclength
@@ -315,10 +378,39 @@ class LumenEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
 
+    def _bind(self) -> None:
+        """Cache views into ``data`` that the hot path reads (rebuilt for a copy's own ``data``)."""
+        self._slide_qpos = self.data.qpos[self.mechanics.slide_qpos : self.mechanics.slide_qpos + 1]
+        first_bend = self.mechanics.hinge_qpos[-self.robot.bend_joints]
+        self._bend_angles = self.data.qpos[first_bend : first_bend + self.robot.bend_joints]
+
+    # -- copies and pickles --------------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """State for ``copy.deepcopy`` and pickle: without the views into ``data`` and the renderer.
+
+        MjModel and MjData copy and pickle themselves; the views are rebuilt on the copy's own ``data``
+        and the renderer (an OpenGL context) is recreated on the copy's first ``render()``.
+        """
+        state = self.__dict__.copy()
+        for name in ("_slide_qpos", "_bend_angles", "_renderer", "_scene_option", "_tissue_rgba"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._renderer = None
+        if self.mechanics is not None:
+            self._bind()
+
     # -- gymnasium API -------------------------------------------------------------------------------
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options={options!r}: must be a dict (keys {list(RESET_OPTIONS)}) or None")
+        unknown = sorted(set(options or ()) - set(RESET_OPTIONS), key=str)
+        if unknown:
+            raise ValueError(f"options: unknown key(s) {unknown}; reset understands {list(RESET_OPTIONS)}")
         super().reset(seed=seed)
         options = options or {}
         params = options.get("lumen", self.fixed_lumen)
@@ -344,12 +436,14 @@ class LumenEnv(gym.Env):
         self.substeps, self.settled = 0, True
         self.episode_step = 0
         self._trail = [state["tip"]]
+        self._refusal = None
         return obs, self._info(state, {})
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self.mechanics is None:
-            raise RuntimeError("call reset() before step()")
-        action = int(action)
+        if self._refusal is not None:
+            kind, message = self._refusal
+            raise kind(message)
+        action = _action_index(action, self.action_space)
         if action == 0:
             self.bend = max(self.bend - self.bend_step, -self.robot.bend_limit)
         elif action == 1:
@@ -359,14 +453,21 @@ class LumenEnv(gym.Env):
             reached = float(self._slide_qpos[0])
             self.insertion = min(self.insertion, reached) + self.advance_step
             self.insertion = min(self.insertion, self.robot.length)
-        elif action == 3 and self.action_mode == "extended":
+        else:  # 3, extended actions only (_action_index checked the range)
             self.insertion = max(self.insertion - self.advance_step, 0.0)
-        else:
-            raise ValueError(f"action={action!r}: must be in [0, {self.action_space.n - 1}]")
         self.data.ctrl[0] = self.insertion
         self.data.ctrl[1] = self.bend
-        self.substeps, self.settled = self.mechanics.settle(self.max_substeps, self.settle_tolerance)
         self.episode_step += 1
+        try:
+            self.substeps, self.settled = self.mechanics.settle(self.max_substeps, self.settle_tolerance)
+        except SimulationUnstableError as error:
+            # MuJoCo has reset the state after the warning; stepping on would silently start over.
+            self._refusal = (
+                SimulationUnstableError,
+                f"the simulation diverged at step {self.episode_step} of this episode ({error.summary}); "
+                "call reset() before step()",
+            )
+            raise
 
         obs, state = self._observe()
         if self.render_mode is not None:

@@ -37,7 +37,15 @@ MAX_SUBSTEPS = 200
 
 
 class SimulationUnstableError(RuntimeError):
-    """The simulation produced NaN/inf state or MuJoCo raised a warning (divergence, full buffers)."""
+    """The simulation produced NaN/inf state or MuJoCo raised a warning (divergence, full buffers).
+
+    Attributes:
+        summary: the warnings and the sim time, without the state dump of the message.
+    """
+
+    def __init__(self, message: str, summary: str | None = None) -> None:
+        super().__init__(message)
+        self.summary = summary or message
 
 
 @dataclass
@@ -67,6 +75,7 @@ class WallLoad:
 
 
 _NUMBER = attrgetter("number")
+_BOUND = ("_hinge_qvel", "_hinge_angles", "_slide_qvel", "_warnings")  # rebuilt by Mechanics._bind
 _NO_LOAD = WallLoad(np.zeros(0), np.zeros(0), np.zeros(0, dtype=int))
 
 
@@ -99,9 +108,26 @@ class Mechanics:
         self.tip_site = name(model, obj.mjOBJ_SITE, "tip")
         self.stiffness = model.jnt_stiffness[hinges].copy()
         self.link_length = float(model.body_pos[self.link_bodies[1], 0])
-        # Views into MjData, cached: the settle loop reads them after every chunk of substeps.
         if (np.diff(self.hinge_dof) != 1).any() or (np.diff(self.hinge_qpos) != 1).any():
             raise ValueError("model layout: the hinges must be consecutive degrees of freedom (chain order)")
+        self._bind()
+        self._warnings_seen = self._warning_count()  # counted once per step; reset() zeroes it
+        # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
+        self.geom_link = np.full(model.ngeom, -1)
+        self.geom_link[self.link_geoms] = np.arange(n_links)
+        self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
+        self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
+        self._geom_link_list = self.geom_link.tolist()
+        if (model.body_weldid[model.geom_bodyid[self.geom_tissue]] != 0).any():
+            raise ValueError("model layout: the wall_* geoms must belong to static bodies (welded to the world)")
+
+    def _bind(self) -> None:
+        """Cache views into ``data`` and its warning counters: the settle loop reads them after every chunk.
+
+        A copy or an unpickled Mechanics rebinds them to its own ``data``; copied views would point at
+        detached arrays, and MuJoCo's warning objects cannot be pickled.
+        """
+        data = self.data
         self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
         self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
@@ -116,15 +142,16 @@ class Mechanics:
                 warning.mjWARN_CNSTRFULL,
             )
         ]
-        self._warnings_seen = self._warning_count()  # counted once per step; reset() zeroes it
-        # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
-        self.geom_link = np.full(model.ngeom, -1)
-        self.geom_link[self.link_geoms] = np.arange(n_links)
-        self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
-        self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
-        self._geom_link_list = self.geom_link.tolist()
-        if (model.body_weldid[model.geom_bodyid[self.geom_tissue]] != 0).any():
-            raise ValueError("model layout: the wall_* geoms must belong to static bodies (welded to the world)")
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        for name in _BOUND:
+            del state[name]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bind()
 
     # -- state -----------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -173,9 +200,8 @@ class Mechanics:
         if count > warnings_before:
             d = self.data
             fired = [f"{mujoco.mjtWarning(i).name} (x{w.number})" for i, w in enumerate(d.warning) if w.number > 0]
-            raise SimulationUnstableError(
-                f"MuJoCo warning at t={d.time:.3f} s: {', '.join(fired)}; qpos={d.qpos}, qvel={d.qvel}"
-            )
+            summary = f"MuJoCo warning at t={d.time:.3f} s: {', '.join(fired)}"
+            raise SimulationUnstableError(f"{summary}; qpos={d.qpos}, qvel={d.qvel}", summary)
 
     # -- loads and energy --------------------------------------------------------------------------
     def wall_load(self) -> WallLoad:

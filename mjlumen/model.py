@@ -22,7 +22,6 @@ Wall compliance (k2 in N/m) comes from soft-contact settings on the link geoms (
 
 from __future__ import annotations
 
-import math
 from importlib import resources
 from typing import TYPE_CHECKING
 
@@ -34,6 +33,7 @@ from mjlumen.contact import link_contact_settings
 if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
+from mjlumen.validation import Range
 from mjlumen.walls import WALL_RADIUS, wall_capsules
 
 GOAL_MARKER_SIZE = 0.175
@@ -41,6 +41,12 @@ GOAL_MARKER_SIZE = 0.175
 
 SHEATH_CLEARANCE = 0.00025
 """Radial clearance between the robot and the sheath wall [m]."""
+
+TIMESTEP_RANGE = Range(1e-4, 0.02, "s")
+"""Allowed integration timestep [s] of :func:`build_model` (and the env's ``timestep``)."""
+
+WALL_STIFFNESS_RANGE = Range(1.0, 1e5, "N/m")
+"""Allowed wall stiffness k2 [N/m] of :func:`build_model` (and the env's ``wall_stiffness``)."""
 
 WALL_GROUPS = (1, 3)
 """Geom groups that rangefinder rays see: lumen walls (1) and sheath (3)."""
@@ -211,14 +217,11 @@ def build_model(
         The ``mujoco.MjSpec``; call ``.compile()`` for an ``MjModel`` or ``.to_xml()`` for MJCF text.
     """
     robot = robot or RobotParams()
-    if not (math.isfinite(wall_stiffness) and 1.0 <= wall_stiffness <= 1e5):
-        raise ValueError(f"wall_stiffness={wall_stiffness!r} N/m: must be a finite number in [1, 1e5]")
+    wall_stiffness = WALL_STIFFNESS_RANGE.check("wall_stiffness", wall_stiffness)
     lumen.params.validate(robot_diameter=robot.diameter)
     spec = _base_spec()
     if timestep is not None:
-        if not (math.isfinite(timestep) and 1e-4 <= timestep <= 0.02):
-            raise ValueError(f"timestep={timestep!r} s: must be a finite number in [1e-4, 0.02]")
-        spec.option.timestep = timestep
+        spec.option.timestep = TIMESTEP_RANGE.check("timestep", timestep)
     _add_robot(spec, robot)
     _set_wall_compliance(spec, robot, wall_stiffness)
     _add_walls(spec, lumen, robot)

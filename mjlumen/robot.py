@@ -9,6 +9,26 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from mjlumen.validation import Range
+
+ROBOT_RANGES: dict[str, Range] = {
+    "n_links": Range(4, 60, integer=True),
+    "link_length": Range(1e-4, 0.05, "m"),
+    "link_radius": Range(5e-5, 0.01, "m"),
+    "joint_stiffness": Range(1e-5, 10.0, "N·m/rad"),
+    "joint_damping": Range(1e-7, 10.0, "N·m·s/rad"),
+    "joint_armature": Range(1e-9, 1.0, "kg·m²"),
+    "bend_gain": Range(1e-5, 1e3, "N·m/rad"),
+    "bend_torque_limit": Range(1.0, 100.0),
+    "insertion_gain": Range(1e-2, 1e5, "N/m"),
+    "insertion_force_limit": Range(1e-4, 100.0, "N"),
+    "insertion_damping": Range(1e-4, 1e4, "N·s/m"),
+    "insertion_armature": Range(1e-5, 100.0, "kg"),
+    "joint_range": Range(0.0, math.pi / 2, "rad", open_low=True),
+}
+"""Allowed range of every numeric :class:`RobotParams` field except the two bounded by other fields:
+``bend_joints`` in [1, n_links − 1] and ``bend_limit`` in (0, bend_joints·joint_range]."""
+
 
 @dataclass(frozen=True)
 class RobotParams:
@@ -72,46 +92,33 @@ class RobotParams:
         return self.n_links * self.link_length
 
     @property
+    def max_bend(self) -> float:
+        """Largest tip bend the bending section's hinge limits allow, bend_joints × joint_range [rad]."""
+        return self.bend_joints * self.joint_range
+
+    @property
     def diameter(self) -> float:
         """Robot diameter [m]."""
         return 2.0 * self.link_radius
 
     def validate(self) -> None:
-        """Raise ValueError naming the offending parameter, its value and the allowed range."""
-        if isinstance(self.n_links, bool) or not isinstance(self.n_links, int) or not 4 <= self.n_links <= 60:
-            raise ValueError(f"n_links={self.n_links!r}: must be an integer in [4, 60]")
-        if not isinstance(self.bend_joints, int) or not 1 <= self.bend_joints <= self.n_links - 1:
-            raise ValueError(
-                f"bend_joints={self.bend_joints!r}: must be an integer in [1, n_links-1={self.n_links - 1}]"
-            )
-        positive = {
-            "link_length": (1e-4, 0.05),
-            "link_radius": (5e-5, 0.01),
-            "joint_stiffness": (1e-5, 10.0),
-            "joint_damping": (1e-7, 10.0),
-            "joint_armature": (1e-9, 1.0),
-            "bend_gain": (1e-5, 1e3),
-            "bend_torque_limit": (1.0, 100.0),
-            "insertion_gain": (1e-2, 1e5),
-            "insertion_force_limit": (1e-4, 100.0),
-            "insertion_damping": (1e-4, 1e4),
-            "insertion_armature": (1e-5, 100.0),
-        }
-        for name, (low, high) in positive.items():
-            value = getattr(self, name)
-            number = isinstance(value, int | float) and not isinstance(value, bool)
-            if not (number and math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"{name}={value!r}: must be a finite number in [{low:g}, {high:g}]")
+        """Normalise numpy numbers to int/float; raise naming the parameter, its value and the allowed range.
+
+        Raises:
+            TypeError: a field is not a number (bool, str, None …), or not an integer where one is needed.
+            ValueError: a field is not finite or outside its range (:data:`ROBOT_RANGES`, and the relations
+                between fields checked below).
+        """
+        for name, allowed in ROBOT_RANGES.items():
+            object.__setattr__(self, name, allowed.check(name, getattr(self, name)))
+        object.__setattr__(
+            self, "bend_joints", Range(1, self.n_links - 1, integer=True).check("bend_joints", self.bend_joints)
+        )
+        bend_limit = Range(0.0, "max_bend", "rad", open_low=True)
+        object.__setattr__(self, "bend_limit", bend_limit.check("bend_limit", self.bend_limit, robot=self))
         if not 2 * self.link_radius < self.link_length:
             raise ValueError(
                 f"link_radius={self.link_radius!r} m: must be below link_length/2={self.link_length / 2:g} m"
-            )
-        if not (math.isfinite(self.joint_range) and 0 < self.joint_range <= math.pi / 2):
-            raise ValueError(f"joint_range={self.joint_range!r} rad: must be in (0, pi/2]")
-        max_bend = self.bend_joints * self.joint_range
-        if not (math.isfinite(self.bend_limit) and 0 < self.bend_limit <= max_bend):
-            raise ValueError(
-                f"bend_limit={self.bend_limit!r} rad: must be in (0, bend_joints*joint_range={max_bend:.4g}]"
             )
 
     def replace(self, **changes: float | int) -> RobotParams:

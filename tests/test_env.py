@@ -218,13 +218,111 @@ def test_info_reports_energy_and_mechanics():
         ({"goal_bonus": -1.0}, "goal_bonus"),
         ({"step_cost": math.inf}, "step_cost"),
         ({"height": 8}, "height"),
-        ({"bend_step": True}, "bend_step"),
         ({"lumen": None, "wall_stiffness": -1.0}, "wall_stiffness"),
+        ({"robot": "x"}, "robot"),
+        ({"robot": {"n_links": 10}}, "robot"),
     ],
 )
 def test_bad_arguments_name_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
         LumenEnv(**{"lumen": "A", **kwargs})
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("bend_step", True),
+        ("bend_step", np.True_),
+        ("wall_stiffness", "1000"),
+        ("wall_stiffness", None),
+        ("progress_weight", 1 + 0j),
+        ("n_links", 10.0),
+        ("n_links", np.float64(10)),
+        ("max_substeps", 200.5),
+        ("width", np.array([64])),
+        ("timestep", "0.005"),
+    ],
+)
+def test_numeric_arguments_of_the_wrong_type_are_refused(name, value):
+    with pytest.raises(TypeError, match=f"^{name}=.*must be .* in \\[.*, not "):
+        LumenEnv(lumen="A", **{name: value})
+
+
+def test_numeric_arguments_name_value_and_range():
+    with pytest.raises(ValueError, match=r"^wall_stiffness=nan: must be a finite number in \[1, 100000\] N/m$"):
+        LumenEnv(lumen="A", wall_stiffness=math.nan)
+    with pytest.raises(ValueError, match=r"^bend_step=2.0: .* \[0.001, robot.bend_limit=1.5708\] rad$"):
+        LumenEnv(lumen="A", bend_step=2.0)
+    with pytest.raises(ValueError, match=r"^max_substeps=10000+: must be an integer in \[2, 100000\]$"):
+        LumenEnv(lumen="A", max_substeps=10**400)
+    with pytest.raises(ValueError, match="progress_weight"):
+        LumenEnv(lumen="A", progress_weight=10**400)  # an int beyond the float range
+
+
+def test_numpy_numbers_are_accepted_as_plain_numbers():
+    env = LumenEnv(
+        lumen="A",
+        n_links=np.int64(12),
+        joint_stiffness=np.float32(0.02),
+        wall_stiffness=np.int32(800),
+        bend_step=np.float32(0.25),
+        max_substeps=np.uint16(300),
+        width=np.int64(64),
+        timestep=np.float64(0.004),
+    )
+    assert env.robot.n_links == 12 and type(env.robot.n_links) is int
+    assert type(env.robot.joint_stiffness) is float and env.robot.joint_stiffness == pytest.approx(0.02)
+    assert type(env.wall_stiffness) is float and env.wall_stiffness == 800.0
+    assert type(env.bend_step) is float and type(env.max_substeps) is int and type(env.width) is int
+    assert env.model.opt.timestep == 0.004
+    env.reset(seed=0)
+    assert env.step(np.int64(2))[4]["substeps"] > 0
+
+
+def test_every_numeric_argument_has_one_declared_range():
+    import inspect
+
+    from mjlumen.env import ENV_RANGES
+
+    parameters = inspect.signature(LumenEnv).parameters
+    numeric = {n for n, p in parameters.items() if p.annotation in ("float", "int", "float | None", "int | None")}
+    assert numeric == set(ENV_RANGES)
+
+
+@pytest.mark.parametrize("action", [1, np.int64(1), np.uint8(1), np.array(1), np.array([1]), np.array([1], np.int8)])
+def test_integer_actions_are_accepted(action):
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    env.reset(seed=0)
+    env.step(action)
+    assert env.unwrapped.bend == env.unwrapped.bend_step  # action 1: bend CCW
+
+
+@pytest.mark.parametrize(
+    ("action", "error"),
+    [
+        (0.9, TypeError),
+        (2.7, TypeError),
+        (np.float32(1.0), TypeError),
+        ("1", TypeError),
+        (True, TypeError),
+        (np.True_, TypeError),
+        (None, TypeError),
+        (np.array(1.0), TypeError),
+        (np.array([1, 2]), TypeError),
+        (np.array([[1]]), TypeError),
+        ([1], TypeError),
+        (-1, ValueError),
+        (3, ValueError),
+        (np.array([3]), ValueError),
+    ],
+)
+def test_other_actions_are_refused_naming_action_and_space(action, error):
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    env.reset(seed=0)
+    before = env.unwrapped.data.qpos.copy()
+    with pytest.raises(error, match=r"^action=.*Discrete\(3\)"):
+        env.step(action)
+    assert env.unwrapped.episode_step == 0 and np.array_equal(env.unwrapped.data.qpos, before)
 
 
 def test_lumen_too_narrow_for_the_robot_is_refused():
@@ -239,14 +337,55 @@ def test_bad_action_and_step_before_reset():
     env = LumenEnv(lumen="A")
     with pytest.raises(RuntimeError, match="reset"):
         LumenEnv(lumen=None).step(0)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)  # a fixed lumen has its model before reset, but not the episode's state
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
         env.step(3)
+    env.step(2)
 
 
-def test_unstable_simulation_is_reported():
+def test_reset_options_must_be_a_dict_of_known_keys():
     env = LumenEnv(lumen="A")
+    with pytest.raises(ValueError, match=r"options=.*must be a dict"):
+        env.reset(options=["lumen", "B"])
+    with pytest.raises(ValueError, match=r"unknown key.*'lumenn'.*\['lumen'\]"):
+        env.reset(options={"lumenn": "B"})
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)  # a refused reset did not start an episode
+    env.reset(seed=0, options={})
+    env.reset(seed=0, options={"lumen": "B"})
+    assert env.lumen.params == SETUPS["B"]
+
+
+@pytest.mark.parametrize("velocity", [math.nan, 1e30])
+def test_unstable_simulation_is_reported_and_blocks_stepping_until_reset(velocity):
+    env = gym.make("mjlumen/Bifurcation-A-v0")
     env.reset(seed=0)
-    env.data.qvel[:] = np.nan
-    with pytest.raises(SimulationUnstableError):
+    for _ in range(3):
         env.step(2)
+    env.unwrapped.data.qvel[:] = velocity  # diverges whatever the accepted parameter ranges
+    with pytest.raises(SimulationUnstableError, match="BADQVEL"):
+        env.step(2)
+    # MuJoCo reset the state after its warning: stepping on would silently restart from the initial pose.
+    for action in (2, 0):
+        with pytest.raises(SimulationUnstableError, match=r"diverged at step 4 .*call reset\(\)"):
+            env.step(action)
+    obs, _ = env.reset(seed=0)
+    assert env.step(2)[4]["substeps"] > 0 and env.unwrapped.data.time > 0
+
+
+def test_diverging_stiffness_blocks_stepping_until_reset():
+    """The issue's reproduction; skipped once the range refuses such a stiffness (item 4)."""
+    try:
+        env = LumenEnv(lumen="A", joint_stiffness=10.0)
+    except ValueError:
+        pytest.skip("joint_stiffness=10 is refused")
+    env.reset(seed=0)
+    try:
+        env.step(0)
+    except SimulationUnstableError:
+        with pytest.raises(SimulationUnstableError, match="diverged at step 1"):
+            env.step(0)
+    else:
+        pytest.skip("joint_stiffness=10 no longer diverges")
