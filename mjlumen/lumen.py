@@ -42,6 +42,8 @@ continuation's tube covers the gap. This is exactly the boundary of the union of
 
 import json
 import math
+import numbers
+import sys
 from dataclasses import dataclass, fields
 from typing import Any, NamedTuple
 
@@ -68,6 +70,12 @@ MAX_GOAL_PAST_CARINA = DAUGHTER_EXTRA_DIAMETERS - 0.5
 """Farthest goal past the carina [daughter diameters]: at least half a diameter before the end cap."""
 CARINA_SEARCH_DIAMETERS = 20.0
 """The inner walls must meet within this many diameters of P (else the bifurcation angle is too shallow)."""
+
+STRAIGHT_RADIUS = 1e8
+"""|radius| [m] from which a segment is built straight, as with ``inf``. Over the longest possible path (a
+0.2 m trunk and daughters of at most 1.15 m) such an arc departs from its tangent by under L²/2R = 10 nm,
+which is the round-off of a circle centre that far away: large finite radii are as good as straight,
+continuously, instead of computing walls from a centre 1e12 m away."""
 
 _TWO_PI = 2.0 * math.pi
 _SEG_INDEX = {name: i for i, name in enumerate(SEGMENTS)}
@@ -144,9 +152,15 @@ def _decode(name: str, value: Any) -> float | None:
         if value.strip().lower() in ("-inf", "-infinity"):
             return -math.inf
         raise ValueError(f"{name}={value!r}: strings are only allowed for infinite radii ('inf'/'-inf')")
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise TypeError(f"{name}={value!r}: must be a number")
-    return float(value)
+    # Python and numpy numbers (np.float32, np.int64 …), normalised to float; not bools.
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}={value!r}: must be a number, not {type(value).__name__}")
+    try:
+        return float(value)
+    except OverflowError:  # an int beyond the float range: a radius that large is straight
+        if name.endswith("_radius"):
+            return math.inf if value > 0 else -math.inf
+        raise ValueError(f"{name}={value!r}: must be a finite number") from None
 
 
 @dataclass(frozen=True)
@@ -156,14 +170,18 @@ class LumenParams:
     Attributes:
         diameter: main lumen diameter [m] (trunk and main continuation).
         main_radius: signed radius of curvature of trunk and main continuation [m]; > 0 curves left,
-            ``math.inf`` (either sign) is straight.
+            ``math.inf`` (either sign) is straight, and so is any |radius| >= ``STRAIGHT_RADIUS`` (1e8 m).
         bifurcation_distance: arc length along the trunk from the entrance to the bifurcation point P [m].
-        branch_radius: signed radius of curvature of the branch [m]; > 0 curves left, ``inf`` straight.
+        branch_radius: signed radius of curvature of the branch [m]; > 0 curves left, ``inf`` (or
+            >= ``STRAIGHT_RADIUS``) straight.
         bifurcation_angle: signed angle between branch and main continuation at P [rad]; > 0 = the branch
             departs to the left. Allowed: 0 < |angle| <= pi/2.
         branch_diameter: branch diameter [m]; ``None`` means equal to ``diameter`` (normalised on creation).
 
+    Fields accept Python and numpy numbers (stored as float); bools and other types raise TypeError.
+
     Raises:
+        TypeError: on creation, a field that is not a number.
         ValueError: on creation, if :meth:`validate` (without robot diameter) fails.
     """
 
@@ -350,6 +368,7 @@ class _Arc:
         "mid",
         "quarter",
         "radius",
+        "roundoff",
         "s0",
         "straight",
         "x0",
@@ -362,11 +381,13 @@ class _Arc:
         self.c0, self.s0 = math.cos(self.h0), math.sin(self.h0)
         self.radius = float(radius)
         self.length = float(length)
-        self.straight = math.isinf(self.radius)
+        self.straight = abs(self.radius) >= STRAIGHT_RADIUS
         self.curv = 0.0 if self.straight else 1.0 / self.radius
         self.cx = self.x0 - self.radius * self.s0 if not self.straight else math.nan
         self.cy = self.y0 + self.radius * self.c0 if not self.straight else math.nan
         self.mid = 0.5 * self.length * self.curv  # heading change at mid-arc, for angle unwrapping
+        # Points are computed from the centre: their round-off [m] grows with its distance from the origin.
+        self.roundoff = 0.0 if self.straight else 8.0 * sys.float_info.epsilon * max(abs(self.cx), abs(self.cy))
         self.quarter = math.copysign(0.5 * math.pi, self.radius)
 
     def heading(self, s: float) -> float:
@@ -469,11 +490,13 @@ def _wall_crossing(
         return None
     sa = float(np.interp(hit[0], np.arange(len(sa_grid)), sa_grid))
     sb = float(np.interp(hit[1], np.arange(len(sb_grid)), sb_grid))
+    # Converged at 1e-14 m, or at the arcs' round-off if larger (radii of kilometres): no closer is reachable.
+    tolerance = max(1e-14, arc_a.roundoff, arc_b.roundoff)
     for _ in range(50):
         ax, ay = arc_a.point(sa, off_a)
         bx, by = arc_b.point(sb, off_b)
         fx, fy = ax - bx, ay - by
-        if fx * fx + fy * fy < 1e-28:
+        if fx * fx + fy * fy < tolerance * tolerance:
             break
         tax, tay = arc_a.velocity(sa, off_a)
         tbx, tby = arc_b.velocity(sb, off_b)

@@ -384,6 +384,63 @@ def test_geometric_errors(kw: dict, pattern: str) -> None:
         straight(**kw)
 
 
+def _hausdorff(a: np.ndarray, b: np.ndarray) -> float:
+    from mjlumen.walls import _segment_distance
+
+    return float(max(_segment_distance(a, b).max(), _segment_distance(b, a).max()))
+
+
+LARGE_RADII = [1e3, 3e3, 1e4, 1e6, 5e7, 9.9e7, 1e8, 1.01e8, 1e9, 1e12, 1e15, 1e50, 1e100, 1e300, math.inf]
+
+
+@pytest.mark.parametrize("setup", ["A", "D"])
+@pytest.mark.parametrize("name", ["main_radius", "branch_radius"])
+def test_large_radii_are_continuous_with_straight(setup: str, name: str) -> None:
+    """A radius of kilometres and beyond builds (no ZeroDivisionError, no 'no carina') and is as good as inf.
+
+    The departure of an arc from its tangent over a path L is L²/2R; L < 1.5 m in any valid lumen.
+    """
+    from mjlumen.model import build_model
+
+    base = SETUPS[setup].to_dict()
+    if setup == "D" and name == "main_radius":
+        base = {**base, "main_radius": math.inf}  # D's curved trunk: its branch is the finite-radius one
+    straight_lumen = Lumen(LumenParams(**{**base, name: math.inf}))
+    rng = np.random.default_rng(0)
+    xmin, ymin, xmax, ymax = straight_lumen.bounds()
+    probes = rng.uniform((xmin, ymin), (xmax, ymax), size=(200, 2))
+    reference = straight_lumen.project_many(probes)
+    for radius in LARGE_RADII:
+        for signed in (radius, -radius):
+            lumen = Lumen(LumenParams(**{**base, name: signed}))
+            tolerance = 1.5**2 / (2 * radius) + 1e-7
+            assert lumen.walls.keys() == straight_lumen.walls.keys()
+            for wall, polyline in straight_lumen.walls.items():
+                assert _hausdorff(lumen.walls[wall], polyline) <= tolerance, (signed, wall)
+            for point in ("carina", "outer_corner", "bifurcation_point"):
+                assert np.linalg.norm(getattr(lumen, point) - getattr(straight_lumen, point)) <= tolerance
+            segment, arclength, lateral, _ = lumen.project_many(probes)
+            same = segment == reference[0]  # a probe on a tie between segments may switch
+            assert same.mean() > 0.97
+            assert np.abs(arclength - reference[1])[same].max() <= tolerance
+            assert np.abs(lateral - reference[2])[same].max() <= tolerance
+            if radius in (1e4, 1e8, 1e300):
+                build_model(lumen).compile()  # the walls are valid MuJoCo capsules
+
+
+def test_numpy_numbers_and_huge_integers_in_params() -> None:
+    p = straight(diameter=np.float32(D), bifurcation_distance=np.float64(0.03), bifurcation_angle=np.float16(0.7))
+    assert all(type(v) is float for v in p.to_dict().values())
+    assert straight(main_radius=np.int64(5)).main_radius == 5.0
+    assert straight(main_radius=10**400).main_radius == math.inf  # beyond the float range: straight
+    assert straight(branch_radius=-(10**400)).branch_radius == -math.inf
+    with pytest.raises(ValueError, match="bifurcation_distance"):
+        straight(bifurcation_distance=10**400)
+    for name, value in (("diameter", True), ("main_radius", np.True_), ("diameter", None), ("diameter", 1j)):
+        with pytest.raises(TypeError, match=f"^{name}=.*must be a number"):
+            straight(**{name: value})
+
+
 # ---- serialisation --------------------------------------------------------------------------------------
 
 
