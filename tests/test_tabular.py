@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import ast
 import json
+import math
+import pickle
+import re
+import zipfile
 from pathlib import Path
 
 import gymnasium as gym
@@ -193,6 +197,111 @@ def test_mismatched_and_corrupt_files_are_refused(tmp_path):
         np.savez(bad, q=q, metadata=np.array(json.dumps(meta)))
         with pytest.raises(ValueError, match=message):
             QLearningAgent.load(bad)
+
+
+def _rewrite(path: Path, out: Path, q=None, meta=None, **members) -> Path:
+    """A copy of a saved table with its table, metadata or members replaced."""
+    with np.load(path) as archive:
+        saved_q, saved_meta = archive["q"], json.loads(str(archive["metadata"]))
+    arrays = {"q": saved_q if q is None else q, "metadata": np.array(json.dumps(saved_meta if meta is None else meta))}
+    np.savez(out, **{**arrays, **members})
+    return out
+
+
+def _png() -> bytes:
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    plt.imsave(buffer, np.zeros((4, 4)), format="png")
+    return buffer.getvalue()
+
+
+def test_unreadable_files_are_refused_without_suggesting_to_unpickle(tmp_path):
+    agent, path = _trained(tmp_path)
+    files = {
+        "text.npz": b"epsilon: 0.1\nalpha: 0.2\n",
+        "image.npz": _png(),
+        "random.npz": np.random.default_rng(0).bytes(4096),
+        "pickled.npz": pickle.dumps({"q": agent.q}),
+    }
+    for name, content in files.items():
+        (tmp_path / name).write_bytes(content)
+    np.save(tmp_path / "array.npy", agent.q)
+    (tmp_path / "array.npy").rename(tmp_path / "array.npz")  # a .npy, not an archive
+    with zipfile.ZipFile(tmp_path / "other.npz", "w") as archive:
+        archive.writestr("readme.txt", "not a table")
+    np.savez(tmp_path / "objects.npz", q=np.array([{"a": 1}], dtype=object), metadata=np.array("{}"))
+    for name in (*files, "array.npz", "other.npz", "objects.npz"):
+        with pytest.raises(ValueError) as error:
+            QLearningAgent.load(tmp_path / name)
+        message = str(error.value)
+        assert message.startswith(f"Q-table {tmp_path / name}: not a readable mjlumen Q-table"), message
+        assert "allow_pickle" not in message, message
+    with pytest.raises(ValueError, match="not a readable"):
+        QLearningAgent.load(tmp_path)  # a directory
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ("nan", "NaN or infinite"),
+        ("inf", "NaN or infinite"),
+        ("int", "int64 array of shape .* not a float matrix"),
+        ("flat", "not a float matrix"),
+        ("strings", "not a float matrix"),
+    ],
+)
+def test_tables_that_are_not_finite_float_matrices_are_refused(tmp_path, table, message):
+    agent, path = _trained(tmp_path)
+    q = agent.q.copy()
+    if table in ("nan", "inf"):
+        q[17, 1] = math.nan if table == "nan" else -math.inf
+    elif table == "int":
+        q = q.astype(np.int64)
+    elif table == "flat":
+        q = q.ravel()
+    else:
+        q = q.astype(str)
+    bad = _rewrite(path, tmp_path / f"{table}.npz", q=q)
+    with pytest.raises(ValueError, match=f"^Q-table {re.escape(str(bad))}: .*{message}"):
+        QLearningAgent.load(bad)
+
+
+def test_bad_metadata_members_are_refused(tmp_path):
+    _, path = _trained(tmp_path)
+    with np.load(path) as archive:
+        q = archive["q"]
+    for name, metadata, message in [
+        ("numbers", np.arange(3), "'metadata' is a int64 array"),
+        ("json", np.array("{not json"), "'metadata' is not JSON"),
+    ]:
+        np.savez(tmp_path / f"{name}.npz", q=q, metadata=metadata)
+        with pytest.raises(ValueError, match=message):
+            QLearningAgent.load(tmp_path / f"{name}.npz")
+    np.savez(tmp_path / "no_meta.npz", q=q)
+    with pytest.raises(ValueError, match="no 'metadata' array"):
+        QLearningAgent.load(tmp_path / "no_meta.npz")
+
+
+def test_bad_env_kwargs_are_refused_with_a_message(tmp_path, capsys):
+    _, path = _trained(tmp_path)
+    with np.load(path) as archive:
+        meta = json.loads(str(archive["metadata"]))
+    for value in ([1, 2], "wall_stiffness=5", 3):
+        bad = _rewrite(path, tmp_path / "listed.npz", meta={**meta, "env_kwargs": value})
+        with pytest.raises(ValueError, match=r"env_kwargs=.*must be a mapping"):
+            QLearningAgent.load(bad)
+    # Names the env does not know, or values it refuses: the evaluation CLI says so, no traceback.
+    for env_kwargs, reason in (({"colour": 1}, "colour"), ({"wall_stiffness": "stiff"}, "wall_stiffness")):
+        bad = _rewrite(path, tmp_path / "unknown.npz", meta={**meta, "env_kwargs": env_kwargs})
+        code = tabular.main(["--env", "mjlumen/Bifurcation-A-v0", "--eval-episodes", "1", "--evaluate", str(bad)])
+        err = capsys.readouterr().err
+        assert code == 2 and f"Q-table {bad}: its env_kwargs" in err and reason in err and "Traceback" not in err
 
 
 def test_short_training_clearly_beats_the_untrained_agent():

@@ -29,6 +29,7 @@ from __future__ import annotations
 import json
 import math
 import zipfile
+import zlib
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -269,18 +270,41 @@ class QLearningAgent:
 
         Raises:
             FileNotFoundError: no such file.
-            ValueError: a corrupt file, another format version, a table whose shape does not match its
-                metadata, or a table that does not fit ``env`` (the message says which).
+            ValueError: not an .npz archive of a table and its metadata (the file is never unpickled), a table
+                that is not a finite float matrix, another format version, a table whose shape does not match
+                its metadata, invalid metadata (``env_kwargs`` included), or a table that does not fit ``env``
+                (the message names the file and says which).
         """
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"Q-table {path}: no such file")
+        unreadable = f"Q-table {path}: not a readable mjlumen Q-table"
+        if not path.is_file() or not zipfile.is_zipfile(path):
+            raise ValueError(f"{unreadable}: not an .npz archive (QLearningAgent.save writes one)")
         try:
             with np.load(path, allow_pickle=False) as archive:
-                q = archive["q"]
-                meta = json.loads(str(archive["metadata"]))
-        except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as error:
-            raise ValueError(f"Q-table {path}: not a readable mjlumen Q-table ({error})") from error
+                missing = [name for name in ("q", "metadata") if name not in archive.files]
+                q = None if missing else archive["q"]
+                text = None if missing else archive["metadata"]
+        except ValueError as error:
+            # numpy's own message would point at allow_pickle: never a fix for a file of unknown origin.
+            reason = "it holds pickled Python objects, which are never loaded" if "pickle" in str(error) else error
+            raise ValueError(f"{unreadable}: {reason}") from None
+        except (zipfile.BadZipFile, zlib.error, OSError, EOFError, NotImplementedError, RuntimeError) as error:
+            raise ValueError(f"{unreadable} ({error})") from error
+        if missing:
+            raise ValueError(f"{unreadable}: no {' and no '.join(repr(m) for m in missing)} array in the archive")
+        if not (text.shape == () and text.dtype.kind == "U"):
+            raise ValueError(f"{unreadable}: 'metadata' is a {text.dtype} array of shape {text.shape}, not a string")
+        try:
+            meta = json.loads(str(text))
+        except ValueError as error:
+            raise ValueError(f"{unreadable}: 'metadata' is not JSON ({error})") from None
+        if not (q.ndim == 2 and q.dtype.kind == "f"):
+            raise ValueError(f"Q-table {path}: the table is a {q.dtype} array of shape {q.shape}, not a float matrix")
+        if not np.isfinite(q).all():
+            bad = int(np.size(q) - np.count_nonzero(np.isfinite(q)))
+            raise ValueError(f"Q-table {path}: {bad} of its {q.size} Q-values are NaN or infinite")
         if not isinstance(meta, dict):
             raise ValueError(f"Q-table {path}: the metadata is not a mapping")
         if meta.get("format_version") != FORMAT_VERSION:
@@ -297,6 +321,9 @@ class QLearningAgent:
             raise ValueError(f"Q-table {path}: incomplete or invalid metadata ({error!r})") from error
         if list(q.shape) != expected or meta.get("shape") != expected:
             raise ValueError(f"Q-table {path}: table shape {list(q.shape)} does not match its metadata {expected}")
+        env_kwargs = meta.get("env_kwargs")
+        if env_kwargs is not None and not isinstance(env_kwargs, dict):
+            raise ValueError(f"Q-table {path}: env_kwargs={env_kwargs!r} in its metadata: must be a mapping or null")
         if env is not None:
             _check_fits(path, meta, env)
         agent = cls(discretiser, int(meta["n_actions"]), config, seed=seed)

@@ -297,7 +297,11 @@ def _evaluate_saved(args: argparse.Namespace) -> int:
         return 2
     try:
         kwargs = QLearningAgent.read_metadata(args.evaluate).get("env_kwargs") or {}
-        env = gym.make(args.env, **kwargs)
+        try:
+            env = gym.make(args.env, **kwargs)
+        except (TypeError, ValueError) as error:  # unknown names or bad values: not a traceback
+            message = f"Q-table {args.evaluate}: its env_kwargs {kwargs} do not make {args.env}: {error}"
+            raise ValueError(message) from None
         agent = QLearningAgent.load(args.evaluate, env=env, seed=args.seed)
     except (FileNotFoundError, ValueError) as error:
         print(f"error: {error}", file=sys.stderr)
