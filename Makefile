@@ -28,8 +28,9 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed
 	$(PY) -m pytest -q
 
+# The slow checks, and the property tests with thousands of examples (tests/conftest.py's profiles).
 test-slow: $(VENV)/.installed
-	$(PY) -m pytest -q -m slow
+	HYPOTHESIS_PROFILE=thorough $(PY) -m pytest -q -m "slow or properties"
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check mjlumen tests train

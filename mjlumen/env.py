@@ -51,7 +51,7 @@ ENV_RANGES: dict[str, Range] = {
     "commit_past_carina": Range(0.0, MAX_GOAL_PAST_CARINA, "diameters"),
     "reset_noise_scale": Range(0.0, 1.0),
     "settle_tolerance": Range(1e-8, 10.0, "rad/s"),
-    "max_substeps": Range(2, 100000, integer=True),
+    "max_substeps": Range(2, 5000, integer=True),  # 5000 substeps of 60 links pressed on walls: about 0.8 s
     "width": Range(16, 1280, "px", integer=True),  # the model's offscreen buffer
     "height": Range(16, 1280, "px", integer=True),
 }
@@ -450,7 +450,8 @@ class LumenEnv(gym.Env):
             self.bend = min(self.bend + self.bend_step, self.robot.bend_limit)
         elif action == 2:
             # From where the carriage is: a stalled chain does not wind up an ever larger target.
-            reached = float(self._slide_qpos[0])
+            # A carriage pushed back past its (soft) limit reads below 0: the target never goes below 0 + a step.
+            reached = max(float(self._slide_qpos[0]), 0.0)
             self.insertion = min(self.insertion, reached) + self.advance_step
             self.insertion = min(self.insertion, self.robot.length)
         else:  # 3, extended actions only (_action_index checked the range)

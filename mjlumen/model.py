@@ -187,7 +187,13 @@ def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> Non
 
 def _set_wall_compliance(spec: mujoco.MjSpec, robot: RobotParams, wall_stiffness: float) -> None:
     """Give every link geom the soft-contact settings that make its wall contacts k2 [N/m] stiff."""
-    model = spec.compile()  # robot only: body_invweight0 does not depend on the static walls
+    try:
+        model = spec.compile()  # robot only: body_invweight0 does not depend on the static walls
+    except ValueError as error:  # e.g. links too thin and short for MuJoCo's smallest mass and inertia
+        raise ValueError(
+            f"robot: link_radius={robot.link_radius:g} m, link_length={robot.link_length:g} m, "
+            f"n_links={robot.n_links}: MuJoCo refuses the model ({str(error).splitlines()[0]})"
+        ) from error
     bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"link_{i}") for i in range(robot.n_links)]
     solref, solimp = link_contact_settings(wall_stiffness, model.body_invweight0[bodies, 0], model.opt.timestep)
     for i in range(robot.n_links):

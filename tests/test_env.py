@@ -15,6 +15,7 @@ from mjlumen.lumen import SETUPS, LumenParams
 from mjlumen.mechanics import SimulationUnstableError
 from mjlumen.observation import OBSERVATION_NAMES
 from mjlumen.policies import RandomPolicy
+from mjlumen.robot import RobotParams
 
 REWARD_TERMS = (
     "reward_progress",
@@ -249,11 +250,11 @@ def test_numeric_arguments_of_the_wrong_type_are_refused(name, value):
 
 
 def test_numeric_arguments_name_value_and_range():
-    with pytest.raises(ValueError, match=r"^wall_stiffness=nan: must be a finite number in \[1, 100000\] N/m$"):
-        LumenEnv(lumen="A", wall_stiffness=math.nan)
+    with pytest.raises(ValueError, match=r"^settle_tolerance=nan: must be a finite number in \[1e-08, 10\] rad/s$"):
+        LumenEnv(lumen="A", settle_tolerance=math.nan)
     with pytest.raises(ValueError, match=r"^bend_step=2.0: .* \[0.001, robot.bend_limit=1.5708\] rad$"):
         LumenEnv(lumen="A", bend_step=2.0)
-    with pytest.raises(ValueError, match=r"^max_substeps=10000+: must be an integer in \[2, 100000\]$"):
+    with pytest.raises(ValueError, match=r"^max_substeps=10000+: must be an integer in \[2, 5000\]$"):
         LumenEnv(lumen="A", max_substeps=10**400)
     with pytest.raises(ValueError, match="progress_weight"):
         LumenEnv(lumen="A", progress_weight=10**400)  # an int beyond the float range
@@ -323,6 +324,24 @@ def test_other_actions_are_refused_naming_action_and_space(action, error):
     with pytest.raises(error, match=r"^action=.*Discrete\(3\)"):
         env.step(action)
     assert env.unwrapped.episode_step == 0 and np.array_equal(env.unwrapped.data.qpos, before)
+
+
+def test_commanded_insertion_stays_in_the_observation_space_when_the_carriage_overshoots():
+    """A lightly damped carriage swings back past its soft limit; the next advance must not command < 0."""
+    env = LumenEnv(lumen="A", robot=RobotParams(insertion_damping=1e-4))
+    policy_rng = np.random.default_rng(0)
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        for action in policy_rng.integers(3, size=30).tolist():
+            obs, _, terminated, _, _ = env.step(action)
+            assert env.observation_space.contains(obs), dict(zip(OBSERVATION_NAMES, obs.tolist(), strict=True))
+            if terminated:
+                break
+
+
+def test_a_robot_mujoco_refuses_is_reported_by_its_link_size():
+    with pytest.raises(ValueError, match=r"^robot: link_radius=5e-05 m, link_length=0.005 m.*MuJoCo refuses"):
+        LumenEnv(lumen="A", robot=RobotParams(link_radius=5e-5))
 
 
 def test_lumen_too_narrow_for_the_robot_is_refused():
