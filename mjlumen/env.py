@@ -146,6 +146,9 @@ class LumenEnv(gym.Env):
     | 2 | advance: insertion target = min(target, reached depth) + ``advance_step`` (clipped at the chain length) |
     | 3 | retract (extended only): insertion target −= ``advance_step`` (clipped at 0) |
 
+    An action is an integer of the space: a Python or numpy integer, or a 0-d or shape-(1,) integer array.
+    Floats, bools and strings raise TypeError, integers outside the space ValueError (nothing is cast).
+
     ## Observation space
     ``Box(24,)`` float32 with finite bounds (values that could leave them are clamped):
 
@@ -192,6 +195,16 @@ class LumenEnv(gym.Env):
       the wall thickness, 4 mm, outside the wall line: it went through the wall; ``info["escaped"]``).
     - Truncation: the registered ``max_episode_steps`` (``TimeLimit``).
 
+    ## Unstable simulation
+    If MuJoCo reports a divergence (NaN, inf or huge state) or full contact buffers during a step, that step
+    raises :class:`~mjlumen.mechanics.SimulationUnstableError`. MuJoCo has then reset the state, so the env
+    refuses every further ``step()`` (the same error, naming the step at which it diverged) until ``reset()``.
+
+    ## Copies
+    ``copy.deepcopy`` and pickle round trips (also of the ``gymnasium.make`` wrappers) give an independent env
+    that continues bit-identically to the original: same observations, rewards, infos and ``np_random``
+    stream. A renderer is not copied; the copy makes its own at its first ``render()``.
+
     ## Arguments
     - ``lumen``: ``LumenParams``, a setup name ``"A"``–``"D"``, or ``None`` (new random lumen every reset).
     - ``robot``: ``RobotParams``; ``n_links`` and ``joint_stiffness`` (k1 [N·m/rad]) override its fields.
@@ -205,11 +218,22 @@ class LumenEnv(gym.Env):
     - ``reset_noise_scale``: spread of the starting insertion (fraction of ``advance_step``).
     - ``timestep``: integration timestep [s] (default 5 ms); the settled shapes do not depend on it.
     - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion and substep cap of one step
-      (see :mod:`mjlumen.mechanics`); ``info["settled"]`` is False when the cap was hit.
+      (see :mod:`mjlumen.mechanics`); ``info["settled"]`` is False when the cap was hit. The cap is at most
+      5000, which bounds one step to under a second of wall-clock even for 60 links pressed on walls.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
+
+    Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges
+    are :data:`ENV_RANGES`; a value outside, or not finite, raises ValueError, a bool, string or other
+    non-number TypeError, each naming the argument, its value and the range. ``reset(options=...)`` takes a
+    dict with the key ``"lumen"`` only; another key or type raises ValueError.
 
     ## Version history
     - v0: first release (MuJoCo 4, Gymnasium 1.x).
+    - v0, reliability changes (issue 9; trajectories of valid inputs unchanged): a diverged env refuses to
+      step until ``reset()``; non-integer actions, bools and strings are refused instead of cast; numpy numbers
+      are accepted as arguments, bools refused (TypeError); ``max_substeps`` ≤ 5000 and reward weights
+      ≤ 1e9; unknown ``reset`` options refused; deepcopy and pickle supported; an advance never commands an
+      insertion below 0 + ``advance_step`` (a carriage swung back past its soft limit made it negative).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

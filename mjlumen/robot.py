@@ -115,7 +115,11 @@ class RobotParams:
             self, "bend_joints", Range(1, self.n_links - 1, integer=True).check("bend_joints", self.bend_joints)
         )
         bend_limit = Range(0.0, "max_bend", "rad", open_low=True)
-        object.__setattr__(self, "bend_limit", bend_limit.check("bend_limit", self.bend_limit, robot=self))
+        try:
+            object.__setattr__(self, "bend_limit", bend_limit.check("bend_limit", self.bend_limit, robot=self))
+        except ValueError as error:
+            product = f"{self.bend_joints}*{self.joint_range:.6g}"
+            raise ValueError(f"{error} (max_bend = bend_joints*joint_range = {product})") from None
         if not 2 * self.link_radius < self.link_length:
             raise ValueError(
                 f"link_radius={self.link_radius!r} m: must be below link_length/2={self.link_length / 2:g} m"

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import time
 
 import numpy as np
@@ -137,7 +138,8 @@ def _run(env: LumenEnv, seed: int) -> None:
 
 
 def _refusal_names(error: Exception, names: object) -> bool:
-    return any(str(error).startswith(f"{name}=") or f" {name}=" in str(error) for name in names)
+    """The message names one of ``names`` (as a word: ``link_length/2`` names link_length)."""
+    return any(re.search(rf"\b{name}\b", str(error)) for name in names)
 
 
 # -- env arguments -------------------------------------------------------------------------------------------
@@ -244,9 +246,14 @@ def _plausible(name: str) -> st.SearchStrategy:
     return st.floats(0.0005, 0.06)  # diameters
 
 
+def _float32(value: float) -> np.float32:
+    with np.errstate(over="ignore"):  # a radius beyond float32 becomes inf, as intended
+        return np.float32(value)
+
+
 def _lumen_value(name: str) -> st.SearchStrategy:
     numbers = _plausible(name)
-    return st.one_of(ANYTHING, numbers, numbers.map(np.float32), numbers.map(np.float64))
+    return st.one_of(ANYTHING, numbers, numbers.map(_float32), numbers.map(np.float64))
 
 
 def _check_lumen(fields: dict, perturbed: list[str], seed: int) -> None:
