@@ -29,9 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjlumen._checks import check_range
+from mjlumen.validation import Range
 
-WALL_STIFFNESS_RANGE = (300.0, 2000.0)
+WALL_STIFFNESS_RANGE = Range(300.0, 2000.0, "N/m")
 """Accepted wall stiffness k2 [N/m]: where the model is verified (``python -m train.verify_ranges``,
 ``tests/test_ranges.py``). Softer walls deform by F/k2 up to their 4 mm thickness under the bend servo
 (the tip goes through, by the model's own physics); stiffer ones let links sink further than F/k2 (the
@@ -68,7 +68,7 @@ def link_contact_settings(
     Returns:
         solref (n, 2) and solimp (n, 5) arrays for the link geoms.
     """
-    check_range("wall_stiffness", wall_stiffness, WALL_STIFFNESS_RANGE, "N/m")
+    wall_stiffness = WALL_STIFFNESS_RANGE.check("wall_stiffness", wall_stiffness)
     invweight = np.asarray(invweight, dtype=float)
     timeconst = np.full(invweight.shape, CONTACT_TIMECONST_STEPS * timestep)
     one_minus_d = 1.0 / (wall_stiffness * timeconst**2 * CONTACT_DAMPRATIO**2 * invweight)

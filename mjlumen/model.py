@@ -28,12 +28,12 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from mjlumen._checks import check_range
-from mjlumen.contact import link_contact_settings
+from mjlumen.contact import WALL_STIFFNESS_RANGE, link_contact_settings
 
 if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
+from mjlumen.validation import Range
 from mjlumen.walls import WALL_RADIUS, wall_capsules
 
 GOAL_MARKER_SIZE = 0.175
@@ -42,11 +42,12 @@ GOAL_MARKER_SIZE = 0.175
 SHEATH_CLEARANCE = 0.00025
 """Radial clearance between the robot and the sheath wall [m]."""
 
-TIMESTEP_RANGE = (2e-3, 5e-3)
-"""Accepted integration timesteps [s]: where the model is verified (``python -m train.verify_ranges``,
-``tests/test_ranges.py``). Below 2 ms the settled shapes drift more than 2% of the lumen diameter from the
-5 ms ones (the contact time constant is 2 timesteps) and steps start to hit the substep cap; above 5 ms the
-insertion servo overshoots (kp·dt/b > 1) and the tip tunnels through the walls."""
+TIMESTEP_RANGE = Range(2e-3, 5e-3, "s")
+"""Accepted integration timesteps [s] of :func:`build_model` (and the env's ``timestep``): where the model is
+verified (``python -m train.verify_ranges``, ``tests/test_ranges.py``). Below 2 ms the settled shapes drift
+more than 2% of the lumen diameter from the 5 ms ones (the contact time constant is 2 timesteps) and steps
+start to hit the substep cap; above 5 ms the insertion servo overshoots (kp·dt/b > 1) and the tip tunnels
+through the walls."""
 
 WALL_GROUPS = (1, 3)
 """Geom groups that rangefinder rays see: lumen walls (1) and sheath (3)."""
@@ -187,19 +188,19 @@ def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> Non
 
 def _set_wall_compliance(spec: mujoco.MjSpec, robot: RobotParams, wall_stiffness: float) -> None:
     """Give every link geom the soft-contact settings that make its wall contacts k2 [N/m] stiff."""
-    model = spec.compile()  # robot only: body_invweight0 does not depend on the static walls
+    try:
+        model = spec.compile()  # robot only: body_invweight0 does not depend on the static walls
+    except ValueError as error:  # e.g. links too thin and short for MuJoCo's smallest mass and inertia
+        raise ValueError(
+            f"robot: link_radius={robot.link_radius:g} m, link_length={robot.link_length:g} m, "
+            f"n_links={robot.n_links}: MuJoCo refuses the model ({str(error).splitlines()[0]})"
+        ) from error
     bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"link_{i}") for i in range(robot.n_links)]
     solref, solimp = link_contact_settings(wall_stiffness, model.body_invweight0[bodies, 0], model.opt.timestep)
     for i in range(robot.n_links):
         geom = spec.geom(f"link_{i}_geom")
         geom.solref = solref[i].tolist()
         geom.solimp = solimp[i].tolist()
-
-
-def check_timestep(timestep: float | None) -> None:
-    """Raise ValueError unless ``timestep`` is None (the base model's) or in ``TIMESTEP_RANGE`` [s]."""
-    if timestep is not None:
-        check_range("timestep", timestep, TIMESTEP_RANGE, "s")
 
 
 def build_model(
@@ -224,11 +225,11 @@ def build_model(
         The ``mujoco.MjSpec``; call ``.compile()`` for an ``MjModel`` or ``.to_xml()`` for MJCF text.
     """
     robot = robot or RobotParams()
-    check_timestep(timestep)  # wall_stiffness is checked where it is consumed, by link_contact_settings
+    wall_stiffness = WALL_STIFFNESS_RANGE.check("wall_stiffness", wall_stiffness)
     lumen.params.validate(robot_diameter=robot.diameter)
     spec = _base_spec()
     if timestep is not None:
-        spec.option.timestep = timestep
+        spec.option.timestep = TIMESTEP_RANGE.check("timestep", timestep)
     _add_robot(spec, robot)
     _set_wall_compliance(spec, robot, wall_stiffness)
     _add_walls(spec, lumen, robot)

@@ -9,26 +9,45 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from mjlumen._checks import check_range
+from mjlumen.validation import Range
 
 # The ranges of the chain's main parameters where the model is verified, each with the others at their
 # defaults (``python -m train.verify_ranges``, ``tests/test_ranges.py``): steps settle, no link goes into
 # the walls further than their deformation F/k2, nothing diverges, the heuristic reaches every goal. The
 # damping, armature and servo gains are tuned for the defaults; away from them the model breaks.
 
-N_LINKS_RANGE = (15, 60)
+N_LINKS_RANGE = Range(15, 60, integer=True)
 """Accepted link counts N (inclusive); shorter chains sink into the walls beyond F/k2 (and below 14 links
 the chain is too short to reach the fixed setups' goals)."""
 
-JOINT_STIFFNESS_RANGE = (7.5e-3, 0.025)
+JOINT_STIFFNESS_RANGE = Range(7.5e-3, 0.025, "N·m/rad")
 """Accepted joint stiffness k1 [N·m/rad]; softer chains creep (settled far from quasi-static), stiffer ones
 push the tip through the walls (the hinge damping is tuned to 1.6× critical at 0.02)."""
 
-LINK_LENGTH_RANGE = (0.005, 0.005)
+LINK_LENGTH_RANGE = Range(0.005, 0.005, "m")
 """Accepted link length [m]: only the default is verified (4.5 and 5.5 mm sink into the walls beyond F/k2)."""
 
-LINK_RADIUS_RANGE = (1e-3, 2e-3)
+LINK_RADIUS_RANGE = Range(1e-3, 2e-3, "m")
 """Accepted link radius [m]; thinner links go through the walls."""
+
+ROBOT_RANGES: dict[str, Range] = {
+    "n_links": N_LINKS_RANGE,
+    "link_length": LINK_LENGTH_RANGE,
+    "link_radius": LINK_RADIUS_RANGE,
+    "joint_stiffness": JOINT_STIFFNESS_RANGE,
+    "joint_damping": Range(1e-7, 10.0, "N·m·s/rad"),
+    "joint_armature": Range(1e-9, 1.0, "kg·m²"),
+    "bend_gain": Range(1e-5, 1e3, "N·m/rad"),
+    "bend_torque_limit": Range(1.0, 100.0),
+    "insertion_gain": Range(1e-2, 1e5, "N/m"),
+    "insertion_force_limit": Range(1e-4, 100.0, "N"),
+    "insertion_damping": Range(1e-4, 1e4, "N·s/m"),
+    "insertion_armature": Range(1e-5, 100.0, "kg"),
+    "joint_range": Range(0.0, math.pi / 2, "rad", open_low=True),
+}
+"""Allowed range of every numeric :class:`RobotParams` field except the two bounded by other fields (the
+first four verified, the others wide bounds of what builds at all):
+``bend_joints`` in [1, n_links − 1] and ``bend_limit`` in (0, bend_joints·joint_range]."""
 
 
 @dataclass(frozen=True)
@@ -93,44 +112,37 @@ class RobotParams:
         return self.n_links * self.link_length
 
     @property
+    def max_bend(self) -> float:
+        """Largest tip bend the bending section's hinge limits allow, bend_joints × joint_range [rad]."""
+        return self.bend_joints * self.joint_range
+
+    @property
     def diameter(self) -> float:
         """Robot diameter [m]."""
         return 2.0 * self.link_radius
 
     def validate(self) -> None:
-        """Raise ValueError naming the offending parameter, its value and the allowed range."""
-        low, high = N_LINKS_RANGE
-        if isinstance(self.n_links, bool) or not isinstance(self.n_links, int) or not low <= self.n_links <= high:
-            raise ValueError(f"n_links={self.n_links!r}: must be an integer in [{low}, {high}]")
-        if not isinstance(self.bend_joints, int) or not 1 <= self.bend_joints <= self.n_links - 1:
-            raise ValueError(
-                f"bend_joints={self.bend_joints!r}: must be an integer in [1, n_links-1={self.n_links - 1}]"
-            )
-        positive = {  # name: (range, SI unit)
-            "link_length": (LINK_LENGTH_RANGE, "m"),
-            "link_radius": (LINK_RADIUS_RANGE, "m"),
-            "joint_stiffness": (JOINT_STIFFNESS_RANGE, "N·m/rad"),
-            "joint_damping": ((1e-7, 10.0), "N·m·s/rad"),
-            "joint_armature": ((1e-9, 1.0), "kg·m²"),
-            "bend_gain": ((1e-5, 1e3), "N·m/rad"),
-            "bend_torque_limit": ((1.0, 100.0), ""),
-            "insertion_gain": ((1e-2, 1e5), "N/m"),
-            "insertion_force_limit": ((1e-4, 100.0), "N"),
-            "insertion_damping": ((1e-4, 1e4), "N·s/m"),
-            "insertion_armature": ((1e-5, 100.0), "kg"),
-        }
-        for name, (bounds, unit) in positive.items():
-            check_range(name, getattr(self, name), bounds, unit)
+        """Normalise numpy numbers to int/float; raise naming the parameter, its value and the allowed range.
+
+        Raises:
+            TypeError: a field is not a number (bool, str, None …), or not an integer where one is needed.
+            ValueError: a field is not finite or outside its range (:data:`ROBOT_RANGES`, and the relations
+                between fields checked below).
+        """
+        for name, allowed in ROBOT_RANGES.items():
+            object.__setattr__(self, name, allowed.check(name, getattr(self, name)))
+        object.__setattr__(
+            self, "bend_joints", Range(1, self.n_links - 1, integer=True).check("bend_joints", self.bend_joints)
+        )
+        bend_limit = Range(0.0, "max_bend", "rad", open_low=True)
+        try:
+            object.__setattr__(self, "bend_limit", bend_limit.check("bend_limit", self.bend_limit, robot=self))
+        except ValueError as error:
+            product = f"{self.bend_joints}*{self.joint_range:.6g}"
+            raise ValueError(f"{error} (max_bend = bend_joints*joint_range = {product})") from None
         if not 2 * self.link_radius < self.link_length:
             raise ValueError(
                 f"link_radius={self.link_radius!r} m: must be below link_length/2={self.link_length / 2:g} m"
-            )
-        if not (math.isfinite(self.joint_range) and 0 < self.joint_range <= math.pi / 2):
-            raise ValueError(f"joint_range={self.joint_range!r} rad: must be in (0, pi/2]")
-        max_bend = self.bend_joints * self.joint_range
-        if not (math.isfinite(self.bend_limit) and 0 < self.bend_limit <= max_bend):
-            raise ValueError(
-                f"bend_limit={self.bend_limit!r} rad: must be in (0, bend_joints*joint_range={max_bend:.4g}]"
             )
 
     def replace(self, **changes: float | int) -> RobotParams:

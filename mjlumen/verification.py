@@ -36,6 +36,7 @@ from mjlumen import robot as _robot
 from mjlumen.env import ESCAPE_MARGIN, LumenEnv
 from mjlumen.mechanics import Mechanics, SimulationUnstableError
 from mjlumen.policies import Heuristic, RandomPolicy
+from mjlumen.validation import Range
 
 SETTLED_FRACTION = 0.99
 """Criterion: at least this fraction of steps settles (does not hit the substep cap)."""
@@ -65,28 +66,42 @@ FULL_SETTLE_TIME = 2.0
 
 
 LIMITS = {
-    (_model, "TIMESTEP_RANGE"): (1e-4, 0.02),
-    (_contact, "WALL_STIFFNESS_RANGE"): (1.0, 1e5),
-    (_env, "WALL_STIFFNESS_RANGE"): (1.0, 1e5),
-    (_robot, "JOINT_STIFFNESS_RANGE"): (1e-5, 10.0),
-    (_robot, "N_LINKS_RANGE"): (4, 60),
-    (_robot, "LINK_LENGTH_RANGE"): (1e-4, 0.05),
-    (_robot, "LINK_RADIUS_RANGE"): (5e-5, 0.01),
+    "timestep": Range(1e-4, 0.02, "s"),
+    "wall_stiffness": Range(1.0, 1e5, "N/m"),
+    "joint_stiffness": Range(1e-5, 10.0, "N·m/rad"),
+    "n_links": Range(4, 60, integer=True),
+    "link_length": Range(1e-4, 0.05, "m"),
+    "link_radius": Range(5e-5, 0.01, "m"),
 }
 """The ranges the model can be built with at all (the accepted ranges before they were verified)."""
+
+_RANGE_SITES = (  # where each checked range is read at check time: (module or table, attribute or key, parameter)
+    (_model, "TIMESTEP_RANGE", "timestep"),
+    (_model, "WALL_STIFFNESS_RANGE", "wall_stiffness"),
+    (_contact, "WALL_STIFFNESS_RANGE", "wall_stiffness"),
+    *((_env.ENV_RANGES, name, name) for name in ("timestep", "wall_stiffness", "joint_stiffness", "n_links")),
+    *((_robot.ROBOT_RANGES, name, name) for name in ("n_links", "link_length", "link_radius", "joint_stiffness")),
+)
+
+
+def _swap(site: object, key: str, value: Range) -> Range:
+    old = site[key] if isinstance(site, dict) else getattr(site, key)
+    if isinstance(site, dict):
+        site[key] = value
+    else:
+        setattr(site, key, value)
+    return old
 
 
 @contextlib.contextmanager
 def unchecked_ranges() -> Iterator[None]:
     """Accept every value in :data:`LIMITS` for a while, to measure outside the verified ranges."""
-    saved = {key: getattr(*key) for key in LIMITS}
+    saved = [(site, key, _swap(site, key, LIMITS[name])) for site, key, name in _RANGE_SITES]
     try:
-        for (module, name), bounds in LIMITS.items():
-            setattr(module, name, bounds)
         yield
     finally:
-        for (module, name), bounds in saved.items():
-            setattr(module, name, bounds)
+        for site, key, old in saved:
+            _swap(site, key, old)
 
 
 def wall_axes(env: LumenEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

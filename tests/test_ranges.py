@@ -41,7 +41,7 @@ def _setting(name: str, value: float) -> dict:
 
 def _points(name: str) -> list[float]:
     """The ends and the (geometric, for the stiffnesses) middle of a range."""
-    low, high = RANGES[name]
+    low, high = RANGES[name].bounds()
     if name == "n_links":
         return sorted({low, (low + high) // 2, high})
     middle = math.sqrt(low * high) if name.endswith("stiffness") else 0.5 * (low + high)
@@ -68,29 +68,29 @@ def test_the_verification_fails_outside_the_ranges():
 
 
 OUTSIDE = [
-    ("timestep", TIMESTEP_RANGE[0] * 0.99, "s"),
-    ("timestep", TIMESTEP_RANGE[1] * 1.01, "s"),
-    ("wall_stiffness", WALL_STIFFNESS_RANGE[0] * 0.99, "N/m"),
-    ("wall_stiffness", WALL_STIFFNESS_RANGE[1] * 1.01, "N/m"),
-    ("joint_stiffness", JOINT_STIFFNESS_RANGE[0] * 0.99, "N·m/rad"),
-    ("joint_stiffness", JOINT_STIFFNESS_RANGE[1] * 1.01, "N·m/rad"),
-    ("n_links", N_LINKS_RANGE[0] - 1, ""),
-    ("n_links", N_LINKS_RANGE[1] + 1, ""),
-    ("link_length", LINK_LENGTH_RANGE[0] * 0.99, "m"),
-    ("link_length", LINK_LENGTH_RANGE[1] * 1.01, "m"),
-    ("link_radius", LINK_RADIUS_RANGE[0] * 0.99, "m"),
-    ("link_radius", LINK_RADIUS_RANGE[1] * 1.01, "m"),
+    ("timestep", TIMESTEP_RANGE.low * 0.99, "s"),
+    ("timestep", TIMESTEP_RANGE.high * 1.01, "s"),
+    ("wall_stiffness", WALL_STIFFNESS_RANGE.low * 0.99, "N/m"),
+    ("wall_stiffness", WALL_STIFFNESS_RANGE.high * 1.01, "N/m"),
+    ("joint_stiffness", JOINT_STIFFNESS_RANGE.low * 0.99, "N·m/rad"),
+    ("joint_stiffness", JOINT_STIFFNESS_RANGE.high * 1.01, "N·m/rad"),
+    ("n_links", N_LINKS_RANGE.low - 1, ""),
+    ("n_links", N_LINKS_RANGE.high + 1, ""),
+    ("link_length", LINK_LENGTH_RANGE.low * 0.99, "m"),
+    ("link_length", LINK_LENGTH_RANGE.high * 1.01, "m"),
+    ("link_radius", LINK_RADIUS_RANGE.low * 0.99, "m"),
+    ("link_radius", LINK_RADIUS_RANGE.high * 1.01, "m"),
 ]
 
 
 @pytest.mark.parametrize(("name", "value", "unit"), OUTSIDE, ids=[f"{n}={v:g}" for n, v, _ in OUTSIDE])
 def test_values_just_outside_are_refused_naming_the_parameter_and_range(name, value, unit):
-    low, high = RANGES[name]
+    low, high = RANGES[name].bounds()
     pattern = rf"{name}={value!r}.*\[{low:g}, {high:g}\]"
     with pytest.raises(ValueError, match=pattern):
         LumenEnv(lumen=None, **_setting(name, value))  # refused before any model is built
     unit = f" {unit}" if unit else ""
-    consumed = rf"{name}={value!r}{unit}: .*\[{low:g}, {high:g}\]{unit}"  # where it is consumed, with its SI unit
+    consumed = rf"{name}={value!r}: .*\[{low:g}, {high:g}\]{unit}"  # where it is consumed, with its SI unit
     with pytest.raises(ValueError, match=consumed):
         if name in ("timestep", "wall_stiffness"):
             build_model(Lumen(SETUPS["A"]), **{name: value})
@@ -100,17 +100,17 @@ def test_values_just_outside_are_refused_naming_the_parameter_and_range(name, va
 
 def test_ranges_contain_the_defaults():
     robot = RobotParams()
-    assert TIMESTEP_RANGE[0] <= LumenEnv(lumen="A").model.opt.timestep <= TIMESTEP_RANGE[1]
-    assert WALL_STIFFNESS_RANGE[0] <= LumenEnv(lumen="A").wall_stiffness <= WALL_STIFFNESS_RANGE[1]
+    assert TIMESTEP_RANGE.low <= LumenEnv(lumen="A").model.opt.timestep <= TIMESTEP_RANGE.high
+    assert WALL_STIFFNESS_RANGE.low <= LumenEnv(lumen="A").wall_stiffness <= WALL_STIFFNESS_RANGE.high
     for name in ("joint_stiffness", "n_links", "link_length", "link_radius"):
-        low, high = RANGES[name]
+        low, high = RANGES[name].bounds()
         assert low <= getattr(robot, name) <= high, name
 
 
 def _dense(name: str) -> list[float]:
     from train.verify_ranges import GRIDS
 
-    low, high = RANGES[name]
+    low, high = RANGES[name].bounds()
     return sorted({*(v for v in GRIDS[name] if low <= v <= high), *_points(name)})
 
 

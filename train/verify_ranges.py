@@ -51,7 +51,6 @@ ACCEPTED = {
 }
 """The ranges the package accepts, to mark each row in or out."""
 
-UNITS = {"timestep": "s", "joint_stiffness": "N·m/rad", "wall_stiffness": "N/m", "link_length": "m", "link_radius": "m"}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -81,7 +80,7 @@ def _run(args: argparse.Namespace) -> None:
     print("|---|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     started = time.perf_counter()
     for name in args.params:
-        low, high = ACCEPTED[name]
+        low, high = ACCEPTED[name].bounds()
         for value in GRIDS[name]:
             try:
                 with unchecked_ranges():
