@@ -10,24 +10,12 @@ installed); it must be set before MuJoCo is first imported, which importing :mod
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
-Policy = Callable[[np.ndarray], int]
-
-
-def as_policy(policy) -> Policy:
-    """A callable from observation to action: callables as they are, SB3-style models by ``predict``."""
-    if hasattr(policy, "discretiser") and hasattr(policy, "policy"):  # a QLearningAgent: greedy
-        return policy.policy(epsilon=0.0)
-    if hasattr(policy, "predict") and not callable(policy):  # e.g. a Stable-Baselines3 model
-        return lambda observation: int(policy.predict(observation, deterministic=True)[0])
-    if not callable(policy):
-        raise TypeError(f"policy={policy!r}: must be a callable from observation to action, or have predict()")
-    return policy
+from mjlumen.rollout import rollout
 
 
 def _ffmpeg() -> None:
@@ -38,25 +26,21 @@ def _ffmpeg() -> None:
     mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
 
 
-def rollout_frames(env: gym.Env, policy: Policy, seed: int | None = None, max_steps: int | None = None) -> dict:
+def rollout_frames(env: gym.Env, policy, seed: int | None = None, max_steps: int | None = None) -> dict:
     """Run one episode, rendering the initial state and every step.
+
+    Args:
+        env: an env made with ``render_mode="rgb_array"``.
+        policy: anything :func:`mjlumen.rollout.as_policy` takes.
+        seed: the reset seed.
+        max_steps: at most this many steps (default 10,000).
 
     Returns:
         ``frames`` (list of (H, W, 3) uint8), ``infos`` (per step), ``success`` and ``steps``.
     """
-    if env.unwrapped.render_mode != "rgb_array":
-        raise ValueError(f"render_mode={env.unwrapped.render_mode!r}: record with render_mode='rgb_array'")
-    policy = as_policy(policy)
-    obs, info = env.reset(seed=seed)
-    frames, infos = [env.render()], []
     limit = max_steps if max_steps is not None else 10_000
-    for _ in range(limit):
-        obs, _, terminated, truncated, info = env.step(policy(obs))
-        frames.append(env.render())
-        infos.append(info)
-        if terminated or truncated:
-            break
-    return {"frames": frames, "infos": infos, "success": bool(info.get("is_success")), "steps": len(infos)}
+    (episode,) = rollout(env, policy, [seed], render=True, keep_infos=True, max_steps=limit)
+    return {"frames": episode.frames, "infos": episode.infos, "success": episode.success, "steps": episode.steps}
 
 
 def write_video(frames: list[np.ndarray], path: str | Path, fps: int) -> Path:
@@ -75,7 +59,7 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: int) -> Path:
 
 def record_rollout(
     env: gym.Env,
-    policy: Policy,
+    policy,
     path: str | Path,
     fps: int | None = None,
     seed: int | None = None,
@@ -85,8 +69,9 @@ def record_rollout(
 
     Args:
         env: an env made with ``render_mode="rgb_array"``.
-        policy: any callable from observation to action (a Q-table's ``policy()``, the heuristic, random),
-            or a model with ``predict(obs, deterministic=True)`` such as a Stable-Baselines3 model.
+        policy: anything :func:`mjlumen.rollout.as_policy` takes: a callable from observation to action (the
+            heuristic, random), a Q-learning agent (greedy), or a model with ``predict(obs, deterministic=True)``
+            such as a Stable-Baselines3 model; its ``reset()`` is called at every episode start.
         path: the .mp4 to write.
         fps: frames per second; defaults to the env's ``metadata["render_fps"]``.
         seed: seed of the first episode (the next ones continue the env's random stream).
@@ -98,14 +83,12 @@ def record_rollout(
     """
     fps = int(env.metadata.get("render_fps", 10)) if fps is None else fps  # not `fps or`: 0 is refused
     _check_fps(fps)
-    frames, successes, steps, first = [], [], [], []
-    for episode in range(episodes):
-        result = rollout_frames(env, policy, seed=seed if episode == 0 else None)
-        first = first or result["frames"]
-        frames.extend(result["frames"])
-        successes.append(result["success"])
-        steps.append(result["steps"])
+    _check_episodes(episodes)
+    seeds = [seed, *[None] * (episodes - 1)]
+    records = rollout(env, policy, seeds, render=True, max_steps=10_000)
+    frames = [frame for record in records for frame in record.frames]
     write_video(frames, path, fps)
+    successes, steps, first = [r.success for r in records], [r.steps for r in records], records[0].frames
     return {
         "path": Path(path),
         "frames": len(frames),
@@ -169,6 +152,11 @@ def snapshot_strip(
 def _check_fps(fps: int) -> None:
     if not (isinstance(fps, int) and not isinstance(fps, bool) and fps >= 1):
         raise ValueError(f"fps={fps!r}: must be an integer >= 1")
+
+
+def _check_episodes(episodes: int) -> None:
+    if not (isinstance(episodes, int) and not isinstance(episodes, bool) and episodes >= 1):
+        raise ValueError(f"episodes={episodes!r}: must be an integer >= 1")
 
 
 def _check_writable(path: Path) -> None:

@@ -239,7 +239,7 @@ def test_a_torn_last_row_is_dropped_with_a_warning_and_its_cell_runs_again(tmp_p
     again = _Recorder()
     with pytest.warns(ResultsWarning, match="dropped an incomplete last row"):
         benchmark.run_cells(_cells(3), benchmark.BenchmarkConfig.quick(), path, again, progress=False)
-    assert again.cells == sorted(set(_cells(3)) - {benchmark._cell(r) for r in kept})
+    assert again.cells == sorted(set(_cells(3)) - {benchmark.cell_of(r) for r in kept})
     assert path.read_bytes() == whole  # repaired, then the cell appended whole
 
 

@@ -1,8 +1,13 @@
-"""Where the jobs of a long experiment run: a local process pool that stops at the first Ctrl-C.
+"""Where the jobs of a long experiment run: a local process pool that stops at the first Ctrl-C, or in-process.
 
-The benchmark and the paper protocol submit independent jobs to a :class:`WorkerPool` and handle each
-result as it arrives (:func:`as_finished`), writing it to disk at once. This is the seam where another
-backend (a cluster) can be plugged in: anything with ``submit(fn, job) -> Future`` works.
+The benchmark and the paper protocol take the same ``--backend`` and get their executor from one function,
+:func:`make_executor`; they submit independent jobs to it and handle each result as it arrives
+(:func:`as_finished`), writing it to disk at once. This is the seam where another backend (a cluster) is
+plugged in: anything with ``submit(fn, job) -> Future`` that is a context manager works.
+
+- ``process`` (the default): a :class:`WorkerPool` of ``workers`` processes.
+- ``serial``: every job in the calling process, one after the other (:class:`SerialExecutor`), for
+  debugging (a breakpoint or a traceback lands in the job itself) and for tests.
 
 What :class:`WorkerPool` adds to :class:`~concurrent.futures.ProcessPoolExecutor`:
 
@@ -30,9 +35,12 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
-from typing import TypeVar
+from typing import Any, TypeVar
 
 J = TypeVar("J")
+
+BACKENDS = ("process", "serial")
+"""The values of ``--backend``; see :func:`make_executor`."""
 
 INTERRUPTED = 130
 """Exit status of a run stopped by Ctrl-C (128 + SIGINT, as shells report it)."""
@@ -129,8 +137,51 @@ class WorkerPool(ProcessPoolExecutor):
                 process.join(1.0)
 
 
+class SerialExecutor(Executor):
+    """Runs each job as it is submitted, in the calling process; its future is done when ``submit`` returns.
+
+    A job's exception goes into its future, as in a pool; Ctrl-C (KeyboardInterrupt) is not caught, so it
+    stops the run at once, like the pool's.
+    """
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as error:  # handed to the caller through the future, as a pool does
+            future.set_exception(error)
+        return future
+
+
+def make_executor(backend: str, workers: int) -> Executor:
+    """The executor of ``--backend`` (one of :data:`BACKENDS`); use it as a context manager.
+
+    Args:
+        backend: ``"process"`` (a :class:`WorkerPool` of ``workers`` processes) or ``"serial"`` (in this
+            process, one job at a time; ``workers`` is then not used).
+        workers: worker processes (>= 1).
+    """
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers={workers!r}: must be an integer >= 1")
+    if backend == "process":
+        return WorkerPool(workers)
+    if backend == "serial":
+        return SerialExecutor()
+    raise ValueError(f"backend={backend!r}: must be one of {', '.join(BACKENDS)}")
+
+
 def as_finished(executor: Executor, fn: Callable[[J], object], jobs: Iterable[J]) -> Iterator[tuple[J, Future]]:
-    """Submit ``fn(job)`` for every job; yield ``(job, future)`` as each one finishes, in that order."""
-    futures = {executor.submit(fn, job): job for job in jobs}
+    """Submit ``fn(job)`` for every job; yield ``(job, future)`` as each one finishes, in that order.
+
+    A future already done when ``submit`` returns (the serial backend's) is yielded at once, before the
+    next job is submitted, so that its result is written before the next job runs.
+    """
+    futures = {}
+    for job in jobs:
+        future = executor.submit(fn, job)
+        if future.done():
+            yield job, future
+        else:
+            futures[future] = job
     for future in as_completed(futures):
         yield futures[future], future

@@ -1,10 +1,11 @@
 """The founding paper's protocol: 50 independent tabular Q-learning runs over the four setups A-D.
 
-    python -m train.paper [--runs 50] [--episodes 1000] [--workers 2] [--out results]
+    python -m train.paper [--runs 50] [--episodes 1000] [--workers 2] [--backend process] [--out results]
 
-Run i trains on setup "ABCD"[i mod 4] with seed 1000 + i and the same episode budget, in parallel over a
-process pool, then is evaluated (greedy and epsilon-greedy, ``eval_episodes`` each, start-state noise; see
-:mod:`mjlumen.experiments.tabular`). Writes to ``--out``:
+Run i trains on setup "ABCD"[i mod 4] with seed 1000 + i and the same episode budget, in parallel on the
+``--backend`` (a process pool by default; ``serial`` runs every job in this process), then is evaluated
+(greedy and epsilon-greedy, ``eval_episodes`` each, start-state noise; see :mod:`mjlumen.experiments.tabular`).
+Writes to ``--out``:
 
 - ``paper.csv``: one row per run;
 - ``paper.md``: per setup and overall, the success rate after learning (mean, a 95% bootstrap interval
@@ -40,10 +41,11 @@ import numpy as np
 
 from mjlumen.agents.tabular import QLearningConfig
 from mjlumen.experiments.arguments import check_output_dir, int_in
-from mjlumen.experiments.backend import INTERRUPTED, WorkerPool, as_finished
+from mjlumen.experiments.backend import BACKENDS, INTERRUPTED, as_finished, make_executor
+from mjlumen.experiments.policy_spec import make_policy
+from mjlumen.experiments.statistics import censored_median, exact_ci, hierarchical_bootstrap_ci
 from mjlumen.experiments.store import ResultsError, append_line, locked_folder, repair_torn_tail, warn
 from mjlumen.experiments.tabular import BASELINE_SEED_OFFSET, TabularConfig, evaluate, rolling_mean, train
-from mjlumen.policies import Heuristic, RandomPolicy
 
 SETUP_NAMES = "ABCD"
 SEED_BASE = 1000
@@ -99,36 +101,9 @@ def _baseline(job: tuple[str, str, int]) -> dict:
     """Random or heuristic policy on one setup, over ``episodes`` starts of the baseline seeds."""
     setup, name, episodes = job
     env = gym.make(f"mjlumen/Bifurcation-{setup}-v0")
-    policy = RandomPolicy(env, seed=0) if name == "random" else Heuristic(env)
+    policy = make_policy(name, env, seed=0)
     seeds = [BASELINE_SEED_OFFSET + k for k in range(episodes)]
     return {"setup": setup, "policy": name, **evaluate(env, policy, episodes, 0.0, seeds)}
-
-
-def hierarchical_bootstrap_ci(successes: np.ndarray, seed: int = 0, resamples: int = 10_000) -> tuple[float, float]:
-    """95% percentile interval of the mean success, resampling runs, then episodes within each run.
-
-    ``successes`` is (runs, episodes) of 0/1. Two levels because both the runs and the evaluation starts
-    are samples; scipy.stats.bootstrap resamples one level only, hence this short numpy version.
-    """
-    successes = np.asarray(successes, dtype=float)
-    runs, episodes = successes.shape
-    rng = np.random.default_rng(seed)
-    means = np.empty(resamples)
-    for start in range(0, resamples, 1000):
-        n = min(1000, resamples - start)
-        picked_runs = rng.integers(runs, size=(n, runs))
-        picked_episodes = rng.integers(episodes, size=(n, runs, episodes))
-        means[start : start + n] = successes[picked_runs[..., None], picked_episodes].mean(axis=(1, 2))
-    low, high = np.percentile(means, [2.5, 97.5])
-    return float(low), float(high)
-
-
-def exact_ci(successes: int, trials: int) -> tuple[float, float]:
-    """Clopper-Pearson 95% interval of pooled episodes (scipy.stats.binomtest); not zero-width at 100%."""
-    from scipy.stats import binomtest
-
-    interval = binomtest(successes, trials).proportion_ci(confidence_level=0.95, method="exact")
-    return float(interval.low), float(interval.high)
 
 
 def _rows(results: list[dict], window: int) -> list[dict]:
@@ -157,7 +132,7 @@ def _rows(results: list[dict], window: int) -> list[dict]:
 
 def _median_censored(values: list, budget: int) -> str:
     """Median of episode counts where '' means never within ``budget`` (counted as more than the budget)."""
-    median = float(np.median([v if v != "" else math.inf for v in values]))
+    median = censored_median(values)
     return f"> {budget}" if math.isinf(median) or math.isnan(median) else f"{median:.0f}"
 
 
@@ -294,9 +269,16 @@ class ProtocolIncomplete(RuntimeError):
 
 
 def run_protocol(
-    config: PaperConfig, out: Path, runs_dir: Path | None, workers: int, command: str, progress: bool = True
+    config: PaperConfig,
+    out: Path,
+    runs_dir: Path | None,
+    workers: int,
+    command: str,
+    progress: bool = True,
+    backend: str = "process",
 ) -> list[dict]:
-    """Run every job over a worker pool and write paper.csv, paper_baselines.csv, paper.md and paper_curves.png.
+    """Run every job on ``backend`` (:func:`~mjlumen.experiments.backend.make_executor`: ``workers`` processes,
+    or in this process) and write paper.csv, paper_baselines.csv, paper.md and paper_curves.png.
 
     Each finished run or baseline is written to ``paper_progress.jsonl`` in ``out`` at once, so that an
     interrupted protocol (Ctrl-C, a kill) resumes with its finished jobs; the file is removed once the
@@ -313,7 +295,8 @@ def run_protocol(
         jobs += [("baseline", (n, p, config.baseline_episodes)) for n, p in pairs if (n, p) not in baselines]
         start = time.perf_counter()
         failures = []
-        with WorkerPool(max(1, min(workers, len(jobs)))) as pool, open(progress_path, "ab") as file:
+        executor = make_executor(backend, max(1, min(workers, len(jobs))))
+        with executor as pool, open(progress_path, "ab") as file:
             iterator = as_finished(pool, _job, jobs)
             if progress:
                 from tqdm import tqdm
@@ -342,9 +325,9 @@ def run_protocol(
         if failures:
             raise ProtocolIncomplete(f"{len(failures)} jobs failed (the others are kept): " + "; ".join(failures))
         results = [runs[i] for i in range(config.runs)]
-        _write_outputs(
-            config, out, results, [baselines[p] for p in pairs], workers, command, time.perf_counter() - start, resumed
-        )
+        workers = workers if backend == "process" else 1
+        elapsed = time.perf_counter() - start
+        _write_outputs(config, out, results, [baselines[p] for p in pairs], workers, command, elapsed, resumed)
         progress_path.unlink()
     return results
 
@@ -425,7 +408,10 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.paper") -> 
     parser.add_argument(
         "--baseline-episodes", type=int_in(1, 100_000), default=defaults.baseline_episodes, help="per setup and policy"
     )
-    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1)
+    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes (>= 1)")
+    parser.add_argument(
+        "--backend", choices=BACKENDS, default="process", help="process: a pool of --workers; serial: in this process"
+    )
     parser.add_argument("--out", type=Path, default=Path("results"))
     parser.add_argument("--runs-dir", type=Path, default=Path("runs/paper"))
     parser.add_argument("--no-progress", action="store_true")
@@ -444,7 +430,9 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.paper") -> 
     )
     command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     try:
-        results = run_protocol(config, args.out, args.runs_dir, args.workers, command, not args.no_progress)
+        results = run_protocol(
+            config, args.out, args.runs_dir, args.workers, command, not args.no_progress, backend=args.backend
+        )
     except ResultsError as error:  # raised before any job was submitted
         parser.error(str(error))
     except ProtocolIncomplete as error:

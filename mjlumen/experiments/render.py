@@ -16,34 +16,11 @@ from pathlib import Path
 import gymnasium as gym
 
 import mjlumen
-from mjlumen.agents.tabular import QLearningAgent
 from mjlumen.experiments.arguments import check_output_file, int_in
-from mjlumen.policies import Heuristic, RandomPolicy
+from mjlumen.experiments.policy_spec import check_policy, make_policy
 from mjlumen.render import record_rollout, snapshot_strip
 
-POLICIES = ("heuristic", "random")
 MAX_FPS = 240
-
-
-def check_policy(spec: str) -> None:
-    """Refuse a ``--policy`` that is neither a built-in nor an existing .npz, before any env is built."""
-    if spec in POLICIES:
-        return
-    path = Path(spec)
-    if path.suffix != ".npz":
-        raise ValueError(f"--policy={spec!r}: must be 'heuristic', 'random' or a Q-table file (.npz)")
-    if not path.is_file():
-        raise ValueError(f"--policy={spec}: no such file")
-
-
-def make_policy(spec: str, env: gym.Env, seed: int):
-    """``heuristic``, ``random`` or a Q-table path → a callable from observation to action."""
-    check_policy(spec)
-    if spec == "heuristic":
-        return Heuristic(env)
-    if spec == "random":
-        return RandomPolicy(env, seed=seed)
-    return QLearningAgent.load(Path(spec), env=env, seed=seed).policy(epsilon=0.0)
 
 
 def _probe_rendering(env: gym.Env, seed: int) -> None:

@@ -32,6 +32,7 @@ import numpy as np
 import mjlumen
 from mjlumen.agents.tabular import Discretiser, QLearningAgent, QLearningConfig
 from mjlumen.experiments.arguments import check_output_dir, float_in, int_in
+from mjlumen.rollout import as_policy, rollout
 
 EVAL_SEED_OFFSET = 2_000_000_000
 """Evaluation episode k of run seed s resets with EVAL_SEED_OFFSET + 1000·s + k (k < 1000); training
@@ -102,73 +103,54 @@ def make_agent(env: gym.Env, config: TabularConfig) -> QLearningAgent:
     return agent
 
 
-def run_episode(env: gym.Env, agent: QLearningAgent, seed: int, epsilon: float | None, learn: bool) -> dict:
-    """One episode; learns if ``learn``. Returns return, length, success, peak wall force and the outcome."""
-    obs, info = env.reset(seed=seed)
-    state = agent.discretiser(obs)
-    total, length, forces = 0.0, 0, []
-    while True:
-        action = agent.act(state, epsilon)
-        obs, reward, terminated, truncated, info = env.step(action)
-        next_state = agent.discretiser(obs)
-        if learn:
-            agent.update(state, action, reward, next_state, terminated)
-        state = next_state
-        total += reward
-        length += 1
-        forces.append(info["peak_wall_force"])
-        if terminated or truncated:
-            break
+def run_episode(
+    env: gym.Env, agent: QLearningAgent, seed: int, epsilon: float | None, learn: bool, max_steps: int | None = None
+) -> dict:
+    """One episode of ``agent`` acting epsilon-greedily (``epsilon`` None: its current rate); learns if ``learn``.
+
+    The episode runs through the shared :func:`~mjlumen.rollout.rollout`, with the Q-update as its step hook
+    (between the step and the next action, as in the textbook loop); ``max_steps`` cuts it short (a budget).
+    Returns return, length, success, peak and mean wall force [N] and the segment the tip ended in.
+    """
+    discretise = agent.discretiser
+
+    def update(observation, action, reward, next_observation, terminated) -> None:
+        agent.update(discretise(observation), action, reward, discretise(next_observation), terminated)
+
+    policy = lambda observation: agent.act(discretise(observation), epsilon)  # noqa: E731
+    (episode,) = rollout(env, policy, [seed], max_steps=max_steps, on_step=update if learn else None)
     return {
-        "return": total,
-        "length": length,
-        "success": bool(info["is_success"]),
-        "peak_wall_force": max(forces),
-        "mean_peak_wall_force": float(np.mean(forces)),
-        "segment": info["segment"],
+        "return": episode.episode_return,
+        "length": episode.steps,
+        "success": episode.success,
+        "peak_wall_force": float(episode.wall_forces.max()),
+        "mean_peak_wall_force": float(episode.wall_forces.mean()),
+        "segment": episode.last_info["segment"],
     }
 
 
 def evaluate(env: gym.Env, policy, episodes: int, epsilon: float, seeds: list[int]) -> dict:
-    """Evaluate ``policy`` (a QLearningAgent, or any callable from observation to action) on ``seeds``.
+    """Evaluate ``policy`` on the first ``episodes`` of ``seeds``: anything :func:`~mjlumen.rollout.as_policy`
+    takes (a QLearningAgent explores at ``epsilon``; a callable's ``reset()`` is called at every episode start).
 
     Returns the success rate, the per-episode successes, mean steps to the goal (successful episodes), the
     mean over steps of the peak wall force [N] and the largest wall force [N].
     """
     if episodes == 0:
         return {}
-    if isinstance(policy, QLearningAgent):
-        policy = policy.policy(epsilon)
-    results = [_run_policy(env, policy, seeds[k]) for k in range(episodes)]
-    successes = [r for r in results if r["success"]]
+    records = rollout(env, as_policy(policy, epsilon=epsilon), seeds[:episodes])
+    if len(records) < episodes:
+        raise ValueError(f"episodes={episodes}: only {len(records)} seeds given")
+    steps_to_goal = [r.steps for r in records if r.success]
     return {
         "episodes": episodes,
         "epsilon": epsilon,
-        "success_rate": float(np.mean([r["success"] for r in results])),
-        "successes": [int(r["success"]) for r in results],
-        "mean_steps_to_goal": float(np.mean([r["length"] for r in successes])) if successes else float("nan"),
-        "mean_peak_wall_force": float(np.mean([r["mean_peak_wall_force"] for r in results])),
-        "peak_wall_force": float(np.max([r["peak_wall_force"] for r in results])),
+        "success_rate": float(np.mean([r.success for r in records])),
+        "successes": [int(r.success) for r in records],
+        "mean_steps_to_goal": float(np.mean(steps_to_goal)) if steps_to_goal else float("nan"),
+        "mean_peak_wall_force": float(np.mean([float(r.wall_forces.mean()) for r in records])),
+        "peak_wall_force": float(np.max([r.wall_forces.max() for r in records])),
     }
-
-
-def _run_policy(env: gym.Env, policy, seed: int) -> dict:
-    """One evaluation episode of a callable policy: success, length and wall forces [N]."""
-    obs, info = env.reset(seed=seed)
-    if hasattr(policy, "reset"):
-        policy.reset()
-    length, forces = 0, []
-    while True:
-        obs, _, terminated, truncated, info = env.step(policy(obs))
-        length += 1
-        forces.append(info["peak_wall_force"])
-        if terminated or truncated:
-            return {
-                "success": bool(info["is_success"]),
-                "length": length,
-                "peak_wall_force": max(forces),
-                "mean_peak_wall_force": float(np.mean(forces)),
-            }
 
 
 def episodes_to(successes: list[int], level: float, window: int) -> int | None:

@@ -1,0 +1,88 @@
+"""``python -m train.benchmark`` / ``mjlumen bench``: every check first, then the cells, then the report."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from mjlumen.experiments.arguments import check_output_dir, choice_list, int_in
+from mjlumen.experiments.backend import BACKENDS, INTERRUPTED, make_executor
+from mjlumen.experiments.benchmark.config import AGENTS, FULL_OUT, MAX_SEEDS, QUICK_OUT, TASKS, BenchmarkConfig
+from mjlumen.experiments.benchmark.report import write_report
+from mjlumen.experiments.benchmark.results import cell_of, load
+from mjlumen.experiments.benchmark.runner import run_cells
+from mjlumen.experiments.store import ResultsError, locked_folder
+
+DESCRIPTION = "One benchmark for every agent on the same tasks: tabular Q-learning, DQN, PPO, the heuristic, random."
+
+
+def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=DESCRIPTION)
+    parser.add_argument("--quick", action="store_true", help="a tiny version of everything (CI smoke test)")
+    parser.add_argument(
+        "--seeds", type=int_in(1, MAX_SEEDS), help=f"seeds per agent and task, 1 to {MAX_SEEDS} (default 5; quick 2)"
+    )
+    parser.add_argument("--agents", type=choice_list(AGENTS), default=AGENTS, help=f"from {','.join(AGENTS)}")
+    parser.add_argument("--tasks", type=choice_list(TASKS), default=TASKS, help=f"from {','.join(TASKS)}")
+    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes (>= 1)")
+    parser.add_argument(
+        "--backend", choices=BACKENDS, default="process", help="process: a pool of --workers; serial: in this process"
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help=f"output folder (default {FULL_OUT}; with --quick {QUICK_OUT}, apart from the full results)",
+    )
+    parser.add_argument("--no-progress", action="store_true")
+    return parser
+
+
+def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark") -> int:
+    """Every check (arguments, output folder, its lock, the CSV and its configuration) before any cell runs.
+
+    Ctrl-C stops the workers at once; the finished cells stay in the CSV, and the same command resumes.
+    """
+    parser = _parser(prog)
+    args = parser.parse_args(argv)
+    config = BenchmarkConfig.quick() if args.quick else BenchmarkConfig()
+    if args.seeds is not None:
+        config = replace(config, seeds=args.seeds)
+    out = args.out if args.out is not None else QUICK_OUT if args.quick else FULL_OUT
+    try:
+        check_output_dir(out, "--out")
+    except ValueError as error:
+        parser.error(str(error))
+    cells = [(a, t, s) for t in args.tasks for a in args.agents for s in range(config.seeds)]
+    csv_path = out / "benchmark.csv"
+    command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
+    start = time.perf_counter()
+    try:
+        with locked_folder(out, "benchmark"), make_executor(args.backend, min(args.workers, len(cells))) as pool:
+            failures = run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
+            rows = load(csv_path)[0]  # its warnings were given before the run
+            write_report(rows, out, config, command)
+    except ResultsError as error:  # raised before any cell was submitted
+        parser.error(str(error))
+    except KeyboardInterrupt:
+        kept = len({cell_of(r) for r in load(csv_path)[0]} & set(cells)) if csv_path.exists() else 0
+        print(
+            f"\ninterrupted: {kept} of {len(cells)} cells are done and kept in {csv_path}; "
+            f"to resume, run again: {command}",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
+    print(
+        f"{len(rows)} cells in {csv_path} ({time.perf_counter() - start:.0f} s this run); wrote "
+        f"{out / 'benchmark.md'}, benchmark_curves.png, benchmark_safety.png"
+    )
+    if failures:
+        print(f"{len(failures)} cells failed (not in the CSV; run the command again to retry them):", file=sys.stderr)
+        for cell, error in failures:
+            print(f"  {cell}: {error}", file=sys.stderr)
+        return 1
+    return 0

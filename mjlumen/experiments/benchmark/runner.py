@@ -1,0 +1,157 @@
+"""A benchmark cell (train within the budget, evaluate at checkpoints, evaluate), and the cells over an executor."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from concurrent.futures import Executor
+from dataclasses import replace
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from mjlumen.experiments.backend import as_finished
+from mjlumen.experiments.benchmark.config import AGENTS, EVAL_SEED, BenchmarkConfig, heldout_lumens, task_env_id
+from mjlumen.experiments.benchmark.results import cell_of, check_config, csv_line, open_results
+from mjlumen.experiments.policy_spec import make_policy
+from mjlumen.experiments.store import append_line
+from mjlumen.rollout import rollout
+
+
+def evaluate(task: str, policy, episodes: int, config: BenchmarkConfig, seed: int = 0) -> dict[str, float]:
+    """A policy on the task's evaluation episodes (the held-out lumens, for generalisation).
+
+    ``policy`` is anything :func:`~mjlumen.experiments.policy_spec.make_policy` takes ("heuristic" and
+    "random" are built on the evaluation env, the random one seeded with ``seed``). For generalisation,
+    ``episodes`` is the number of held-out lumens used (at most ``heldout_lumens``).
+    """
+    env = gym.make(task_env_id(task))
+    lumens = heldout_lumens(config.heldout_lumens)[:episodes] if task == "generalisation" else None
+    episodes = len(lumens) if lumens else episodes
+    records = rollout(
+        env,
+        make_policy(policy, env, seed=seed),
+        [EVAL_SEED + k for k in range(episodes)],
+        options=[{"lumen": lumen} for lumen in lumens] if lumens else None,
+    )
+    steps = [r.steps for r in records if r.success]
+    forces = np.concatenate([r.wall_forces for r in records])
+    return {
+        "success_rate": float(np.mean([r.success for r in records])),
+        "mean_steps_to_goal": float(np.mean(steps)) if steps else float("nan"),
+        "mean_wall_force_N": float(np.mean(forces)),
+        "p95_wall_force_N": float(np.percentile(forces, 95)),
+    }
+
+
+def _train_tabular(task: str, seed: int, budget: int, checkpoint, config: BenchmarkConfig):
+    from mjlumen.experiments.tabular import TabularConfig, make_agent, run_episode
+
+    env = gym.make(task_env_id(task))
+    agent = make_agent(env, TabularConfig(env_id=task_env_id(task), episodes=1, seed=seed, eval_episodes=0))
+    # ε decays over 80% of the budget: episodes are counted as the steps fill it (about 40 steps each).
+    agent.config = replace(agent.config, decay_episodes=max(1, int(0.8 * budget / 40)))
+    steps, episode, next_checkpoint = 0, 0, budget / config.checkpoints
+    while steps < budget:
+        agent.start_episode(episode)
+        result = run_episode(env, agent, seed * 100_003 + episode, None, learn=True, max_steps=budget - steps)
+        steps += result["length"]
+        episode += 1
+        while steps >= next_checkpoint - 1e-9:
+            checkpoint(next_checkpoint, agent)  # greedy, drawing ties from the agent's generator
+            next_checkpoint += budget / config.checkpoints
+    return agent
+
+
+def _train_deep(algo: str, task: str, seed: int, budget: int, checkpoint, config: BenchmarkConfig):
+    import torch
+
+    from mjlumen.experiments.deep import load_hyperparams, make_model
+
+    torch.set_num_threads(1)  # one core per cell: the pool runs cells side by side
+    model = make_model(algo, task_env_id(task), seed, load_hyperparams(algo, task_env_id(task)), None)
+    chunk, done = max(1, budget // config.checkpoints), 0
+    while done < budget:
+        step = min(chunk, budget - done)
+        model.learn(total_timesteps=step, reset_num_timesteps=done == 0)
+        done += step
+        checkpoint(done, model)  # its deterministic action
+    return model
+
+
+def run_cell(agent: str, task: str, seed: int, config: BenchmarkConfig) -> dict:
+    """Train (learning agents) within the task's budget, evaluating at checkpoints, then evaluate."""
+    start = time.perf_counter()
+    budget = config.budget(task)
+    curve: list[tuple[int, float]] = []
+
+    def checkpoint(steps: float, policy) -> None:
+        rate = evaluate(task, policy, config.checkpoint_episodes, config)["success_rate"]
+        curve.append((round(steps), rate))
+
+    if agent == "tabular":
+        policy = _train_tabular(task, seed, budget, checkpoint, config)
+    elif agent in ("dqn", "ppo"):
+        policy = _train_deep(agent, task, seed, budget, checkpoint, config)
+    elif agent in ("heuristic", "random"):
+        policy = agent  # built on the evaluation env; random seeded with the cell's seed
+    else:
+        raise ValueError(f"agent={agent!r}: must be one of {AGENTS}")
+    final_episodes = config.heldout_lumens if task == "generalisation" else config.eval_episodes
+    result = evaluate(task, policy, final_episodes, config, seed=seed)
+    if not curve:  # no training: the same success at every budget
+        curve = [(0, result["success_rate"]), (budget, result["success_rate"])]
+    reached = [s for s, rate in curve if rate >= 0.8]
+    return {
+        "agent": agent,
+        "task": task,
+        "seed": seed,
+        "budget_steps": budget,
+        **result,
+        "steps_to_80pct": reached[0] if reached else "",
+        "wall_clock_s": time.perf_counter() - start,
+        "curve": json.dumps(curve),
+    }
+
+
+def _job(args: tuple[str, str, int, BenchmarkConfig]) -> dict:
+    return run_cell(*args)
+
+
+def run_cells(
+    cells: list[tuple[str, str, int]],
+    config: BenchmarkConfig,
+    csv_path: Path,
+    executor: Executor,
+    progress: bool = True,
+) -> list[tuple[tuple[str, str, int], str]]:
+    """Submit every cell not yet in ``csv_path``; append each result as soon as it ends.
+
+    Before anything is submitted, the CSV is checked (:func:`~.results.open_results`) and its configuration
+    compared with ``config`` (:func:`~.results.check_config`); both raise ResultsError. Each row is written
+    whole and fsynced, so a kill loses at most the row being written. A cell that raises does not stop the
+    others: it is left out of the CSV (so that the next run retries it) and returned with its error.
+    """
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    rows = open_results(csv_path)
+    check_config(csv_path, rows, config)
+    done = {cell_of(r) for r in rows}
+    todo = [c for c in dict.fromkeys(cells) if c not in done]
+    failures: list[tuple[tuple[str, str, int], str]] = []
+    with open(csv_path, "ab") as file:
+        iterator = as_finished(executor, _job, [(*cell, config) for cell in todo])
+        if progress:
+            from tqdm import tqdm
+
+            iterator = tqdm(iterator, total=len(todo), desc="benchmark cells", unit="cell")
+        for job, future in iterator:
+            try:
+                row = future.result()
+            except Exception as error:  # reported below, and retried by the next run
+                failures.append((job[:3], f"{type(error).__name__}: {error}"))
+                print(f"cell {job[:3]} failed: {type(error).__name__}: {error}", file=sys.stderr)
+                continue
+            append_line(file, csv_line(row))
+    return failures
