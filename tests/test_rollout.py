@@ -9,11 +9,15 @@ from __future__ import annotations
 import math
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 from mjlumen.experiments import benchmark, paper, tabular
+from mjlumen.experiments.backend import BACKENDS, as_finished, make_executor
+from mjlumen.experiments.policy_spec import make_policy
 from mjlumen.policies import Heuristic
 from mjlumen.render import rollout_frames
+from mjlumen.rollout import as_policy, rollout
 
 NAN = float("nan")
 
@@ -154,3 +158,180 @@ def test_a_recorded_video_of_several_episodes_is_unchanged(tmp_path):
     env = gym.make("mjlumen/Bifurcation-B-v0", render_mode="rgb_array", width=32, height=32)
     result = record_rollout(env, RandomPolicy(env, seed=2), tmp_path / "r.mp4", seed=5, episodes=3)
     assert (result["success"], result["steps"], result["frames"]) == ([False, True, False], [90, 111, 73], 277)
+
+
+# --- the rollout, the adapter and the backends themselves ------------------------------------------------------
+
+
+class _CountingEnv(gym.Env):
+    """Three steps of reward 1 per episode; counts its resets and records each reset's options."""
+
+    def __init__(self) -> None:
+        self.action_space = gym.spaces.Discrete(3)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (1,), np.float32)
+        self.resets, self.options, self.t = 0, [], 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.resets, self.t = self.resets + 1, 0
+        self.options.append(options)
+        return np.array([self.resets], dtype=np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        info = {"is_success": self.t == 3 and action == 2, "peak_wall_force": 0.1 * self.t}
+        return np.array([self.resets], dtype=np.float32), 1.0, self.t == 3, False, info
+
+
+class _Remembering:
+    """A policy with state: it must be reset after every env reset, before its first action."""
+
+    def __init__(self, env: _CountingEnv) -> None:
+        self.env, self.reset_at = env, []
+
+    def reset(self) -> None:
+        self.reset_at.append(self.env.resets)
+
+    def __call__(self, observation) -> int:
+        assert self.reset_at[-1] == int(observation[0]), "reset after the env's reset, before acting"
+        return 2
+
+
+def test_the_rollout_resets_the_policy_at_every_episode_and_records_each_episode():
+    env = _CountingEnv()
+    policy = _Remembering(env)
+    steps = []
+    lumens = [{"lumen": "first"}, None, {"lumen": "third"}]
+    episodes = rollout(env, policy, [4, None, 6], options=lumens, keep_infos=True, on_step=lambda *t: steps.append(t))
+    assert policy.reset_at == [1, 2, 3] and env.options == lumens
+    assert [(e.seed, e.success, e.steps, e.episode_return) for e in episodes] == [
+        (4, True, 3, 3.0),
+        (None, True, 3, 3.0),
+        (6, True, 3, 3.0),
+    ]
+    assert np.allclose(episodes[0].wall_forces, [0.1, 0.2, 0.3]) and len(episodes[0].infos) == 3
+    assert episodes[0].frames is None and episodes[0].last_info == episodes[0].infos[-1]
+    assert len(steps) == 9 and steps[2][1:] == (2, 1.0, steps[2][3], True)
+    (short,) = rollout(env, policy, [0], max_steps=2)
+    assert (short.steps, short.success, short.infos) == (2, False, None)
+    with pytest.raises(ValueError, match="options: 1 given for 2 seeds"):
+        rollout(env, policy, [0, 1], options=[None])
+    with pytest.raises(ValueError, match="max_steps=0"):
+        rollout(env, policy, [0], max_steps=0)
+    with pytest.raises(ValueError, match="render_mode=None"):
+        rollout(env, policy, [0], render=True)
+
+
+def test_as_policy_adapts_agents_models_and_callables():
+    from mjlumen.agents.tabular import Discretiser, QLearningAgent
+
+    def agent() -> QLearningAgent:
+        return QLearningAgent(Discretiser(), 3, seed=7)
+
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    obs, _ = env.reset(seed=0)
+    for epsilon in (0.0, 0.5):  # the agent's own seeded generator, drawn as its policy() draws it
+        adapted, direct = as_policy(agent(), epsilon=epsilon), agent().policy(epsilon)
+        assert [adapted(obs) for _ in range(50)] == [direct(obs) for _ in range(50)]
+
+    class Model:  # the part of the Stable-Baselines3 interface that is used
+        policy = object()  # an SB3 model's torch module: not the agent protocol
+
+        def predict(self, observation, deterministic=False):
+            assert deterministic
+            return np.array(1), None
+
+    assert as_policy(Model())(obs) == 1 and type(as_policy(Model())(obs)) is int
+    heuristic = Heuristic(env)
+    assert as_policy(heuristic) is heuristic, "a callable as it is, reset() included"
+    with pytest.raises(TypeError, match="make_policy"):
+        as_policy("heuristic")
+    with pytest.raises(TypeError, match="must be a callable"):
+        as_policy(42)
+    with pytest.raises(ValueError, match=r"epsilon=0\.1: only an agent"):
+        as_policy(heuristic, epsilon=0.1)
+
+
+def test_make_policy_resolves_the_command_line_names(tmp_path):
+    from mjlumen.agents.tabular import QLearningAgent
+    from mjlumen.policies import RandomPolicy
+
+    env = gym.make("mjlumen/Bifurcation-A-v0")
+    obs, _ = env.reset(seed=0)
+    assert isinstance(make_policy("heuristic", env), Heuristic)
+    random, reference = make_policy("random", env, seed=3), RandomPolicy(env, seed=3)
+    assert [random(obs) for _ in range(20)] == [reference(obs) for _ in range(20)]
+    agent = tabular.make_agent(env, tabular.TabularConfig(episodes=1, eval_episodes=0))
+    agent.q[:] = np.random.default_rng(0).normal(size=agent.q.shape)
+    path = agent.save(tmp_path / "q.npz", seed=0, episodes=1)
+    loaded = QLearningAgent.load(path, env=env, seed=5).policy(0.0)
+    assert make_policy(path, env, seed=5)(obs) == make_policy(str(path), env, seed=5)(obs) == loaded(obs)
+    with pytest.raises(ValueError, match="must be 'heuristic', 'random' or a Q-table"):
+        make_policy("greedy", env)
+    with pytest.raises(ValueError, match="no such file"):
+        make_policy(str(tmp_path / "missing.npz"), env)
+
+
+def _square(x: int) -> int:
+    if x < 0:
+        raise RuntimeError(f"no square of {x}")
+    return x * x
+
+
+def test_the_serial_backend_runs_each_job_when_submitted_and_hands_it_over_at_once():
+    handed = []
+
+    def job(x: int) -> int:
+        assert handed == list(range(x)), "the previous job was handed over before this one ran"
+        return _square(x)
+
+    with make_executor("serial", 4) as executor:
+        for x, future in as_finished(executor, job, range(4)):
+            handed.append(x)
+            assert future.result() == x * x
+        ((_, failed),) = as_finished(executor, _square, [-1])
+        with pytest.raises(RuntimeError, match="no square of -1"):
+            failed.result()
+
+    def interrupted(x: int) -> int:
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt), make_executor("serial", 1) as executor:
+        list(as_finished(executor, interrupted, [1]))
+    with pytest.raises(ValueError, match="backend='ray': must be one of process, serial"):
+        make_executor("ray", 2)
+    with pytest.raises(ValueError, match="workers=0"):
+        make_executor("process", 0)
+
+
+def test_the_process_backend_gives_what_the_serial_one_gives():
+    results = {}
+    for backend in BACKENDS:
+        with make_executor(backend, 2) as executor:
+            results[backend] = sorted((x, f.result()) for x, f in as_finished(executor, _square, range(5)))
+    assert results["process"] == results["serial"] == [(x, x * x) for x in range(5)]
+
+
+def test_the_benchmark_on_the_serial_backend_writes_the_cells_of_the_pool(tmp_path):
+    args = ["--quick", "--agents", "random", "--tasks", "setup_B", "--seeds", "2", "--no-progress"]
+    assert benchmark.main([*args, "--backend", "serial", "--out", str(tmp_path)]) == 0
+    (row,) = [r for r in benchmark.read_rows(tmp_path / "benchmark.csv") if r["seed"] == 1]
+    expected = BENCHMARK_CELLS["random", "setup_B", 1]
+    _same({k: row[k] for k in expected if k != "curve"}, {k: v for k, v in expected.items() if k != "curve"})
+
+
+def test_the_paper_protocol_gives_the_same_numbers_on_either_backend(tmp_path):
+    tiny = ["--runs", "2", "--episodes", "3", "--eval-episodes", "2", "--baseline-episodes", "2", "--no-progress"]
+    tables = {}
+    for backend in BACKENDS:
+        out = tmp_path / backend
+        args = [*tiny, "--backend", backend, "--out", str(out), "--runs-dir", str(tmp_path / f"runs-{backend}")]
+        assert paper.main(args) == 0
+        rows = (out / "paper.csv").read_text().splitlines()
+        clock = rows[0].split(",").index("wall_clock_s")
+        tables[backend] = (
+            [[v for i, v in enumerate(r.split(",")) if i != clock] for r in rows],
+            (out / "paper_baselines.csv").read_text(),
+        )
+    assert tables["process"] == tables["serial"]
+    assert "in one process (the serial backend)" in (tmp_path / "serial" / "paper.md").read_text()

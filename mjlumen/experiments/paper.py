@@ -325,9 +325,9 @@ def run_protocol(
         if failures:
             raise ProtocolIncomplete(f"{len(failures)} jobs failed (the others are kept): " + "; ".join(failures))
         results = [runs[i] for i in range(config.runs)]
-        workers = workers if backend == "process" else 1
         elapsed = time.perf_counter() - start
-        _write_outputs(config, out, results, [baselines[p] for p in pairs], workers, command, elapsed, resumed)
+        where = (backend, workers if backend == "process" else 1)
+        _write_outputs(config, out, results, [baselines[p] for p in pairs], where, command, elapsed, resumed)
         progress_path.unlink()
     return results
 
@@ -337,12 +337,14 @@ def _write_outputs(
     out: Path,
     results: list[dict],
     baselines: list[dict],
-    workers: int,
+    where: tuple[str, int],
     command: str,
     elapsed: float,
     resumed: int,
 ) -> None:
     rows = _rows(results, config.window)
+    backend, workers = where
+    ran_on = f"on {workers} worker processes" if backend == "process" else "in one process (the serial backend)"
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "paper.csv", "w", newline="") as file:
         writer = csv.DictWriter(file, fieldnames=list(rows[0]))
@@ -376,13 +378,13 @@ def _write_outputs(
         *_baseline_table(baselines),
         "",
         f"The paper reports above {PAPER_SUCCESS:.0%} success after learning; here {all_eps.mean():.1%} over "
-        f"{len(rows)} runs. Whole protocol: {elapsed / 60:.1f} min on {workers} worker processes"
+        f"{len(rows)} runs. Whole protocol: {elapsed / 60:.1f} min {ran_on}"
         + (f" (this session; {resumed} runs came from an interrupted earlier one)." if resumed else "."),
         "",
         "Configuration:",
         "",
         "```json",
-        json.dumps({"protocol": asdict(config), "workers": workers}, indent=2),
+        json.dumps({"protocol": asdict(config), "backend": backend, "workers": workers}, indent=2),
         "```",
     ]
     (out / "paper.md").write_text("\n".join(lines) + "\n")
