@@ -23,18 +23,15 @@ from tqdm import tqdm
 import mjlumen  # noqa: F401  (registers the environments)
 from mjlumen.lumen import DEFAULT_RANGES, LumenParams
 from mjlumen.policies import Heuristic
+from mjlumen.rollout import rollout
 from train._report import run_with_report
 
 BINS = (0.0, 0.6, 0.8, 1.0, 1.2, math.pi)
 
 
 def _success(env: gym.Env, seed: int, lumen: LumenParams | None = None) -> bool:
-    policy = Heuristic(env)
-    obs, info = env.reset(seed=seed, options={"lumen": lumen} if lumen else None)
-    while True:
-        obs, _, terminated, truncated, info = env.step(policy(obs))
-        if terminated or truncated:
-            return bool(info["is_success"])
+    (episode,) = rollout(env, Heuristic(env), [seed], options=[{"lumen": lumen} if lumen else None])
+    return episode.success
 
 
 def _run(args: argparse.Namespace) -> None:
