@@ -107,6 +107,24 @@ def test_ctrl_c_stops_the_benchmark_at_once_keeps_the_rows_and_says_how_to_resum
     assert benchmark.open_results(csv_path) == rows  # the next run resumes from exactly these rows
 
 
+def test_ctrl_c_stops_the_serial_backend_too_and_keeps_its_rows(tmp_path):
+    args = [*LONG_BENCHMARK, "--backend", "serial", "--out", str(tmp_path)]
+    process = _start("train.benchmark", args)
+    csv_path = tmp_path / "benchmark.csv"
+    try:
+        _wait_until(lambda: _data_lines(csv_path) >= 1 or process.poll() is not None, 120, "the first row")
+        assert _live_group_members(process.pid) == [process.pid], "no worker processes: the cells run in the driver"
+        start = time.monotonic()
+        os.killpg(process.pid, signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert time.monotonic() - start < PROMPT_S and process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "to resume, run again:" in stderr, stderr
+    assert len(benchmark.read_rows(csv_path)) >= 1  # every row whole
+
+
 def test_a_second_ctrl_c_exits_at_once(running_benchmark):
     process, _ = running_benchmark
     start = time.monotonic()
