@@ -13,8 +13,8 @@ import mujoco
 import numpy as np
 
 from mjlumen.lumen import Lumen, LumenParams
-from mjlumen.mechanics import Mechanics
 from mjlumen.model import WALL_RADIUS, build_model
+from mjlumen.physics import LumenPhysics
 from mjlumen.robot import RobotParams
 
 WIDE = LumenParams(
@@ -26,14 +26,14 @@ PROBE_TILT = math.radians(3.0)
 """Tilt of the probe wall [rad]: exactly parallel capsules make MuJoCo switch between one and two contacts."""
 
 
-def _clamped_chain(robot: RobotParams, spec: mujoco.MjSpec, wall_stiffness: float) -> Mechanics:
+def _clamped_chain(robot: RobotParams, spec: mujoco.MjSpec, wall_stiffness: float) -> LumenPhysics:
     """Compile, insert the chain fully (hinge_0 at the lumen entrance) and switch the bend servo off."""
     model = spec.compile()
     data = mujoco.MjData(model)
     bend = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "bend")
     model.actuator_gainprm[bend, 0] = 0.0  # a pure spring chain: no servo on the distal joints
     model.actuator_biasprm[bend, :] = 0.0
-    mech = Mechanics(model, data, robot.n_links, wall_stiffness)
+    mech = LumenPhysics(model, data, robot.n_links, wall_stiffness)
     mech.reset()
     data.qpos[mech.slide_qpos] = robot.length
     data.ctrl[0] = robot.length
@@ -41,7 +41,7 @@ def _clamped_chain(robot: RobotParams, spec: mujoco.MjSpec, wall_stiffness: floa
     return mech
 
 
-def _settle_fully(mech: Mechanics) -> None:
+def _settle_fully(mech: LumenPhysics) -> None:
     substeps, settled = mech.settle(max_substeps=20000, tolerance=1e-6)
     if not settled:
         raise RuntimeError(f"calibration experiment did not settle in {substeps} substeps")

@@ -10,8 +10,28 @@ import math
 import gymnasium as gym
 import numpy as np
 
-from mjlumen.env import LumenEnv
 from mjlumen.lumen import wrap_angle
+from mjlumen.observation import INDEX
+from mjlumen.task import LumenTask
+
+_BEND, _INSERTION = INDEX["bend"], INDEX["insertion"]
+_BEND_MEASURED, _INSERTION_MEASURED = INDEX["bend_measured"], INDEX["insertion_measured"]
+
+
+def is_start(observation: np.ndarray) -> bool:
+    """Whether an observation is that of an episode's start state.
+
+    An episode starts with the chain straight and at rest where its carriage was placed: commanded and
+    measured bend exactly 0, measured insertion exactly the commanded one. After any step the chain has
+    moved under MuJoCo's dynamics and settled only to within a speed tolerance: a hinge is bent, or the
+    carriage lags its target (measured: of 2,661 steps of the heuristic and random policies in every
+    registered env, the 259 that left the chain straight left the carriage at least 0.7 µm short).
+    """
+    return (
+        observation[_BEND] == 0.0
+        and observation[_BEND_MEASURED] == 0.0
+        and observation[_INSERTION_MEASURED] == observation[_INSERTION]
+    )
 
 
 class RandomPolicy:
@@ -45,18 +65,21 @@ class Heuristic:
     a wall, typically the carina), the largest bend it allows drops by one step;
     every advance that makes progress raises it again by one step.
 
-    It reads the lumen geometry from the env (``env.unwrapped``), which a learning agent does not, and
-    the env's step counter to notice a new episode (it keeps the previous tip position).
+    It reads what the task exposes to a policy, the lumen geometry (which a learning agent does not
+    see), the target, the robot and the action increments, and the observation; nothing of the front end.
+    It keeps the previous tip position: call :meth:`reset` at every episode start, or let it notice a
+    new episode by its start-state observation (:func:`is_start`).
 
     Args:
-        env: the environment (wrapped or not).
+        env: the environment (wrapped or not) whose ``unwrapped.task`` it reads, or a
+            :class:`~mjlumen.task.LumenTask`.
         lookahead: look-ahead distance along the path, in target diameters.
         gain: steering gain on α.
         hysteresis: dead band in bend steps.
     """
 
     def __init__(self, env: gym.Env, lookahead: float = 2.0, gain: float = 1.5, hysteresis: float = 0.75) -> None:
-        self.env: LumenEnv = env.unwrapped
+        self.task: LumenTask = env if isinstance(env, LumenTask) else env.unwrapped.task
         self.lookahead = lookahead
         self.gain = gain
         self.hysteresis = hysteresis
@@ -66,20 +89,20 @@ class Heuristic:
         """Forget the previous step (call at every episode start)."""
         self._previous_tip: tuple[float, float] | None = None
         self._advanced = False
-        self._bend_cap = self.env.robot.bend_limit
+        self._bend_cap = self.task.robot.bend_limit
 
     def __call__(self, observation: np.ndarray) -> int:
-        env = self.env
-        robot, lumen, target = env.robot, env.lumen, env.target
+        task = self.task
+        robot, lumen, target = task.robot, task.lumen, task.target
         x, y, cos_h, sin_h, bend = (float(v) for v in observation[:5])
-        if self._previous_tip is None or env.episode_step == 0:
+        if self._previous_tip is None or is_start(observation):
             self.reset()  # first call, or a new episode began
         if self._advanced:
             moved = math.hypot(x - self._previous_tip[0], y - self._previous_tip[1])
-            if moved < 0.2 * env.advance_step:  # stalled: the bent tip is hooked on a wall
-                self._bend_cap = max(0.0, min(self._bend_cap, abs(bend)) - env.bend_step)
+            if moved < 0.2 * task.advance_step:  # stalled: the bent tip is hooked on a wall
+                self._bend_cap = max(0.0, min(self._bend_cap, abs(bend)) - task.bend_step)
             else:
-                self._bend_cap = min(robot.bend_limit, self._bend_cap + env.bend_step)
+                self._bend_cap = min(robot.bend_limit, self._bend_cap + task.bend_step)
         self._previous_tip = (x, y)
 
         # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
@@ -104,9 +127,9 @@ class Heuristic:
         cap = self._bend_cap
         error = max(-cap, min(cap, self.gain * alpha)) - bend
         self._advanced = False
-        if error > self.hysteresis * env.bend_step:
+        if error > self.hysteresis * task.bend_step:
             return 1  # bend CCW
-        if error < -self.hysteresis * env.bend_step:
+        if error < -self.hysteresis * task.bend_step:
             return 0  # bend CW
         self._advanced = True
         return 2  # advance

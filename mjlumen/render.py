@@ -1,7 +1,9 @@
-"""Headless rendering: MP4 rollouts and paper-style snapshot figures from the env's ``rgb_array`` frames.
+"""Headless rendering: the scene callback that decorates frames, MP4 rollouts and paper-style snapshot figures.
 
-The env draws the frames (top-down camera: lumen walls, chain, goal marker, a fading trail of past tip
-positions, walls shaded where they are pressed); this module records them. MP4s are written with mediapy
+:class:`LumenScene` is a scene callback in the way of dm_control's ``Physics.render(scene_callback=...)``:
+any front end passes it to :meth:`mjlumen.physics.LumenPhysics.render` and it draws, over the top-down view
+of lumen walls, chain and goal marker, a fading trail of past tip positions and the walls shaded where they
+are pressed. The recorders below record the env's ``rgb_array`` frames. MP4s are written with mediapy
 through the ffmpeg binary that ``imageio-ffmpeg`` ships, so no system ffmpeg and no display are needed.
 ``MUJOCO_GL=egl`` is the default when unset (``osmesa`` is the software alternative where libOSMesa is
 installed); it must be set before MuJoCo is first imported, which importing :mod:`mjlumen` does.
@@ -12,9 +14,97 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
+import mujoco
 import numpy as np
+
+if TYPE_CHECKING:
+    from mjlumen.physics import LumenPhysics
+
+TRAIL_LENGTH = 80
+"""Past tip positions drawn (fading) in rendered frames."""
+
+PRESSED_FORCE = 0.02
+"""Wall force [N] at which a wall capsule is drawn fully in the 'pressed' colour (white)."""
+
+_PRESSED_RGBA = np.array([1.0, 1.0, 1.0, 1.0], dtype=np.float32)
+_IDENTITY = np.eye(3).ravel()
+
+
+class LumenScene:
+    """Scene callback ``(physics, scene) -> None``: a fading trail of past tip positions, pressed walls shaded.
+
+    The trail is the tip position at the start of the episode and after every step since (at most
+    ``trail_length``): a front end calls :meth:`reset` when an episode starts and :meth:`record` after every
+    step, whether or not that step is rendered, so that a frame shows the same trail however often frames
+    are drawn. Wall capsules are shaded from the tissue colour at rest to white at ``pressed_force`` [N].
+    The callback holds no MuJoCo object: it copies and pickles with the env.
+
+    Args:
+        trail_length: tip positions kept.
+        pressed_force: wall force [N] drawn fully white.
+    """
+
+    def __init__(self, trail_length: int = TRAIL_LENGTH, pressed_force: float = PRESSED_FORCE) -> None:
+        self.trail_length = trail_length
+        self.pressed_force = pressed_force
+        self.trail: list[np.ndarray] = []
+
+    def reset(self, physics: LumenPhysics) -> None:
+        """A new episode: the trail restarts at the tip."""
+        self.trail = [physics.tip_position()]
+
+    def record(self, physics: LumenPhysics) -> None:
+        """After a step: add the tip position to the trail."""
+        self.trail = [*self.trail[-(self.trail_length - 1) :], physics.tip_position()]
+
+    def __call__(self, physics: LumenPhysics, scene: mujoco.MjvScene) -> None:
+        model = physics.model
+        tissue = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, "tissue")
+        _shade_pressed_walls(scene, physics.wall_forces(), model.mat_rgba[tissue], self.pressed_force)
+        _draw_trail(scene, self.trail, physics.link_radius)
+
+
+def _shade_pressed_walls(
+    scene: mujoco.MjvScene, forces: dict[int, float], tissue_rgba: np.ndarray, pressed_force: float
+) -> None:
+    """Colour every pressed wall capsule by its contact force [N]: tissue at rest, white at ``pressed_force``."""
+    if not forces:
+        return
+    geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
+    for i in range(scene.ngeom):
+        geom = scene.geoms[i]
+        if geom.objtype == geom_type and geom.objid in forces:
+            level = min(forces[geom.objid] / pressed_force, 1.0)
+            geom.rgba[:] = (1 - level) * tissue_rgba + level * _PRESSED_RGBA
+
+
+def _draw_trail(scene: mujoco.MjvScene, trail: list[np.ndarray], radius: float) -> None:
+    """Small spheres at past tip positions, fading with age (as many as the scene has room for)."""
+    count = len(trail)
+    for age, point in enumerate(reversed(trail)):
+        if scene.ngeom >= scene.maxgeom:
+            return
+        alpha = 0.9 * (1.0 - age / max(count, 1))
+        geom = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(
+            geom,
+            mujoco.mjtGeom.mjGEOM_SPHERE,
+            np.array([0.45 * radius, 0.0, 0.0]),
+            np.array([point[0], point[1], 0.0015]),
+            _IDENTITY,
+            np.array([1.0, 0.85, 0.2, alpha], dtype=np.float32),
+        )
+        # mjv_initGeom leaves these as the scene buffer held them (garbage, which made frames differ by a few
+        # pixels from run to run); set them as MuJoCo does for its own decorations.
+        geom.objtype = mujoco.mjtObj.mjOBJ_UNKNOWN
+        geom.objid = -1
+        geom.category = mujoco.mjtCatBit.mjCAT_DECOR
+        geom.segid = scene.ngeom
+        scene.ngeom += 1
+
 
 Policy = Callable[[np.ndarray], int]
 

@@ -33,9 +33,10 @@ from mjlumen import contact as _contact
 from mjlumen import env as _env
 from mjlumen import model as _model
 from mjlumen import robot as _robot
-from mjlumen.env import ESCAPE_MARGIN, LumenEnv
-from mjlumen.mechanics import Mechanics, SimulationUnstableError
+from mjlumen.env import LumenEnv
+from mjlumen.physics import LumenPhysics, SimulationUnstableError
 from mjlumen.policies import Heuristic, RandomPolicy
+from mjlumen.task import ESCAPE_MARGIN
 from mjlumen.validation import Range
 
 SETTLED_FRACTION = 0.99
@@ -107,7 +108,7 @@ def unchecked_ranges() -> Iterator[None]:
 def wall_axes(env: LumenEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Start points and axis vectors (k, 2) and radii (k,) of the lumen wall geoms, from the compiled model."""
     model, data = env.model, env.data
-    walls = np.flatnonzero(env.mechanics.geom_tissue)
+    walls = np.flatnonzero(env.physics.geom_tissue)
     capsule = model.geom_type[walls] == mujoco.mjtGeom.mjGEOM_CAPSULE  # else a sphere: zero-length axis
     half_length = np.where(capsule, model.geom_size[walls, 1], 0.0)[:, None]
     axis = data.geom_xmat[walls][:, [2, 5]] * half_length  # half-length along the local z
@@ -117,8 +118,8 @@ def wall_axes(env: LumenEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def link_points(env: LumenEnv) -> np.ndarray:
     """Points (k, 2) [m] sampled along every link inside the lumen (x > 0; the sheath's part is left out)."""
-    anchors = env.data.xanchor[env.mechanics.hinge_joints, :2]
-    tip = env.data.site_xpos[env.mechanics.tip_site, :2]
+    anchors = env.data.xanchor[env.physics.hinge_joints, :2]
+    tip = env.data.site_xpos[env.physics.tip_site, :2]
     ends = np.vstack([anchors[1:], tip[None]])
     points = (anchors[:, None, :] + LINK_SAMPLES[None, :, None] * (ends - anchors)[:, None, :]).reshape(-1, 2)
     return points[points[:, 0] > 0.0]
@@ -236,9 +237,9 @@ def reference(setup: str, seed: int, max_steps: int = 150) -> Reference:
 def _settle_error(env: LumenEnv) -> float:
     """Distance [m] from the settled tip to where a copy of the state settles with a far tighter tolerance."""
     data = copy.copy(env.data)
-    far = Mechanics(env.model, data, env.robot.n_links, env.wall_stiffness)
+    far = LumenPhysics(env.model, data, env.robot.n_links, env.wall_stiffness)
     far.settle(max_substeps=math.ceil(FULL_SETTLE_TIME / env.model.opt.timestep), tolerance=FULL_SETTLE_TOLERANCE)
-    tip = env.mechanics.tip_site
+    tip = env.physics.tip_site
     return float(np.linalg.norm(data.site_xpos[tip, :2] - env.data.site_xpos[tip, :2]))
 
 

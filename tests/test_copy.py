@@ -99,17 +99,17 @@ def test_copy_views_follow_the_copy_s_own_data(how):
     env.reset(seed=0)
     clone = _round_trip(env, how)
     for holder, name, array in (
-        (clone.mechanics, "_hinge_qvel", clone.data.qvel),
-        (clone.mechanics, "_hinge_angles", clone.data.qpos),
-        (clone.mechanics, "_slide_qvel", clone.data.qvel),
-        (clone, "_slide_qpos", clone.data.qpos),
-        (clone, "_bend_angles", clone.data.qpos),
+        (clone.physics, "_hinge_qvel", clone.data.qvel),
+        (clone.physics, "_hinge_angles", clone.data.qpos),
+        (clone.physics, "_slide_qvel", clone.data.qvel),
+        (clone.physics, "_slide_qpos", clone.data.qpos),
+        (clone.physics, "_bend_angles", clone.data.qpos),
     ):
         assert np.shares_memory(getattr(holder, name), array), name
-    assert clone.mechanics.data is clone.data and clone.mechanics.model is clone.model
+    assert clone.physics.data is clone.data and clone.physics.model is clone.model
     assert clone.data is not env.data
     clone.data.warning[1].number += 1  # a copy's warning counters are its own data's
-    assert clone.mechanics._warning_count() == 1 and env.mechanics._warning_count() == 0
+    assert clone.physics._warning_count() == 1 and env.physics._warning_count() == 0
 
 
 @pytest.mark.parametrize("how", ["deepcopy", "pickle"])
@@ -129,7 +129,7 @@ def test_copy_of_a_rendering_env_renders_the_same_frames(how):
 
 
 def test_copy_of_a_diverged_env_still_refuses_to_step():
-    from mjlumen.mechanics import SimulationUnstableError
+    from mjlumen.physics import SimulationUnstableError
 
     env = LumenEnv(lumen="A")
     env.reset(seed=0)

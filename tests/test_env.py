@@ -12,8 +12,8 @@ from gymnasium.utils.env_checker import check_env
 import mjlumen
 from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS, LumenParams
-from mjlumen.mechanics import SimulationUnstableError
 from mjlumen.observation import OBSERVATION_NAMES
+from mjlumen.physics import SimulationUnstableError
 from mjlumen.policies import RandomPolicy
 from mjlumen.robot import RobotParams
 
@@ -182,16 +182,16 @@ def test_info_reports_energy_and_mechanics():
         _, _, terminated, _, info = env.step(2)
         if terminated:
             break
-    theta = env.data.qpos[env.mechanics.hinge_qpos]
+    theta = env.data.qpos[env.physics.hinge_qpos]
     assert info["energy_joint"] == pytest.approx(0.5 * env.robot.joint_stiffness * np.sum(theta**2))
-    load = env.mechanics.wall_load()
+    load = env.physics.wall_load()
     assert load.penetration.size > 0
     assert info["energy_wall"] == pytest.approx(0.5 * env.wall_stiffness * np.sum(load.penetration**2))
     assert info["peak_wall_force"] == pytest.approx(load.peak_force) and info["peak_wall_force"] > 0
     assert info["energy"] == pytest.approx(info["energy_joint"] + info["energy_wall"])
     assert isinstance(info["substeps"], int) and isinstance(info["settled"], bool)
     bend = OBSERVATION_NAMES.index("bend_measured")
-    obs = env._observe()[0]
+    obs = env.task.observation(env.task.measure(env.physics))
     assert obs[bend] == pytest.approx(theta[-env.robot.bend_joints :].sum(), abs=1e-6)
 
 
@@ -295,7 +295,7 @@ def test_integer_actions_are_accepted(action):
     env = gym.make("mjlumen/Bifurcation-A-v0")
     env.reset(seed=0)
     env.step(action)
-    assert env.unwrapped.bend == env.unwrapped.bend_step  # action 1: bend CCW
+    assert env.unwrapped.task.bend == env.unwrapped.bend_step  # action 1: bend CCW
 
 
 @pytest.mark.parametrize(

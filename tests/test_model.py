@@ -154,8 +154,8 @@ def test_free_bend_equals_command():
     for action in [2] * 9 + [1]:  # out of the sheath, then bend CCW in the straight trunk
         _, _, _, _, info = env.step(action)
     assert info["peak_wall_force"] == 0.0
-    bend = env.data.qpos[env.mechanics.hinge_qpos[-RobotParams().bend_joints :]].sum()
-    assert bend == pytest.approx(env.bend, abs=1e-4)
+    bend = env.data.qpos[env.physics.hinge_qpos[-RobotParams().bend_joints :]].sum()
+    assert bend == pytest.approx(env.task.bend, abs=1e-4)
 
 
 @pytest.mark.parametrize("name", sorted(SETUPS))

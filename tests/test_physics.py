@@ -41,9 +41,9 @@ def test_wall_summary_matches_wall_load():
     env.reset(seed=0)
     for _ in range(25):
         env.step(2)
-        load = env.mechanics.wall_load()
-        peak, energy = env.mechanics.wall_summary()
-        assert peak == pytest.approx(load.peak_force) and energy == pytest.approx(env.mechanics.wall_energy(load))
+        load = env.physics.wall_load()
+        peak, energy = env.physics.wall_summary()
+        assert peak == pytest.approx(load.peak_force) and energy == pytest.approx(env.physics.wall_energy(load))
     assert peak > 0
 
 
@@ -51,7 +51,7 @@ def test_wall_readers_count_contacts_in_either_geom_order():
     """MuJoCo lists a wall geom first or second in a contact; every reader must find the wall and the link."""
     env = LumenEnv(lumen="D")
     env.reset(seed=0)
-    mech, model, rng, orders = env.mechanics, env.model, np.random.default_rng(1), set()
+    mech, model, rng, orders = env.physics, env.model, np.random.default_rng(1), set()
     for _ in range(300):
         _, _, terminated, truncated, _ = env.step(int(rng.integers(3)))
         expected: dict[int, float] = {}  # link index -> summed wall force [N], read from the geom names

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from mjlumen.env import ENV_RANGES, LumenEnv
 from mjlumen.lumen import SETUPS, LumenParams
-from mjlumen.mechanics import SimulationUnstableError
+from mjlumen.physics import SimulationUnstableError
 from mjlumen.robot import ROBOT_RANGES, RobotParams
 from mjlumen.validation import Range
 

@@ -86,9 +86,7 @@ def test_same_seeded_rollout_renders_identical_frames():
     assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=True))
 
 
-def test_frames_show_the_trail_and_pressed_walls(monkeypatch):
-    import mjlumen.env
-
+def test_frames_show_the_trail_and_pressed_walls():
     env = gym.make("mjlumen/Bifurcation-D-v0", render_mode="rgb_array", width=240, height=240)
     policy = Heuristic(env)
     obs, _ = env.reset(seed=0)
@@ -97,11 +95,12 @@ def test_frames_show_the_trail_and_pressed_walls(monkeypatch):
         obs, _, terminated, _, info = env.step(policy(obs))
         assert not terminated
     frame = env.render()
-    unwrapped = env.unwrapped
-    trail, unwrapped._trail = unwrapped._trail, []
+    scene = env.unwrapped.scene_callback
+    trail, scene.trail = scene.trail, []
     assert len(trail) > 5 and not np.array_equal(frame, env.render()), "the trail is drawn"
-    unwrapped._trail = trail
-    monkeypatch.setattr(mjlumen.env, "PRESSED_FORCE", 1e9)
+    scene.trail = trail
+    assert np.array_equal(frame, env.render()), "the same state and trail draw the same frame"
+    scene.pressed_force = 1e9
     assert not np.array_equal(frame, env.render()), "the pressed wall is shaded"
 
 

@@ -50,7 +50,7 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
         substeps.append(n)
         settled += info["settled"]
         contact.append(info["peak_wall_force"] > 0.0)
-        if terminated or truncated or env.unwrapped.insertion >= env.robot.length:
+        if terminated or truncated or env.unwrapped.task.insertion >= env.robot.length:
             obs, _ = env.reset()
             scratch = mujoco.MjData(env.model)  # Bifurcation-v0 builds a new model at every reset
             heuristic.reset()

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjlumen import mechanics
 from mjlumen.env import LumenEnv
+from mjlumen.physics import LumenPhysics
 from mjlumen.policies import Heuristic, RandomPolicy
 from train._report import run_with_report
 
@@ -34,7 +34,7 @@ def measure(tolerance: float, episodes: int, policy_name: str) -> dict[str, floa
                 unsettled += not info["settled"]
                 if step % 3 == 0:
                     data = copy.copy(env.data)
-                    reference = mechanics.Mechanics(env.model, data, env.robot.n_links, env.wall_stiffness)
+                    reference = LumenPhysics(env.model, data, env.robot.n_links, env.wall_stiffness)
                     reference.settle(max_substeps=5000, tolerance=1e-6)
                     errors.append(
                         np.linalg.norm(data.site_xpos[reference.tip_site] - env.data.site_xpos[reference.tip_site])

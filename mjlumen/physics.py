@@ -1,4 +1,10 @@
-"""Quasi-static mechanics: the MuJoCo replacement for the paper's gradient relaxation.
+"""The physics of one chain in one lumen: quasi-static settling and every measurement of the chain and walls.
+
+:class:`LumenPhysics` is what dm_control calls a Physics: it owns the MuJoCo model and data and every
+measurement a task reads (tip pose, rangefinder rays, measured bend and insertion, wall loads, energies,
+stability). It knows nothing of rewards, observations or episodes (:mod:`mjlumen.task`), nor of Gymnasium.
+
+Settling is the MuJoCo replacement for the paper's gradient relaxation.
 
 The paper relaxes the chain after every action by following the energy gradient,
 ``c ← c + ε∇E``, until ``E = ½Σk1θ² + ½Σk2Δ²`` plateaus. Here MuJoCo does the relaxing: every env step
@@ -12,11 +18,20 @@ Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from operator import attrgetter
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
+
+from mjlumen.model import WALL_GROUPS, build_model
+from mjlumen.robot import RobotParams
+
+if TYPE_CHECKING:
+    from mjlumen.lumen import Lumen
 
 SETTLE_TOLERANCE = 0.05
 """Quasi-static when the hinge-speed norm is below this [rad/s] and the carriage below it × link_length [m/s]."""
@@ -75,12 +90,15 @@ class WallLoad:
 
 
 _NUMBER = attrgetter("number")
-_BOUND = ("_hinge_qvel", "_hinge_angles", "_slide_qvel", "_warnings")  # rebuilt by Mechanics._bind
+_BOUND = ("_hinge_qvel", "_hinge_angles", "_slide_qvel", "_slide_qpos", "_bend_angles", "_warnings")  # see _bind
 _NO_LOAD = WallLoad(np.zeros(0), np.zeros(0), np.zeros(0, dtype=int))
 
+SceneCallback = Callable[["LumenPhysics", mujoco.MjvScene], None]
+"""Decorates a scene after ``update_scene`` and before it is drawn (dm_control's ``scene_callback``)."""
 
-class Mechanics:
-    """Runtime physics of one compiled mjlumen model: settle, check stability, read loads and energies.
+
+class LumenPhysics:
+    """Runtime physics of one compiled mjlumen model: settle, check stability, measure the chain and walls.
 
     Args:
         model: a compiled model from :func:`mjlumen.model.build_model`.
@@ -106,9 +124,18 @@ class Mechanics:
         self.slide_dof = model.jnt_dofadr[slide]
         self.slide_qpos = model.jnt_qposadr[slide]
         self.tip_site = name(model, obj.mjOBJ_SITE, "tip")
+        self.insert_actuator = name(model, obj.mjOBJ_ACTUATOR, "insert")
+        self.bend_actuator = name(model, obj.mjOBJ_ACTUATOR, "bend")
+        # The bending section: the hinges the tendon ``bend`` sums (the last ones of the chain).
+        tendon = name(model, obj.mjOBJ_TENDON, "bend")
+        first = model.tendon_adr[tendon]
+        bend_joints = model.wrap_objid[first : first + model.tendon_num[tendon]]
+        self.bend_qpos = model.jnt_qposadr[bend_joints]
         self.stiffness = model.jnt_stiffness[hinges].copy()
         self.link_length = float(model.body_pos[self.link_bodies[1], 0])
-        if (np.diff(self.hinge_dof) != 1).any() or (np.diff(self.hinge_qpos) != 1).any():
+        self.link_radius = float(model.geom_size[self.link_geoms[0], 0])
+        consecutive = (np.diff(self.hinge_dof) == 1).all() and (np.diff(self.hinge_qpos) == 1).all()
+        if not consecutive or (np.diff(self.bend_qpos) != 1).any():
             raise ValueError("model layout: the hinges must be consecutive degrees of freedom (chain order)")
         self._bind()
         self._warnings_seen = self._warning_count()  # counted once per step; reset() zeroes it
@@ -120,17 +147,47 @@ class Mechanics:
         self._geom_link_list = self.geom_link.tolist()
         if (model.body_weldid[model.geom_bodyid[self.geom_tissue]] != 0).any():
             raise ValueError("model layout: the wall_* geoms must belong to static bodies (welded to the world)")
+        # Rangefinders: the geom groups they see, and the fan of directions of the last rays() call.
+        self._ray_geom = np.zeros(1, dtype=np.int32)
+        self._ray_groups = np.zeros(6, dtype=np.uint8)
+        self._ray_groups[list(WALL_GROUPS)] = 1
+        self._ray_angles: tuple[float, ...] = ()
+        self._ray_tip_frame: list[tuple[float, float]] = []
+        self._ray_dirs: list[np.ndarray] = []
+
+    @classmethod
+    def for_lumen(
+        cls,
+        lumen: Lumen,
+        robot: RobotParams,
+        wall_stiffness: float,
+        goal: tuple[float, float] | None = None,
+        timestep: float | None = None,
+    ) -> LumenPhysics:
+        """The physics of ``robot`` in ``lumen``: the model built (:func:`~mjlumen.model.build_model`) and compiled.
+
+        Args:
+            lumen: the lumen geometry.
+            robot: the chain.
+            wall_stiffness: k2 [N/m].
+            goal: position of the goal marker in the entry frame [m] (visual only), hidden if None.
+            timestep: integration timestep [s]; None keeps the base model's.
+        """
+        model = build_model(lumen, robot, wall_stiffness=wall_stiffness, goal=goal, timestep=timestep).compile()
+        return cls(model, mujoco.MjData(model), robot.n_links, wall_stiffness)
 
     def _bind(self) -> None:
-        """Cache views into ``data`` and its warning counters: the settle loop reads them after every chunk.
+        """Cache views into ``data`` and its warning counters: the settle loop and the measurements read them.
 
-        A copy or an unpickled Mechanics rebinds them to its own ``data``; copied views would point at
+        A copy or an unpickled physics rebinds them to its own ``data``; copied views would point at
         detached arrays, and MuJoCo's warning objects cannot be pickled.
         """
         data = self.data
         self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
         self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
+        self._slide_qpos = data.qpos[self.slide_qpos : self.slide_qpos + 1]
+        self._bend_angles = data.qpos[self.bend_qpos[0] : self.bend_qpos[-1] + 1]
         warning = mujoco.mjtWarning
         self._warnings = [
             data.warning[int(w)]
@@ -154,11 +211,27 @@ class Mechanics:
         self._bind()
 
     # -- state -----------------------------------------------------------------------------------
-    def reset(self) -> None:
-        """Chain straight and retracted (tip at the lumen entry), actuators at zero, derived quantities computed."""
+    def reset(self, insertion: float | None = None, bend: float = 0.0) -> None:
+        """Chain straight and at rest, derived quantities computed.
+
+        Args:
+            insertion: carriage position and insertion target [m]; None leaves the chain retracted (tip at
+                the lumen entry) with both actuator targets at zero.
+            bend: tip bend target [rad] (with ``insertion``).
+        """
         mujoco.mj_resetData(self.model, self.data)  # also zeroes the warning counters
         self._warnings_seen = 0
         mujoco.mj_forward(self.model, self.data)
+        if insertion is not None:
+            self.data.qpos[self.slide_qpos] = insertion
+            self.set_targets(insertion, bend)
+            mujoco.mj_forward(self.model, self.data)
+
+    def set_targets(self, insertion: float, bend: float) -> None:
+        """Actuator targets: insertion depth of the carriage [m] and tip bend [rad]."""
+        ctrl = self.data.ctrl
+        ctrl[self.insert_actuator] = insertion
+        ctrl[self.bend_actuator] = bend
 
     # -- settling ----------------------------------------------------------------------------------
     def settle(self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE) -> tuple[int, bool]:
@@ -167,6 +240,9 @@ class Mechanics:
         Quasi-static: the Euclidean norm of the hinge speeds is below ``tolerance`` [rad/s] and the
         carriage speed below ``tolerance`` × link_length [m/s]. Checked after ``SETTLE_CHECKS`` substeps,
         then every ``SETTLE_CHUNK``.
+
+        Raises:
+            SimulationUnstableError: MuJoCo warned during these substeps (see :meth:`check_stable`).
         """
         m, d = self.model, self.data
         hinge_speed, slide_speed = self._hinge_qvel, self._slide_qvel
@@ -202,6 +278,53 @@ class Mechanics:
             fired = [f"{mujoco.mjtWarning(i).name} (x{w.number})" for i, w in enumerate(d.warning) if w.number > 0]
             summary = f"MuJoCo warning at t={d.time:.3f} s: {', '.join(fired)}"
             raise SimulationUnstableError(f"{summary}; qpos={d.qpos}, qvel={d.qvel}", summary)
+
+    # -- the chain -------------------------------------------------------------------------------
+    def tip_pose(self) -> tuple[float, float, float, float]:
+        """(x [m], y [m], cos, sin of the heading) of the tip in the entry frame, as plain floats."""
+        tip = self.data.site_xpos[self.tip_site]
+        frame = self.data.site_xmat[self.tip_site]  # the tip's x axis is its heading: (cos, sin) in column 0
+        return float(tip[0]), float(tip[1]), float(frame[0]), float(frame[3])
+
+    def tip_position(self) -> np.ndarray:
+        """Tip position (x, y) [m] in the entry frame (a new array)."""
+        return self.data.site_xpos[self.tip_site, :2].copy()
+
+    def tip_heading(self) -> float:
+        """Tip heading [rad], counter-clockwise from the entry axis +x."""
+        _, _, cos_h, sin_h = self.tip_pose()
+        return math.atan2(sin_h, cos_h)
+
+    def measured_bend(self) -> float:
+        """Actual tip bend [rad]: the sum of the bending section's hinge angles."""
+        return sum(self._bend_angles.tolist())
+
+    def measured_insertion(self) -> float:
+        """Actual insertion depth [m]: the carriage position (a pushed-back carriage reads below 0)."""
+        return float(self._slide_qpos[0])
+
+    def rays(self, angles: Sequence[float], cutoff: float, cos_h: float, sin_h: float) -> list[float]:
+        """Distances [m] from the tip to the walls and the sheath along a fan of rays, cut off at ``cutoff``.
+
+        Args:
+            angles: ray directions relative to the tip heading [rad] (the same sequence every call is cheapest).
+            cutoff: range of the rangefinders [m]; farther walls (or none) read as this value.
+            cos_h, sin_h: the tip heading, as :meth:`tip_pose` returns it.
+        """
+        if angles is not self._ray_angles:
+            self._ray_angles = angles
+            self._ray_tip_frame = [(math.cos(a), math.sin(a)) for a in angles]
+            self._ray_dirs = [np.zeros(3) for _ in angles]
+        # One mj_ray per direction is faster here than mj_multiRay (measured 7.8 vs 11.5 µs for 5 rays).
+        model, d, groups, geom = self.model, self.data, self._ray_groups, self._ray_geom
+        tip = d.site_xpos[self.tip_site]
+        distances = []
+        for (ray_cos, ray_sin), direction in zip(self._ray_tip_frame, self._ray_dirs, strict=True):
+            direction[0] = ray_cos * cos_h - ray_sin * sin_h  # the ray rotated by the tip heading
+            direction[1] = ray_cos * sin_h + ray_sin * cos_h
+            distance = mujoco.mj_ray(model, d, tip, direction, groups, 1, -1, geom)
+            distances.append(cutoff if distance < 0.0 or distance > cutoff else distance)
+        return distances
 
     # -- loads and energy --------------------------------------------------------------------------
     def wall_load(self) -> WallLoad:
@@ -249,7 +372,7 @@ class Mechanics:
     def wall_summary(self) -> tuple[float, float]:
         """(peak wall contact force [N], wall energy ½Σk2Δ² [J]) of the current state, cheaply.
 
-        The same numbers as :meth:`wall_load`, for the env's hot path (no per-contact arrays kept).
+        The same numbers as :meth:`wall_load`, for the hot path of every step (no per-contact arrays kept).
         """
         per_link: dict[int, float] = {}
         penetration2 = 0.0
@@ -276,3 +399,21 @@ class Mechanics:
         """½Σk2Δ² over wall contacts [J]."""
         load = load or self.wall_load()
         return float(0.5 * self.wall_stiffness * np.dot(load.penetration, load.penetration))
+
+    # -- rendering -------------------------------------------------------------------------------
+    def render(
+        self,
+        renderer: mujoco.Renderer,
+        camera: str | int = -1,
+        scene_option: mujoco.MjvOption | None = None,
+        scene_callback: SceneCallback | None = None,
+    ) -> np.ndarray:
+        """A frame of the current state, as dm_control's ``Physics.render``: (H, W, 3) uint8.
+
+        The renderer (an OpenGL context) belongs to the caller, so that the physics copies and pickles;
+        ``scene_callback(physics, scene)`` may decorate the scene before it is drawn.
+        """
+        renderer.update_scene(self.data, camera=camera, scene_option=scene_option)
+        if scene_callback is not None:
+            scene_callback(self, renderer.scene)
+        return renderer.render()
