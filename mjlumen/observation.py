@@ -117,55 +117,36 @@ def _length(robot: RobotParams) -> float:
 P = POSITION_BOUND
 _RAY_DOC = ", ".join(f"{math.degrees(a):g}°".replace("-", "−") for a in RAY_ANGLES)
 
+# One entry per row (a table, kept out of the formatter's reach).
+# fmt: off
 OBSERVATION: tuple[Entry, ...] = (
     Entry("tip_x", "tip position, entry frame", "m", "±0.25", -P, P, lambda s: s.tip_x),
     Entry("tip_y", "tip position, entry frame", "m", "±0.25", -P, P, lambda s: s.tip_y),
     Entry("tip_heading_cos", "tip heading (entry frame)", "–", "±1", -1.0, 1.0, lambda s: s.cos_h),
     Entry("tip_heading_sin", "tip heading (entry frame)", "–", "±1", -1.0, 1.0, lambda s: s.sin_h),
-    Entry(
-        "bend", "commanded tip bend", "rad", "±bend_limit", lambda r: -r.bend_limit, lambda r: r.bend_limit,
-        lambda s: s.bend,
-    ),
+    Entry("bend", "commanded tip bend", "rad", "±bend_limit",
+          lambda r: -r.bend_limit, lambda r: r.bend_limit, lambda s: s.bend),
     Entry("insertion", "commanded insertion depth", "m", "[0, chain length]", 0.0, _length, lambda s: s.insertion),
-    Entry(
-        "bend_measured", "actual tip bend (sum of the bending-section hinges)", "rad", "±bend_joints·joint_range",
-        lambda r: -r.max_bend, lambda r: r.max_bend, lambda s: s.bend_measured,
-    ),
-    Entry(
-        "insertion_measured", "actual insertion depth (carriage position)", "m", "[0, chain length]", 0.0, _length,
-        lambda s: s.insertion_measured,
-    ),
+    Entry("bend_measured", "actual tip bend (sum of the bending-section hinges)", "rad", "±bend_joints·joint_range",
+          lambda r: -r.max_bend, lambda r: r.max_bend, lambda s: s.bend_measured),
+    Entry("insertion_measured", "actual insertion depth (carriage position)", "m", "[0, chain length]",
+          0.0, _length, lambda s: s.insertion_measured),
     Entry("goal_forward", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_forward),
     Entry("goal_left", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_left),
-    *(
-        Entry(f"ray_{k}", f"wall distance from the tip at {_RAY_DOC} of the heading", "m", "[0, 0.03]", 0.0,
-              RAY_RANGE, _ray(k))
-        for k in range(len(RAY_ANGLES))
-    ),
-    Entry(
-        "goal_distance", "distance along the centerlines from the tip to the goal", "m", "[0, 0.5]", 0.0, 2 * P,
-        lambda s: s.goal_distance,
-    ),
-    Entry(
-        "lateral_offset", "tip offset from the centerline / half the lumen width (+ = left)", "–", "±2", -2.0, 2.0,
-        lambda s: s.lateral / s.half_width,
-    ),
-    Entry(
-        "heading_error", "tip heading − centerline tangent", "rad", "±π", -math.pi, math.pi,
-        lambda s: wrap_angle(s.heading - s.tangent_angle),
-    ),
-    Entry(
-        "carina_distance", "centerline distance to the carina (target side from the trunk; + = before)", "m",
-        "±0.25", -P, P, lambda s: s.carina_distance,
-    ),
-    Entry(
-        "target_side", "+1 if the target daughter lies left (CCW) of the other one, −1 if right", "–", "±1", -1.0,
-        1.0, lambda s: s.target_side,
-    ),
-    Entry(
-        "target_diameter", "diameter of the target daughter (the lumen's scale)", "m", "[0, 0.05]", 0.0,
-        MAX_DIAMETER, lambda s: s.target_diameter,
-    ),
+    *(Entry(f"ray_{k}", f"wall distance from the tip at {_RAY_DOC} of the heading", "m", "[0, 0.03]",
+            0.0, RAY_RANGE, _ray(k)) for k in range(len(RAY_ANGLES))),
+    Entry("goal_distance", "distance along the centerlines from the tip to the goal", "m", "[0, 0.5]",
+          0.0, 2 * P, lambda s: s.goal_distance),
+    Entry("lateral_offset", "tip offset from the centerline / half the lumen width (+ = left)", "–", "±2",
+          -2.0, 2.0, lambda s: s.lateral / s.half_width),
+    Entry("heading_error", "tip heading − centerline tangent", "rad", "±π",
+          -math.pi, math.pi, lambda s: wrap_angle(s.heading - s.tangent_angle)),
+    Entry("carina_distance", "centerline distance to the carina (target side from the trunk; + = before)", "m",
+          "±0.25", -P, P, lambda s: s.carina_distance),
+    Entry("target_side", "+1 if the target daughter lies left (CCW) of the other one, −1 if right", "–", "±1",
+          -1.0, 1.0, lambda s: s.target_side),
+    Entry("target_diameter", "diameter of the target daughter (the lumen's scale)", "m", "[0, 0.05]",
+          0.0, MAX_DIAMETER, lambda s: s.target_diameter),
     Entry("in_trunk", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
           lambda s: s.segment == "trunk"),
     Entry("in_target", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
@@ -173,6 +154,7 @@ OBSERVATION: tuple[Entry, ...] = (
     Entry("in_other", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
           lambda s: s.segment == s.other),
 )
+# fmt: on
 """The observation entries, in order."""
 
 OBSERVATION_NAMES = tuple(entry.name for entry in OBSERVATION)

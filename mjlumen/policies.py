@@ -65,21 +65,22 @@ class Heuristic:
     a wall, typically the carina), the largest bend it allows drops by one step;
     every advance that makes progress raises it again by one step.
 
-    It reads what the task exposes to a policy, the lumen geometry (which a learning agent does not
-    see), the target, the robot and the action increments, and the observation; nothing of the front end.
+    It reads what the task exposes to a policy (:data:`~mjlumen.task.POLICY_VIEW`: the lumen geometry,
+    which a learning agent does not see, the target, the robot and the action increments) and the
+    observation; nothing of the front end.
     It keeps the previous tip position: call :meth:`reset` at every episode start, or let it notice a
     new episode by its start-state observation (:func:`is_start`).
 
     Args:
         env: the environment (wrapped or not) whose ``unwrapped.task`` it reads, or a
-            :class:`~mjlumen.task.LumenTask`.
+            :class:`~mjlumen.task.LumenTask` (anything with the attributes of ``POLICY_VIEW``).
         lookahead: look-ahead distance along the path, in target diameters.
         gain: steering gain on α.
         hysteresis: dead band in bend steps.
     """
 
     def __init__(self, env: gym.Env, lookahead: float = 2.0, gain: float = 1.5, hysteresis: float = 0.75) -> None:
-        self.task: LumenTask = env if isinstance(env, LumenTask) else env.unwrapped.task
+        self.task: LumenTask = env.unwrapped.task if hasattr(env, "unwrapped") else env
         self.lookahead = lookahead
         self.gain = gain
         self.hysteresis = hysteresis

@@ -47,6 +47,10 @@ REWARD_TERMS = (
 )
 """The reward terms, each reported in ``info`` under its name; they sum to the reward."""
 
+POLICY_VIEW = ("lumen", "target", "robot", "bend_step", "advance_step")
+"""What a task exposes to a scripted policy besides the observation (the heuristic reads only these): the
+current lumen's geometry, the target daughter, the robot and the action increments."""
+
 
 class LumenTask:
     """Steer the chain's tip through a bifurcating lumen to a goal in the target daughter.
@@ -244,9 +248,7 @@ class LumenTask:
         success = state.segment == self.target and state.arclength >= self.goal_arclength
         wrong = state.segment == self.other and state.arclength >= self.commit_arclength
         # Inside its own segment's tube the tip is inside the lumen; only near a wall ask the full test.
-        escaped = abs(state.lateral) > state.half_width and not self.lumen.contains(
-            state.tip, margin=ESCAPE_MARGIN
-        )
+        escaped = abs(state.lateral) > state.half_width and not self.lumen.contains(state.tip, margin=ESCAPE_MARGIN)
         return success, wrong, escaped
 
     def reward_terms(self, state: StepState, success: bool, wrong: bool, escaped: bool) -> dict[str, float]:

@@ -1,13 +1,18 @@
-"""Physics checks: the MuJoCo chain behaves like the paper's spring chain in compliant walls."""
+"""Physics checks: the MuJoCo chain behaves like the paper's spring chain in compliant walls; LumenPhysics."""
 
 from __future__ import annotations
+
+import copy
+import pickle
 
 import numpy as np
 import pytest
 
 from mjlumen.calibration import probe_wall, tip_deflection
 from mjlumen.env import LumenEnv
-from mjlumen.lumen import SETUPS
+from mjlumen.lumen import SETUPS, Lumen
+from mjlumen.observation import RAY_ANGLES, RAY_RANGE
+from mjlumen.physics import MAX_SUBSTEPS, LumenPhysics, SimulationUnstableError
 from mjlumen.policies import RandomPolicy
 from mjlumen.robot import RobotParams
 from mjlumen.verification import link_points, wall_axes, wall_depth
@@ -142,3 +147,65 @@ def test_no_tunnelling_in_random_rollouts(setup):
             assert not info["escaped"]
             if terminated or truncated:
                 break
+
+
+def _physics(setup: str = "A") -> LumenPhysics:
+    return LumenPhysics.for_lumen(Lumen(SETUPS[setup]), RobotParams(), 1000.0)
+
+
+def test_physics_measures_the_start_state_without_an_env():
+    """A straight chain at rest in straight setup A: tip pose, measured bend/insertion, rays, no load."""
+    physics = _physics("A")
+    physics.reset(insertion=0.01)
+    x, y, cos_h, sin_h = physics.tip_pose()
+    assert (x, y, cos_h, sin_h) == pytest.approx((0.01, 0.0, 1.0, 0.0), abs=1e-12)
+    assert physics.tip_heading() == 0.0 and np.array_equal(physics.tip_position(), [x, y])
+    assert physics.measured_bend() == 0.0 and physics.measured_insertion() == 0.01
+    assert physics.link_radius == RobotParams().link_radius
+    half = SETUPS["A"].diameter / 2
+    # The walls' inner surfaces are the wall lines: sideways rays read the half-width, ahead the cut-off.
+    rays = physics.rays(RAY_ANGLES, RAY_RANGE, cos_h, sin_h)
+    assert rays == pytest.approx([half, half * 2**0.5, RAY_RANGE, half * 2**0.5, half], rel=1e-9)
+    assert physics.rays((0.0,), 0.001, cos_h, sin_h) == [0.001]  # a shorter cut-off, another fan
+    assert physics.wall_summary() == (0.0, 0.0) and physics.wall_forces() == {} and physics.joint_energy() == 0.0
+    assert physics.wall_load().force.size == 0
+
+
+def test_physics_follows_its_actuator_targets():
+    physics = _physics("A")
+    physics.reset(insertion=0.01)
+    physics.set_targets(0.012, 0.3)
+    substeps, settled = physics.settle()
+    assert settled and 0 < substeps < MAX_SUBSTEPS
+    assert physics.measured_bend() == pytest.approx(0.3, rel=0.01)  # the free tip bends as commanded
+    assert physics.measured_insertion() == pytest.approx(0.012, abs=1e-5)
+    theta = physics.data.qpos[physics.hinge_qpos]
+    assert physics.joint_energy() == pytest.approx(0.5 * RobotParams().joint_stiffness * np.sum(theta**2))
+    # Planar: the heading sums the hinges (the pose is from the last substep's kinematics, qpos one step later).
+    assert physics.tip_heading() == pytest.approx(theta.sum(), abs=1e-3)
+    physics.reset()  # retracted, targets at zero
+    assert physics.measured_insertion() == 0.0 and physics.data.ctrl.tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_a_copied_physics_settles_bit_identically(how):
+    physics = _physics("D")
+    physics.reset(insertion=0.004)
+    physics.set_targets(0.03, -0.5)
+    physics.settle(max_substeps=20)
+    clone = copy.deepcopy(physics) if how == "deepcopy" else pickle.loads(pickle.dumps(physics))
+    assert clone.data is not physics.data
+    for target in (0.03, 0.04):
+        for each in (physics, clone):
+            each.set_targets(target, -0.5)
+        assert physics.settle() == clone.settle()
+        assert physics.data.qpos.tobytes() == clone.data.qpos.tobytes()
+        assert physics.tip_pose() == clone.tip_pose() and physics.wall_summary() == clone.wall_summary()
+
+
+def test_physics_refuses_a_divergence():
+    physics = _physics("A")
+    physics.reset(insertion=0.01)
+    physics.data.qvel[:] = 1e30
+    with pytest.raises(SimulationUnstableError, match="BADQVEL"):
+        physics.settle()

@@ -1,4 +1,4 @@
-"""Reference policies: the geometric heuristic solves every setup and nearly every sampled lumen."""
+"""Reference policies: the heuristic solves every setup and nearly every sampled lumen, reading only the task."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from mjlumen.lumen import SETUPS
-from mjlumen.policies import Heuristic, RandomPolicy
+from mjlumen.policies import Heuristic, RandomPolicy, is_start
+from mjlumen.task import POLICY_VIEW
 
 
 def _episode(env: gym.Env, policy, seed: int) -> dict:
@@ -47,3 +48,51 @@ def test_random_policy_is_seeded_and_rarely_succeeds():
     policy = RandomPolicy(env, seed=0)
     successes = [_episode(env, policy, seed)["is_success"] for seed in range(10)]
     assert np.mean(successes) < 0.5
+
+
+class _PolicyView:
+    """Only what the task exposes to a policy: any other attribute the heuristic asked for would raise."""
+
+    def __init__(self, task) -> None:
+        for name in POLICY_VIEW:
+            setattr(self, name, getattr(task, name))
+
+
+def _actions(env: gym.Env, policy, seed: int) -> list[int]:
+    obs, _ = env.reset(seed=seed)
+    actions = []
+    while True:
+        actions.append(policy(obs))
+        obs, _, terminated, truncated, _ = env.step(actions[-1])
+        if terminated or truncated:
+            return actions
+
+
+def test_heuristic_reads_only_the_policy_view_and_the_observation():
+    env = gym.make("mjlumen/Bifurcation-D-v0")
+    expected = _actions(env, Heuristic(env), 0)
+    view = _PolicyView(env.unwrapped.task)
+    assert _actions(env, Heuristic(view), 0) == expected
+    assert _actions(env, Heuristic(env.unwrapped.task), 0) == expected
+
+
+def test_heuristic_notices_a_new_episode_without_reset():
+    """Reused over episodes without reset() it acts as a fresh one in each (new lumens included)."""
+    env = gym.make("mjlumen/Bifurcation-v0")
+    reused = Heuristic(env)
+    for seed in range(4):
+        assert _actions(env, reused, seed) == _actions(env, Heuristic(env), seed), seed
+
+
+def test_only_start_observations_look_like_a_start():
+    for env_id, policy_of in (("mjlumen/Bifurcation-C-v0", Heuristic), ("mjlumen/Bifurcation-v0", RandomPolicy)):
+        env = gym.make(env_id)
+        policy = policy_of(env)
+        for seed in range(3):
+            obs, _ = env.reset(seed=seed)
+            assert is_start(obs)
+            for _ in range(60):
+                obs, _, terminated, truncated, _ = env.step(policy(obs))
+                assert not is_start(obs)
+                if terminated or truncated:
+                    break

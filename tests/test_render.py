@@ -185,3 +185,73 @@ def test_render_cli_with_a_q_table_that_does_not_fit(tmp_path, capsys):
     assert "trained on mjlumen/Bifurcation-B-v0" in capsys.readouterr().err
     assert render_cli.main(["--env", "mjlumen/Bifurcation-B-v0", *args, "--snapshots", str(tmp_path / "s.png")]) == 0
     assert (tmp_path / "r.mp4").exists() and (tmp_path / "s.png").exists()
+
+
+def test_the_trail_is_the_same_however_often_frames_are_drawn():
+    """The scene callback records the tip after every step, rendered or not: a frame does not depend on the others."""
+    dense, sparse = _env(), _env()
+    policy_dense, policy_sparse = Heuristic(dense), Heuristic(sparse)
+    obs_dense, _ = dense.reset(seed=1)
+    obs_sparse, _ = sparse.reset(seed=1)
+    for _ in range(12):
+        obs_dense, *_ = dense.step(policy_dense(obs_dense))
+        obs_sparse, *_ = sparse.step(policy_sparse(obs_sparse))
+        dense.render()
+    assert len(sparse.unwrapped.scene_callback.trail) == 13
+    assert np.array_equal(dense.render(), sparse.render())
+
+
+def test_any_front_end_renders_the_env_s_frames_with_the_scene_callback():
+    """Task + physics + LumenScene + a renderer of one's own: the env's frame, pixel for pixel."""
+    import mujoco
+
+    from mjlumen.lumen import SETUPS, Lumen
+    from mjlumen.physics import LumenPhysics
+    from mjlumen.render import LumenScene
+    from mjlumen.robot import RobotParams
+    from mjlumen.task import LumenTask
+
+    env = _env()
+    obs, _ = env.reset(seed=2)
+    task, lumen = LumenTask(RobotParams(), SETUPS["A"]), Lumen(SETUPS["A"])
+    physics = LumenPhysics.for_lumen(lumen, task.robot, 1000.0, task.goal_point(lumen))
+    task.set_lumen(lumen)
+    own = task.observation(task.initialize_episode(physics, np.random.default_rng(2)))
+    scene = LumenScene()
+    scene.reset(physics)
+    renderer, option = mujoco.Renderer(physics.model, 96, 96), mujoco.MjvOption()
+    option.geomgroup[3] = 1  # the sheath, as the env draws it
+    policy = Heuristic(env)
+    for _ in range(10):
+        action = policy(obs)
+        obs, *_ = env.step(action)
+        task.before_step(action, physics)
+        own, *_ = task.after_step(physics, *physics.settle())
+        scene.record(physics)
+    assert np.array_equal(own, obs)
+    frame = physics.render(renderer, camera="top", scene_option=option, scene_callback=scene)
+    assert np.array_equal(frame, env.render())
+    # The callback's spheres are MuJoCo decorations, every field set (no garbage from the scene buffer).
+    added = [renderer.scene.geoms[i] for i in range(renderer.scene.ngeom - len(scene.trail), renderer.scene.ngeom)]
+    assert all(g.category == mujoco.mjtCatBit.mjCAT_DECOR and g.objid == -1 for g in added)
+    renderer.close()
+
+
+def test_scene_trail_keeps_the_last_positions():
+    from mjlumen.render import LumenScene
+
+    class Tip:  # the part of LumenPhysics the trail reads
+        def __init__(self) -> None:
+            self.x = 0.0
+
+        def tip_position(self) -> np.ndarray:
+            self.x += 1.0
+            return np.array([self.x, 0.0])
+
+    tip, scene = Tip(), LumenScene(trail_length=3)
+    scene.reset(tip)
+    for _ in range(5):
+        scene.record(tip)
+    assert [p[0] for p in scene.trail] == [4.0, 5.0, 6.0]
+    scene.reset(tip)
+    assert [p[0] for p in scene.trail] == [7.0]
