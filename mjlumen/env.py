@@ -22,7 +22,7 @@ from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import LumenScene
 from mjlumen.robot import ROBOT_RANGES, RobotParams
-from mjlumen.task import LumenTask
+from mjlumen.task import ACTIONS, SEGMENT_OTHER, LumenTask
 from mjlumen.validation import Range
 
 MAX_REWARD_WEIGHT = 1e9
@@ -257,9 +257,9 @@ class LumenEnv(gym.Env):
             lumen = SETUPS[lumen]
         if lumen is not None and not isinstance(lumen, LumenParams):
             raise ValueError(f"lumen={lumen!r}: must be a LumenParams, a setup name or None")
-        if target not in ("branch", "main"):
+        if target not in SEGMENT_OTHER:
             raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
-        if actions not in ("paper", "extended"):
+        if actions not in ACTIONS:
             raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
