@@ -145,8 +145,17 @@ def test_the_workers_die_with_a_killed_driver(running_benchmark):
     took = _wait_until(lambda: not _live_group_members(process.pid), 10, "the orphaned workers' end")
     assert took < 10
     benchmark.open_results(csv_path)  # what the kill left is readable (a torn row would be cut)
-    with locked_folder(csv_path.parent, "benchmark"):  # the dead run's lock file does not block the next one
-        pass
+    # The dead run's lock file does not block the next one. The kernel may release a dead process's flock a
+    # moment after the process is gone (closing its files can be deferred), so allow a short wait.
+    _wait_until(lambda: _lock_is_free(csv_path.parent), 5, "the dead run's lock released")
+
+
+def _lock_is_free(folder: Path) -> bool:
+    try:
+        with locked_folder(folder, "benchmark"):
+            return True
+    except FolderLocked:
+        return False
 
 
 def test_a_second_run_on_the_same_folder_is_refused_at_once(running_benchmark, capsys):
