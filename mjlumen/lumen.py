@@ -336,8 +336,7 @@ class LumenParams:
                     branch_radius=branch_radius,
                     bifurcation_angle=(1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]),
                     branch_diameter=diameter * _lerp(r.branch_diameter_ratio, u[1]),
-                )
-                Lumen(params)
+                )  # creation builds the Lumen: invalid geometry raises here
             except ValueError:
                 continue
             if abs(params.branch_turn) > r.max_branch_turn:
@@ -757,6 +756,11 @@ class Lumen:
         if segment not in self._carina_s:
             raise ValueError(f"segment={segment!r}: must be 'main' or 'branch'")
         return self._carina_s[segment]
+
+    def outward_sign(self, name: str) -> float:
+        """+1.0 where the left normals (edge direction turned +90°) of wall polyline ``name`` point out of the
+        lumen, −1.0 where they point in: :meth:`outward_normals` is this times the left normals."""
+        return self._outward_sign[name]
 
     def outward_normals(self, name: str) -> np.ndarray:
         """Unit normals (k-1, 2) of the edges of wall polyline ``name``, pointing out of the lumen.

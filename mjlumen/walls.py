@@ -50,13 +50,37 @@ class WallCapsule(NamedTuple):
     wall: str
 
 
-def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
-    """Distance [m] from each of (k, 2) points to a polyline (n, 2)."""
-    a, b = polyline[:-1], polyline[1:]
+class WallRun(NamedTuple):
+    """The capsules of one wall as arrays, the form :mod:`mjlumen.model` writes into a compiled model.
+
+    Capsule ``i`` has its axis from ``start[i]`` to ``end[i]`` (n, 2) [m] and radius ``radius[i]`` (n,) [m];
+    it is the capsule of edge ``index[i]`` of the wall polyline (its geom is ``<wall>_<index>``; edges too
+    thin to keep, at the carina's tip, are left out, so ``index`` may skip values). The carina tip is the
+    run ``wall_carina_tip`` with one sphere (start = end, index 0, geom ``wall_carina_tip``).
+    """
+
+    wall: str
+    index: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    radius: np.ndarray
+
+
+CARINA_TIP = "wall_carina_tip"
+"""Name of the carina's tip sphere: its geom, and the wall (run) it forms alone."""
+
+
+def _distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance [m] from each of (k, 2) points to each of the (n, 2) → (n, 2) segments a → b: (k, n)."""
     ab = b - a
     t = np.einsum("knd,nd->kn", points[:, None, :] - a[None], ab) / np.maximum(np.einsum("nd,nd->n", ab, ab), 1e-24)
     nearest = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
-    return np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
+    return np.linalg.norm(points[:, None, :] - nearest, axis=2)
+
+
+def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Distance [m] from each of (k, 2) points to a polyline (n, 2)."""
+    return _distances(points, polyline[:-1], polyline[1:]).min(axis=1)
 
 
 MIN_EDGE = 1e-5
@@ -86,14 +110,6 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     return np.array(points)
 
 
-def _tissue_thickness(polyline: np.ndarray, others: list[np.ndarray]) -> np.ndarray:
-    """Per edge of ``polyline``: the least distance [m] from five points along it to any of ``others``."""
-    along = np.linspace(0.0, 1.0, 5)[None, :, None]
-    samples = (polyline[:-1, None, :] + along * (polyline[1:] - polyline[:-1])[:, None, :]).reshape(-1, 2)
-    distance = np.min([_segment_distance(samples, other) for other in others], axis=0)
-    return distance.reshape(len(polyline) - 1, -1).min(axis=1)
-
-
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
@@ -103,11 +119,15 @@ def _normals(polyline: np.ndarray, outward_sign: float) -> np.ndarray:
     return outward_sign * np.stack([-d[:, 1], d[:, 0]], axis=1) / np.linalg.norm(d, axis=1, keepdims=True)
 
 
-def wall_capsules(lumen: Lumen) -> list[WallCapsule]:
-    """Capsules for every wall of ``lumen``, named ``<wall name>_<k>``, plus ``wall_carina_tip``."""
+_SAMPLES_ALONG = np.linspace(0.0, 1.0, 5)[None, :, None]
+"""Where along each edge the tissue behind it is measured (fractions of the edge)."""
+
+
+def wall_runs(lumen: Lumen) -> list[WallRun]:
+    """The capsules of every wall of ``lumen`` (in ``lumen.walls`` order), then the carina tip sphere."""
     walls = lumen.walls
+    names = list(walls)
     near = "left" if lumen.params.bifurcation_angle > 0 else "right"
-    capsules: list[WallCapsule] = []
 
     # Carina: both inner walls start at C; the wedge between them is thin near C.
     inner = ("wall_main_inner", "wall_branch_inner")
@@ -123,8 +143,9 @@ def wall_capsules(lumen: Lumen) -> list[WallCapsule]:
     turn = math.acos(float(np.clip(np.dot(w_in, w_out), -1.0, 1.0)))
     fillet = WALL_RADIUS * math.tan(0.5 * turn)  # tangent length of the fillet circle at K
 
-    for name, polyline in walls.items():
-        sign = float(np.sign(np.dot(lumen.outward_normals(name)[0], _normals(polyline, 1.0)[0])))
+    polylines, normals = [], []
+    for name in names:
+        polyline = walls[name]
         if name in inner:
             polyline = _subdivide(polyline, taper_length, CARINA_STEP)
         polyline = polyline.copy()
@@ -134,23 +155,55 @@ def wall_capsules(lumen: Lumen) -> list[WallCapsule]:
         elif name == branch_outer:
             first = float(np.linalg.norm(polyline[1] - polyline[0]))
             polyline[0] = polyline[0] + w_out * min(fillet, 0.9 * first)
-        normals = _normals(polyline, sign)
-        # Where the tissue behind a wall is thin (the carina, daughters curving toward each other), the
-        # capsule gets thinner, so that it never reaches through the tissue into the lumen beyond. The
-        # tissue is measured to every wall that does not meet this one (walls meeting at a corner bound
-        # the same tissue), and across the carina from one inner wall to the other.
-        ends = {tuple(walls[name][0]), tuple(walls[name][-1])}
-        others = [p for other, p in walls.items() if other != name and not ends & {tuple(p[0]), tuple(p[-1])}]
-        if name in inner:
-            others.append(walls[inner[1] if name == inner[0] else inner[0]])
-        thickness = _tissue_thickness(polyline, others)
-        radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
-        for k, (a, b, n, r) in enumerate(zip(polyline[:-1], polyline[1:], normals, radii, strict=True)):
-            if r < MIN_RADIUS:
-                continue  # the wedge's thin tip: covered by the tip sphere
-            capsules.append(WallCapsule(f"{name}_{k}", a + r * n, b + r * n, float(r), name))
+        polylines.append(polyline)
+        normals.append(_normals(polyline, lumen.outward_sign(name)))
+
+    # Where the tissue behind a wall is thin (the carina, daughters curving toward each other), the capsule
+    # gets thinner, so that it never reaches through the tissue into the lumen beyond. The tissue is the
+    # least distance from five points along each edge to every wall that does not meet this one (walls
+    # meeting at a corner bound the same tissue), and across the carina from one inner wall to the other.
+    # One distance matrix holds every wall's samples against every wall's edges; walls that do not count
+    # for a row are masked out.
+    ends = [{tuple(walls[n][0]), tuple(walls[n][-1])} for n in names]
+    counts = np.array([not ends[i] & ends[j] for i in range(len(names)) for j in range(len(names))]).reshape(
+        len(names), len(names)
+    )
+    np.fill_diagonal(counts, False)
+    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
+    edges = np.array([len(p) - 1 for p in polylines])
+    starts = np.concatenate([p[:-1] for p in polylines])
+    stops = np.concatenate([p[1:] for p in polylines])
+    samples = (starts[:, None, :] + _SAMPLES_ALONG * (stops - starts)[:, None, :]).reshape(-1, 2)
+    seg_a = np.concatenate([walls[n][:-1] for n in names])
+    seg_b = np.concatenate([walls[n][1:] for n in names])
+    seg_wall = np.repeat(np.arange(len(names)), [len(walls[n]) - 1 for n in names])
+    distance = _distances(samples, seg_a, seg_b)
+    sample_wall = np.repeat(np.arange(len(names)), 5 * edges)
+    distance[~counts[sample_wall][:, seg_wall]] = np.inf
+    thickness = distance.min(axis=1).reshape(-1, 5).min(axis=1)
+    radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
+
+    runs: list[WallRun] = []
+    offset = 0
+    for name, polyline, normal in zip(names, polylines, normals, strict=True):
+        r = radii[offset : offset + len(polyline) - 1]
+        offset += len(polyline) - 1
+        keep = np.flatnonzero(r >= MIN_RADIUS)  # the wedge's thin tip is left out: the tip sphere covers it
+        shift = r[keep, None] * normal[keep]
+        runs.append(WallRun(name, keep, polyline[:-1][keep] + shift, polyline[1:][keep] + shift, r[keep]))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
-    capsules.append(WallCapsule("wall_carina_tip", center, center.copy(), CARINA_TIP_RADIUS, "wall_carina_tip"))
+    tip = np.array([center])
+    runs.append(WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([CARINA_TIP_RADIUS])))
+    return runs
+
+
+def wall_capsules(lumen: Lumen) -> list[WallCapsule]:
+    """Capsules for every wall of ``lumen``, named ``<wall name>_<k>``, plus ``wall_carina_tip``."""
+    capsules = []
+    for run in wall_runs(lumen):
+        for k, a, b, r in zip(run.index.tolist(), run.start, run.end, run.radius.tolist(), strict=True):
+            name = run.wall if run.wall == CARINA_TIP else f"{run.wall}_{k}"
+            capsules.append(WallCapsule(name, a, b, r, run.wall))
     return capsules
