@@ -22,6 +22,11 @@ Wall compliance (k2 in N/m) comes from soft-contact settings on the link geoms (
 
 from __future__ import annotations
 
+import copy
+import functools
+import math
+import weakref
+from dataclasses import dataclass
 from importlib import resources
 from typing import TYPE_CHECKING
 
@@ -34,7 +39,7 @@ if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
 from mjlumen.validation import Range
-from mjlumen.walls import WALL_RADIUS, wall_capsules
+from mjlumen.walls import CARINA_TIP, WALL_RADIUS, wall_capsules, wall_runs
 
 GOAL_MARKER_SIZE = 0.175
 """Radius of the goal marker, in lumen diameters (visual only)."""
@@ -162,28 +167,58 @@ def _add_walls(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
             _capsule(body, capsule.name, wall, capsule.start, capsule.end, capsule.radius)
 
     sheath, sheath_body = spec.find_default("sheath"), world.add_body(name="sheath")
-    y_sheath = robot.link_radius + SHEATH_CLEARANCE + WALL_RADIUS
+    for name, start, end in _sheath_capsules(0.5 * lumen.params.diameter, robot):
+        _capsule(sheath_body, name, sheath, start, end, WALL_RADIUS)
+
+
+def _sheath_capsules(half_width: float, robot: RobotParams) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, start, end) [m] of the sheath's capsules: each side's channel wall, then its entry face up to
+    the lumen wall at ±(half_width + WALL_RADIUS); in geom order (left, then right)."""
     x_back = -robot.length - 2 * robot.link_length
-    half_width = 0.5 * lumen.params.diameter
-    for side, sign in (("left", 1.0), ("right", -1.0)):
-        start, corner = np.array([x_back, sign * y_sheath]), np.array([-WALL_RADIUS, sign * y_sheath])
-        _capsule(sheath_body, f"sheath_{side}", sheath, start, corner, WALL_RADIUS)
-        face_end = np.array([-WALL_RADIUS, sign * (half_width + WALL_RADIUS)])
-        _capsule(sheath_body, f"entry_{side}", sheath, corner, face_end, WALL_RADIUS)
+    capsules = []
+    for face, corner, end in _entry_faces(half_width, robot.link_radius):
+        side = face.removeprefix("entry_")
+        capsules += [(f"sheath_{side}", np.array([x_back, corner[1]]), corner), (face, corner, end)]
+    return capsules
 
 
-def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
+def _entry_faces(half_width: float, link_radius: float) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, start, end) [m] of the entry faces: from the sheath's mouth to the lumen walls (left, right)."""
+    y_sheath = link_radius + SHEATH_CLEARANCE + WALL_RADIUS
+    return [
+        (
+            f"entry_{side}",
+            np.array([-WALL_RADIUS, sign * y_sheath]),
+            np.array([-WALL_RADIUS, sign * (half_width + WALL_RADIUS)]),
+        )
+        for side, sign in (("left", 1.0), ("right", -1.0))
+    ]
+
+
+def _camera_frames(lumen: Lumen, link_length: float) -> tuple[list[float], float, list[float]]:
+    """Position [m] and orthographic extent [m] of the camera ``top``, and position [m] of ``oblique``,
+    framing the lumen and the chain's exit from the sheath (three links of ``link_length`` [m])."""
     xmin, ymin, xmax, ymax = lumen.bounds()
-    xmin = min(xmin, -3 * robot.link_length)
+    xmin = min(xmin, -3 * link_length)
     margin = 0.06 * max(xmax - xmin, ymax - ymin)
     center = [(xmin + xmax) / 2, (ymin + ymax) / 2]
     extent = max(xmax - xmin, ymax - ymin) + 2 * margin
-    top = spec.camera("top")
-    top.pos = [center[0], center[1], 1.0]
-    top.fovy = extent  # orthographic: fovy is the vertical extent [m]
-    oblique = spec.camera("oblique")
     distance = 1.3 * extent
-    oblique.pos = [center[0], center[1] - 0.6 * distance, 0.8 * distance]
+    return [center[0], center[1], 1.0], extent, [center[0], center[1] - 0.6 * distance, 0.8 * distance]
+
+
+def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
+    top_pos, top_fovy, oblique_pos = _camera_frames(lumen, robot.link_length)
+    top = spec.camera("top")
+    top.pos = top_pos
+    top.fovy = top_fovy  # orthographic: fovy is the vertical extent [m]
+    spec.camera("oblique").pos = oblique_pos
+
+
+def _goal_marker(lumen: Lumen, goal: tuple[float, float] | None) -> tuple[list[float], float]:
+    """Position [m] and radius [m] of the goal marker (hidden below the floor without a goal)."""
+    marker = [float(goal[0]), float(goal[1]), 0.0] if goal is not None else [0.0, 0.0, -0.01]
+    return marker, GOAL_MARKER_SIZE * lumen.params.diameter
 
 
 def _set_wall_compliance(spec: mujoco.MjSpec, robot: RobotParams, wall_stiffness: float) -> None:
@@ -227,20 +262,637 @@ def build_model(
     robot = robot or RobotParams()
     wall_stiffness = WALL_STIFFNESS_RANGE.check("wall_stiffness", wall_stiffness)
     lumen.params.validate(robot_diameter=robot.diameter)
+    spec = _settings_spec(robot, wall_stiffness, timestep)
+    _add_walls(spec, lumen, robot)
+    marker, radius = _goal_marker(lumen, goal)
+    _add_goal(spec, marker, radius)
+    _frame_cameras(spec, lumen, robot)
+    return spec
+
+
+def _add_goal(spec: mujoco.MjSpec, pos: list[float], radius: float) -> None:
+    spec.worldbody.add_site(
+        name="goal",
+        default=spec.find_default("visual"),
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[radius, 0, 0],
+        pos=pos,
+        material="goal",
+    )
+
+
+def _settings_spec(robot: RobotParams | None, wall_stiffness: float, timestep: float | None) -> mujoco.MjSpec:
+    """The base model with the robot and its wall compliance: what every lumen's model shares."""
+    robot = robot or RobotParams()
+    wall_stiffness = WALL_STIFFNESS_RANGE.check("wall_stiffness", wall_stiffness)
     spec = _base_spec()
     if timestep is not None:
         spec.option.timestep = TIMESTEP_RANGE.check("timestep", timestep)
     _add_robot(spec, robot)
     _set_wall_compliance(spec, robot, wall_stiffness)
-    _add_walls(spec, lumen, robot)
-    marker = [goal[0], goal[1], 0.0] if goal is not None else [0.0, 0.0, -0.01]
-    spec.worldbody.add_site(
-        name="goal",
-        default=spec.find_default("visual"),
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[GOAL_MARKER_SIZE * lumen.params.diameter, 0, 0],
-        pos=marker,
-        material="goal",
-    )
-    _frame_cameras(spec, lumen, robot)
     return spec
+
+
+# ----------------------------------------------------------------------------------------------------------
+# A lumen written into a compiled model
+# ----------------------------------------------------------------------------------------------------------
+#
+# compile_model() compiles the robot with a fixed pool of wall slots, once per robot and physics settings;
+# write_lumen() writes a lumen's capsules (the same wall_runs() that build_model() turns into geoms) into the
+# slots' model fields, with no recompile. Every lumen's model thus has the same layout (mujoco.batch can run
+# them side by side). What MuJoCo's compiler derives from wall geometry is written too, or made independent
+# of it:
+#
+# - per geom: geom_pos/geom_quat/geom_size from the capsule's ends, exactly as the compiler turns a fromto
+#   into them (bit for bit), geom_rbound and geom_aabb (the broadphase, midphase and rays read them), and
+#   geom_sameframe (mj_kinematics skips a geom whose frame is its body's), by mj_setConst's own rule;
+# - per wall body: its bounding-volume tree (bvh_aabb), refitted over the new geoms (the tree's topology is
+#   the compiled one; a node bounds the leaves below it, so the midphase and mj_multiRay stay exact), and
+#   body_geomnum (below); the wall bodies are massless with their inertial frame at the origin, so that
+#   body_ipos/iquat/mass/inertia (which the compiler derives from the geoms, and which the bounding volumes
+#   are expressed in) do not depend on the lumen. Static bodies' inertia takes no part in the physics;
+# - the sheath's entry faces, the goal marker (site_pos, site_size), the cameras (cam_pos, cam_fovy and
+#   mj_setConst's cam_pos0/cam_poscom0) and the model statistics stat.center/extent/meansize (the renderer's
+#   clipping planes and scales), as mj_setConst computes them.
+#
+# The link bodies' body_invweight0, from which the wall compliance is solved, depends on the robot only.
+# tests/test_fixed_model.py holds that mj_setConst after a write changes nothing, that every field of the
+# written walls equals a freshly compiled model's, and that contacts, rays, renders and rollouts are those of
+# the freshly compiled model of the same lumen.
+#
+# Slot k of wall W is the geom ``W_k``: the capsule of edge k, named as in build_model()'s spec. Unused
+# slots are disabled (contype = conaffinity = 0; hidden: group HIDDEN_GROUP, no material, transparent, so
+# that neither rays nor renders see them) and parked on a used capsule of their wall (they then widen no
+# bounding volume). Each wall body's geom range ends at its last used slot (body_geomnum): the collision
+# loops, which walk a body's geom range, never visit the unused tail. Without that, a substep with the pool
+# costs 15-30% more than the freshly compiled model (``python -m train.bench_collision``).
+
+POOL_WALLS: tuple[str, ...] = (
+    "wall_trunk_left",
+    "wall_trunk_right",
+    "wall_main_outer",
+    "wall_main_inner",
+    "wall_branch_outer",
+    "wall_branch_inner",
+    "wall_main_cap",
+    "wall_branch_cap",
+    CARINA_TIP,
+)
+"""The wall bodies of :func:`compile_model`, in body order; each holds the slots of one wall."""
+
+POOL_CAPACITY: dict[str, int] = {
+    "wall_trunk_left": 12,
+    "wall_trunk_right": 12,
+    "wall_main_outer": 15,
+    "wall_main_inner": 42,
+    "wall_branch_outer": 17,
+    "wall_branch_inner": 42,
+    "wall_main_cap": 1,
+    "wall_branch_cap": 1,
+    CARINA_TIP: 1,
+}
+"""Slots per wall body of :func:`compile_model`: the most each wall needed over 20,000 lumens drawn by
+:meth:`~mjlumen.lumen.LumenParams.sample` (its highest edge index + 1: 9, 9, 12, 35, 14, 35 for the curved
+walls; ``python -m train.pool_capacity``, results/pool_capacity.md) plus 20% (at least 3). Caps and the tip
+are one capsule each. A lumen that needs more raises :class:`PoolCapacityError`; :func:`pool_capacity`
+sizes a pool for given lumens."""
+
+HIDDEN_GROUP = 5
+"""Geom group of unused wall slots: not one of :data:`WALL_GROUPS`, nor shown by default."""
+
+_SLOT_STEP = 0.001
+"""Spacing [m] of the slots in the compiled (empty) pool: in a row, so that each body's bounding-volume
+tree splits its slots by index, as a wall's edges follow each other along the wall."""
+
+_SAMEFRAME_EPS = 1e-6  # mj_setConst's tolerance for a frame equal to the body's (kSameFrameEps)
+_MJ_EPS = 1e-14  # the compiler's mjEPS: flat bounding boxes are inflated by it
+
+
+class PoolCapacityError(ValueError):
+    """A lumen needs more wall slots than the compiled pool holds."""
+
+
+def _needed(lumen: Lumen) -> dict[str, int]:
+    return {run.wall: int(run.index[-1]) + 1 if run.index.size else 0 for run in wall_runs(lumen)}
+
+
+def pool_capacity(*lumens: Lumen) -> dict[str, int]:
+    """:data:`POOL_CAPACITY`, raised where one of ``lumens`` needs more slots (for :func:`compile_model`)."""
+    capacity = dict(POOL_CAPACITY)
+    for lumen in lumens:
+        for wall, count in _needed(lumen).items():
+            capacity[wall] = max(capacity[wall], count)
+    return capacity
+
+
+def _static_body(spec: mujoco.MjSpec, name: str) -> mujoco.MjsBody:
+    """A massless static body at the origin: its inertial frame is the body frame, whatever its geoms."""
+    body = spec.worldbody.add_body(name=name, mass=0.0, inertia=[0.0, 0.0, 0.0])
+    body.explicitinertial = True
+    return body
+
+
+def pool_spec(
+    robot: RobotParams | None = None,
+    wall_stiffness: float = 1000.0,
+    timestep: float | None = None,
+    capacity: dict[str, int] | None = None,
+) -> mujoco.MjSpec:
+    """The spec that :func:`compile_model` compiles: the robot, the wall pool (slots in a row, all enabled),
+    the sheath and the goal marker; arguments as there."""
+    robot = robot or RobotParams()
+    capacity = _check_capacity(capacity)
+    spec = _settings_spec(robot, wall_stiffness, timestep)
+    wall = spec.find_default("wall")
+    for row, name in enumerate(POOL_WALLS):
+        body = _static_body(spec, name)
+        y = 0.1 + 0.01 * row
+        for k in range(capacity[name]):
+            a, b = np.array([k * _SLOT_STEP, y]), np.array([(k + 1) * _SLOT_STEP, y])
+            if name == CARINA_TIP:
+                body.add_geom(
+                    name=name, default=wall, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=[*a, 0.0], size=[WALL_RADIUS, 0, 0]
+                )
+            else:
+                _capsule(body, f"{name}_{k}", wall, a, b, WALL_RADIUS)
+    sheath, sheath_body = spec.find_default("sheath"), _static_body(spec, "sheath")
+    for name, start, end in _sheath_capsules(4 * robot.diameter, robot):
+        _capsule(sheath_body, name, sheath, start, end, WALL_RADIUS)
+    _add_goal(spec, [0.0, 0.0, -0.01], GOAL_MARKER_SIZE * 4 * robot.diameter)
+    return spec
+
+
+def _check_capacity(capacity: dict[str, int] | None) -> dict[str, int]:
+    if capacity is None:
+        return dict(POOL_CAPACITY)
+    if set(capacity) != set(POOL_WALLS):
+        raise ValueError(f"capacity: keys {sorted(capacity)} must be the wall bodies {sorted(POOL_WALLS)}")
+    for wall, count in capacity.items():
+        fixed = wall in ("wall_main_cap", "wall_branch_cap", CARINA_TIP)
+        if not isinstance(count, int | np.integer) or count < 1 or (fixed and count != 1):
+            allowed = "1" if fixed else "an integer >= 1"
+            raise ValueError(f"capacity[{wall!r}]={count!r}: must be {allowed}")
+    return {wall: int(capacity[wall]) for wall in POOL_WALLS}
+
+
+@functools.lru_cache(maxsize=16)
+def _compiled(
+    robot: RobotParams, wall_stiffness: float, timestep: float | None, capacity: tuple[tuple[str, int], ...]
+) -> mujoco.MjModel:
+    model = pool_spec(robot, wall_stiffness, timestep, dict(capacity)).compile()
+    _clear(model, _layout(model))
+    return model
+
+
+def compile_model(
+    robot: RobotParams | None = None,
+    wall_stiffness: float = 1000.0,
+    timestep: float | None = None,
+    capacity: dict[str, int] | None = None,
+) -> mujoco.MjModel:
+    """The model of the robot with an empty wall pool, to write lumens into with :func:`write_lumen`.
+
+    Compiled once per robot, wall stiffness, timestep and capacity (cached); every call returns a copy of
+    its own. Until a lumen is written, the model has no lumen walls (only the sheath).
+
+    Args:
+        robot: robot parameters; defaults to ``RobotParams()``.
+        wall_stiffness: k2, the lumen wall stiffness [N/m], in ``WALL_STIFFNESS_RANGE``.
+        timestep: integration timestep [s] in ``TIMESTEP_RANGE``; None keeps the base model's 5 ms.
+        capacity: slots per wall body (keys :data:`POOL_WALLS`); None is :data:`POOL_CAPACITY`, which holds
+            every lumen the default sampler draws. :func:`pool_capacity` sizes it for other lumens.
+
+    Returns:
+        A new ``MjModel``; all of them, for every lumen written, give ``MjData`` the same layout.
+    """
+    robot = robot or RobotParams()
+    wall_stiffness = WALL_STIFFNESS_RANGE.check("wall_stiffness", wall_stiffness)
+    if timestep is not None:
+        timestep = TIMESTEP_RANGE.check("timestep", timestep)
+    capacity = _check_capacity(capacity)
+    return copy.copy(_compiled(robot, wall_stiffness, timestep, tuple(capacity.items())))
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where write_lumen writes in one model: geom, body, node ids and the lumen-independent parts."""
+
+    slots: np.ndarray  # (S,) geom ids of the wall slots, POOL_WALLS order, slot k of a wall at first[w] + k
+    first: dict[str, int]  # index into slots of each wall's slot 0
+    capacity: dict[str, int]
+    slot_wall: np.ndarray  # (S,) row in POOL_WALLS of each slot
+    tip: int  # index into slots of the carina tip sphere
+    enabled: dict[str, np.ndarray]  # the slots' compiled (enabled) contype, conaffinity, group, matid, rgba
+    entry: np.ndarray  # (2,) geom ids of entry_left, entry_right
+    written: np.ndarray  # (S + 2,) slots then entry faces
+    bodies: np.ndarray  # (B,) bodies holding written geoms (static, at the origin)
+    body_of: np.ndarray  # (S + 2,) row in bodies of each written geom (non-decreasing)
+    body_starts: np.ndarray  # (B,) index into written of each body's first written geom
+    body_adr: np.ndarray  # (B,) first geom of each body
+    body_fixed_end: np.ndarray  # (B,) one past the last geom of the body that is not written (adr if none)
+    nodes: np.ndarray  # (N,) ids of the refitted nodes of these bodies' trees
+    node_ranges: np.ndarray  # (2N,) each node's leaves [lo, hi) in leaf_rows, interleaved for reduceat
+    leaf_rows: np.ndarray  # (L + 1,) each leaf depth-first: its row in written, or S + 2 + row in fixed_*; one more
+    fixed_low: np.ndarray  # (F, 3) boxes of the leaves that are not written (the sheath's channel)
+    fixed_high: np.ndarray
+    box_min: np.ndarray  # (3,) mj_setConst's bounding box of all but the written geoms and the goal
+    box_max: np.ndarray
+    body_fixed_contype: np.ndarray  # (B,) OR of the contype of the body's geoms that are not written
+    body_fixed_conaffinity: np.ndarray
+    sizes: np.ndarray  # (nbody,) mj_setConst's body sizes from all but the written geoms
+    com0: np.ndarray  # (3,) centre of mass of the model at qpos0 (the walls are massless) [m]
+    goal: int
+    cameras: tuple[int, int]  # top, oblique
+    robot_diameter: float  # as compiled [m], to validate lumens
+    link_length: float  # as compiled [m], to frame the cameras
+
+
+_LAYOUTS: weakref.WeakKeyDictionary[mujoco.MjModel, _Layout] = weakref.WeakKeyDictionary()
+
+
+def _layout(model: mujoco.MjModel) -> _Layout:
+    """The layout of a compile_model() model (computed once per model object; copies compute their own)."""
+    layout = _LAYOUTS.get(model)
+    if layout is None:
+        layout = _LAYOUTS[model] = _make_layout(model)
+    return layout
+
+
+def _wall_class(model: mujoco.MjModel, count: int) -> dict[str, np.ndarray]:
+    """contype, conaffinity, group, matid and rgba of ``count`` enabled wall slots: the base model's ``wall``
+    class (read from it, not from the model, whose unused slots are disabled)."""
+    wall = _base_spec().find_default("wall").geom
+    matid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, wall.material)
+    return {
+        "contype": np.full(count, wall.contype),
+        "conaffinity": np.full(count, wall.conaffinity),
+        "group": np.full(count, wall.group),
+        "matid": np.full(count, matid),
+        "rgba": np.tile(np.asarray(wall.rgba, dtype=np.float32), (count, 1)),
+    }
+
+
+def _geom_id(model: mujoco.MjModel, name: str) -> int:
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+    if index < 0:
+        raise ValueError(f"model has no geom {name!r}: write_lumen needs a model from compile_model()")
+    return index
+
+
+def _make_layout(model: mujoco.MjModel) -> _Layout:
+    name2id, obj = mujoco.mj_name2id, mujoco.mjtObj
+    slots, first, capacity, slot_wall = [], {}, {}, []
+    for row, wall in enumerate(POOL_WALLS):
+        first[wall] = len(slots)
+        if wall == CARINA_TIP:
+            ids = [_geom_id(model, wall)]
+        else:
+            ids, k = [], 0
+            while (g := name2id(model, obj.mjOBJ_GEOM, f"{wall}_{k}")) >= 0:
+                ids.append(g)
+                k += 1
+        if not ids:
+            raise ValueError(f"model has no slots of {wall!r}: write_lumen needs a model from compile_model()")
+        capacity[wall] = len(ids)
+        slots += ids
+        slot_wall += [row] * len(ids)
+    slots = np.array(slots)
+    entry = np.array([_geom_id(model, "entry_left"), _geom_id(model, "entry_right")])
+    written = np.concatenate([slots, entry])
+    geom_body = model.geom_bodyid[written]
+    bodies, body_of = np.unique(geom_body, return_inverse=True)
+    if (np.diff(body_of) < 0).any():
+        raise ValueError("model layout: the wall slots and entry faces must be in body order")
+    if (model.body_weldid[bodies] != 0).any() or (model.body_pos[bodies] != 0).any():
+        raise ValueError("model layout: the wall slots must belong to static bodies at the origin")
+    identity = [1.0, 0.0, 0.0, 0.0]
+    if (model.body_quat[bodies] != identity).any() or (model.body_iquat[bodies] != identity).any():
+        raise ValueError("model layout: the wall bodies and their inertial frames must not be rotated")
+    if (model.body_ipos[bodies] != 0).any():
+        raise ValueError("model layout: the wall bodies' inertial frames must be at their origin (massless)")
+
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    is_written = np.zeros(model.ngeom, dtype=bool)
+    is_written[written] = True
+    goal = name2id(model, obj.mjOBJ_SITE, "goal")
+
+    # mj_setConst's bounding box, without what write_lumen writes.
+    lo, hi = np.full(3, 1e10), np.full(3, -1e10)
+    for points in (data.xpos[1:], data.xipos[1:], data.xanchor, np.delete(data.site_xpos, goal, axis=0)):
+        if len(points):
+            lo, hi = np.minimum(lo, points.min(axis=0)), np.maximum(hi, points.max(axis=0))
+    for g in np.flatnonzero(~is_written):
+        bound = _stat_rbound(model, g)
+        lo, hi = np.minimum(lo, data.geom_xpos[g] - bound), np.maximum(hi, data.geom_xpos[g] + bound)
+
+    sizes = _body_sizes(model, data, is_written)
+    adr = model.body_geomadr[bodies]
+    fixed_end = np.array(
+        [
+            max([g + 1 for g in range(a, a + n) if not is_written[g]], default=a)
+            for a, n in zip(adr, model.body_geomnum[bodies], strict=True)
+        ]
+    )
+
+    # The trees of the bodies holding written geoms: every node's leaves, a contiguous depth-first range.
+    leaves, nodes, ranges = [], [], []
+    for body in bodies:
+        base = model.body_bvhadr[body]
+        if base < 0:
+            continue
+
+        def visit(node: int, base: int = base) -> None:
+            lo = len(leaves)
+            nodes.append(base + node)
+            at = len(ranges)
+            ranges.extend((0, 0))
+            left, right = model.bvh_child[base + node]
+            if left < 0 and right < 0:
+                leaves.append(int(model.bvh_nodeid[base + node]))
+            for child in (left, right):
+                if child >= 0:
+                    visit(int(child))
+            ranges[at : at + 2] = (lo, len(leaves))
+
+        visit(0)
+    # A leaf that is written takes its row in written; the others (fixed) follow, with their boxes now.
+    row_of = {int(g): i for i, g in enumerate(written)}
+    fixed = [g for g in leaves if g not in row_of]
+    fixed_low, fixed_high = _boxes(model.geom_pos[fixed], model.geom_quat[fixed], model.geom_aabb[fixed])
+    rows = [row_of[g] if g in row_of else len(written) + fixed.index(g) for g in leaves]
+    leaf_rows = np.array([*rows, rows[0] if rows else 0], dtype=int)  # reduceat's last range ends at L
+    tip = first[CARINA_TIP]
+    link = _geom_id(model, "link_0_geom")
+    fixed = [
+        [g for g in range(a, a + n) if not is_written[g]] for a, n in zip(adr, model.body_geomnum[bodies], strict=True)
+    ]
+    return _Layout(
+        slots=slots,
+        first=first,
+        capacity=capacity,
+        slot_wall=np.array(slot_wall),
+        tip=tip,
+        enabled=_wall_class(model, len(slots)),
+        entry=entry,
+        written=written,
+        bodies=bodies,
+        body_of=body_of,
+        body_starts=np.searchsorted(body_of, np.arange(len(bodies))),
+        body_adr=adr,
+        body_fixed_end=fixed_end,
+        nodes=np.array(nodes, dtype=int),
+        node_ranges=np.array(ranges, dtype=int),
+        leaf_rows=leaf_rows,
+        fixed_low=fixed_low,
+        fixed_high=fixed_high,
+        box_min=lo,
+        box_max=hi,
+        body_fixed_contype=np.array([np.bitwise_or.reduce(model.geom_contype[f]) if f else 0 for f in fixed]),
+        body_fixed_conaffinity=np.array([np.bitwise_or.reduce(model.geom_conaffinity[f]) if f else 0 for f in fixed]),
+        sizes=sizes,
+        com0=data.subtree_com[0].copy(),
+        goal=goal,
+        cameras=(name2id(model, obj.mjOBJ_CAMERA, "top"), name2id(model, obj.mjOBJ_CAMERA, "oblique")),
+        robot_diameter=2.0 * float(model.geom_size[link, 0]),
+        link_length=2.0 * float(model.geom_size[link, 1]),
+    )
+
+
+def _stat_rbound(model: mujoco.MjModel, geom: int) -> float:
+    """The radius mj_setConst's bounding box gives a geom (a plane: a tenth of its size, or 0.01)."""
+    if model.geom_rbound[geom] > 0:
+        return float(model.geom_rbound[geom])
+    if model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_PLANE:
+        size = model.geom_size[geom]
+        return 0.1 * max(size[0], size[1]) if size[0] or size[1] else 0.01
+    if model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_HFIELD:
+        return 0.1 * float(model.hfield_size[model.geom_dataid[geom]].max())
+    return 0.0
+
+
+def _body_sizes(model: mujoco.MjModel, data: mujoco.MjData, skip: np.ndarray) -> np.ndarray:
+    """mj_setConst's body sizes (before its 1e-5 floor) at ``data``'s pose, leaving out geoms where ``skip``."""
+    size = np.zeros(model.nbody)
+    for joint in range(model.njnt):
+        body = model.jnt_bodyid[joint]
+        for b in (body, model.body_parentid[body]):
+            size[b] = max(size[b], float(np.linalg.norm(data.xipos[b] - data.xanchor[joint])))
+    size[0] = 0.0
+    for b in range(1, model.nbody):
+        for g in range(model.body_geomadr[b], model.body_geomadr[b] + model.body_geomnum[b]):
+            if model.geom_rbound[g] > 0 and not skip[g]:
+                size[b] = max(size[b], model.geom_rbound[g] + float(np.linalg.norm(data.xipos[b] - data.geom_xpos[g])))
+    return size
+
+
+_Z2XY = math.atan2(1.0, 0.0)  # mjuu_z2quat's angle from +z to any axis in the xy plane
+_Z2XY_COS, _Z2XY_SIN = math.cos(_Z2XY / 2), math.sin(_Z2XY / 2)
+
+
+def _capsule_fields(a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, ...]:
+    """geom_pos, geom_quat, geom_size, geom_rbound, geom_aabb of capsules from a to b (n, 2) [m] in the plane,
+    radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit."""
+    n = len(radius)
+    pos = np.zeros((n, 3))
+    pos[:, :2] = (a + b) / 2
+    vec = a - b  # the compiler's axis runs from "to" to "from"
+    length = np.sqrt(vec[:, 0] * vec[:, 0] + vec[:, 1] * vec[:, 1])
+    unit = np.where((np.abs(length - 1) > _MJ_EPS)[:, None], vec / length[:, None], vec)
+    vx, vy, vz = unit[:, 0], unit[:, 1], np.zeros(n)
+    # The rotation axis z × unit, normalised unless within mjEPS of unit length, as the compiler does.
+    axis = np.stack([0.0 * vz - 1.0 * vy, 1.0 * vx - 0.0 * vz, 0.0 * vy - 0.0 * vx], axis=1)
+    norm = np.sqrt(axis[:, 0] * axis[:, 0] + axis[:, 1] * axis[:, 1] + axis[:, 2] * axis[:, 2])
+    axis = np.where((np.abs(norm - 1) > _MJ_EPS)[:, None], axis / norm[:, None], axis)
+    quat = np.empty((n, 4))
+    quat[:, 0] = _Z2XY_COS
+    quat[:, 1:] = axis * _Z2XY_SIN
+    half = length / 2
+    size = np.zeros((n, 3))
+    size[:, 0], size[:, 1] = radius, half
+    rbound = radius + half
+    aabb = np.zeros((n, 6))
+    aabb[:, 3], aabb[:, 4], aabb[:, 5] = radius, radius, rbound
+    return pos, quat, size, rbound, aabb
+
+
+def _sphere_fields(center: np.ndarray, radius: float) -> tuple[np.ndarray, ...]:
+    """The fields of a sphere at ``center`` (2,) [m] (the carina tip), as for :func:`_capsule_fields`."""
+    return (
+        np.array([[center[0], center[1], 0.0]]),
+        np.array([[1.0, 0.0, 0.0, 0.0]]),
+        np.array([[radius, 0.0, 0.0]]),
+        np.array([radius]),
+        np.array([[0.0, 0.0, 0.0, radius, radius, radius]]),
+    )
+
+
+def _sameframe(pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """geom_sameframe of geoms at pos (n, 3), quat (n, 4) in bodies whose inertial frame is the body frame:
+    mj_setConst's rule (setSameframe), so that mj_kinematics places the written geoms where they are."""
+    null_quat = (np.abs(np.abs(quat[:, 0]) - 1) < _SAMEFRAME_EPS) & (np.abs(quat[:, 1:]) < _SAMEFRAME_EPS).all(axis=1)
+    frame = np.full(len(pos), int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE), dtype=np.uint8)
+    frame[null_quat] = mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
+    frame[null_quat & (np.abs(pos) < _SAMEFRAME_EPS).all(axis=1)] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY
+    return frame
+
+
+def _boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (n, 3) [m], in their (unrotated, origin-centred) body's frame, of the boxes
+    bounding primitive geoms (local box centred on the geom) at pos, quat with local half sizes aabb[:, 3:]:
+    the leaves of a body's bounding-volume tree."""
+    w, x, y, z = quat.T
+    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
+    rotation = np.abs(
+        np.stack(
+            [
+                1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
+                2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
+                2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
+            ],
+            axis=1,
+        ).reshape(-1, 3, 3)
+    )  # fmt: skip
+    half = np.einsum("nij,nj->ni", rotation, aabb[:, 3:])
+    return pos - half, pos + half
+
+
+def _clear(model: mujoco.MjModel, layout: _Layout) -> None:
+    """No lumen: every wall slot disabled and hidden, and out of its body's geom range."""
+    slots = layout.slots
+    model.geom_contype[slots] = 0
+    model.geom_conaffinity[slots] = 0
+    model.geom_group[slots] = HIDDEN_GROUP
+    model.geom_matid[slots] = -1
+    model.geom_rgba[slots] = 0.0
+    model.body_geomnum[layout.bodies] = layout.body_fixed_end - layout.body_adr
+    model.body_contype[layout.bodies] = layout.body_fixed_contype
+    model.body_conaffinity[layout.bodies] = layout.body_fixed_conaffinity
+
+
+def write_lumen(model: mujoco.MjModel, lumen: Lumen, goal: tuple[float, float] | None = None) -> None:
+    """Write a lumen's walls, sheath entry faces, goal marker and camera framing into a model, in place.
+
+    The model is one from :func:`compile_model` (or a copy of one); after the write it is the model that
+    :func:`build_model` compiles for the same lumen and goal, in a fixed layout (see the section comment).
+    MjData of the model stays valid; its derived quantities are those of the previous lumen until
+    ``mj_forward`` (``mj_resetData`` then ``mj_forward`` at a reset).
+
+    Args:
+        model: a model from :func:`compile_model`.
+        lumen: the lumen geometry; every lumen diameter must exceed twice the robot diameter.
+        goal: position of the goal marker in the entry frame [m]; hidden below the floor if None.
+
+    Raises:
+        PoolCapacityError: a wall of the lumen has more capsules than the model's pool holds.
+        ValueError: the model is not from :func:`compile_model`, or the lumen is too narrow for the robot.
+    """
+    layout = _layout(model)
+    lumen.params.validate(robot_diameter=layout.robot_diameter)
+    runs = {run.wall: run for run in wall_runs(lumen)}
+    used, starts, ends, radii = [], [], [], []
+    for wall in POOL_WALLS[:-1]:
+        run = runs[wall]
+        if not run.index.size:
+            raise ValueError(f"{wall}: the lumen has no capsule there ({lumen.params})")
+        if run.index[-1] >= layout.capacity[wall]:
+            raise PoolCapacityError(
+                f"{wall}: the lumen needs {int(run.index[-1]) + 1} wall slots, the model holds "
+                f"{layout.capacity[wall]}; compile the model with capacity=pool_capacity(lumen, ...) "
+                f"(params: {lumen.params})"
+            )
+        used.append(layout.first[wall] + run.index)
+        starts.append(run.start)
+        ends.append(run.end)
+        radii.append(run.radius)
+    used = np.concatenate([*used, [layout.tip]])
+    faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
+    capsules = _capsule_fields(
+        np.concatenate([*starts, [a for _, a, _ in faces]]),
+        np.concatenate([*ends, [b for _, _, b in faces]]),
+        np.concatenate([*radii, np.full(len(faces), WALL_RADIUS)]),
+    )
+    tip = runs[CARINA_TIP]
+    fields = [
+        np.concatenate(parts)
+        for parts in zip(capsules, _sphere_fields(tip.start[0], float(tip.radius[0])), strict=True)
+    ]
+    # Rows of fields: the walls' capsules, the entry faces, the tip. A used slot takes its capsule's row, an
+    # unused one that of the last used slot of its wall; the entry faces follow the slots.
+    walls = len(used) - 1
+    rows = np.arange(walls + 1)
+    rows[-1] = walls + len(faces)
+    last = np.zeros(len(POOL_WALLS), dtype=int)
+    last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
+    row = np.empty(len(layout.written), dtype=int)
+    row[: len(layout.slots)] = last[layout.slot_wall]
+    row[used] = rows
+    row[len(layout.slots) :] = np.arange(walls, walls + len(faces))
+    pos, quat, size, rbound, aabb = (f[row] for f in fields)
+    written = layout.written
+    model.geom_pos[written] = pos
+    model.geom_quat[written] = quat
+    model.geom_size[written] = size
+    model.geom_rbound[written] = rbound
+    model.geom_aabb[written] = aabb
+    model.geom_sameframe[written] = _sameframe(pos, quat)
+
+    enabled = np.zeros(len(layout.slots), dtype=bool)
+    enabled[used] = True
+    slots, on = layout.slots, layout.enabled
+    model.geom_contype[slots] = np.where(enabled, on["contype"], 0)
+    model.geom_conaffinity[slots] = np.where(enabled, on["conaffinity"], 0)
+    model.geom_group[slots] = np.where(enabled, on["group"], HIDDEN_GROUP)
+    model.geom_matid[slots] = np.where(enabled, on["matid"], -1)
+    model.geom_rgba[slots] = np.where(enabled[:, None], on["rgba"], 0.0)
+
+    # Each body's geom range ends at its last used geom; a body collides by the geoms in its range.
+    live = np.ones(len(written), dtype=bool)
+    live[: len(slots)] = enabled
+    starts = layout.body_starts  # written is in body order
+    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, written + 1, 0), starts))
+    model.body_geomnum[layout.bodies] = end - layout.body_adr
+    for field, fixed in (("contype", layout.body_fixed_contype), ("conaffinity", layout.body_fixed_conaffinity)):
+        values = np.where(live, getattr(model, f"geom_{field}")[written], 0)
+        getattr(model, f"body_{field}")[layout.bodies] = fixed | np.bitwise_or.reduceat(values, starts)
+
+    # The bodies' bounding-volume trees: each node bounds the leaves below it.
+    if len(layout.nodes):
+        low, high = _boxes(pos, quat, aabb)
+        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[layout.leaf_rows], layout.node_ranges)[::2]
+        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[layout.leaf_rows], layout.node_ranges)[::2]
+        flat = high - low < _MJ_EPS  # the compiler inflates flat boxes
+        low[flat] -= _MJ_EPS
+        high[flat] += _MJ_EPS
+        model.bvh_aabb[layout.nodes] = np.concatenate([(high + low) / 2, (high - low) / 2], axis=1)
+
+    marker, marker_radius = _goal_marker(lumen, goal)
+    model.site_pos[layout.goal] = marker
+    model.site_size[layout.goal, 0] = marker_radius
+    top_pos, top_fovy, oblique_pos = _camera_frames(lumen, layout.link_length)
+    for camera, camera_pos in zip(layout.cameras, (top_pos, oblique_pos), strict=True):
+        model.cam_pos[camera] = camera_pos
+        model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
+        model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
+    model.cam_fovy[layout.cameras[0]] = top_fovy
+    _write_stat(model, layout, pos, rbound, np.asarray(marker), written < end[layout.body_of])
+
+
+def _write_stat(
+    model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, rbound: np.ndarray, goal: np.ndarray, in_range: np.ndarray
+) -> None:
+    """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen."""
+    low = np.minimum(np.minimum(layout.box_min, (pos - rbound[:, None]).min(axis=0)), goal)
+    high = np.maximum(np.maximum(layout.box_max, (pos + rbound[:, None]).max(axis=0)), goal)
+    sizes = layout.sizes.copy()
+    offset = pos  # from the bodies' inertial frames, at the origin
+    reach = rbound + np.sqrt(offset[:, 0] * offset[:, 0] + offset[:, 1] * offset[:, 1] + offset[:, 2] * offset[:, 2])
+    sizes[layout.bodies] = np.maximum(sizes[layout.bodies], np.maximum.reduceat(reach * in_range, layout.body_starts))
+    meansize = float(np.cumsum(np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1))[-1])
+    extent = float(model.stat.extent)
+    if high[0] > low[0]:
+        extent = max(1e-5, float((high - low).max()))
+    model.stat.center[:] = (low + high) * 0.5
+    model.stat.extent = max(extent, 2 * meansize)
+    model.stat.meansize = meansize
