@@ -343,19 +343,19 @@ POOL_WALLS: tuple[str, ...] = (
 POOL_CAPACITY: dict[str, int] = {
     "wall_trunk_left": 12,
     "wall_trunk_right": 12,
-    "wall_main_outer": 15,
-    "wall_main_inner": 42,
-    "wall_branch_outer": 17,
-    "wall_branch_inner": 42,
+    "wall_main_outer": 16,
+    "wall_main_inner": 48,
+    "wall_branch_outer": 18,
+    "wall_branch_inner": 44,
     "wall_main_cap": 1,
     "wall_branch_cap": 1,
     CARINA_TIP: 1,
 }
-"""Slots per wall body of :func:`compile_model`: the most each wall needed over 20,000 lumens drawn by
-:meth:`~mjlumen.lumen.LumenParams.sample` (its highest edge index + 1: 9, 9, 12, 35, 14, 35 for the curved
-walls; ``python -m train.pool_capacity``, results/pool_capacity.md) plus 20% (at least 3). Caps and the tip
-are one capsule each. A lumen that needs more raises :class:`PoolCapacityError`; :func:`pool_capacity`
-sizes a pool for given lumens."""
+"""Slots per wall body of :func:`compile_model`: the most each wall needed over 20,004 lumens (the setups and
+:meth:`~mjlumen.lumen.LumenParams.sample` seeds 0-19,999: 9, 9, 13, 40, 15, 36 slots for the six long walls,
+where the median lumen needs 4, 4, 6, 12, 6, 12; ``python -m train.pool_capacity``, results/pool_capacity.md)
+plus 20%, at least 3 more. Caps and the tip are one capsule each. A lumen that needs more raises
+:class:`PoolCapacityError`; :func:`pool_capacity` sizes a pool for given lumens."""
 
 HIDDEN_GROUP = 5
 """Geom group of unused wall slots: not one of :data:`WALL_GROUPS`, nor shown by default."""
@@ -372,7 +372,9 @@ class PoolCapacityError(ValueError):
     """A lumen needs more wall slots than the compiled pool holds."""
 
 
-def _needed(lumen: Lumen) -> dict[str, int]:
+def slots_needed(lumen: Lumen) -> dict[str, int]:
+    """Slots each wall body needs for ``lumen``: its highest capsule index + 1 (edges left out at the
+    carina's tip keep their slot, so that slot k is always the capsule of edge k)."""
     return {run.wall: int(run.index[-1]) + 1 if run.index.size else 0 for run in wall_runs(lumen)}
 
 
@@ -380,7 +382,7 @@ def pool_capacity(*lumens: Lumen) -> dict[str, int]:
     """:data:`POOL_CAPACITY`, raised where one of ``lumens`` needs more slots (for :func:`compile_model`)."""
     capacity = dict(POOL_CAPACITY)
     for lumen in lumens:
-        for wall, count in _needed(lumen).items():
+        for wall, count in slots_needed(lumen).items():
             capacity[wall] = max(capacity[wall], count)
     return capacity
 
