@@ -40,6 +40,7 @@ continuation's tube covers the gap. This is exactly the boundary of the union of
 ``branch_diameter <= diameter`` (enforced by validation).
 """
 
+import functools
 import json
 import math
 import numbers
@@ -199,7 +200,7 @@ class LumenParams:
                 value = self.diameter
             object.__setattr__(self, f.name, _decode(f.name, value))
         self.validate()
-        Lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
+        built_lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
 
     @property
     def branch_turn(self) -> float:
@@ -922,6 +923,14 @@ class Lumen:
                 hit &= (px - ex) * tx + (py - ey) * ty <= margin
             inside |= hit
         return inside & (px >= 0.0)
+
+
+@functools.lru_cache(maxsize=8)
+def built_lumen(params: LumenParams) -> Lumen:
+    """``Lumen(params)``, kept for the last 8 parameters: creating a LumenParams builds its Lumen to validate
+    the geometry, and a new episode's lumen is built right after it is drawn; this builds it once. The
+    Lumen is shared, so it must not be modified (its arrays are read-only)."""
+    return Lumen(params)
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -18,6 +18,13 @@ lights, cameras); :func:`build_model` adds only what repeats, dm_control style:
 Wall compliance (k2 in N/m) comes from soft-contact settings on the link geoms (which have the higher
 ``priority``, so their ``solref``/``solimp`` are the ones used), solved per link at build time; see
 :mod:`mjlumen.contact` for how k2 maps to ``solref``/``solimp`` and how it was calibrated.
+
+A lumen without a recompile: :func:`compile_model` compiles the robot once per robot, wall stiffness and
+timestep with a fixed pool of wall slots (cached), and :func:`write_lumen` writes a lumen into its fields
+(walls, entry faces, goal marker, cameras, and what the compiler derives from them) in about 0.3 ms; the
+model is then the one :func:`build_model` compiles for that lumen, with the same contacts, rays and frames,
+and every lumen's model has the same layout (``mujoco.batch``). See the section "A lumen written into a
+compiled model" below.
 """
 
 from __future__ import annotations
@@ -39,7 +46,7 @@ if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
 from mjlumen.validation import Range
-from mjlumen.walls import CARINA_TIP, WALL_RADIUS, wall_capsules, wall_runs
+from mjlumen.walls import CARINA_TIP, WALL_RADIUS, WallRun, wall_capsules, wall_runs
 
 GOAL_MARKER_SIZE = 0.175
 """Radius of the goal marker, in lumen diameters (visual only)."""
@@ -773,7 +780,12 @@ def _clear(model: mujoco.MjModel, layout: _Layout) -> None:
     model.body_conaffinity[layout.bodies] = layout.body_fixed_conaffinity
 
 
-def write_lumen(model: mujoco.MjModel, lumen: Lumen, goal: tuple[float, float] | None = None) -> None:
+def write_lumen(
+    model: mujoco.MjModel,
+    lumen: Lumen,
+    goal: tuple[float, float] | None = None,
+    runs: list[WallRun] | None = None,
+) -> None:
     """Write a lumen's walls, sheath entry faces, goal marker and camera framing into a model, in place.
 
     The model is one from :func:`compile_model` (or a copy of one); after the write it is the model that
@@ -785,6 +797,7 @@ def write_lumen(model: mujoco.MjModel, lumen: Lumen, goal: tuple[float, float] |
         model: a model from :func:`compile_model`.
         lumen: the lumen geometry; every lumen diameter must exceed twice the robot diameter.
         goal: position of the goal marker in the entry frame [m]; hidden below the floor if None.
+        runs: ``wall_runs(lumen)`` if already computed (e.g. to write one lumen into several models).
 
     Raises:
         PoolCapacityError: a wall of the lumen has more capsules than the model's pool holds.
@@ -792,7 +805,7 @@ def write_lumen(model: mujoco.MjModel, lumen: Lumen, goal: tuple[float, float] |
     """
     layout = _layout(model)
     lumen.params.validate(robot_diameter=layout.robot_diameter)
-    runs = {run.wall: run for run in wall_runs(lumen)}
+    runs = {run.wall: run for run in (wall_runs(lumen) if runs is None else runs)}
     used, starts, ends, radii = [], [], [], []
     for wall in POOL_WALLS[:-1]:
         run = runs[wall]

@@ -13,7 +13,7 @@ import pytest
 
 import mjlumen.env
 from mjlumen.env import LumenEnv
-from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.lumen import SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import (
     HIDDEN_GROUP,
     POOL_CAPACITY,
@@ -28,6 +28,7 @@ from mjlumen.model import (
 )
 from mjlumen.policies import Heuristic, RandomPolicy
 from mjlumen.robot import RobotParams
+from mjlumen.walls import wall_runs
 
 GEOM_FIELDS = ("type", "pos", "quat", "size", "rbound", "aabb", "contype", "conaffinity", "group", "matid", "rgba")
 GEOM_FIELDS += ("condim", "priority", "margin", "gap", "solref", "solimp", "solmix", "friction")
@@ -403,3 +404,31 @@ def test_env_rollouts_on_the_written_model_equal_the_recompiled_ones(monkeypatch
     for a, b in zip(recompiled, written, strict=True):
         assert a.shape == b.shape
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
+
+
+def test_precomputed_runs_and_the_drawn_lumen_are_reused():
+    params = LumenParams.sample(np.random.default_rng(11))
+    assert built_lumen(params) is built_lumen(params), "creating the params built it; the env reuses it"
+    lumen = built_lumen(params)
+    one, other = compile_model(), compile_model()
+    write_lumen(one, lumen, _goal(lumen))
+    write_lumen(other, lumen, _goal(lumen), runs=wall_runs(lumen))
+    for name in ("geom_pos", "geom_quat", "geom_size", "geom_contype", "body_geomnum", "bvh_aabb", "cam_pos"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(other, name))
+
+
+@pytest.mark.parametrize(
+    ("module", "argv", "expected"),
+    [
+        ("train.bench_reset", ["--lumens", "2"], "model for the new lumen, reset"),
+        ("train.pool_capacity", ["--lumens", "2"], "| wall_main_inner |"),
+        (
+            "train.bench_collision",
+            ["--steps", "3", "--repeats", "1", "--setups", "B"],
+            "| B | pool | world body | on |",
+        ),
+    ],
+)
+def test_the_measurement_scripts_run(capsys, module, argv, expected):
+    __import__(module, fromlist=["main"]).main(argv)
+    assert expected in capsys.readouterr().out

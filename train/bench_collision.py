@@ -1,10 +1,15 @@
-"""Collision layout: bare ``mj_step`` cost with the walls in the world body or in one static body per wall.
+"""Collision layout: bare ``mj_step`` cost of the wall layouts, recompiled per lumen and written into a pool.
 
-``build_model`` puts each wall polyline's capsules in a static body of their own and turns the midphase
-off. This script compares that layout against all capsules in the world body (the same geoms, unwrapped
-from their bodies), with the midphase on and off. It replays the same seeded random controls on each
-variant, interleaved over ``--repeats`` rounds, and prints the median µs per substep, each variant's
-ratio to the shipped one, and how far the final states are apart (contact order changes round-off only).
+Every lumen's model is either recompiled (``build_model``: exactly the lumen's capsules) or written into the
+fixed pool of wall slots of ``compile_model`` (``write_lumen``: unused slots disabled, each wall body's geom
+range cut at its last used slot). Both put each wall polyline's capsules in a static body of their own
+("per-wall bodies") and turn the midphase off. This script compares them side by side, and against every
+capsule in the world body (the same geoms unwrapped from their bodies; in the pool the world body's range
+then holds the unused slots too), with the midphase on and off. It replays the same seeded random controls
+on each variant, interleaved over ``--repeats`` rounds, and prints the median µs per substep, each
+variant's ratio to the shipped one (pool, per-wall bodies, midphase off), and how far the final states are
+apart: 0 where the physics is the same bit for bit; the world-body variants are unwrapped from MJCF text,
+whose 6 significant digits move the robot's geoms by up to 1e-7 m, hence their gap of about 1e-7.
 
     python -m train.bench_collision [--steps 300] [--repeats 7] [--setups ABCD]
 """
@@ -12,6 +17,7 @@ ratio to the shipped one, and how far the final states are apart (contact order 
 from __future__ import annotations
 
 import argparse
+import copy
 import re
 import statistics
 import time
@@ -21,11 +27,13 @@ import mujoco
 import numpy as np
 
 from mjlumen.lumen import SETUPS, Lumen
-from mjlumen.model import build_model
+from mjlumen.model import build_model, compile_model, pool_spec, write_lumen
 from train._report import run_with_report
 
 SUBSTEPS = 20
 """Substeps per control change (a contact-heavy env step takes about this many)."""
+
+SHIPPED = "pool, per-wall bodies, midphase off"
 
 
 def _world_body_xml(xml: str) -> str:
@@ -59,40 +67,58 @@ def _run(model: mujoco.MjModel, controls: list[np.ndarray]) -> tuple[float, np.n
     return 1e6 * (time.perf_counter() - start) / (SUBSTEPS * len(controls)), data.qpos.copy()
 
 
+def _midphase(model: mujoco.MjModel, on: bool) -> mujoco.MjModel:
+    if on:
+        model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+    else:
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+    return model
+
+
 def _variants(setup: str) -> dict[str, mujoco.MjModel]:
-    xml = build_model(Lumen(SETUPS[setup])).to_xml()
-    flat = _world_body_xml(xml)
+    lumen = Lumen(SETUPS[setup])
+    spec = build_model(lumen)
+    recompiled = spec.to_xml()
+    pool_world = mujoco.MjModel.from_xml_string(_world_body_xml(pool_spec().to_xml()))
+    write_lumen(pool_world, lumen)
+    layouts = {
+        "recompiled, per-wall bodies": spec.compile,
+        "recompiled, world body": lambda: mujoco.MjModel.from_xml_string(_world_body_xml(recompiled)),
+        "pool, per-wall bodies": compile_model,
+        "pool, world body": lambda: copy.copy(pool_world),
+    }
     variants = {}
-    for layout, text in (("per-wall bodies", xml), ("world body", flat)):
+    for layout, make in layouts.items():
         for midphase in ("off", "on"):
-            model = mujoco.MjModel.from_xml_string(text)
-            if midphase == "on":
-                model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
-            else:
-                model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
-            variants[f"{layout}, midphase {midphase}"] = model
+            model = make()
+            if layout == "pool, per-wall bodies":
+                write_lumen(model, lumen)
+            variants[f"{layout}, midphase {midphase}"] = _midphase(model, midphase == "on")
     return variants
 
 
 def _report(args: argparse.Namespace) -> None:
     print(f"mujoco {mujoco.__version__}: {args.steps} control changes x {SUBSTEPS} substeps, {args.repeats} rounds")
-    print("| setup | layout | bodies | µs per substep (median) | / shipped | max final qpos difference |")
-    print("|---|---|---:|---:|---:|---:|")
+    print("| setup | model | layout | midphase | bodies | geoms | µs/substep (median) | / shipped | final qpos gap |")
+    print("|---|---|---|---|---:|---:|---:|---:|---:|")
     for setup in args.setups:
         variants = _variants(setup)
-        controls = _controls(next(iter(variants.values())), args.steps)
+        controls = _controls(variants[SHIPPED], args.steps)
         times: dict[str, list[float]] = {name: [] for name in variants}
         finals = {}
         for _ in range(args.repeats):
             for name, model in variants.items():  # interleaved: the shared machine's drifts cancel
                 elapsed, finals[name] = _run(model, controls)
                 times[name].append(elapsed)
-        shipped = "per-wall bodies, midphase off"
-        base = statistics.median(times[shipped])
+        base = statistics.median(times[SHIPPED])
         for name, model in variants.items():
             median = statistics.median(times[name])
-            gap = float(np.abs(finals[name] - finals[shipped]).max())
-            print(f"| {setup} | {name} | {model.nbody} | {median:.1f} | {median / base:.2f} | {gap:.1e} |")
+            gap = float(np.abs(finals[name] - finals[SHIPPED]).max())
+            kind, layout, midphase = name.split(", ")
+            print(
+                f"| {setup} | {kind} | {layout} | {midphase.split()[1]} | {model.nbody} | {model.ngeom} | "
+                f"{median:.1f} | {median / base:.2f} | {gap:.1e} |"
+            )
 
 
 def main(argv: list[str] | None = None) -> None:
