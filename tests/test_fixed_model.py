@@ -212,7 +212,7 @@ def test_contacts_and_rays_after_many_lumens_in_one_model(pool):
 
 @pytest.mark.slow
 def test_contacts_and_rays_for_many_sampled_lumens(pool):
-    for i, lumen in enumerate(_lumens(150, seed=3)):
+    for i, lumen in enumerate(_lumens(400, seed=3)):
         _assert_same_physics(pool, lumen, steps=30, seed=i)
 
 
