@@ -331,8 +331,9 @@ def _settings_spec(robot: RobotParams | None, wall_stiffness: float, timestep: f
 # slots are disabled (contype = conaffinity = 0; hidden: group HIDDEN_GROUP, no material, transparent, so
 # that neither rays nor renders see them) and parked on a used capsule of their wall (they then widen no
 # bounding volume). Each wall body's geom range ends at its last used slot (body_geomnum): the collision
-# loops, which walk a body's geom range, never visit the unused tail. Without that, a substep with the pool
-# costs 15-30% more than the freshly compiled model (``python -m train.bench_collision``).
+# loops, which walk a body's geom range, never visit the unused tail. A substep then costs what it costs in
+# the freshly compiled model (within ±5%); with every slot in range it would cost 20-54% more
+# (``python -m train.bench_collision``, results/bench_collision.md).
 
 POOL_WALLS: tuple[str, ...] = (
     "wall_trunk_left",

@@ -3,7 +3,8 @@
 Every lumen's model is either recompiled (``build_model``: exactly the lumen's capsules) or written into the
 fixed pool of wall slots of ``compile_model`` (``write_lumen``: unused slots disabled, each wall body's geom
 range cut at its last used slot). Both put each wall polyline's capsules in a static body of their own
-("per-wall bodies") and turn the midphase off. This script compares them side by side, and against every
+("per-wall bodies") and turn the midphase off. This script compares them side by side (and the pool with every
+slot in its body's geom range, which the collision loops then walk), and against every
 capsule in the world body (the same geoms unwrapped from their bodies; in the pool the world body's range
 then holds the unused slots too), with the midphase on and off. It replays the same seeded random controls
 on each variant, interleaved over ``--repeats`` rounds, and prints the median µs per substep, each
@@ -94,6 +95,13 @@ def _variants(setup: str) -> dict[str, mujoco.MjModel]:
             if layout == "pool, per-wall bodies":
                 write_lumen(model, lumen)
             variants[f"{layout}, midphase {midphase}"] = _midphase(model, midphase == "on")
+    # What cutting each wall body's geom range at its last used slot saves: the whole pool in range.
+    full = compile_model()
+    write_lumen(full, lumen)
+    counts = pool_spec().compile().body_geomnum
+    walls = [b for b in range(full.nbody) if full.body(b).name.startswith("wall_")]
+    full.body_geomnum[walls] = counts[walls]
+    variants["pool (all slots in range), per-wall bodies, midphase off"] = full
     return variants
 
 
