@@ -576,10 +576,12 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
     if (model.body_weldid[bodies] != 0).any() or (model.body_pos[bodies] != 0).any():
         raise ValueError("model layout: the wall slots must belong to static bodies at the origin")
     identity = [1.0, 0.0, 0.0, 0.0]
-    if (model.body_quat[bodies] != identity).any() or (model.body_iquat[bodies] != identity).any():
-        raise ValueError("model layout: the wall bodies and their inertial frames must not be rotated")
-    if (model.body_ipos[bodies] != 0).any():
-        raise ValueError("model layout: the wall bodies' inertial frames must be at their origin (massless)")
+    frames = (model.body_quat[bodies] != identity).any() or (model.body_iquat[bodies] != identity).any()
+    if frames or (model.body_ipos[bodies] != 0).any():
+        raise ValueError(
+            "model layout: the wall bodies must be massless, unrotated and at the origin, as compile_model() "
+            "makes them (a model reloaded from the pool's MJCF text gives them the mass of their geoms)"
+        )
 
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)

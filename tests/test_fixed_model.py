@@ -23,6 +23,7 @@ from mjlumen.model import (
     build_model,
     compile_model,
     pool_capacity,
+    pool_spec,
     slots_needed,
     write_lumen,
 )
@@ -341,6 +342,9 @@ def test_write_lumen_refuses_other_models_and_narrow_lumens():
     lumen = Lumen(SETUPS["A"])
     with pytest.raises(ValueError, match="compile_model"):
         write_lumen(_fresh(lumen), lumen)
+    reloaded = mujoco.MjModel.from_xml_string(pool_spec().to_xml())
+    with pytest.raises(ValueError, match="massless"):
+        write_lumen(reloaded, lumen)
     narrow = Lumen(LumenParams(0.007, math.inf, 0.02, math.inf, 0.6))  # under twice the 4 mm robot
     with pytest.raises(ValueError, match=r"robot_diameter=0\.004"):
         write_lumen(compile_model(RobotParams(link_radius=0.002)), narrow)
