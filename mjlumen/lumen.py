@@ -40,6 +40,7 @@ continuation's tube covers the gap. This is exactly the boundary of the union of
 ``branch_diameter <= diameter`` (enforced by validation).
 """
 
+import functools
 import json
 import math
 import numbers
@@ -199,7 +200,7 @@ class LumenParams:
                 value = self.diameter
             object.__setattr__(self, f.name, _decode(f.name, value))
         self.validate()
-        Lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
+        built_lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
 
     @property
     def branch_turn(self) -> float:
@@ -336,8 +337,7 @@ class LumenParams:
                     branch_radius=branch_radius,
                     bifurcation_angle=(1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]),
                     branch_diameter=diameter * _lerp(r.branch_diameter_ratio, u[1]),
-                )
-                Lumen(params)
+                )  # creation builds the Lumen: invalid geometry raises here
             except ValueError:
                 continue
             if abs(params.branch_turn) > r.max_branch_turn:
@@ -758,6 +758,11 @@ class Lumen:
             raise ValueError(f"segment={segment!r}: must be 'main' or 'branch'")
         return self._carina_s[segment]
 
+    def outward_sign(self, name: str) -> float:
+        """+1.0 where the left normals (edge direction turned +90°) of wall polyline ``name`` point out of the
+        lumen, −1.0 where they point in: :meth:`outward_normals` is this times the left normals."""
+        return self._outward_sign[name]
+
     def outward_normals(self, name: str) -> np.ndarray:
         """Unit normals (k-1, 2) of the edges of wall polyline ``name``, pointing out of the lumen.
 
@@ -918,6 +923,14 @@ class Lumen:
                 hit &= (px - ex) * tx + (py - ey) * ty <= margin
             inside |= hit
         return inside & (px >= 0.0)
+
+
+@functools.lru_cache(maxsize=8)
+def built_lumen(params: LumenParams) -> Lumen:
+    """``Lumen(params)``, kept for the last 8 parameters: creating a LumenParams builds its Lumen to validate
+    the geometry, and a new episode's lumen is built right after it is drawn; this builds it once. The
+    Lumen is shared, so it must not be modified (its arrays are read-only)."""
+    return Lumen(params)
 
 
 # ----------------------------------------------------------------------------------------------------------
