@@ -17,8 +17,8 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams
-from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE
+from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
+from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE, PoolCapacityError
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import LumenScene
 from mjlumen.robot import ROBOT_RANGES, RobotParams
@@ -365,13 +365,16 @@ class LumenEnv(gym.Env):
         """
         if self.task.lumen is not None and self.task.lumen.params == params:
             return
-        lumen = Lumen(params)
+        lumen = built_lumen(params)
         goal = self.task.goal_point(lumen)
-        self.physics = LumenPhysics.for_lumen(lumen, self.robot, self.wall_stiffness, goal, self.timestep)
+        if self.physics is None:
+            self.physics = LumenPhysics.for_robot(self.robot, self.wall_stiffness, self.timestep)
+        try:
+            self.physics.write_lumen(lumen, goal)  # one compiled model: each lumen written into its fields
+        except PoolCapacityError:  # a user's lumen with more wall capsules than the default pool holds
+            self.physics = LumenPhysics.for_lumen(lumen, self.robot, self.wall_stiffness, goal, self.timestep)
+            self.close()  # the renderer was made for the previous model
         self.task.set_lumen(lumen)
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
 
     # -- copies and pickles --------------------------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from mjlumen.model import WALL_GROUPS, build_model
+from mjlumen.model import WALL_GROUPS, compile_model, pool_capacity, write_lumen
 from mjlumen.robot import RobotParams
 
 if TYPE_CHECKING:
@@ -156,6 +156,26 @@ class LumenPhysics:
         self._ray_dirs: list[np.ndarray] = []
 
     @classmethod
+    def for_robot(
+        cls,
+        robot: RobotParams,
+        wall_stiffness: float,
+        timestep: float | None = None,
+        capacity: dict[str, int] | None = None,
+    ) -> LumenPhysics:
+        """The physics of ``robot`` with an empty wall pool (:func:`~mjlumen.model.compile_model`, compiled once
+        per robot and settings): :meth:`write_lumen` writes each lumen into it, with no recompile.
+
+        Args:
+            robot: the chain.
+            wall_stiffness: k2 [N/m].
+            timestep: integration timestep [s]; None keeps the base model's.
+            capacity: wall slots per wall body; None holds every lumen the default sampler draws.
+        """
+        model = compile_model(robot, wall_stiffness, timestep, capacity)
+        return cls(model, mujoco.MjData(model), robot.n_links, wall_stiffness)
+
+    @classmethod
     def for_lumen(
         cls,
         lumen: Lumen,
@@ -164,7 +184,7 @@ class LumenPhysics:
         goal: tuple[float, float] | None = None,
         timestep: float | None = None,
     ) -> LumenPhysics:
-        """The physics of ``robot`` in ``lumen``: the model built (:func:`~mjlumen.model.build_model`) and compiled.
+        """The physics of ``robot`` in ``lumen`` (a pool sized for it, the lumen written; see :meth:`for_robot`).
 
         Args:
             lumen: the lumen geometry.
@@ -173,8 +193,20 @@ class LumenPhysics:
             goal: position of the goal marker in the entry frame [m] (visual only), hidden if None.
             timestep: integration timestep [s]; None keeps the base model's.
         """
-        model = build_model(lumen, robot, wall_stiffness=wall_stiffness, goal=goal, timestep=timestep).compile()
-        return cls(model, mujoco.MjData(model), robot.n_links, wall_stiffness)
+        physics = cls.for_robot(robot, wall_stiffness, timestep, pool_capacity(lumen))
+        physics.write_lumen(lumen, goal)
+        return physics
+
+    def write_lumen(self, lumen: Lumen, goal: tuple[float, float] | None = None) -> None:
+        """Make ``lumen`` the model's lumen: its walls, entry faces, goal marker [m] and cameras written into the
+        model's fields (:func:`~mjlumen.model.write_lumen`), the layout unchanged; then :meth:`reset`.
+
+        Raises:
+            PoolCapacityError: the lumen needs more wall slots than the pool holds (nothing is written).
+            ValueError: the lumen is too narrow for the robot (nothing is written).
+        """
+        write_lumen(self.model, lumen, goal)
+        self.reset()
 
     def _bind(self) -> None:
         """Cache views into ``data`` and its warning counters: the settle loop and the measurements read them.

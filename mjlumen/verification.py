@@ -106,9 +106,13 @@ def unchecked_ranges() -> Iterator[None]:
 
 
 def wall_axes(env: LumenEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Start points and axis vectors (k, 2) and radii (k,) of the lumen wall geoms, from the compiled model."""
+    """Start points and axis vectors (k, 2) and radii (k,) of the lumen wall geoms, from the compiled model.
+
+    Only the walls of the current lumen: the pool's unused slots (collisions off) are left out.
+    """
     model, data = env.model, env.data
-    walls = np.flatnonzero(env.physics.geom_tissue)
+    tissue = env.physics.geom_tissue & ((model.geom_contype | model.geom_conaffinity) != 0)
+    walls = np.flatnonzero(tissue)
     capsule = model.geom_type[walls] == mujoco.mjtGeom.mjGEOM_CAPSULE  # else a sphere: zero-length axis
     half_length = np.where(capsule, model.geom_size[walls, 1], 0.0)[:, None]
     axis = data.geom_xmat[walls][:, [2, 5]] * half_length  # half-length along the local z

@@ -11,7 +11,7 @@ import mujoco.batch
 import numpy as np
 import pytest
 
-import mjlumen.env
+import mjlumen.model
 from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import (
@@ -27,6 +27,7 @@ from mjlumen.model import (
     slots_needed,
     write_lumen,
 )
+from mjlumen.physics import LumenPhysics
 from mjlumen.policies import Heuristic, RandomPolicy
 from mjlumen.robot import RobotParams
 from mjlumen.walls import wall_runs
@@ -359,16 +360,6 @@ def test_the_pool_holds_the_sampled_lumens():
 # -- env rollouts on written models --------------------------------------------------------------------------
 
 
-class _Written:
-    """What LumenEnv._load compiles: the env's one pool model, rewritten for each lumen."""
-
-    def __init__(self, model: mujoco.MjModel) -> None:
-        self.model = model
-
-    def compile(self) -> mujoco.MjModel:
-        return self.model
-
-
 def _rollouts(env_kwargs: dict, seeds: range, episodes: int) -> list[np.ndarray]:
     env = LumenEnv(**env_kwargs)
     records = []
@@ -389,25 +380,46 @@ def _rollouts(env_kwargs: dict, seeds: range, episodes: int) -> list[np.ndarray]
 
 @pytest.mark.parametrize("lumen", [None, "A", "D"])
 def test_env_rollouts_on_the_written_model_equal_the_recompiled_ones(monkeypatch, lumen):
-    """LumenEnv with its model built through compile_model + write_lumen (one model per env, rewritten at
-    every new lumen) gives the recompiled env's observations, rewards and infos."""
+    """LumenEnv, whose one pool model is rewritten at every new lumen, gives the observations, rewards and
+    infos of an env that builds and compiles a new model (build_model) for every lumen."""
     kwargs = {"lumen": lumen}
-    recompiled = _rollouts(kwargs, range(2), episodes=3)
-    models: dict[tuple, mujoco.MjModel] = {}
-
-    def build_written(lumen, robot, wall_stiffness, goal, timestep):
-        key = (robot, wall_stiffness, timestep)
-        if key not in models:
-            models[key] = compile_model(robot, wall_stiffness, timestep)
-        write_lumen(models[key], lumen, goal)
-        return _Written(models[key])
-
-    monkeypatch.setattr(mjlumen.env, "build_model", build_written)
     written = _rollouts(kwargs, range(2), episodes=3)
-    assert len(models) == 1
+
+    def recompile(cls, lumen, robot, wall_stiffness, goal=None, timestep=None):
+        model = build_model(lumen, robot, wall_stiffness=wall_stiffness, goal=goal, timestep=timestep).compile()
+        return cls(model, mujoco.MjData(model), robot.n_links, wall_stiffness)
+
+    def refuse(self, lumen, goal=None):
+        raise PoolCapacityError("test: recompile every lumen")
+
+    # The env's fallback for a lumen beyond the pool is a new physics for that lumen: make it a recompile.
+    monkeypatch.setattr(LumenPhysics, "for_lumen", classmethod(recompile))
+    monkeypatch.setattr(LumenPhysics, "write_lumen", refuse)
+    recompiled = _rollouts(kwargs, range(2), episodes=3)
     for a, b in zip(recompiled, written, strict=True):
         assert a.shape == b.shape
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
+
+
+def test_the_env_compiles_once_and_writes_every_new_lumen():
+    env = LumenEnv()
+    env.reset(seed=0)
+    model, walls = env.model, env.model.geom_pos.copy()
+    for seed in range(1, 4):
+        env.reset(seed=seed)
+        assert env.model is model  # the same compiled model ...
+        assert not np.array_equal(env.model.geom_pos, walls)  # ... with another lumen written into it
+        walls = env.model.geom_pos.copy()
+
+
+def test_a_lumen_beyond_the_pool_gets_a_model_of_its_own(monkeypatch):
+    reference = _rollouts({"lumen": "C"}, range(1), episodes=2)
+    monkeypatch.setattr(mjlumen.model, "POOL_CAPACITY", dict(POOL_CAPACITY, wall_main_outer=2))
+    env = LumenEnv(lumen="C")  # setup C needs more than 2 slots on that wall: a pool sized for it
+    assert env.model.ngeom > compile_model().ngeom  # more slots than the (patched) default pool
+    np.testing.assert_array_equal(
+        np.concatenate(_rollouts({"lumen": "C"}, range(1), episodes=2)), np.concatenate(reference)
+    )
 
 
 def test_precomputed_runs_and_the_drawn_lumen_are_reused():

@@ -4,8 +4,8 @@ For ``--lumens`` seeded lumens (``LumenParams.sample``, the env's sampler) this 
 of a reset with a new lumen on both paths and prints the medians [ms] side by side:
 
 - recompile (``LumenEnv._load`` today): ``build_model`` (the MjSpec: robot, wall capsules, sheath; it runs
-  ``wall_capsules``), ``spec.compile()``, a new ``MjData`` and ``Mechanics``, then ``mj_resetData`` +
-  ``mj_forward`` (``Mechanics.reset``);
+  ``wall_capsules``), ``spec.compile()``, a new ``MjData`` and ``LumenPhysics``, then ``mj_resetData`` +
+  ``mj_forward`` (``LumenPhysics.reset``);
 - write (one model per env, from ``compile_model``): the wall capsules (``wall_runs``), ``write_lumen`` of
   them into it, then ``mj_resetData`` + ``mj_forward``.
 
@@ -28,8 +28,8 @@ import numpy as np
 
 import mjlumen
 from mjlumen.lumen import Lumen, LumenParams, built_lumen
-from mjlumen.mechanics import Mechanics
 from mjlumen.model import build_model, compile_model, write_lumen
+from mjlumen.physics import LumenPhysics
 from mjlumen.robot import RobotParams
 from mjlumen.walls import wall_runs
 from train._report import run_with_report
@@ -59,7 +59,7 @@ def _report(args: argparse.Namespace) -> None:
         model = _timed(times, "compile", spec.compile)
         start = time.perf_counter()
         data = mujoco.MjData(model)
-        Mechanics(model, data, robot.n_links, 1000.0)
+        LumenPhysics(model, data, robot.n_links, 1000.0)
         times.setdefault("data", []).append(1e3 * (time.perf_counter() - start))
         _timed(times, "reset", lambda m=model, d=data: (mujoco.mj_resetData(m, d), mujoco.mj_forward(m, d)))
 
@@ -75,7 +75,7 @@ def _report(args: argparse.Namespace) -> None:
     print(f"| wall capsules (`wall_runs`) | in build_model | {med['wall_runs']:.3f} |")
     print(f"| build the MjSpec (`build_model`) / write the fields | {med['build']:.3f} | {med['write']:.3f} |")
     print(f"| compile | {med['compile']:.3f} | - |")
-    print(f"| new MjData + Mechanics | {med['data']:.3f} | - |")
+    print(f"| new MjData + LumenPhysics | {med['data']:.3f} | - |")
     print(f"| `mj_resetData` + `mj_forward` | {med['reset']:.3f} | {med['reset_pool']:.3f} |")
     print(f"| **model for the new lumen, reset** | **{recompile:.3f}** | **{written:.3f}** |")
     print(
