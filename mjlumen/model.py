@@ -812,8 +812,8 @@ def write_lumen(
     used, starts, ends, radii = [], [], [], []
     for wall in POOL_WALLS[:-1]:
         run = runs[wall]
-        if not run.index.size:
-            raise ValueError(f"{wall}: the lumen has no capsule there ({lumen.params})")
+        if not run.index.size:  # e.g. a daughter's end cap dropped where it would reach into the lumen
+            continue  # all its slots stay disabled, out of the body's range: as build_model, which adds none
         if run.index[-1] >= layout.capacity[wall]:
             raise PoolCapacityError(
                 f"{wall}: the lumen needs {int(run.index[-1]) + 1} wall slots, the model holds "

@@ -205,6 +205,25 @@ def test_contacts_and_rays_are_those_of_the_compiled_lumen(pool, name):
     assert _assert_same_physics(pool, Lumen(SETUPS[name]), steps=40, seed=0) > 0, "the chain met the walls"
 
 
+NO_BRANCH_CAP = LumenParams(  # drawn by Bifurcation-v0: its branch's end cap has no capsule (tissue too thin)
+    diameter=0.011890477843512416,
+    main_radius=math.inf,
+    bifurcation_distance=0.02720920763261961,
+    branch_radius=0.06336801839357317,
+    bifurcation_angle=-0.6564744400129436,
+    branch_diameter=0.010049293025519747,
+)
+
+
+def test_a_wall_without_capsules_is_written_as_compiled(pool):
+    lumen = Lumen(NO_BRANCH_CAP)
+    assert slots_needed(lumen)["wall_branch_cap"] == 0
+    _assert_same_physics(pool, lumen, steps=30, seed=0)
+    written = [pool.geom(g).name for g in range(pool.ngeom) if pool.geom(g).name.startswith("wall_branch_cap")]
+    assert all(pool.geom(name).contype[0] == 0 for name in written)  # its slot disabled
+    _assert_same_physics(pool, Lumen(SETUPS["A"]), steps=10, seed=0)  # and enabled again by the next lumen
+
+
 def test_contacts_and_rays_after_many_lumens_in_one_model(pool):
     """The same model, rewritten for one sampled lumen after another (and back to a setup)."""
     contacts = sum(_assert_same_physics(pool, lumen, steps=25, seed=i) for i, lumen in enumerate(_lumens(6, seed=2)))

@@ -52,7 +52,7 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
         contact.append(info["peak_wall_force"] > 0.0)
         if terminated or truncated or env.unwrapped.task.insertion >= env.robot.length:
             obs, _ = env.reset()
-            scratch = mujoco.MjData(env.model)  # Bifurcation-v0 builds a new model at every reset
+            scratch = mujoco.MjData(env.model)  # Bifurcation-v0 writes a new lumen into the model at every reset
             heuristic.reset()
     return {
         "env_rate": steps / env_time,
@@ -99,16 +99,18 @@ def _run(args: argparse.Namespace) -> None:
             )
         env.close()
 
-    # A new lumen every reset: the model is rebuilt and compiled, so resets cost more than steps.
+    # A new lumen every reset: drawn and built (Python geometry), then written into the compiled model.
     env = LumenEnv(lumen=None)
     env.reset(seed=0)
-    t0 = time.perf_counter()
-    resets = 50
-    for seed in range(resets):
+    times = []
+    for seed in range(1, 201):
+        t0 = time.perf_counter()
         env.reset(seed=seed)
-    per_reset = 1e3 * (time.perf_counter() - t0) / resets
-    print(f"\nBifurcation-v0 reset (new lumen: MjSpec build + compile): {per_reset:.1f} ms")
-
+        times.append(time.perf_counter() - t0)
+    print(
+        f"\nBifurcation-v0 reset with a new lumen (draw + geometry + write into the compiled model, no recompile): "
+        f"median {1e3 * float(np.median(times)):.2f} ms over {len(times)} resets"
+    )
 
 if __name__ == "__main__":
     main()
