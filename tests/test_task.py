@@ -175,3 +175,15 @@ def test_start_state_and_lumen_choice():
         assert fixed.insertion == 0.002 * (1.0 + noise) == state.insertion_measured == physics.measured_insertion()
         assert fixed.bend == state.bend_measured == 0.0 and physics.data.time == 0.0
     assert fixed.choose_lumen(rng) == SETUPS["B"]
+
+
+def test_the_env_and_the_task_share_their_defaults():
+    """LumenEnv spells out the task's arguments (Gymnasium documents an env by its kwargs): same defaults."""
+    import inspect
+
+    task = inspect.signature(LumenTask).parameters
+    env = inspect.signature(LumenEnv).parameters
+    shared = [name for name in task if name in env and name not in ("robot", "lumen")]
+    assert len(shared) == 14  # target, actions, the two action steps, seven reward weights, three distances
+    for name in shared:
+        assert env[name].default == task[name].default, name
