@@ -1,0 +1,106 @@
+"""The lumen geometry, bit for bit: digests of many drawn lumens (their parameters, the random stream they
+consume, every wall polyline and wall capsule) and of the models an env writes them into, pinned on the code
+before the geometry was made faster. A change to any bit of a draw, a wall or a written field fails here."""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+from mjlumen.env import LumenEnv
+from mjlumen.lumen import SEGMENTS, Lumen, LumenParams, built_lumen
+from mjlumen.walls import wall_capsules, wall_runs
+
+MODEL_FIELDS = (
+    "geom_pos",
+    "geom_quat",
+    "geom_size",
+    "geom_rbound",
+    "geom_aabb",
+    "geom_sameframe",
+    "geom_contype",
+    "geom_conaffinity",
+    "geom_group",
+    "geom_matid",
+    "geom_rgba",
+    "body_geomnum",
+    "body_contype",
+    "body_conaffinity",
+    "bvh_aabb",
+    "site_pos",
+    "site_size",
+    "cam_pos",
+    "cam_pos0",
+    "cam_poscom0",
+    "cam_fovy",
+)
+
+
+def _update(digest, *arrays) -> None:
+    for array in arrays:
+        array = np.ascontiguousarray(array)
+        digest.update(f"{array.dtype.str}{array.shape}".encode())
+        digest.update(array.tobytes())
+
+
+def _lumen_digest(digest, lumen: Lumen) -> None:
+    digest.update(repr(sorted(lumen.params.to_dict().items())).encode())
+    _update(digest, np.array([getattr(lumen.params, k) for k in sorted(lumen.params.to_dict())]))
+    for name, polyline in lumen.walls.items():
+        digest.update(name.encode())
+        _update(digest, polyline, lumen.outward_normals(name), np.array([lumen.outward_sign(name)]))
+    _update(digest, lumen.bifurcation_point, lumen.carina, lumen.outer_corner)
+    scalars = [lumen.bifurcation_heading, lumen.daughter_length]
+    scalars += [lumen.carina_arclength(s) for s in ("main", "branch")]
+    _update(digest, np.array(scalars))
+    for segment in SEGMENTS:
+        _update(digest, *lumen.centerline(segment))
+    for run in wall_runs(lumen):
+        digest.update(run.wall.encode())
+        _update(digest, run.index, run.start, run.end, run.radius)
+    for capsule in wall_capsules(lumen):
+        digest.update(capsule.name.encode() + capsule.wall.encode())
+        _update(digest, capsule.start, capsule.end, np.array([capsule.radius]))
+
+
+def sampled_digest() -> str:
+    """300 seeds: the drawn parameters, the state of the generator after the draw (the draws consumed, the
+    rejections made), the Lumen (fresh and as built_lumen keeps it) and its wall runs and capsules."""
+    digest = hashlib.sha256()
+    for seed in range(300):
+        rng = np.random.default_rng(seed)
+        params = LumenParams.sample(rng)
+        digest.update(repr(rng.bit_generator.state).encode())
+        _lumen_digest(digest, built_lumen(params))
+        _lumen_digest(digest, Lumen(params))
+    return digest.hexdigest()
+
+
+def env_digest() -> str:
+    """An env drawing a new lumen at every reset from one continued stream: every written model field, the
+    observation and the numeric infos of each reset, and the generator state after it."""
+    env = LumenEnv(lumen=None)
+    digest = hashlib.sha256()
+    for k in range(150):
+        obs, info = env.reset(seed=0 if k == 0 else None)
+        digest.update(repr(env.np_random.bit_generator.state).encode())
+        _update(digest, obs)
+        digest.update(repr(sorted((key, v) for key, v in info.items() if isinstance(v, int | float))).encode())
+        model = env.physics.model
+        _update(digest, *(getattr(model, name) for name in MODEL_FIELDS))
+        _update(digest, model.stat.center, np.array([model.stat.extent, model.stat.meansize]))
+        _lumen_digest(digest, env.task.lumen)
+    return digest.hexdigest()
+
+
+def test_sampled_lumens_bit_for_bit() -> None:
+    assert sampled_digest() == "cca7d6710d27ff3a6a0fbdb22795c9df08293f851cb0a501934878233ea93d0f"
+
+
+def test_env_stream_bit_for_bit() -> None:
+    assert env_digest() == "3593b3344bae2681c7c4afc9a78c2b833400427dfd74ded9852b72f62ca02d1e"
+
+
+if __name__ == "__main__":  # prints the digests, to pin them
+    print(sampled_digest(), env_digest())
