@@ -329,18 +329,22 @@ class LumenParams:
             branch_radius = math.inf
             if u[6] >= r.branch_straight_probability:
                 branch_radius = (1.0 if u[7] < 0.5 else -1.0) * _lerp(r.branch_radius, u[8])
+            distance = float(_lerp(r.bifurcation_distance, u[2]))
+            angle = float((1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]))
+            # The branch turn (LumenParams.branch_turn) rejects about 40% of the draws: checked before the
+            # Lumen is built, as the same draw is rejected whether or not its geometry is valid.
+            if abs(distance / float(main_radius) + angle) > r.max_branch_turn:
+                continue
             try:
                 params = cls(
                     diameter=diameter,
                     main_radius=main_radius,
-                    bifurcation_distance=_lerp(r.bifurcation_distance, u[2]),
+                    bifurcation_distance=distance,
                     branch_radius=branch_radius,
-                    bifurcation_angle=(1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]),
+                    bifurcation_angle=angle,
                     branch_diameter=diameter * _lerp(r.branch_diameter_ratio, u[1]),
                 )  # creation builds the Lumen: invalid geometry raises here
             except ValueError:
-                continue
-            if abs(params.branch_turn) > r.max_branch_turn:
                 continue
             return params
         raise RuntimeError(f"LumenParams.sample: no valid lumen in {max_tries} attempts; ranges={ranges}")
