@@ -72,10 +72,13 @@ CARINA_TIP = "wall_carina_tip"
 
 def _distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance [m] from each of (k, 2) points to each of the (n, 2) → (n, 2) segments a → b: (k, n)."""
-    ab = b - a
-    t = np.einsum("knd,nd->kn", points[:, None, :] - a[None], ab) / np.maximum(np.einsum("nd,nd->n", ab, ab), 1e-24)
-    nearest = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
-    return np.linalg.norm(points[:, None, :] - nearest, axis=2)
+    abx, aby = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+    ax, ay = a[:, 0], a[:, 1]
+    px, py = points[:, :1], points[:, 1:]
+    t = ((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-24)
+    np.clip(t, 0.0, 1.0, out=t)
+    dx, dy = px - (ax + t * abx), py - (ay + t * aby)
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
@@ -87,6 +90,11 @@ MIN_EDGE = 1e-5
 """Shortest wall capsule axis [m] that subdivision leaves (10 µm; the setups' shortest is 0.19 mm)."""
 
 
+def _norm(v: np.ndarray) -> float:
+    """``np.linalg.norm`` of a vector, without its dispatch (the same dot product, the same bits)."""
+    return math.sqrt(v.dot(v))
+
+
 def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     """Insert points so that edges within arc length ``length`` of the start are at most ``step`` long.
 
@@ -94,29 +102,29 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     refuses a capsule whose ends are that close.
     """
     points, travelled = [polyline[0]], 0.0
-    for a, b in itertools.pairwise(polyline):
-        edge = float(np.linalg.norm(b - a))
-        if travelled < length - MIN_EDGE:
-            pieces = max(1, math.ceil(min(edge, length - travelled) / step))
-            covered = min(edge, length - travelled)
-            points.extend(a + (b - a) * (covered * i / pieces / edge) for i in range(1, pieces + 1))
-            if edge - covered >= MIN_EDGE:
-                points.append(b)
-            elif covered < edge:
-                points[-1] = b
-        else:
+    for k, (a, b) in enumerate(itertools.pairwise(polyline)):
+        if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
+            points.extend(polyline[k + 1 :])
+            break
+        edge = _norm(b - a)
+        pieces = max(1, math.ceil(min(edge, length - travelled) / step))
+        covered = min(edge, length - travelled)
+        points.extend(a + (b - a) * (covered * i / pieces / edge) for i in range(1, pieces + 1))
+        if edge - covered >= MIN_EDGE:
             points.append(b)
+        elif covered < edge:
+            points[-1] = b
         travelled += edge
     return np.array(points)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
+    return v / _norm(v)
 
 
-def _normals(polyline: np.ndarray, outward_sign: float) -> np.ndarray:
-    d = np.diff(polyline, axis=0)
-    return outward_sign * np.stack([-d[:, 1], d[:, 0]], axis=1) / np.linalg.norm(d, axis=1, keepdims=True)
+def _edge_norms(d: np.ndarray) -> np.ndarray:
+    """Lengths of the edge vectors d (n, 2): ``np.linalg.norm(d, axis=1)``, the same sums and roots."""
+    return np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
 
 
 _SAMPLES_ALONG = np.linspace(0.0, 1.0, 5)[None, :, None]
@@ -133,30 +141,36 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     inner = ("wall_main_inner", "wall_branch_inner")
     w_main = _unit(walls[inner[0]][1] - walls[inner[0]][0])
     w_branch = _unit(walls[inner[1]][1] - walls[inner[1]][0])
-    half_angle = 0.5 * math.acos(float(np.clip(np.dot(w_main, w_branch), -1.0, 1.0)))
+    half_angle = 0.5 * math.acos(min(max(float(w_main.dot(w_branch)), -1.0), 1.0))
     taper_length = 2.5 * WALL_RADIUS / math.sin(2 * half_angle)
 
     # Outer corner K: the near parent wall ends there and the branch's outer wall starts there.
     trunk_near, branch_outer = f"wall_trunk_{near}", "wall_branch_outer"
     w_in = _unit(walls[trunk_near][-1] - walls[trunk_near][-2])
     w_out = _unit(walls[branch_outer][1] - walls[branch_outer][0])
-    turn = math.acos(float(np.clip(np.dot(w_in, w_out), -1.0, 1.0)))
+    turn = math.acos(min(max(float(w_in.dot(w_out)), -1.0), 1.0))
     fillet = WALL_RADIUS * math.tan(0.5 * turn)  # tangent length of the fillet circle at K
 
-    polylines, normals = [], []
+    polylines = []
     for name in names:
         polyline = walls[name]
         if name in inner:
             polyline = _subdivide(polyline, taper_length, CARINA_STEP)
-        polyline = polyline.copy()
         if name == trunk_near:
-            last = float(np.linalg.norm(polyline[-1] - polyline[-2]))
+            polyline = polyline.copy()
+            last = _norm(polyline[-1] - polyline[-2])
             polyline[-1] = polyline[-1] - w_in * min(fillet, 0.9 * last)
         elif name == branch_outer:
-            first = float(np.linalg.norm(polyline[1] - polyline[0]))
+            polyline = polyline.copy()
+            first = _norm(polyline[1] - polyline[0])
             polyline[0] = polyline[0] + w_out * min(fillet, 0.9 * first)
         polylines.append(polyline)
-        normals.append(_normals(polyline, lumen.outward_sign(name)))
+    edges = [len(p) - 1 for p in polylines]
+    starts = np.concatenate([p[:-1] for p in polylines])
+    stops = np.concatenate([p[1:] for p in polylines])
+    d = stops - starts
+    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)[:, None]
+    normals = signs * np.stack([-d[:, 1], d[:, 0]], axis=1) / _edge_norms(d)[:, None]
 
     # Where the tissue behind a wall is thin (the carina, daughters curving toward each other), the capsule
     # gets thinner, so that it never reaches through the tissue into the lumen beyond. The tissue is the
@@ -164,33 +178,28 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     # meeting at a corner bound the same tissue), and across the carina from one inner wall to the other.
     # One distance matrix holds every wall's samples against every wall's edges; walls that do not count
     # for a row are masked out.
-    ends = [{tuple(walls[n][0]), tuple(walls[n][-1])} for n in names]
-    counts = np.array([not ends[i] & ends[j] for i in range(len(names)) for j in range(len(names))]).reshape(
-        len(names), len(names)
-    )
-    np.fill_diagonal(counts, False)
+    n = len(names)
+    ends = [{tuple(walls[w][0]), tuple(walls[w][-1])} for w in names]
+    counts = np.array([[i != j and not ends[i] & ends[j] for j in range(n)] for i in range(n)])
     counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
-    edges = np.array([len(p) - 1 for p in polylines])
-    starts = np.concatenate([p[:-1] for p in polylines])
-    stops = np.concatenate([p[1:] for p in polylines])
-    samples = (starts[:, None, :] + _SAMPLES_ALONG * (stops - starts)[:, None, :]).reshape(-1, 2)
-    seg_a = np.concatenate([walls[n][:-1] for n in names])
-    seg_b = np.concatenate([walls[n][1:] for n in names])
-    seg_wall = np.repeat(np.arange(len(names)), [len(walls[n]) - 1 for n in names])
-    distance = _distances(samples, seg_a, seg_b)
-    sample_wall = np.repeat(np.arange(len(names)), 5 * edges)
-    distance[~counts[sample_wall][:, seg_wall]] = np.inf
+    samples = (starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]).reshape(-1, 2)
+    seg_a = np.concatenate([walls[w][:-1] for w in names])
+    seg_b = np.concatenate([walls[w][1:] for w in names])
+    seg_wall = np.repeat(np.arange(n), [len(walls[w]) - 1 for w in names])
+    sample_wall = np.repeat(np.arange(n), [5 * e for e in edges])
+    distance = np.where(counts[sample_wall[:, None], seg_wall[None, :]], _distances(samples, seg_a, seg_b), np.inf)
     thickness = distance.min(axis=1).reshape(-1, 5).min(axis=1)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
+    shift = radii[:, None] * normals
+    capsule_starts, capsule_ends = starts + shift, stops + shift
 
     runs: list[WallRun] = []
     offset = 0
-    for name, polyline, normal in zip(names, polylines, normals, strict=True):
-        r = radii[offset : offset + len(polyline) - 1]
-        offset += len(polyline) - 1
-        keep = np.flatnonzero(r >= MIN_RADIUS)  # the wedge's thin tip is left out: the tip sphere covers it
-        shift = r[keep, None] * normal[keep]
-        runs.append(WallRun(name, keep, polyline[:-1][keep] + shift, polyline[1:][keep] + shift, r[keep]))
+    for name, count in zip(names, edges, strict=True):
+        keep = np.flatnonzero(radii[offset : offset + count] >= MIN_RADIUS)  # the wedge's thin tip is left
+        rows = offset + keep  # out: the tip sphere covers it
+        offset += count
+        runs.append(WallRun(name, keep, capsule_starts[rows], capsule_ends[rows], radii[rows]))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
