@@ -514,30 +514,40 @@ def _wall_crossing(
     return sa, sb, np.array(arc_a.point(sa, off_a))
 
 
+@functools.lru_cache(maxsize=64)
+def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (i, j) of n edges with i < j, in row-major order."""
+    return np.triu_indices(n, 1)
+
+
 def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.ndarray] | None:
-    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None."""
+    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
+
+    The first such pair (i < j) in row-major order of the edges (in ``walls`` order)."""
     names: list[str] = []
-    chunks = []
     for name, pl in walls.items():
-        chunks.append(np.stack([pl[:-1], pl[1:]], axis=1))
         names.extend([name] * (len(pl) - 1))
-    e = np.concatenate(chunks)
-    a0, r = e[:, 0], e[:, 1] - e[:, 0]
-    q = a0[None, :, :] - a0[:, None, :]  # q[i, j] = start_j - start_i
-    den = _cross(r[:, None, :], r[None, :, :])
+    a0 = np.concatenate([pl[:-1] for pl in walls.values()])
+    a1 = np.concatenate([pl[1:] for pl in walls.values()])
+    r = a1 - a0
+    i, j = _pairs(len(a0))
+    rix, riy, rjx, rjy = r[i, 0], r[i, 1], r[j, 0], r[j, 1]
+    qx, qy = a0[j, 0] - a0[i, 0], a0[j, 1] - a0[i, 1]  # start_j - start_i
+    den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross(q, r[None, :, :]) / den
-        u = _cross(q, r[:, None, :]) / den
-    share = np.zeros(den.shape, dtype=bool)
-    for i in (0, 1):
-        for j in (0, 1):
-            share |= np.linalg.norm(e[:, None, i] - e[None, :, j], axis=-1) < 1e-12
-    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0) & ~share
-    hit &= np.triu(np.ones_like(hit), 1)
-    if not hit.any():
+        t = (qx * rjy - qy * rjx) / den
+        u = (qx * riy - qy * rix) / den
+    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+    ends_i, ends_j = (a0[i], a1[i]), (a0[j], a1[j])
+    for end_i in ends_i:  # edges sharing an endpoint (to 1e-12 m) do not cross
+        for end_j in ends_j:
+            dx, dy = end_i[:, 0] - end_j[:, 0], end_i[:, 1] - end_j[:, 1]
+            hit &= np.sqrt(dx * dx + dy * dy) >= 1e-12
+    first = np.flatnonzero(hit)
+    if not first.size:
         return None
-    i, j = (int(k[0]) for k in np.nonzero(hit))
-    return names[i], names[j], a0[i] + t[i, j] * r[i]
+    k = int(first[0])
+    return names[i[k]], names[j[k]], a0[i[k]] + t[k] * r[i[k]]
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -677,13 +687,9 @@ class Lumen:
             ex, ey = arc.point(arc.length)
             h = arc.heading(arc.length)
             self._ends.append((ex, ey, math.cos(h), math.sin(h)))
-        self._centerlines = {}
-        for name, arc in zip(SEGMENTS, self._arcs, strict=True):
-            n = max(2, math.ceil(arc.length / centerline_step) + 1)
-            s = np.linspace(0.0, arc.length, n)
-            h = arc.heading(s)
-            self._centerlines[name] = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
-        for arr in (*self._walls.values(), *(a for c in self._centerlines.values() for a in c)):
+        self._centerline_step = centerline_step
+        self._centerlines: dict[str, Centerline] = {}  # sampled on first use
+        for arr in self._walls.values():
             arr.flags.writeable = False
         for arr in (self.bifurcation_point, self.carina, self.outer_corner):
             arr.flags.writeable = False
@@ -740,7 +746,15 @@ class Lumen:
 
     def centerline(self, segment: str) -> Centerline:
         """Dense centerline samples of a segment."""
-        self._check(segment)
+        arc = self._arcs[self._check(segment)]
+        if segment not in self._centerlines:
+            n = max(2, math.ceil(arc.length / self._centerline_step) + 1)
+            s = np.linspace(0.0, arc.length, n)
+            h = arc.heading(s)
+            line = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
+            for arr in line:
+                arr.flags.writeable = False
+            self._centerlines[segment] = line
         return self._centerlines[segment]
 
     def half_width(self, segment: str) -> float:

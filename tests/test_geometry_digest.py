@@ -5,11 +5,12 @@ before the geometry was made faster. A change to any bit of a draw, a wall or a 
 from __future__ import annotations
 
 import hashlib
+import math
 
 import numpy as np
 
 from mjlumen.env import LumenEnv
-from mjlumen.lumen import SEGMENTS, Lumen, LumenParams, built_lumen
+from mjlumen.lumen import DEFAULT_RANGES, SEGMENTS, Lumen, LumenParams, _lerp, built_lumen
 from mjlumen.walls import wall_capsules, wall_runs
 
 MODEL_FIELDS = (
@@ -77,6 +78,35 @@ def sampled_digest() -> str:
     return digest.hexdigest()
 
 
+def raw_draws_digest() -> str:
+    """1,000 raw draws of the sampler's ranges, the branch turn not bounded: each one's Lumen, or the error
+    that refuses its parameters (no carina, walls crossing: which walls, where)."""
+    r, rng, digest = DEFAULT_RANGES, np.random.default_rng(12345), hashlib.sha256()
+    for _ in range(1000):
+        u = rng.random(11)
+        radii = [
+            (1.0 if u[sign] < 0.5 else -1.0) * _lerp(bounds, u[value]) if u[straight] >= probability else math.inf
+            for straight, sign, value, probability, bounds in (
+                (3, 4, 5, r.main_straight_probability, r.main_radius),
+                (6, 7, 8, r.branch_straight_probability, r.branch_radius),
+            )
+        ]
+        try:
+            params = LumenParams(
+                diameter=_lerp(r.diameter, u[0]),
+                main_radius=radii[0],
+                bifurcation_distance=_lerp(r.bifurcation_distance, u[2]),
+                branch_radius=radii[1],
+                bifurcation_angle=(1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]),
+                branch_diameter=_lerp(r.diameter, u[0]) * _lerp(r.branch_diameter_ratio, u[1]),
+            )
+        except ValueError as error:
+            digest.update(str(error).encode())
+            continue
+        _lumen_digest(digest, Lumen(params))
+    return digest.hexdigest()
+
+
 def env_digest() -> str:
     """An env drawing a new lumen at every reset from one continued stream: every written model field, the
     observation and the numeric infos of each reset, and the generator state after it."""
@@ -98,9 +128,13 @@ def test_sampled_lumens_bit_for_bit() -> None:
     assert sampled_digest() == "cca7d6710d27ff3a6a0fbdb22795c9df08293f851cb0a501934878233ea93d0f"
 
 
+def test_raw_draws_bit_for_bit() -> None:
+    assert raw_draws_digest() == "b50c1ecf8d7341445ec5ac98fca827e5db66ac6cc532f3bdd474be1d1641b536"
+
+
 def test_env_stream_bit_for_bit() -> None:
     assert env_digest() == "3593b3344bae2681c7c4afc9a78c2b833400427dfd74ded9852b72f62ca02d1e"
 
 
 if __name__ == "__main__":  # prints the digests, to pin them
-    print(sampled_digest(), env_digest())
+    print(sampled_digest(), raw_draws_digest(), env_digest())
