@@ -412,11 +412,16 @@ class _Arc:
 
     def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         s = np.asarray(s, dtype=float)
+        out = np.empty((*s.shape, 2))
         if self.straight:
-            return np.stack([self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0], -1)
+            out[..., 0] = self.x0 + s * self.c0 - offset * self.s0
+            out[..., 1] = self.y0 + s * self.s0 + offset * self.c0
+            return out
         h = self.h0 + s * self.curv
         r = self.radius - offset
-        return np.stack([self.cx + r * np.sin(h), self.cy - r * np.cos(h)], -1)
+        out[..., 0] = self.cx + r * np.sin(h)
+        out[..., 1] = self.cy - r * np.cos(h)
+        return out
 
     def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
         """Centerline parameters of the wall polyline vertices on [s_from, s_to] (chord sagitta bound)."""
@@ -463,18 +468,17 @@ class _Arc:
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
 def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None:
     """First crossing (along ``pa``) of two polylines, as fractional vertex indices (ia, ib), or None."""
-    a0, r = pa[:-1, None, :], (pa[1:] - pa[:-1])[:, None, :]
-    b0, q = pb[None, :-1, :], (pb[1:] - pb[:-1])[None, :, :]
-    den = _cross(r, q)
+    ax, ay = pa[:-1, 0, None], pa[:-1, 1, None]
+    rx, ry = pa[1:, 0, None] - ax, pa[1:, 1, None] - ay
+    bx, by = pb[:-1, 0], pb[:-1, 1]
+    qx, qy = pb[1:, 0] - bx, pb[1:, 1] - by
+    dx, dy = bx - ax, by - ay  # b0 - a0
+    den = rx * qy - ry * qx
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross(b0 - a0, q) / den
-        u = _cross(b0 - a0, r) / den
+        t = (dx * qy - dy * qx) / den
+        u = (dx * ry - dy * rx) / den
     ok = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
     if not ok.any():
         return None
