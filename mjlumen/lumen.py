@@ -329,18 +329,22 @@ class LumenParams:
             branch_radius = math.inf
             if u[6] >= r.branch_straight_probability:
                 branch_radius = (1.0 if u[7] < 0.5 else -1.0) * _lerp(r.branch_radius, u[8])
+            distance = float(_lerp(r.bifurcation_distance, u[2]))
+            angle = float((1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]))
+            # The branch turn (LumenParams.branch_turn) rejects about 40% of the draws: checked before the
+            # Lumen is built, as the same draw is rejected whether or not its geometry is valid.
+            if abs(distance / float(main_radius) + angle) > r.max_branch_turn:
+                continue
             try:
                 params = cls(
                     diameter=diameter,
                     main_radius=main_radius,
-                    bifurcation_distance=_lerp(r.bifurcation_distance, u[2]),
+                    bifurcation_distance=distance,
                     branch_radius=branch_radius,
-                    bifurcation_angle=(1.0 if u[9] < 0.5 else -1.0) * _lerp(r.bifurcation_angle, u[10]),
+                    bifurcation_angle=angle,
                     branch_diameter=diameter * _lerp(r.branch_diameter_ratio, u[1]),
                 )  # creation builds the Lumen: invalid geometry raises here
             except ValueError:
-                continue
-            if abs(params.branch_turn) > r.max_branch_turn:
                 continue
             return params
         raise RuntimeError(f"LumenParams.sample: no valid lumen in {max_tries} attempts; ranges={ranges}")
@@ -408,11 +412,16 @@ class _Arc:
 
     def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         s = np.asarray(s, dtype=float)
+        out = np.empty((*s.shape, 2))
         if self.straight:
-            return np.stack([self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0], -1)
+            out[..., 0] = self.x0 + s * self.c0 - offset * self.s0
+            out[..., 1] = self.y0 + s * self.s0 + offset * self.c0
+            return out
         h = self.h0 + s * self.curv
         r = self.radius - offset
-        return np.stack([self.cx + r * np.sin(h), self.cy - r * np.cos(h)], -1)
+        out[..., 0] = self.cx + r * np.sin(h)
+        out[..., 1] = self.cy - r * np.cos(h)
+        return out
 
     def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
         """Centerline parameters of the wall polyline vertices on [s_from, s_to] (chord sagitta bound)."""
@@ -459,18 +468,17 @@ class _Arc:
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
 def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None:
     """First crossing (along ``pa``) of two polylines, as fractional vertex indices (ia, ib), or None."""
-    a0, r = pa[:-1, None, :], (pa[1:] - pa[:-1])[:, None, :]
-    b0, q = pb[None, :-1, :], (pb[1:] - pb[:-1])[None, :, :]
-    den = _cross(r, q)
+    ax, ay = pa[:-1, 0, None], pa[:-1, 1, None]
+    rx, ry = pa[1:, 0, None] - ax, pa[1:, 1, None] - ay
+    bx, by = pb[:-1, 0], pb[:-1, 1]
+    qx, qy = pb[1:, 0] - bx, pb[1:, 1] - by
+    dx, dy = bx - ax, by - ay  # b0 - a0
+    den = rx * qy - ry * qx
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross(b0 - a0, q) / den
-        u = _cross(b0 - a0, r) / den
+        t = (dx * qy - dy * qx) / den
+        u = (dx * ry - dy * rx) / den
     ok = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
     if not ok.any():
         return None
@@ -510,30 +518,40 @@ def _wall_crossing(
     return sa, sb, np.array(arc_a.point(sa, off_a))
 
 
+@functools.lru_cache(maxsize=64)
+def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (i, j) of n edges with i < j, in row-major order."""
+    return np.triu_indices(n, 1)
+
+
 def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.ndarray] | None:
-    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None."""
+    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
+
+    The first such pair (i < j) in row-major order of the edges (in ``walls`` order)."""
     names: list[str] = []
-    chunks = []
     for name, pl in walls.items():
-        chunks.append(np.stack([pl[:-1], pl[1:]], axis=1))
         names.extend([name] * (len(pl) - 1))
-    e = np.concatenate(chunks)
-    a0, r = e[:, 0], e[:, 1] - e[:, 0]
-    q = a0[None, :, :] - a0[:, None, :]  # q[i, j] = start_j - start_i
-    den = _cross(r[:, None, :], r[None, :, :])
+    a0 = np.concatenate([pl[:-1] for pl in walls.values()])
+    a1 = np.concatenate([pl[1:] for pl in walls.values()])
+    r = a1 - a0
+    i, j = _pairs(len(a0))
+    rix, riy, rjx, rjy = r[i, 0], r[i, 1], r[j, 0], r[j, 1]
+    qx, qy = a0[j, 0] - a0[i, 0], a0[j, 1] - a0[i, 1]  # start_j - start_i
+    den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross(q, r[None, :, :]) / den
-        u = _cross(q, r[:, None, :]) / den
-    share = np.zeros(den.shape, dtype=bool)
-    for i in (0, 1):
-        for j in (0, 1):
-            share |= np.linalg.norm(e[:, None, i] - e[None, :, j], axis=-1) < 1e-12
-    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0) & ~share
-    hit &= np.triu(np.ones_like(hit), 1)
-    if not hit.any():
+        t = (qx * rjy - qy * rjx) / den
+        u = (qx * riy - qy * rix) / den
+    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+    ends_i, ends_j = (a0[i], a1[i]), (a0[j], a1[j])
+    for end_i in ends_i:  # edges sharing an endpoint (to 1e-12 m) do not cross
+        for end_j in ends_j:
+            dx, dy = end_i[:, 0] - end_j[:, 0], end_i[:, 1] - end_j[:, 1]
+            hit &= np.sqrt(dx * dx + dy * dy) >= 1e-12
+    first = np.flatnonzero(hit)
+    if not first.size:
         return None
-    i, j = (int(k[0]) for k in np.nonzero(hit))
-    return names[i], names[j], a0[i] + t[i, j] * r[i]
+    k = int(first[0])
+    return names[i[k]], names[j[k]], a0[i[k]] + t[k] * r[i[k]]
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -673,13 +691,9 @@ class Lumen:
             ex, ey = arc.point(arc.length)
             h = arc.heading(arc.length)
             self._ends.append((ex, ey, math.cos(h), math.sin(h)))
-        self._centerlines = {}
-        for name, arc in zip(SEGMENTS, self._arcs, strict=True):
-            n = max(2, math.ceil(arc.length / centerline_step) + 1)
-            s = np.linspace(0.0, arc.length, n)
-            h = arc.heading(s)
-            self._centerlines[name] = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
-        for arr in (*self._walls.values(), *(a for c in self._centerlines.values() for a in c)):
+        self._centerline_step = centerline_step
+        self._centerlines: dict[str, Centerline] = {}  # sampled on first use
+        for arr in self._walls.values():
             arr.flags.writeable = False
         for arr in (self.bifurcation_point, self.carina, self.outer_corner):
             arr.flags.writeable = False
@@ -736,7 +750,15 @@ class Lumen:
 
     def centerline(self, segment: str) -> Centerline:
         """Dense centerline samples of a segment."""
-        self._check(segment)
+        arc = self._arcs[self._check(segment)]
+        if segment not in self._centerlines:
+            n = max(2, math.ceil(arc.length / self._centerline_step) + 1)
+            s = np.linspace(0.0, arc.length, n)
+            h = arc.heading(s)
+            line = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
+            for arr in line:
+                arr.flags.writeable = False
+            self._centerlines[segment] = line
         return self._centerlines[segment]
 
     def half_width(self, segment: str) -> float:
