@@ -509,6 +509,12 @@ class _Layout:
     box_max: np.ndarray
     body_fixed_contype: np.ndarray  # (B,) OR of the contype of the body's geoms that are not written
     body_fixed_conaffinity: np.ndarray
+    written_contype: np.ndarray  # (S + 2,) contype of the written geoms where used (slots: the wall class)
+    written_conaffinity: np.ndarray
+    written_end: np.ndarray  # (S + 2,) written + 1
+    live: np.ndarray  # (S + 2,) True: the template of which written geoms are used (the faces always)
+    face_rows: np.ndarray  # (2,) index into written of the entry faces
+    fixed_rows: np.ndarray  # (F,) 0 ... F - 1, the rows of fixed_low / fixed_high
     sizes: np.ndarray  # (nbody,) mj_setConst's body sizes from all but the written geoms
     com0: np.ndarray  # (3,) centre of mass of the model at qpos0 (the walls are massless) [m]
     goal: int
@@ -516,6 +522,9 @@ class _Layout:
     robot_diameter: float  # as compiled [m], to validate lumens
     link_length: float  # as compiled [m], to frame the cameras
 
+
+_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb", "geom_sameframe")
+"""The geom fields write_lumen computes per written geom (as _capsule_fields, then geom_sameframe)."""
 
 _LAYOUTS: weakref.WeakKeyDictionary[mujoco.MjModel, _Layout] = weakref.WeakKeyDictionary()
 
@@ -640,13 +649,14 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
     fixed = [
         [g for g in range(a, a + n) if not is_written[g]] for a, n in zip(adr, model.body_geomnum[bodies], strict=True)
     ]
+    enabled = _wall_class(model, len(slots))
     return _Layout(
         slots=slots,
         first=first,
         capacity=capacity,
         slot_wall=np.array(slot_wall),
         tip=tip,
-        enabled=_wall_class(model, len(slots)),
+        enabled=enabled,
         entry=entry,
         written=written,
         bodies=bodies,
@@ -663,6 +673,12 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         box_max=hi,
         body_fixed_contype=np.array([np.bitwise_or.reduce(model.geom_contype[f]) if f else 0 for f in fixed]),
         body_fixed_conaffinity=np.array([np.bitwise_or.reduce(model.geom_conaffinity[f]) if f else 0 for f in fixed]),
+        written_contype=np.concatenate([enabled["contype"], model.geom_contype[entry]]),
+        written_conaffinity=np.concatenate([enabled["conaffinity"], model.geom_conaffinity[entry]]),
+        written_end=written + 1,
+        live=np.ones(len(written), dtype=bool),
+        face_rows=np.arange(len(slots), len(written)),
+        fixed_rows=np.arange(len(fixed_low)),
         sizes=sizes,
         com0=data.subtree_com[0].copy(),
         goal=goal,
@@ -847,14 +863,13 @@ def write_lumen(
     row[: len(layout.slots)] = last[layout.slot_wall]
     row[used] = rows
     row[len(layout.slots) :] = np.arange(walls, walls + len(faces))
-    pos, quat, size, rbound, aabb = (f[row] for f in fields)
+    # Everything per geom is computed on the rows of fields (walls, entry faces, tip) and gathered: every
+    # written geom is a copy of one row, and every row is written (used slots, faces).
+    low, high = _boxes(fields[0], fields[1], fields[4])
+    fields += [_sameframe(fields[0], fields[1])]
     written = layout.written
-    model.geom_pos[written] = pos
-    model.geom_quat[written] = quat
-    model.geom_size[written] = size
-    model.geom_rbound[written] = rbound
-    model.geom_aabb[written] = aabb
-    model.geom_sameframe[written] = _sameframe(pos, quat)
+    for name, values in zip(_GEOM_FIELDS, fields, strict=True):
+        getattr(model, name)[written] = values[row]
 
     enabled = np.zeros(len(layout.slots), dtype=bool)
     enabled[used] = True
@@ -866,20 +881,24 @@ def write_lumen(
     model.geom_rgba[slots] = np.where(enabled[:, None], on["rgba"], 0.0)
 
     # Each body's geom range ends at its last used geom; a body collides by the geoms in its range.
-    live = np.ones(len(written), dtype=bool)
+    live = layout.live.copy()
     live[: len(slots)] = enabled
     starts = layout.body_starts  # written is in body order
-    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, written + 1, 0), starts))
+    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), starts))
     model.body_geomnum[layout.bodies] = end - layout.body_adr
-    for field, fixed in (("contype", layout.body_fixed_contype), ("conaffinity", layout.body_fixed_conaffinity)):
-        values = np.where(live, getattr(model, f"geom_{field}")[written], 0)
-        getattr(model, f"body_{field}")[layout.bodies] = fixed | np.bitwise_or.reduceat(values, starts)
+    bodies = layout.bodies
+    model.body_contype[bodies] = layout.body_fixed_contype | np.bitwise_or.reduceat(
+        np.where(live, layout.written_contype, 0), starts
+    )
+    model.body_conaffinity[bodies] = layout.body_fixed_conaffinity | np.bitwise_or.reduceat(
+        np.where(live, layout.written_conaffinity, 0), starts
+    )
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
     if len(layout.nodes):
-        low, high = _boxes(pos, quat, aabb)
-        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[layout.leaf_rows], layout.node_ranges)[::2]
-        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[layout.leaf_rows], layout.node_ranges)[::2]
+        leaf = np.concatenate([row, layout.fixed_rows + len(fields[0])])[layout.leaf_rows]
+        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[leaf], layout.node_ranges)[::2]
+        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[leaf], layout.node_ranges)[::2]
         flat = high - low < _MJ_EPS  # the compiler inflates flat boxes
         low[flat] -= _MJ_EPS
         high[flat] += _MJ_EPS
@@ -894,19 +913,22 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    _write_stat(model, layout, pos, rbound, np.asarray(marker), written < end[layout.body_of])
+    # The written geom each row of fields is (walls, faces, tip), for its body.
+    source = np.concatenate([used[:-1], layout.face_rows, used[-1:]])
+    _write_stat(model, layout, fields[0], fields[3], np.asarray(marker), layout.bodies[layout.body_of[source]])
 
 
 def _write_stat(
-    model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, rbound: np.ndarray, goal: np.ndarray, in_range: np.ndarray
+    model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, rbound: np.ndarray, goal: np.ndarray, body: np.ndarray
 ) -> None:
-    """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen."""
+    """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen, from the
+    distinct written geoms (pos, rbound) and their bodies (every one in its body's geom range)."""
     low = np.minimum(np.minimum(layout.box_min, (pos - rbound[:, None]).min(axis=0)), goal)
     high = np.maximum(np.maximum(layout.box_max, (pos + rbound[:, None]).max(axis=0)), goal)
     sizes = layout.sizes.copy()
     offset = pos  # from the bodies' inertial frames, at the origin
     reach = rbound + np.sqrt(offset[:, 0] * offset[:, 0] + offset[:, 1] * offset[:, 1] + offset[:, 2] * offset[:, 2])
-    sizes[layout.bodies] = np.maximum(sizes[layout.bodies], np.maximum.reduceat(reach * in_range, layout.body_starts))
+    np.maximum.at(sizes, body, reach)
     meansize = float(np.cumsum(np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1))[-1])
     extent = float(model.stat.extent)
     if high[0] > low[0]:
