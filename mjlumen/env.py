@@ -323,6 +323,7 @@ class LumenEnv(gym.Env):
         self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
         if self.fixed_lumen is not None:
             self._load(self.fixed_lumen)
+            self.physics.reset()  # measurable before the first reset, as a model built for the lumen is
 
     # The arguments the task holds, readable here as on any env.
     fixed_lumen = _from_task("fixed_lumen")
@@ -370,7 +371,9 @@ class LumenEnv(gym.Env):
         if self.physics is None:
             self.physics = LumenPhysics.for_robot(self.robot, self.wall_stiffness, self.timestep)
         try:
-            self.physics.write_lumen(lumen, goal)  # one compiled model: each lumen written into its fields
+            # One compiled model, each lumen written into its fields; the episode's start (every reset, after
+            # this) resets the data, so it is not reset here too.
+            self.physics.write_lumen(lumen, goal, reset=False)
         except PoolCapacityError:  # a user's lumen with more wall capsules than the default pool holds
             self.physics = LumenPhysics.for_lumen(lumen, self.robot, self.wall_stiffness, goal, self.timestep)
             self.close()  # the renderer was made for the previous model

@@ -197,16 +197,19 @@ class LumenPhysics:
         physics.write_lumen(lumen, goal)
         return physics
 
-    def write_lumen(self, lumen: Lumen, goal: tuple[float, float] | None = None) -> None:
+    def write_lumen(self, lumen: Lumen, goal: tuple[float, float] | None = None, reset: bool = True) -> None:
         """Make ``lumen`` the model's lumen: its walls, entry faces, goal marker [m] and cameras written into the
-        model's fields (:func:`~mjlumen.model.write_lumen`), the layout unchanged; then :meth:`reset`.
+        model's fields (:func:`~mjlumen.model.write_lumen`), the layout unchanged; then :meth:`reset`, unless
+        ``reset`` is False (the caller resets before it measures, e.g. at an episode's start: the data's
+        derived quantities are the previous lumen's until then).
 
         Raises:
             PoolCapacityError: the lumen needs more wall slots than the pool holds (nothing is written).
             ValueError: the lumen is too narrow for the robot (nothing is written).
         """
         write_lumen(self.model, lumen, goal)
-        self.reset()
+        if reset:
+            self.reset()
 
     def _bind(self) -> None:
         """Cache views into ``data`` and its warning counters: the settle loop and the measurements read them.

@@ -408,7 +408,7 @@ def test_env_rollouts_on_the_written_model_equal_the_recompiled_ones(monkeypatch
         model = build_model(lumen, robot, wall_stiffness=wall_stiffness, goal=goal, timestep=timestep).compile()
         return cls(model, mujoco.MjData(model), robot.n_links, wall_stiffness)
 
-    def refuse(self, lumen, goal=None):
+    def refuse(self, lumen, goal=None, reset=True):
         raise PoolCapacityError("test: recompile every lumen")
 
     # The env's fallback for a lumen beyond the pool is a new physics for that lumen: make it a recompile.
