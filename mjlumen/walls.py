@@ -81,6 +81,23 @@ def _distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.sqrt(dx * dx + dy * dy)
 
 
+def _pair_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance [m] from each of (p, k, 2) points to its own segment a[i] → b[i] (p, 2): (p, k), by
+    :func:`_distances`' arithmetic."""
+    abx, aby = (b[:, 0] - a[:, 0])[:, None], (b[:, 1] - a[:, 1])[:, None]
+    ax, ay = a[:, :1], a[:, 1:]
+    px, py = points[:, :, 0], points[:, :, 1]
+    t = ((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-24)
+    np.clip(t, 0.0, 1.0, out=t)
+    dx, dy = px - (ax + t * abx), py - (ay + t * aby)
+    return np.sqrt(dx * dx + dy * dy)
+
+
+_TISSUE_CUTOFF = 2.2 * WALL_RADIUS
+"""Tissue [m] beyond which wall_runs measures no further: above 2 WALL_RADIUS / 0.95 = 4.21 mm, with a margin
+far beyond rounding (a capsule's radius is min(WALL_RADIUS, 0.95 · tissue / 2))."""
+
+
 def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
     """Distance [m] from each of (k, 2) points to a polyline (n, 2)."""
     return _distances(points, polyline[:-1], polyline[1:]).min(axis=1)
@@ -182,13 +199,27 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     ends = [{tuple(walls[w][0]), tuple(walls[w][-1])} for w in names]
     counts = np.array([[i != j and not ends[i] & ends[j] for j in range(n)] for i in range(n)])
     counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
-    samples = (starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]).reshape(-1, 2)
+    samples = starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]  # (edges, 5, 2)
     seg_a = np.concatenate([walls[w][:-1] for w in names])
     seg_b = np.concatenate([walls[w][1:] for w in names])
     seg_wall = np.repeat(np.arange(n), [len(walls[w]) - 1 for w in names])
-    sample_wall = np.repeat(np.arange(n), [5 * e for e in edges])
-    distance = np.where(counts[sample_wall[:, None], seg_wall[None, :]], _distances(samples, seg_a, seg_b), np.inf)
-    thickness = distance.min(axis=1).reshape(-1, 5).min(axis=1)
+    edge_wall = np.repeat(np.arange(n), edges)
+    # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
+    # only against the wall edges their bounding box comes within _TISSUE_CUTOFF of. A pair left out is
+    # farther than that, so the least distance either is one measured or both exceed 4.2 mm (the capsule
+    # keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit (the same arithmetic).
+    low, high = samples.min(axis=1), samples.max(axis=1)
+    gap = np.maximum(
+        np.maximum(np.minimum(seg_a, seg_b)[None] - high[:, None], low[:, None] - np.maximum(seg_a, seg_b)[None]),
+        0.0,
+    )
+    near = gap[:, :, 0] * gap[:, :, 0] + gap[:, :, 1] * gap[:, :, 1] < _TISSUE_CUTOFF * _TISSUE_CUTOFF
+    edge, seg = np.nonzero(near & counts[edge_wall[:, None], seg_wall[None, :]])
+    thickness = np.full(len(starts), np.inf)
+    if edge.size:
+        least = _pair_distances(samples[edge], seg_a[seg], seg_b[seg]).min(axis=1)
+        first = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])  # edge is sorted
+        thickness[edge[first]] = np.minimum.reduceat(least, first)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
     shift = radii[:, None] * normals
     capsule_starts, capsule_ends = starts + shift, stops + shift
