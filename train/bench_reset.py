@@ -9,6 +9,9 @@ of a reset with a new lumen on both paths and prints the medians [ms] side by si
 - write (one model per env, from ``compile_model``): the wall capsules (``wall_runs``), ``write_lumen`` of
   them into it, then ``mj_resetData`` + ``mj_forward``.
 
+Last, the whole of it as an env does it: the median of ``LumenEnv(lumen=None).reset(seed=s)`` (Bifurcation-v0: a
+new lumen drawn, its walls written, the episode started), for the same seeds.
+
 The lumen geometry both need is listed on its own: drawing the parameters (``LumenParams.sample``, which
 builds a ``Lumen`` to validate them), ``Lumen(params)`` (or ``built_lumen(params)``, which reuses the Lumen
 the draw built) and the wall capsules (``wall_runs``).
@@ -27,6 +30,7 @@ import mujoco
 import numpy as np
 
 import mjlumen
+from mjlumen.env import LumenEnv
 from mjlumen.lumen import Lumen, LumenParams, built_lumen
 from mjlumen.model import build_model, compile_model, write_lumen
 from mjlumen.physics import LumenPhysics
@@ -35,9 +39,9 @@ from mjlumen.walls import wall_runs
 from train._report import run_with_report
 
 
-def _timed(times: dict[str, list[float]], name: str, call, *args):
+def _timed(times: dict[str, list[float]], name: str, call, *args, **kwargs):
     start = time.perf_counter()
-    result = call(*args)
+    result = call(*args, **kwargs)
     times.setdefault(name, []).append(1e3 * (time.perf_counter() - start))
     return result
 
@@ -66,6 +70,11 @@ def _report(args: argparse.Namespace) -> None:
         _timed(times, "write", write_lumen, pool, lumen, goal, runs)
         _timed(times, "reset_pool", lambda: (mujoco.mj_resetData(pool, pool_data), mujoco.mj_forward(pool, pool_data)))
 
+    env = LumenEnv(lumen=None)
+    env.reset(seed=0)  # the model compiled, the layout cached
+    for seed in range(args.lumens):
+        _timed(times, "env_reset", env.reset, seed=seed)
+
     med = {name: statistics.median(values) for name, values in times.items()}
     recompile = med["build"] + med["compile"] + med["data"] + med["reset"]
     written = med["wall_runs"] + med["write"] + med["reset_pool"]
@@ -85,6 +94,7 @@ def _report(args: argparse.Namespace) -> None:
     print(f"- draw the parameters (`LumenParams.sample`, builds one Lumen to validate): {med['sample']:.3f}")
     print(f"- `Lumen(params)`: {med['lumen']:.3f}; `built_lumen(params)` right after the draw: {med['built']:.3f}")
     print(f"- the wall capsules (`wall_runs`, in both totals above): {med['wall_runs']:.3f}")
+    print(f"\nThe env's reset with a new lumen (`LumenEnv(lumen=None).reset(seed=s)`): {med['env_reset']:.3f} ms")
 
 
 def main(argv: list[str] | None = None) -> None:
