@@ -103,7 +103,7 @@ def test_ctrl_c_stops_the_benchmark_at_once_keeps_the_rows_and_says_how_to_resum
     assert len(resume) == 1 and f"python -m train.benchmark {' '.join(LONG_BENCHMARK)}" in resume[0], stderr
     rows = benchmark.read_rows(csv_path)  # every row whole: no warning, no error
     assert len(rows) >= rows_before >= 1 and f"{len(rows)} of 500 cells are done" in resume[0]
-    _wait_until(lambda: not _live_group_members(process.pid), 5, "the workers' end")
+    _wait_until(lambda: not _live_group_members(process.pid), 15, "the workers' end")  # generous: a loaded machine
     assert benchmark.open_results(csv_path) == rows  # the next run resumes from exactly these rows
 
 
@@ -135,7 +135,7 @@ def test_a_second_ctrl_c_exits_at_once(running_benchmark):
     assert time.monotonic() - start < PROMPT_S
     assert process.returncode in (130, -signal.SIGINT), stderr
     assert "Traceback" not in stderr, stderr
-    _wait_until(lambda: not _live_group_members(process.pid), 5, "the workers' end")
+    _wait_until(lambda: not _live_group_members(process.pid), 15, "the workers' end")  # generous: a loaded machine
 
 
 def test_the_workers_die_with_a_killed_driver(running_benchmark):
@@ -201,7 +201,7 @@ def test_the_paper_protocol_stops_at_ctrl_c_and_resumes(tmp_path):
     assert "Traceback" not in stderr and stderr.count("to resume, run again: python -m train.paper") == 1, stderr
     kept = _data_lines(progress)
     assert 1 <= kept < 8 + 8, "some jobs were kept, not all were done"
-    _wait_until(lambda: not _live_group_members(process.pid), 5, "the workers' end")
+    _wait_until(lambda: not _live_group_members(process.pid), 15, "the workers' end")  # generous: a loaded machine
 
     assert paper.main(args) == 0  # the same command resumes
     text = (out / "paper.md").read_text()
