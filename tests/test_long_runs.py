@@ -237,3 +237,23 @@ def test_the_paper_progress_file_drops_a_torn_line_and_refuses_damage_or_another
         with pytest.raises(paper.ResultsError, match="line 2: unreadable"):
             paper._open_progress(path, config)
         assert path.read_bytes() == damaged
+
+
+def test_a_swallowed_ctrl_c_still_stops_the_run_at_the_next_job():
+    """Python drops a KeyboardInterrupt raised inside a __del__ or a callback; the remembered Ctrl-C then
+    stops the run before the next job (seen once: a serial run that went on after its Ctrl-C)."""
+    from mjlumen.experiments.backend import as_finished, make_executor
+
+    ran = []
+    with make_executor("serial", 1) as executor:
+
+        def job(i: int) -> int:
+            ran.append(i)
+            if i == 1:
+                executor.interrupted += 1  # as the SIGINT handler does, its KeyboardInterrupt then lost
+            return i
+
+        with pytest.raises(KeyboardInterrupt):
+            for _ in as_finished(executor, job, range(5)):
+                pass
+    assert ran == [0, 1]

@@ -92,19 +92,8 @@ class WorkerPool(ProcessPoolExecutor):
         super().__init__(max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(os.getpid(),))
 
     def __enter__(self) -> WorkerPool:
-        # Our own SIGINT handler while the pool runs, so that the second Ctrl-C is recognised wherever the
-        # first one's clean-up happens to be (Python's default would raise a KeyboardInterrupt there).
-        self._interrupts = 0
-        self._previous_handler = None
-        if threading.current_thread() is threading.main_thread():  # handlers can only be set from there
-            self._previous_handler = signal.signal(signal.SIGINT, self._on_interrupt)
+        _catch_ctrl_c(self, self._worker_pids)
         return self
-
-    def _on_interrupt(self, signum, frame) -> None:
-        self._interrupts += 1
-        if self._interrupts > 1:
-            _kill_and_exit(self._worker_pids())
-        raise KeyboardInterrupt
 
     def _worker_pids(self) -> list[int]:
         return [p.pid for p in (getattr(self, "_processes", None) or {}).values() if p.pid is not None]
@@ -114,9 +103,7 @@ class WorkerPool(ProcessPoolExecutor):
             self.shutdown(wait=True)
         else:
             self.terminate()
-        if self._previous_handler is not None and not self._interrupts:
-            signal.signal(signal.SIGINT, self._previous_handler)
-        # after a Ctrl-C the handler stays: a second one, during whatever clean-up follows, exits at once
+        _release_ctrl_c(self)
         return False
 
     def terminate(self, grace_s: float = 3.0) -> None:
@@ -137,12 +124,45 @@ class WorkerPool(ProcessPoolExecutor):
                 process.join(1.0)
 
 
+def _catch_ctrl_c(executor: Executor, pids: Callable[[], list[int]]) -> None:
+    """Our own SIGINT handler while ``executor`` runs: the first Ctrl-C raises KeyboardInterrupt and is
+    remembered in ``executor.interrupted`` (so that one Python swallows, raised inside a ``__del__`` or a
+    callback, still stops the run at the next job: :func:`as_finished` checks it); the second kills the
+    processes ``pids()`` and exits at once, wherever the first one's clean-up happens to be."""
+    executor.interrupted = 0
+    executor._previous_handler = None
+
+    def on_interrupt(signum, frame) -> None:
+        executor.interrupted += 1
+        if executor.interrupted > 1:
+            _kill_and_exit(pids())
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():  # handlers can only be set from there
+        executor._previous_handler = signal.signal(signal.SIGINT, on_interrupt)
+
+
+def _release_ctrl_c(executor: Executor) -> None:
+    """Put the previous SIGINT handler back, unless a Ctrl-C came: then a second one, during whatever
+    clean-up follows, still exits at once."""
+    if executor._previous_handler is not None and not executor.interrupted:
+        signal.signal(signal.SIGINT, executor._previous_handler)
+
+
 class SerialExecutor(Executor):
     """Runs each job as it is submitted, in the calling process; its future is done when ``submit`` returns.
 
     A job's exception goes into its future, as in a pool; Ctrl-C (KeyboardInterrupt) is not caught, so it
     stops the run at once, like the pool's.
     """
+
+    def __enter__(self) -> SerialExecutor:
+        _catch_ctrl_c(self, list)
+        return self
+
+    def __exit__(self, exc_type, exc, traceback) -> bool:
+        _release_ctrl_c(self)
+        return False
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
         future: Future = Future()
@@ -178,10 +198,18 @@ def as_finished(executor: Executor, fn: Callable[[J], object], jobs: Iterable[J]
     """
     futures = {}
     for job in jobs:
+        _stop_if_interrupted(executor)
         future = executor.submit(fn, job)
         if future.done():
             yield job, future
         else:
             futures[future] = job
     for future in as_completed(futures):
+        _stop_if_interrupted(executor)
         yield futures[future], future
+
+
+def _stop_if_interrupted(executor: Executor) -> None:
+    """A Ctrl-C whose KeyboardInterrupt was swallowed (see :func:`_catch_ctrl_c`) stops the run here."""
+    if getattr(executor, "interrupted", 0):
+        raise KeyboardInterrupt
