@@ -104,7 +104,8 @@ def test_ctrl_c_stops_the_benchmark_at_once_keeps_the_rows_and_says_how_to_resum
     rows = benchmark.read_rows(csv_path)  # every row whole: no warning, no error
     assert len(rows) >= rows_before >= 1 and f"{len(rows)} of 500 cells are done" in resume[0]
     _wait_until(lambda: not _live_group_members(process.pid), 15, "the workers' end")  # generous: a loaded machine
-    assert benchmark.open_results(csv_path) == rows  # the next run resumes from exactly these rows
+    # the next run resumes from exactly these rows (compared by repr: a cell without success has NaN steps)
+    assert repr(benchmark.open_results(csv_path)) == repr(rows)
 
 
 def test_ctrl_c_stops_the_serial_backend_too_and_keeps_its_rows(tmp_path):
