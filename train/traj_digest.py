@@ -1,0 +1,49 @@
+"""Behaviour digest: one sha256 over seeded rollouts of every registered env, to show a change kept them.
+
+Every registered env, 6 seeded episodes each (the heuristic on even seeds, a seeded random policy on odd
+ones); the digest covers the observations, rewards, termination flags and every numeric info. ``exact`` is
+bit for bit; ``rounded`` rounds to 1e-9 first (for changes that only reorder contacts). Run it before and
+after a refactor that must not change behaviour; on 2026-12-15 (issues 9 and 10) it printed
+exact c26e53b4968860bd55afda24097ca45b4b57b35db79f05254f4fb4dd474b2404.
+
+    python -m train.traj_digest
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import gymnasium as gym
+import numpy as np
+
+import mjlumen
+from mjlumen.policies import Heuristic, RandomPolicy
+
+
+def main() -> None:
+    exact, rounded = hashlib.sha256(), hashlib.sha256()
+
+    def feed(*values) -> None:
+        for value in values:
+            array = np.asarray(value, dtype=np.float64).ravel()
+            exact.update(array.tobytes())
+            rounded.update(np.round(array, 9).tobytes())
+
+    for env_id in mjlumen.ENV_IDS:
+        for seed in range(6):
+            env = gym.make(env_id)
+            policy = Heuristic(env) if seed % 2 == 0 else RandomPolicy(env, seed=seed)
+            obs, _ = env.reset(seed=seed)
+            feed(obs)
+            while True:
+                obs, reward, terminated, truncated, info = env.step(policy(obs))
+                numbers = [v for _, v in sorted(info.items()) if isinstance(v, int | float | bool | np.ndarray)]
+                feed(obs, reward, terminated, truncated, *numbers)
+                if terminated or truncated:
+                    break
+    print("exact", exact.hexdigest())
+    print("rounded", rounded.hexdigest())
+
+
+if __name__ == "__main__":
+    main()
