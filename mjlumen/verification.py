@@ -66,6 +66,16 @@ FULL_SETTLE_TIME = 2.0
 """Simulated time [s] the far-settled copy may take (the substep budget is this over the timestep)."""
 
 
+VERIFIED: dict[str, Range] = {
+    "timestep": _model.TIMESTEP_RANGE,
+    "joint_stiffness": _robot.JOINT_STIFFNESS_RANGE,
+    "wall_stiffness": _contact.WALL_STIFFNESS_RANGE,
+    "n_links": _robot.N_LINKS_RANGE,
+    "link_length": _robot.LINK_LENGTH_RANGE,
+    "link_radius": _robot.LINK_RADIUS_RANGE,
+}
+"""The verified ranges the package accepts, by parameter (what the sweep measures and the tests hold)."""
+
 LIMITS = {
     "timestep": Range(1e-4, 0.02, "s"),
     "wall_stiffness": Range(1.0, 1e5, "N/m"),

@@ -19,18 +19,11 @@ from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS, Lumen
 from mjlumen.model import TIMESTEP_RANGE, build_model
 from mjlumen.robot import JOINT_STIFFNESS_RANGE, LINK_LENGTH_RANGE, LINK_RADIUS_RANGE, N_LINKS_RANGE, RobotParams
-from mjlumen.verification import measure, unchecked_ranges
+from mjlumen.verification import VERIFIED, measure, unchecked_ranges
 
 QUICK = {"seeds": (0,), "random_seeds": (0,)}
 
-RANGES = {
-    "timestep": TIMESTEP_RANGE,
-    "joint_stiffness": JOINT_STIFFNESS_RANGE,
-    "wall_stiffness": WALL_STIFFNESS_RANGE,
-    "n_links": N_LINKS_RANGE,
-    "link_length": LINK_LENGTH_RANGE,
-    "link_radius": LINK_RADIUS_RANGE,
-}
+RANGES = VERIFIED
 
 
 def _setting(name: str, value: float) -> dict:

@@ -22,10 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjlumen.contact import WALL_STIFFNESS_RANGE
-from mjlumen.model import TIMESTEP_RANGE
-from mjlumen.robot import JOINT_STIFFNESS_RANGE, LINK_LENGTH_RANGE, LINK_RADIUS_RANGE, N_LINKS_RANGE, RobotParams
-from mjlumen.verification import measure, unchecked_ranges
+from mjlumen.robot import RobotParams
+from mjlumen.verification import VERIFIED, measure, unchecked_ranges
 from train._report import run_with_report
 
 GRIDS: dict[str, list[float]] = {
@@ -41,14 +39,7 @@ GRIDS: dict[str, list[float]] = {
 ROBOT_FIELDS = ("link_length", "link_radius")
 """Parameters passed through ``robot=RobotParams(...)`` (the others are env kwargs)."""
 
-ACCEPTED = {
-    "timestep": TIMESTEP_RANGE,
-    "joint_stiffness": JOINT_STIFFNESS_RANGE,
-    "wall_stiffness": WALL_STIFFNESS_RANGE,
-    "n_links": N_LINKS_RANGE,
-    "link_length": LINK_LENGTH_RANGE,
-    "link_radius": LINK_RADIUS_RANGE,
-}
+ACCEPTED = VERIFIED
 """The ranges the package accepts, to mark each row in or out."""
 
 
