@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -59,7 +60,7 @@ RESET_OPTIONS = ("lumen",)
 """Keys that ``reset(options=...)`` understands."""
 
 
-def _action_index(action: object, space: spaces.Discrete) -> int:
+def action_index(action: object, space: spaces.Discrete) -> int:
     """The integer in ``space`` that ``action`` is, or raise naming the action and the space.
 
     Integers as :meth:`gymnasium.spaces.Discrete.contains` takes them: Python and numpy integers, 0-d and
@@ -101,6 +102,130 @@ _TASK_NUMBERS = (
 def _from_task(name: str) -> property:
     """A read-only view of the task's argument ``name`` (the env's own argument of that name)."""
     return property(lambda self: getattr(self.task, name), doc=f"The ``{name}`` argument (held by the task).")
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """The checked physics arguments of a front end: the model's (k2 [N/m], timestep [s] or None for the base
+    model's) and the settling criterion of every step (``settle_tolerance`` [rad/s], ``max_substeps``)."""
+
+    wall_stiffness: float
+    timestep: float | None
+    settle_tolerance: float
+    max_substeps: int
+
+
+def make_task(
+    lumen: LumenParams | str | None = None,
+    robot: RobotParams | None = None,
+    n_links: int | None = None,
+    joint_stiffness: float | None = None,
+    wall_stiffness: float = 1000.0,
+    target: str = "branch",
+    actions: str = "paper",
+    bend_step: float = math.radians(15.0),
+    advance_step: float = 0.002,
+    progress_weight: float = 100.0,
+    step_cost: float = 0.05,
+    goal_bonus: float = 10.0,
+    wrong_branch_penalty: float = 10.0,
+    escape_penalty: float = 10.0,
+    wall_force_weight: float = 10.0,
+    safe_wall_force: float = 0.05,
+    goal_past_carina: float = 1.0,
+    commit_past_carina: float = 0.5,
+    reset_noise_scale: float = 0.5,
+    timestep: float | None = None,
+    settle_tolerance: float = SETTLE_TOLERANCE,
+    max_substeps: int = MAX_SUBSTEPS,
+) -> tuple[LumenTask, PhysicsSettings]:
+    """The task and physics settings of the :class:`LumenEnv` arguments of these names, every one checked.
+
+    The front ends' one argument check: :class:`LumenEnv` and the dm_control suite (:mod:`mjlumen.suite`)
+    build their task with it. The arguments mean what they mean for :class:`LumenEnv` (its defaults are
+    these; a test holds them equal).
+
+    Raises:
+        ValueError, TypeError: an argument outside :data:`ENV_RANGES` or of the wrong kind, naming it.
+    """
+    if isinstance(lumen, str):
+        if lumen not in SETUPS:
+            raise ValueError(f"lumen={lumen!r}: must be one of {sorted(SETUPS)}, a LumenParams or None")
+        lumen = SETUPS[lumen]
+    if lumen is not None and not isinstance(lumen, LumenParams):
+        raise ValueError(f"lumen={lumen!r}: must be a LumenParams, a setup name or None")
+    if target not in SEGMENT_OTHER:
+        raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
+    if actions not in ACTIONS:
+        raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
+    if robot is not None and not isinstance(robot, RobotParams):
+        raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
+    robot = robot or RobotParams()
+    overrides = {
+        name: ENV_RANGES[name].check(name, value)
+        for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
+        if value is not None
+    }
+    robot = robot.replace(**overrides) if overrides else robot
+    numbers = {
+        "wall_stiffness": wall_stiffness,
+        "bend_step": bend_step,
+        "advance_step": advance_step,
+        "progress_weight": progress_weight,
+        "step_cost": step_cost,
+        "goal_bonus": goal_bonus,
+        "wrong_branch_penalty": wrong_branch_penalty,
+        "escape_penalty": escape_penalty,
+        "wall_force_weight": wall_force_weight,
+        "safe_wall_force": safe_wall_force,
+        "goal_past_carina": goal_past_carina,
+        "commit_past_carina": commit_past_carina,
+        "reset_noise_scale": reset_noise_scale,
+        "settle_tolerance": settle_tolerance,
+        "max_substeps": max_substeps,
+    }
+    if timestep is not None:
+        numbers["timestep"] = timestep
+    checked = {name: ENV_RANGES[name].check(name, value, robot) for name, value in numbers.items()}
+    task = LumenTask(robot, lumen, target=target, actions=actions, **{name: checked[name] for name in _TASK_NUMBERS})
+    settings = PhysicsSettings(
+        checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
+    )
+    return task, settings
+
+
+def load_lumen(
+    task: LumenTask, physics: LumenPhysics | None, params: LumenParams, settings: PhysicsSettings
+) -> LumenPhysics:
+    """Make ``params`` the lumen of ``task`` and of the physics (only when the lumen changes); returns the physics.
+
+    That is ``physics`` with the lumen written into its compiled model; a new one when ``physics`` is None
+    (the model compiled for the robot, or taken from the cache) or when the lumen needs more wall capsules
+    than the pool holds (a model of its own): a front end then drops what it made for the old model. The
+    physics is built before the task takes the lumen, so that a lumen the model refuses changes nothing.
+    """
+    if task.lumen is not None and task.lumen.params == params and physics is not None:
+        return physics
+    lumen = built_lumen(params)
+    goal = task.goal_point(lumen)
+    if physics is None:
+        physics = LumenPhysics.for_robot(task.robot, settings.wall_stiffness, settings.timestep)
+    try:
+        # One compiled model, each lumen written into its fields; the episode's start (every reset, after
+        # this) resets the data, so it is not reset here too.
+        physics.write_lumen(lumen, goal, reset=False)
+    except PoolCapacityError:  # a user's lumen with more wall capsules than the default pool holds
+        physics = LumenPhysics.for_lumen(lumen, task.robot, settings.wall_stiffness, goal, settings.timestep)
+    task.set_lumen(lumen)
+    return physics
+
+
+def diverged_message(episode_step: int, error: SimulationUnstableError) -> str:
+    """Why a front end refuses to step after ``error`` at ``episode_step``, until it is reset."""
+    return (
+        f"the simulation diverged at step {episode_step} of this episode ({error.summary}); "
+        "call reset() before step()"
+    )
 
 
 class LumenEnv(gym.Env):
@@ -251,64 +376,40 @@ class LumenEnv(gym.Env):
         width: int = 480,
         height: int = 480,
     ) -> None:
-        if isinstance(lumen, str):
-            if lumen not in SETUPS:
-                raise ValueError(f"lumen={lumen!r}: must be one of {sorted(SETUPS)}, a LumenParams or None")
-            lumen = SETUPS[lumen]
-        if lumen is not None and not isinstance(lumen, LumenParams):
-            raise ValueError(f"lumen={lumen!r}: must be a LumenParams, a setup name or None")
-        if target not in SEGMENT_OTHER:
-            raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
-        if actions not in ACTIONS:
-            raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
-        if robot is not None and not isinstance(robot, RobotParams):
-            raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
-        robot = robot or RobotParams()
-        overrides = {
-            name: ENV_RANGES[name].check(name, value)
-            for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
-            if value is not None
-        }
-        robot = robot.replace(**overrides) if overrides else robot
-        numbers = {
-            "wall_stiffness": wall_stiffness,
-            "bend_step": bend_step,
-            "advance_step": advance_step,
-            "progress_weight": progress_weight,
-            "step_cost": step_cost,
-            "goal_bonus": goal_bonus,
-            "wrong_branch_penalty": wrong_branch_penalty,
-            "escape_penalty": escape_penalty,
-            "wall_force_weight": wall_force_weight,
-            "safe_wall_force": safe_wall_force,
-            "goal_past_carina": goal_past_carina,
-            "commit_past_carina": commit_past_carina,
-            "reset_noise_scale": reset_noise_scale,
-            "settle_tolerance": settle_tolerance,
-            "max_substeps": max_substeps,
-            "width": width,
-            "height": height,
-        }
-        if timestep is not None:
-            numbers["timestep"] = timestep
-        checked = {name: ENV_RANGES[name].check(name, value, robot) for name, value in numbers.items()}
-
-        self.task = LumenTask(
-            robot,
-            lumen,
+        self.task, self.settings = make_task(
+            lumen=lumen,
+            robot=robot,
+            n_links=n_links,
+            joint_stiffness=joint_stiffness,
+            wall_stiffness=wall_stiffness,
             target=target,
             actions=actions,
-            **{name: checked[name] for name in _TASK_NUMBERS},
+            bend_step=bend_step,
+            advance_step=advance_step,
+            progress_weight=progress_weight,
+            step_cost=step_cost,
+            goal_bonus=goal_bonus,
+            wrong_branch_penalty=wrong_branch_penalty,
+            escape_penalty=escape_penalty,
+            wall_force_weight=wall_force_weight,
+            safe_wall_force=safe_wall_force,
+            goal_past_carina=goal_past_carina,
+            commit_past_carina=commit_past_carina,
+            reset_noise_scale=reset_noise_scale,
+            timestep=timestep,
+            settle_tolerance=settle_tolerance,
+            max_substeps=max_substeps,
         )
-        self.wall_stiffness: float = checked["wall_stiffness"]
-        self.timestep: float | None = checked.get("timestep")
-        self.settle_tolerance: float = checked["settle_tolerance"]
-        self.max_substeps: int = checked["max_substeps"]
+        size = {name: ENV_RANGES[name].check(name, value) for name, value in (("width", width), ("height", height))}
+        self.wall_stiffness: float = self.settings.wall_stiffness
+        self.timestep: float | None = self.settings.timestep
+        self.settle_tolerance: float = self.settings.settle_tolerance
+        self.max_substeps: int = self.settings.max_substeps
         self.render_mode = render_mode
-        self.width: int = checked["width"]
-        self.height: int = checked["height"]
+        self.width: int = size["width"]
+        self.height: int = size["height"]
 
         self.action_space = spaces.Discrete(self.task.n_actions)
         low, high = self.task.observation_low, self.task.observation_high
@@ -360,24 +461,11 @@ class LumenEnv(gym.Env):
 
     # -- physics -------------------------------------------------------------------------------------
     def _load(self, params: LumenParams) -> None:
-        """Make ``params`` the lumen of the task and the physics (only when the lumen changes).
-
-        The physics is built before the task takes the lumen, so that a lumen the model refuses changes nothing.
-        """
-        if self.task.lumen is not None and self.task.lumen.params == params:
-            return
-        lumen = built_lumen(params)
-        goal = self.task.goal_point(lumen)
-        if self.physics is None:
-            self.physics = LumenPhysics.for_robot(self.robot, self.wall_stiffness, self.timestep)
-        try:
-            # One compiled model, each lumen written into its fields; the episode's start (every reset, after
-            # this) resets the data, so it is not reset here too.
-            self.physics.write_lumen(lumen, goal, reset=False)
-        except PoolCapacityError:  # a user's lumen with more wall capsules than the default pool holds
-            self.physics = LumenPhysics.for_lumen(lumen, self.robot, self.wall_stiffness, goal, self.timestep)
+        """Make ``params`` the lumen of the task and the physics (:func:`load_lumen`)."""
+        physics = load_lumen(self.task, self.physics, params, self.settings)
+        if self.physics is not None and physics is not self.physics:
             self.close()  # the renderer was made for the previous model
-        self.task.set_lumen(lumen)
+        self.physics = physics
 
     # -- copies and pickles --------------------------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
@@ -417,17 +505,13 @@ class LumenEnv(gym.Env):
         if self._refusal is not None:
             kind, message = self._refusal
             raise kind(message)
-        self.task.before_step(_action_index(action, self.action_space), self.physics)
+        self.task.before_step(action_index(action, self.action_space), self.physics)
         self.episode_step += 1
         try:
             substeps, settled = self.physics.settle(self.max_substeps, self.settle_tolerance)
         except SimulationUnstableError as error:
             # MuJoCo has reset the state after the warning; stepping on would silently start over.
-            self._refusal = (
-                SimulationUnstableError,
-                f"the simulation diverged at step {self.episode_step} of this episode ({error.summary}); "
-                "call reset() before step()",
-            )
+            self._refusal = (SimulationUnstableError, diverged_message(self.episode_step, error))
             raise
         obs, reward, terminated, info = self.task.after_step(self.physics, substeps, settled)
         if self.scene_callback is not None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import gymnasium as gym
@@ -10,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import mjlumen
-from mjlumen.env import LumenEnv
+from mjlumen.env import LumenEnv, make_task
 from mjlumen.lumen import SETUPS, LumenParams
 from mjlumen.observation import OBSERVATION_NAMES
 from mjlumen.physics import SimulationUnstableError
@@ -398,3 +399,10 @@ def test_unstable_simulation_is_reported_and_blocks_stepping_until_reset(velocit
     assert env.step(2)[4]["substeps"] > 0 and env.unwrapped.data.time > 0
 
 
+
+
+def test_make_task_has_the_defaults_of_lumen_env():
+    """One argument check for both front ends: its defaults are LumenEnv's."""
+    env_parameters = inspect.signature(LumenEnv).parameters
+    for name, parameter in inspect.signature(make_task).parameters.items():
+        assert env_parameters[name].default == parameter.default, name
