@@ -1,7 +1,9 @@
 """mjlumen: autonomous navigation through endoluminal channels as a MuJoCo benchmark.
 
 Importing mjlumen registers the Gymnasium environments ``mjlumen/Bifurcation-v0`` (a new random lumen
-every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`).
+every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`). The same
+tasks for dm_control are :mod:`mjlumen.suite` (``mjlumen.suite.load("bifurcation", "setup_a")``), imported on
+first use.
 """
 
 import os
@@ -47,5 +49,14 @@ def _register() -> None:
 
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
     _register()
+
+
+def __getattr__(name: str) -> object:
+    """``mjlumen.suite`` (the dm_control suite) on first use: importing mjlumen does not import dm_control."""
+    if name == "suite":
+        import importlib
+
+        return importlib.import_module("mjlumen.suite")
+    raise AttributeError(f"module 'mjlumen' has no attribute {name!r}")
 
 __all__ = ["ENV_IDS", "SETUPS", "Lumen", "LumenEnv", "LumenParams", "RobotParams", "__version__", "build_model"]

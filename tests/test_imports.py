@@ -91,3 +91,16 @@ for name in {sorted(MODULES)!r}:
 
 def test_the_rollout_imports_nothing_of_mjlumen():
     assert not _imports("mjlumen.rollout", top_level_only=False)
+
+
+def test_importing_mjlumen_imports_no_dm_control():
+    """dm_control, dm_env and shimmy load only with mjlumen.suite (an extra), which loads on first use."""
+    script = """
+import sys
+import mjlumen
+deepmind = sorted(m for m in sys.modules if m.split(".")[0] in ("dm_control", "dm_env", "shimmy", "mjlumen.suite"))
+assert not deepmind and "mjlumen.suite" not in sys.modules, deepmind
+assert mjlumen.suite.ALL_TASKS and "dm_control" in sys.modules
+"""
+    result = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
