@@ -136,6 +136,24 @@ def test_a_lumen_beyond_the_pool_rebinds_the_physics_to_a_model_of_its_own():
         assert np.array_equal(_flat(env.step(action).observation), gym_env.step(action)[0])
 
 
+def test_one_environment_step_is_one_lumen_physics_settle(monkeypatch):
+    """The step runs LumenPhysics.settle itself (the code LumenEnv runs), once, with the task's settings."""
+    calls = []
+    settle = LumenPhysics.settle
+
+    def counted(self, max_substeps, tolerance):
+        calls.append((max_substeps, tolerance))
+        return settle(self, max_substeps, tolerance)
+
+    monkeypatch.setattr(LumenPhysics, "settle", counted)
+    env = suite.load("bifurcation", "setup_a", {"max_substeps": 150, "settle_tolerance": 0.04})
+    env.reset()
+    time = env.physics.data.time
+    env.step(2)
+    assert calls == [(150, 0.04)]
+    assert env.physics.data.time == pytest.approx(time + env.task.last_info["substeps"] * env.physics.timestep())
+
+
 def test_flat_observation_is_the_gymnasium_vector():
     env = suite.load("bifurcation", "setup_c", {"random": 2}, {"flat_observation": True})
     gym_env = gym.make(GYMNASIUM_IDS["setup_c"])

@@ -14,7 +14,8 @@ print(time_step.discount, env.task.last_info["is_success"], env.physics.named.da
 signature, so ``for domain, task in suite.ALL_TASKS: suite.load(domain, task)`` works as it does there.
 :data:`ALL_TASKS` holds ``(domain, task)`` pairs: the ``bifurcation`` domain has ``random`` and ``setup_a`` …
 ``setup_d`` (:mod:`mjlumen.suite.bifurcation`); :data:`BENCHMARKING` the tasks of ``python -m train.benchmark``
-(all of them). Importing :mod:`mjlumen` does not import this package nor dm_control.
+(all of them). A later task family is a domain module with its own tagged ``SUITE``, added to ``_DOMAINS``.
+Importing :mod:`mjlumen` does not import this package nor dm_control (``mjlumen.suite`` imports it on first use).
 """
 
 from __future__ import annotations
