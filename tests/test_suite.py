@@ -206,6 +206,15 @@ def test_task_kwargs_reach_the_task_and_are_checked():
         suite.load("bifurcation", "setup_e")
     with pytest.raises(ValueError, match="visualize_reward"):
         suite.load("bifurcation", "setup_a", visualize_reward=True)
+    with pytest.raises(ValueError, match=r"task='setup_e'.*bifurcation/setup_a"):
+        suite.load("setup_e")
+
+
+def test_a_task_alone_names_the_same_environment():
+    first = suite.load("bifurcation", "setup_b", {"random": 3}).reset().observation
+    for task in ("bifurcation/setup_b", "setup_b"):
+        observation = suite.load(task, task_kwargs={"random": 3}).reset().observation
+        assert all(np.array_equal(observation[key], first[key]) for key in first)
 
 
 def test_actions_are_checked_as_lumen_env_checks_them():

@@ -52,17 +52,32 @@ TASKS_BY_DOMAIN = {domain: tuple(_DOMAINS[domain].SUITE) for domain in sorted(_D
 """The task names of each domain."""
 
 
+def _split_task(task: str) -> tuple[str, str]:
+    """(domain, task) of ``"domain/task"`` or of a task name that only one domain has."""
+    if "/" in task:
+        domain_name, _, task_name = task.partition("/")
+        return domain_name, task_name
+    owners = [pair for pair in ALL_TASKS if pair[1] == task]
+    if len(owners) != 1:
+        names = sorted(f"{d}/{t}" for d, t in ALL_TASKS)
+        raise ValueError(f"task={task!r}: must be one of {names} (or give domain_name and task_name)")
+    return owners[0]
+
+
 def load(
     domain_name: str,
-    task_name: str,
+    task_name: str | None = None,
     task_kwargs: dict[str, Any] | None = None,
     environment_kwargs: dict[str, Any] | None = None,
     visualize_reward: bool = False,
 ) -> control.Environment:
     """A ``dm_control.rl.control.Environment`` of a task, as ``dm_control.suite.load`` makes one.
 
+    ``load("bifurcation", "setup_a")`` as in dm_control; a task alone, ``load("bifurcation/setup_a")`` or
+    ``load("setup_a")`` (a task name that only one domain has), names the same environment.
+
     Args:
-        domain_name: ``"bifurcation"``.
+        domain_name: ``"bifurcation"``; or ``"domain/task"``, or a task name, with ``task_name`` None.
         task_name: ``"setup_a"`` … ``"setup_d"`` or ``"random"`` (:data:`TASKS_BY_DOMAIN`).
         task_kwargs: ``random`` (a seed: episode after episode the same as ``LumenEnv.reset(seed=random)``, then
             ``reset()``), ``max_episode_steps`` (150), and any :class:`mjlumen.LumenEnv` argument but ``lumen``
@@ -74,6 +89,8 @@ def load(
     Raises:
         ValueError: an unknown domain or task, or a bad argument (named).
     """
+    if task_name is None:
+        domain_name, task_name = _split_task(domain_name)
     if domain_name not in _DOMAINS:
         raise ValueError(f"domain_name={domain_name!r}: must be one of {sorted(_DOMAINS)}")
     domain = _DOMAINS[domain_name]
