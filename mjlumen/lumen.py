@@ -83,6 +83,20 @@ _SEG_INDEX = {name: i for i, name in enumerate(SEGMENTS)}
 _SEARCH_SAGITTA = 1e-5  # [m] polyline resolution used to bracket wall crossings before Newton refinement
 
 
+def _linspace(start: float, stop: float, num: int) -> np.ndarray:
+    """``np.linspace(start, stop, num)`` for num >= 2, without its dispatch: numpy's arithmetic, the same bits."""
+    y = np.arange(num, dtype=float)
+    step = (stop - start) / (num - 1)
+    if step == 0.0:
+        y /= num - 1
+        y *= stop - start
+    else:
+        y *= step
+    y += start
+    y[-1] = stop
+    return y
+
+
 def wrap_angle(angle: float) -> float:
     """Wrap an angle [rad] to [-pi, pi)."""
     return (angle + math.pi) % _TWO_PI - math.pi
@@ -430,7 +444,7 @@ class _Arc:
         r = abs(self.radius - offset)
         step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
         n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
-        return np.linspace(s_from, s_to, n + 1)
+        return _linspace(s_from, s_to, n + 1)
 
     def project(self, px: float, py: float) -> tuple[float, float, float, float, float]:
         """Nearest point on the clamped arc: (s, s_unclamped, lateral, distance^2, heading)."""
@@ -468,23 +482,54 @@ class _Arc:
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
 
 
+_FIRST_ROWS = 16
+"""Edges of the first polyline that :func:`_first_crossing` tries first: the crossings it looks for (carina,
+outer corner) lie within its first 11 edges in 1,000 sampled lumens."""
+
+
 def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None:
-    """First crossing (along ``pa``) of two polylines, as fractional vertex indices (ia, ib), or None."""
-    ax, ay = pa[:-1, 0, None], pa[:-1, 1, None]
-    rx, ry = pa[1:, 0, None] - ax, pa[1:, 1, None] - ay
+    """First crossing (along ``pa``) of two polylines, as fractional vertex indices (ia, ib), or None.
+
+    The edges of ``pa`` are tried in two blocks, its first ``_FIRST_ROWS`` and then the rest: a crossing in
+    the first block comes before any in the second, and every edge pair is computed as in one block."""
     bx, by = pb[:-1, 0], pb[:-1, 1]
     qx, qy = pb[1:, 0] - bx, pb[1:, 1] - by
-    dx, dy = bx - ax, by - ay  # b0 - a0
-    den = rx * qy - ry * qx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (dx * qy - dy * qx) / den
-        u = (dx * ry - dy * rx) / den
-    ok = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
-    if not ok.any():
-        return None
-    ii, jj = np.nonzero(ok)
-    k = int(np.argmin(ii + t[ii, jj]))
-    return float(ii[k] + t[ii[k], jj[k]]), float(jj[k] + u[ii[k], jj[k]])
+    edges = len(pa) - 1
+    for lo, hi in ((0, min(edges, _FIRST_ROWS)), (_FIRST_ROWS, edges)):
+        if lo >= hi:
+            break
+        ax, ay = pa[lo:hi, 0, None], pa[lo:hi, 1, None]
+        rx, ry = pa[lo + 1 : hi + 1, 0, None] - ax, pa[lo + 1 : hi + 1, 1, None] - ay
+        dx, dy = bx - ax, by - ay  # b0 - a0
+        den = rx * qy - ry * qx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (dx * qy - dy * qx) / den
+            u = (dx * ry - dy * rx) / den
+        ok = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+        hits = np.flatnonzero(ok)
+        if not hits.size:
+            continue
+        # The least ia = i + t is in the first row i with a hit (t in [0, 1]); among equal values the first
+        # in row-major order wins, as an argmin over every hit would pick it.
+        m = ok.shape[1]
+        i = int(hits[0]) // m
+        row = hits[: int(np.searchsorted(hits, (i + 1) * m))] - i * m
+        along = (lo + i) + t[i, row]
+        k = int(np.argmin(along))
+        j = int(row[k])
+        return float(along[k]), float(j + u[i, j])
+    return None
+
+
+def _interp_index(x: float, grid: np.ndarray) -> float:
+    """``np.interp(x, np.arange(len(grid)), grid)`` for 0 <= x <= len(grid) - 1: numpy's arithmetic (the
+    slope over a unit step, times x - j, plus grid[j]), without its dispatch."""
+    j = int(x)
+    if j >= len(grid) - 1:
+        return float(grid[-1])
+    if x == j:
+        return float(grid[j])
+    return float((grid[j + 1] - grid[j]) / 1.0 * (x - j) + grid[j])
 
 
 def _wall_crossing(
@@ -496,8 +541,8 @@ def _wall_crossing(
     hit = _first_crossing(arc_a.points(sa_grid, off_a), arc_b.points(sb_grid, off_b))
     if hit is None:
         return None
-    sa = float(np.interp(hit[0], np.arange(len(sa_grid)), sa_grid))
-    sb = float(np.interp(hit[1], np.arange(len(sb_grid)), sb_grid))
+    sa = _interp_index(hit[0], sa_grid)
+    sb = _interp_index(hit[1], sb_grid)
     # Converged at 1e-14 m, or at the arcs' round-off if larger (radii of kilometres): no closer is reachable.
     tolerance = max(1e-14, arc_a.roundoff, arc_b.roundoff)
     for _ in range(50):
@@ -528,29 +573,33 @@ def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.nda
     """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
 
     The first such pair (i < j) in row-major order of the edges (in ``walls`` order)."""
-    names: list[str] = []
-    for name, pl in walls.items():
-        names.extend([name] * (len(pl) - 1))
     a0 = np.concatenate([pl[:-1] for pl in walls.values()])
     a1 = np.concatenate([pl[1:] for pl in walls.values()])
     r = a1 - a0
     i, j = _pairs(len(a0))
-    rix, riy, rjx, rjy = r[i, 0], r[i, 1], r[j, 0], r[j, 1]
-    qx, qy = a0[j, 0] - a0[i, 0], a0[j, 1] - a0[i, 1]  # start_j - start_i
+    rx, ry, x0, y0 = r[:, 0], r[:, 1], a0[:, 0], a0[:, 1]
+    rix, riy, rjx, rjy = rx[i], ry[i], rx[j], ry[j]
+    qx, qy = x0[j] - x0[i], y0[j] - y0[i]  # start_j - start_i
     den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qx * rjy - qy * rjx) / den
         u = (qx * riy - qy * rix) / den
-    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
-    ends_i, ends_j = (a0[i], a1[i]), (a0[j], a1[j])
-    for end_i in ends_i:  # edges sharing an endpoint (to 1e-12 m) do not cross
-        for end_j in ends_j:
+    hit = np.flatnonzero((den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0))
+    if not hit.size:
+        return None
+    hi, hj = i[hit], j[hit]
+    keep = np.ones(hit.size, dtype=bool)
+    for end_i in (a0[hi], a1[hi]):  # edges sharing an endpoint (to 1e-12 m) do not cross
+        for end_j in (a0[hj], a1[hj]):
             dx, dy = end_i[:, 0] - end_j[:, 0], end_i[:, 1] - end_j[:, 1]
-            hit &= np.sqrt(dx * dx + dy * dy) >= 1e-12
-    first = np.flatnonzero(hit)
+            keep &= np.sqrt(dx * dx + dy * dy) >= 1e-12
+    first = hit[keep]
     if not first.size:
         return None
     k = int(first[0])
+    names: list[str] = []
+    for name, pl in walls.items():
+        names.extend([name] * (len(pl) - 1))
     return names[i[k]], names[j[k]], a0[i[k]] + t[k] * r[i[k]]
 
 
@@ -674,7 +723,7 @@ class Lumen:
             "wall_branch_cap": side,
         }
 
-        xmin = min(float(pl[:, 0].min()) for pl in self._walls.values())
+        xmin = float(np.concatenate(list(self._walls.values()))[:, 0].min())
         if xmin < -1e-9:
             raise ValueError(
                 f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m), the lumen curls back: "
@@ -753,7 +802,7 @@ class Lumen:
         arc = self._arcs[self._check(segment)]
         if segment not in self._centerlines:
             n = max(2, math.ceil(arc.length / self._centerline_step) + 1)
-            s = np.linspace(0.0, arc.length, n)
+            s = _linspace(0.0, arc.length, n)
             h = arc.heading(s)
             line = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
             for arr in line:

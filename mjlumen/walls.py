@@ -17,7 +17,6 @@ care, because a capsule offset from one wall could otherwise reach past the othe
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import NamedTuple
 
@@ -118,21 +117,25 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex: MuJoCo
     refuses a capsule whose ends are that close.
     """
-    points, travelled = [polyline[0]], 0.0
-    for k, (a, b) in enumerate(itertools.pairwise(polyline)):
+    parts, travelled = [polyline[:1]], 0.0
+    for k in range(len(polyline) - 1):
         if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
-            points.extend(polyline[k + 1 :])
+            parts.append(polyline[k + 1 :])
             break
+        a, b = polyline[k], polyline[k + 1]
         edge = _norm(b - a)
         pieces = max(1, math.ceil(min(edge, length - travelled) / step))
         covered = min(edge, length - travelled)
-        points.extend(a + (b - a) * (covered * i / pieces / edge) for i in range(1, pieces + 1))
+        # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
+        points = a + (b - a) * (covered * np.arange(1, pieces + 1) / pieces / edge)[:, None]
         if edge - covered >= MIN_EDGE:
-            points.append(b)
-        elif covered < edge:
-            points[-1] = b
+            parts += [points, polyline[k + 1 : k + 2]]
+        else:
+            if covered < edge:
+                points[-1] = b
+            parts.append(points)
         travelled += edge
-    return np.array(points)
+    return np.concatenate(parts)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -196,13 +199,17 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     # One distance matrix holds every wall's samples against every wall's edges; walls that do not count
     # for a row are masked out.
     n = len(names)
-    ends = [{tuple(walls[w][0]), tuple(walls[w][-1])} for w in names]
-    counts = np.array([[i != j and not ends[i] & ends[j] for j in range(n)] for i in range(n)])
-    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
-    samples = starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]  # (edges, 5, 2)
     seg_a = np.concatenate([walls[w][:-1] for w in names])
     seg_b = np.concatenate([walls[w][1:] for w in names])
-    seg_wall = np.repeat(np.arange(n), [len(walls[w]) - 1 for w in names])
+    seg_count = [len(walls[w]) - 1 for w in names]
+    seg_end = np.cumsum(seg_count)
+    ends = np.stack([seg_a[seg_end - seg_count], seg_b[seg_end - 1]], axis=1)  # (n, 2, 2): each wall's ends
+    # Walls i and j count for each other unless they share an end (equal coordinates).
+    shared = (ends[:, None, :, None, :] == ends[None, :, None, :, :]).all(axis=4).any(axis=(2, 3))
+    counts = ~shared  # a wall shares its ends with itself
+    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
+    samples = starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]  # (edges, 5, 2)
+    seg_wall = np.repeat(np.arange(n), seg_count)
     edge_wall = np.repeat(np.arange(n), edges)
     # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
     # only against the wall edges their bounding box comes within _TISSUE_CUTOFF of. A pair left out is
@@ -218,19 +225,22 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     thickness = np.full(len(starts), np.inf)
     if edge.size:
         least = _pair_distances(samples[edge], seg_a[seg], seg_b[seg]).min(axis=1)
-        first = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])  # edge is sorted
+        first = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))  # edge is sorted
         thickness[edge[first]] = np.minimum.reduceat(least, first)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
     shift = radii[:, None] * normals
     capsule_starts, capsule_ends = starts + shift, stops + shift
 
+    # Each wall's run: its capsules thick enough to keep (the wedge's thin tip is left out, the tip sphere
+    # covers it), as slices of one selection.
+    kept = np.flatnonzero(radii >= MIN_RADIUS)
+    kept_starts, kept_ends, kept_radii = capsule_starts[kept], capsule_ends[kept], radii[kept]
+    offsets = np.cumsum([0, *edges])
+    bounds = np.searchsorted(kept, offsets).tolist()
     runs: list[WallRun] = []
-    offset = 0
-    for name, count in zip(names, edges, strict=True):
-        keep = np.flatnonzero(radii[offset : offset + count] >= MIN_RADIUS)  # the wedge's thin tip is left
-        rows = offset + keep  # out: the tip sphere covers it
-        offset += count
-        runs.append(WallRun(name, keep, capsule_starts[rows], capsule_ends[rows], radii[rows]))
+    for w, name in enumerate(names):
+        lo, hi = bounds[w], bounds[w + 1]
+        runs.append(WallRun(name, kept[lo:hi] - offsets[w], kept_starts[lo:hi], kept_ends[lo:hi], kept_radii[lo:hi]))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
