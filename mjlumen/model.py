@@ -521,10 +521,22 @@ class _Layout:
     cameras: tuple[int, int]  # top, oblique
     robot_diameter: float  # as compiled [m], to validate lumens
     link_length: float  # as compiled [m], to frame the cameras
+    slot_index: slice | np.ndarray  # slots as a slice where they are consecutive geoms (they are, in the pool)
+    node_index: slice | np.ndarray  # the refitted nodes in id order (a slice where consecutive)
+    node_order_ranges: np.ndarray  # (2N,) node_ranges in that order
+    written_body: np.ndarray  # (S + 2,) body id of each written geom
+    written_sameframe: np.ndarray  # (S + 2,) mjSAMEFRAME_NONE: a planar capsule's quat is never the identity
 
 
-_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb", "geom_sameframe")
-"""The geom fields write_lumen computes per written geom (as _capsule_fields, then geom_sameframe)."""
+_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb")
+"""The geom fields write_lumen computes per written geom (as _capsule_fields)."""
+
+
+def _as_slice(ids: np.ndarray) -> slice | np.ndarray:
+    """``ids`` as a slice if they are consecutive (a slice assigns faster than an index array), else as is."""
+    if len(ids) and (np.diff(ids) == 1).all():
+        return slice(int(ids[0]), int(ids[-1]) + 1)
+    return ids
 
 _LAYOUTS: weakref.WeakKeyDictionary[mujoco.MjModel, _Layout] = weakref.WeakKeyDictionary()
 
@@ -650,6 +662,9 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         [g for g in range(a, a + n) if not is_written[g]] for a, n in zip(adr, model.body_geomnum[bodies], strict=True)
     ]
     enabled = _wall_class(model, len(slots))
+    nodes = np.array(nodes, dtype=int)
+    order = np.argsort(nodes, kind="stable")
+    ranges = np.array(ranges, dtype=int)
     return _Layout(
         slots=slots,
         first=first,
@@ -664,8 +679,8 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         body_starts=np.searchsorted(body_of, np.arange(len(bodies))),
         body_adr=adr,
         body_fixed_end=fixed_end,
-        nodes=np.array(nodes, dtype=int),
-        node_ranges=np.array(ranges, dtype=int),
+        nodes=nodes,
+        node_ranges=ranges,
         leaf_rows=leaf_rows,
         fixed_low=fixed_low,
         fixed_high=fixed_high,
@@ -685,6 +700,11 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         cameras=(name2id(model, obj.mjOBJ_CAMERA, "top"), name2id(model, obj.mjOBJ_CAMERA, "oblique")),
         robot_diameter=2.0 * float(model.geom_size[link, 0]),
         link_length=2.0 * float(model.geom_size[link, 1]),
+        slot_index=_as_slice(slots),
+        node_index=_as_slice(nodes[order]),
+        node_order_ranges=ranges.reshape(-1, 2)[order].reshape(-1),
+        written_body=bodies[body_of],
+        written_sameframe=np.full(len(written), int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE), dtype=np.uint8),
     )
 
 
@@ -786,6 +806,21 @@ def _boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndar
     return pos - half, pos + half
 
 
+def _planar_boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_boxes` of geoms whose quat has no z component (the wall capsules and the tip sphere), bit for
+    bit: the terms of z are ±0, which leave every sum, and after abs() every entry, as they are."""
+    w, x, y = quat[:, 0], quat[:, 1], quat[:, 2]
+    xx, yy, xy, wx, wy = x * x, y * y, x * y, w * x, w * y
+    r00, r11, r22 = np.abs(1 - 2 * yy), np.abs(1 - 2 * xx), np.abs(1 - 2 * (xx + yy))
+    r01, r02, r12 = np.abs(2 * xy), np.abs(2 * wy), np.abs(2 * wx)  # r10 = r01, r20 = r02, r21 = r12
+    hx, hy, hz = aabb[:, 3], aabb[:, 4], aabb[:, 5]
+    half = np.empty((len(pos), 3))
+    half[:, 0] = (r00 * hx + r02 * hz) + r01 * hy  # in the order einsum sums them
+    half[:, 1] = (r01 * hx + r12 * hz) + r11 * hy
+    half[:, 2] = (r02 * hx + r22 * hz) + r12 * hy
+    return pos - half, pos + half
+
+
 def _clear(model: mujoco.MjModel, layout: _Layout) -> None:
     """No lumen: every wall slot disabled and hidden, and out of its body's geom range."""
     slots = layout.slots
@@ -841,68 +876,81 @@ def write_lumen(
         ends.append(run.end)
         radii.append(run.radius)
     used = np.concatenate([*used, [layout.tip]])
-    faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
-    capsules = _capsule_fields(
-        np.concatenate([*starts, [a for _, a, _ in faces]]),
-        np.concatenate([*ends, [b for _, _, b in faces]]),
-        np.concatenate([*radii, np.full(len(faces), WALL_RADIUS)]),
-    )
+    (_, face_a0, face_b0), (_, face_a1, face_b1) = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
     tip = runs[CARINA_TIP]
-    fields = [
-        np.concatenate(parts)
-        for parts in zip(capsules, _sphere_fields(tip.start[0], float(tip.radius[0])), strict=True)
-    ]
-    # Rows of fields: the walls' capsules, the entry faces, the tip. A used slot takes its capsule's row, an
-    # unused one that of the last used slot of its wall; the entry faces follow the slots.
+    center = tip.start[0]
+    tip_radius = float(tip.radius[0])
+    # Rows of the inputs: the walls' capsules, the entry faces, the tip (its dummy axis is overwritten below).
+    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the entry
+    # faces follow the slots.
+    starts = np.concatenate([*starts, [face_a0, face_a1, center]])
+    ends = np.concatenate([*ends, [face_b0, face_b1, center + (1.0, 0.0)]])
+    radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS, tip_radius]])
     walls = len(used) - 1
+    faces = 2
     rows = np.arange(walls + 1)
-    rows[-1] = walls + len(faces)
+    rows[-1] = walls + faces
     last = np.zeros(len(POOL_WALLS), dtype=int)
     last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
+    slots = layout.slots
     row = np.empty(len(layout.written), dtype=int)
-    row[: len(layout.slots)] = last[layout.slot_wall]
+    row[: len(slots)] = last[layout.slot_wall]
     row[used] = rows
-    row[len(layout.slots) :] = np.arange(walls, walls + len(faces))
-    # Everything per geom is computed on the rows of fields (walls, entry faces, tip) and gathered: every
-    # written geom is a copy of one row, and every row is written (used slots, faces).
-    low, high = _boxes(fields[0], fields[1], fields[4])
-    fields += [_sameframe(fields[0], fields[1])]
-    written = layout.written
-    for name, values in zip(_GEOM_FIELDS, fields, strict=True):
-        getattr(model, name)[written] = values[row]
+    row[len(slots) :] = (walls, walls + 1)
+    # Every written geom is computed from its row (the same arithmetic as computing each row once, then
+    # copying it), in written order: slots, then faces. The tip slot is the sphere.
+    pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])
+    t = layout.tip
+    pos[t] = (center[0], center[1], 0.0)
+    quat[t] = (1.0, 0.0, 0.0, 0.0)
+    size[t] = (tip_radius, 0.0, 0.0)
+    rbound[t] = tip_radius
+    aabb[t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
+    frame = layout.written_sameframe.copy()
+    frame[t] = _sameframe(pos[t : t + 1], quat[t : t + 1])[0]
+    n_slots, index, entry = len(slots), layout.slot_index, layout.entry
+    for name, values in zip(_GEOM_FIELDS, (pos, quat, size, rbound, aabb), strict=True):
+        field = getattr(model, name)
+        field[index] = values[:n_slots]
+        field[entry] = values[n_slots:]
+    model.geom_sameframe[index] = frame[:n_slots]
+    model.geom_sameframe[entry] = frame[n_slots:]
 
-    enabled = np.zeros(len(layout.slots), dtype=bool)
+    enabled = np.zeros(n_slots, dtype=bool)
     enabled[used] = True
-    slots, on = layout.slots, layout.enabled
-    model.geom_contype[slots] = np.where(enabled, on["contype"], 0)
-    model.geom_conaffinity[slots] = np.where(enabled, on["conaffinity"], 0)
-    model.geom_group[slots] = np.where(enabled, on["group"], HIDDEN_GROUP)
-    model.geom_matid[slots] = np.where(enabled, on["matid"], -1)
-    model.geom_rgba[slots] = np.where(enabled[:, None], on["rgba"], 0.0)
+    on = layout.enabled
+    model.geom_contype[index] = np.where(enabled, on["contype"], 0)
+    model.geom_conaffinity[index] = np.where(enabled, on["conaffinity"], 0)
+    model.geom_group[index] = np.where(enabled, on["group"], HIDDEN_GROUP)
+    model.geom_matid[index] = np.where(enabled, on["matid"], -1)
+    model.geom_rgba[index] = np.where(enabled[:, None], on["rgba"], 0.0)
 
     # Each body's geom range ends at its last used geom; a body collides by the geoms in its range.
     live = layout.live.copy()
-    live[: len(slots)] = enabled
-    starts = layout.body_starts  # written is in body order
-    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), starts))
-    model.body_geomnum[layout.bodies] = end - layout.body_adr
+    live[:n_slots] = enabled
+    body_starts = layout.body_starts  # written is in body order
+    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), body_starts))
     bodies = layout.bodies
+    model.body_geomnum[bodies] = end - layout.body_adr
     model.body_contype[bodies] = layout.body_fixed_contype | np.bitwise_or.reduceat(
-        np.where(live, layout.written_contype, 0), starts
+        np.where(live, layout.written_contype, 0), body_starts
     )
     model.body_conaffinity[bodies] = layout.body_fixed_conaffinity | np.bitwise_or.reduceat(
-        np.where(live, layout.written_conaffinity, 0), starts
+        np.where(live, layout.written_conaffinity, 0), body_starts
     )
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
     if len(layout.nodes):
-        leaf = np.concatenate([row, layout.fixed_rows + len(fields[0])])[layout.leaf_rows]
-        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[leaf], layout.node_ranges)[::2]
-        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[leaf], layout.node_ranges)[::2]
+        low, high = _planar_boxes(pos, quat, aabb)
+        leaf = layout.leaf_rows
+        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[leaf], layout.node_order_ranges)[::2]
+        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[leaf], layout.node_order_ranges)[::2]
         flat = high - low < _MJ_EPS  # the compiler inflates flat boxes
         low[flat] -= _MJ_EPS
         high[flat] += _MJ_EPS
-        model.bvh_aabb[layout.nodes] = np.concatenate([(high + low) / 2, (high - low) / 2], axis=1)
+        bvh = model.bvh_aabb
+        bvh[layout.node_index, :3] = (high + low) / 2
+        bvh[layout.node_index, 3:] = (high - low) / 2
 
     marker, marker_radius = _goal_marker(lumen, goal)
     model.site_pos[layout.goal] = marker
@@ -913,9 +961,7 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    # The written geom each row of fields is (walls, faces, tip), for its body.
-    source = np.concatenate([used[:-1], layout.face_rows, used[-1:]])
-    _write_stat(model, layout, fields[0], fields[3], np.asarray(marker), layout.bodies[layout.body_of[source]])
+    _write_stat(model, layout, pos[live], rbound[live], np.asarray(marker), layout.written_body[live])
 
 
 def _write_stat(
