@@ -482,6 +482,12 @@ class _Arc:
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
 
 
+def _in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """``(den != 0) & (0 <= t <= 1) & (0 <= u <= 1)`` for t, u = numerators / den, in fewer passes: where
+    den is ±0, t and u are ±inf or nan and fail a bound; nan fails min/max as it fails each comparison."""
+    return (np.minimum(t, u) >= 0.0) & (np.maximum(t, u) <= 1.0)
+
+
 _FIRST_ROWS = 16
 """Edges of the first polyline that :func:`_first_crossing` tries first: the crossings it looks for (carina,
 outer corner) lie within its first 11 edges in 1,000 sampled lumens."""
@@ -505,7 +511,7 @@ def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | Non
         with np.errstate(divide="ignore", invalid="ignore"):
             t = (dx * qy - dy * qx) / den
             u = (dx * ry - dy * rx) / den
-        ok = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+        ok = _in_unit_square(t, u)
         hits = np.flatnonzero(ok)
         if not hits.size:
             continue
@@ -584,16 +590,14 @@ def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.nda
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qx * rjy - qy * rjx) / den
         u = (qx * riy - qy * rix) / den
-    hit = np.flatnonzero((den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0))
+    hit = np.flatnonzero(_in_unit_square(t, u))
     if not hit.size:
         return None
-    hi, hj = i[hit], j[hit]
-    keep = np.ones(hit.size, dtype=bool)
-    for end_i in (a0[hi], a1[hi]):  # edges sharing an endpoint (to 1e-12 m) do not cross
-        for end_j in (a0[hj], a1[hj]):
-            dx, dy = end_i[:, 0] - end_j[:, 0], end_i[:, 1] - end_j[:, 1]
-            keep &= np.sqrt(dx * dx + dy * dy) >= 1e-12
-    first = hit[keep]
+    # Edges sharing an endpoint (to 1e-12 m) do not cross: the four end-to-end distances of each pair.
+    ends = np.stack([a0, a1], axis=1)  # (edges, 2 ends, 2)
+    gap = ends[i[hit], :, None, :] - ends[j[hit], None, :, :]  # (hits, end of i, end of j, 2)
+    dx, dy = gap[..., 0], gap[..., 1]
+    first = hit[(np.sqrt(dx * dx + dy * dy) >= 1e-12).all(axis=(1, 2))]
     if not first.size:
         return None
     k = int(first[0])

@@ -744,18 +744,23 @@ def _capsule_fields(a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> tuple[n
     radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit."""
     n = len(radius)
     pos = np.zeros((n, 3))
-    pos[:, :2] = (a + b) / 2
+    planar = pos[:, :2]
+    np.add(a, b, out=planar)
+    planar /= 2
     vec = a - b  # the compiler's axis runs from "to" to "from"
-    length = np.sqrt(vec[:, 0] * vec[:, 0] + vec[:, 1] * vec[:, 1])
+    square = vec * vec
+    length = np.sqrt(square[:, 0] + square[:, 1])
     unit = np.where((np.abs(length - 1) > _MJ_EPS)[:, None], vec / length[:, None], vec)
-    vx, vy, vz = unit[:, 0], unit[:, 1], np.zeros(n)
-    # The rotation axis z × unit, normalised unless within mjEPS of unit length, as the compiler does.
-    axis = np.stack([0.0 * vz - 1.0 * vy, 1.0 * vx - 0.0 * vz, 0.0 * vy - 0.0 * vx], axis=1)
-    norm = np.sqrt(axis[:, 0] * axis[:, 0] + axis[:, 1] * axis[:, 1] + axis[:, 2] * axis[:, 2])
+    # The rotation axis z × unit = (0·0 − 1·uy, 1·ux − 0·0, 0·uy − 0·ux), signed zeros as the compiler's,
+    # normalised unless within mjEPS of unit length (its norm² is uy² + ux², the z term being +0).
+    zero = 0.0 * unit
+    axis = np.stack([np.subtract(0.0, unit[:, 1]), unit[:, 0], zero[:, 1] - zero[:, 0]], axis=1)
+    square = unit * unit
+    norm = np.sqrt(square[:, 1] + square[:, 0])
     axis = np.where((np.abs(norm - 1) > _MJ_EPS)[:, None], axis / norm[:, None], axis)
     quat = np.empty((n, 4))
     quat[:, 0] = _Z2XY_COS
-    quat[:, 1:] = axis * _Z2XY_SIN
+    np.multiply(axis, _Z2XY_SIN, out=quat[:, 1:])
     half = length / 2
     size = np.zeros((n, 3))
     size[:, 0], size[:, 1] = radius, half
@@ -806,18 +811,27 @@ def _boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndar
     return pos - half, pos + half
 
 
+_PLANAR_ROTATION = np.array([0, 3, 4, 3, 1, 5, 4, 5, 2])
+"""The rotation's entries |R_ij| (row-major) among [r00, r11, r22, r01, r02, r12] (R_10 = R_01 etc. in abs)."""
+
+
 def _planar_boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_boxes` of geoms whose quat has no z component (the wall capsules and the tip sphere), bit for
-    bit: the terms of z are ±0, which leave every sum, and after abs() every entry, as they are."""
-    w, x, y = quat[:, 0], quat[:, 1], quat[:, 2]
-    xx, yy, xy, wx, wy = x * x, y * y, x * y, w * x, w * y
-    r00, r11, r22 = np.abs(1 - 2 * yy), np.abs(1 - 2 * xx), np.abs(1 - 2 * (xx + yy))
-    r01, r02, r12 = np.abs(2 * xy), np.abs(2 * wy), np.abs(2 * wx)  # r10 = r01, r20 = r02, r21 = r12
-    hx, hy, hz = aabb[:, 3], aabb[:, 4], aabb[:, 5]
-    half = np.empty((len(pos), 3))
-    half[:, 0] = (r00 * hx + r02 * hz) + r01 * hy  # in the order einsum sums them
-    half[:, 1] = (r01 * hx + r12 * hz) + r11 * hy
-    half[:, 2] = (r02 * hx + r22 * hz) + r12 * hy
+    bit: the terms of z are ±0, which leave every sum, and after abs() every entry, as they are; the half
+    sizes are summed in the order einsum sums them, (j = 0) + (j = 2), then + (j = 1)."""
+    n = len(pos)
+    entries = np.empty((n, 6))
+    square = quat[:, 1:3] * quat[:, 1:3]  # xx, yy
+    diagonal = entries[:, :3]  # 1 - 2 (yy + zz), 1 - 2 (xx + zz), 1 - 2 (xx + yy)
+    diagonal[:, 0], diagonal[:, 1] = square[:, 1], square[:, 0]
+    np.add(square[:, 0], square[:, 1], out=diagonal[:, 2])
+    np.abs(1 - 2 * diagonal, out=diagonal)
+    off = entries[:, 3:]  # 2 (xy ∓ wz), 2 (xz ± wy), 2 (yz ∓ wx): xy, wy, wx
+    np.multiply(quat[:, 1], quat[:, 2], out=off[:, 0])
+    np.multiply(quat[:, :1], quat[:, 2:0:-1], out=off[:, 1:])
+    np.abs(2 * off, out=off)
+    terms = entries[:, _PLANAR_ROTATION].reshape(n, 3, 3) * aabb[:, None, 3:]
+    half = (terms[:, :, 0] + terms[:, :, 2]) + terms[:, :, 1]
     return pos - half, pos + half
 
 
@@ -907,7 +921,9 @@ def write_lumen(
     rbound[t] = tip_radius
     aabb[t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
     frame = layout.written_sameframe.copy()
-    frame[t] = _sameframe(pos[t : t + 1], quat[t : t + 1])[0]
+    # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
+    at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
+    frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
     n_slots, index, entry = len(slots), layout.slot_index, layout.entry
     for name, values in zip(_GEOM_FIELDS, (pos, quat, size, rbound, aabb), strict=True):
         field = getattr(model, name)

@@ -212,15 +212,13 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     seg_wall = np.repeat(np.arange(n), seg_count)
     edge_wall = np.repeat(np.arange(n), edges)
     # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
-    # only against the wall edges their bounding box comes within _TISSUE_CUTOFF of. A pair left out is
-    # farther than that, so the least distance either is one measured or both exceed 4.2 mm (the capsule
-    # keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit (the same arithmetic).
-    low, high = samples.min(axis=1), samples.max(axis=1)
-    gap = np.maximum(
-        np.maximum(np.minimum(seg_a, seg_b)[None] - high[:, None], low[:, None] - np.maximum(seg_a, seg_b)[None]),
-        0.0,
-    )
-    near = gap[:, :, 0] * gap[:, :, 0] + gap[:, :, 1] * gap[:, :, 1] < _TISSUE_CUTOFF * _TISSUE_CUTOFF
+    # only against the wall edges whose bounding box their bounding box comes within _TISSUE_CUTOFF of, along
+    # both axes. A pair left out is farther than that, so the least distance either is one measured or both
+    # exceed 4.2 mm (the capsule keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit
+    # (the same arithmetic). The samples' box is that of the edge's first and last (they lie in order).
+    low, high = np.minimum(samples[:, 0], samples[:, -1]), np.maximum(samples[:, 0], samples[:, -1])
+    gap = np.maximum(np.minimum(seg_a, seg_b)[None] - high[:, None], low[:, None] - np.maximum(seg_a, seg_b)[None])
+    near = (gap < _TISSUE_CUTOFF).all(axis=2)
     edge, seg = np.nonzero(near & counts[edge_wall[:, None], seg_wall[None, :]])
     thickness = np.full(len(starts), np.inf)
     if edge.size:
