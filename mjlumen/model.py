@@ -741,26 +741,32 @@ _Z2XY_COS, _Z2XY_SIN = math.cos(_Z2XY / 2), math.sin(_Z2XY / 2)
 
 def _capsule_fields(a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, ...]:
     """geom_pos, geom_quat, geom_size, geom_rbound, geom_aabb of capsules from a to b (n, 2) [m] in the plane,
-    radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit."""
+    radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit.
+
+    Computed column by column: numpy runs an (n, 2) view a row at a time, a column in one loop."""
     n = len(radius)
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
     pos = np.zeros((n, 3))
-    planar = pos[:, :2]
-    np.add(a, b, out=planar)
-    planar /= 2
-    vec = a - b  # the compiler's axis runs from "to" to "from"
-    square = vec * vec
-    length = np.sqrt(square[:, 0] + square[:, 1])
-    unit = np.where((np.abs(length - 1) > _MJ_EPS)[:, None], vec / length[:, None], vec)
+    pos[:, 0] = (ax + bx) / 2
+    pos[:, 1] = (ay + by) / 2
+    vx, vy = ax - bx, ay - by  # the compiler's axis runs from "to" to "from"
+    length = np.sqrt(vx * vx + vy * vy)
+    scale = np.abs(length - 1) > _MJ_EPS
+    if scale.all():  # the unit axis (a capsule 1 m long, within mjEPS, keeps its vector)
+        ux, uy = vx / length, vy / length
+    else:
+        ux, uy = np.where(scale, vx / length, vx), np.where(scale, vy / length, vy)
     # The rotation axis z × unit = (0·0 − 1·uy, 1·ux − 0·0, 0·uy − 0·ux), signed zeros as the compiler's,
     # normalised unless within mjEPS of unit length (its norm² is uy² + ux², the z term being +0).
-    zero = 0.0 * unit
-    axis = np.stack([np.subtract(0.0, unit[:, 1]), unit[:, 0], zero[:, 1] - zero[:, 0]], axis=1)
-    square = unit * unit
-    norm = np.sqrt(square[:, 1] + square[:, 0])
-    axis = np.where((np.abs(norm - 1) > _MJ_EPS)[:, None], axis / norm[:, None], axis)
+    axis = (np.subtract(0.0, uy), ux, 0.0 * uy - 0.0 * ux)
+    norm = np.sqrt(uy * uy + ux * ux)
+    renorm = np.abs(norm - 1) > _MJ_EPS
     quat = np.empty((n, 4))
     quat[:, 0] = _Z2XY_COS
-    np.multiply(axis, _Z2XY_SIN, out=quat[:, 1:])
+    for k, component in enumerate(axis, start=1):
+        if renorm.any():
+            component = np.where(renorm, component / norm, component)
+        quat[:, k] = component * _Z2XY_SIN
     half = length / 2
     size = np.zeros((n, 3))
     size[:, 0], size[:, 1] = radius, half
@@ -811,27 +817,25 @@ def _boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndar
     return pos - half, pos + half
 
 
-_PLANAR_ROTATION = np.array([0, 3, 4, 3, 1, 5, 4, 5, 2])
-"""The rotation's entries |R_ij| (row-major) among [r00, r11, r22, r01, r02, r12] (R_10 = R_01 etc. in abs)."""
+def _planar_half(quat: np.ndarray, aabb: np.ndarray) -> np.ndarray:
+    """The half sizes (n, 3) [m] of :func:`_boxes` for geoms whose quat has no z component (the wall capsules
+    and the tip sphere), bit for bit: the terms of z are ±0, which leave every sum, and after abs() every
+    entry, as they are; each is summed in the order einsum sums it, (j = 0) + (j = 2), then + (j = 1)."""
+    w, x, y = quat[:, 0], quat[:, 1], quat[:, 2]
+    xx, yy = x * x, y * y
+    r00, r11, r22 = np.abs(1 - 2 * yy), np.abs(1 - 2 * xx), np.abs(1 - 2 * (xx + yy))
+    r01, r02, r12 = np.abs(2 * (x * y)), np.abs(2 * (w * y)), np.abs(2 * (w * x))  # = r10, r20, r21
+    hx, hy, hz = aabb[:, 3], aabb[:, 4], aabb[:, 5]
+    half = np.empty((len(quat), 3))
+    half[:, 0] = (r00 * hx + r02 * hz) + r01 * hy
+    half[:, 1] = (r01 * hx + r12 * hz) + r11 * hy
+    half[:, 2] = (r02 * hx + r22 * hz) + r12 * hy
+    return half
 
 
 def _planar_boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_boxes` of geoms whose quat has no z component (the wall capsules and the tip sphere), bit for
-    bit: the terms of z are ±0, which leave every sum, and after abs() every entry, as they are; the half
-    sizes are summed in the order einsum sums them, (j = 0) + (j = 2), then + (j = 1)."""
-    n = len(pos)
-    entries = np.empty((n, 6))
-    square = quat[:, 1:3] * quat[:, 1:3]  # xx, yy
-    diagonal = entries[:, :3]  # 1 - 2 (yy + zz), 1 - 2 (xx + zz), 1 - 2 (xx + yy)
-    diagonal[:, 0], diagonal[:, 1] = square[:, 1], square[:, 0]
-    np.add(square[:, 0], square[:, 1], out=diagonal[:, 2])
-    np.abs(1 - 2 * diagonal, out=diagonal)
-    off = entries[:, 3:]  # 2 (xy ∓ wz), 2 (xz ± wy), 2 (yz ∓ wx): xy, wy, wx
-    np.multiply(quat[:, 1], quat[:, 2], out=off[:, 0])
-    np.multiply(quat[:, :1], quat[:, 2:0:-1], out=off[:, 1:])
-    np.abs(2 * off, out=off)
-    terms = entries[:, _PLANAR_ROTATION].reshape(n, 3, 3) * aabb[:, None, 3:]
-    half = (terms[:, :, 0] + terms[:, :, 2]) + terms[:, :, 1]
+    """:func:`_boxes` of geoms whose quat has no z component, by :func:`_planar_half`."""
+    half = _planar_half(quat, aabb)
     return pos - half, pos + half
 
 
