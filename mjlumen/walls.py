@@ -188,9 +188,13 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     edges = [len(p) - 1 for p in polylines]
     starts = np.concatenate([p[:-1] for p in polylines])
     stops = np.concatenate([p[1:] for p in polylines])
+    # Column by column from here (numpy runs an (n, 2) view a row at a time, a column in one loop).
+    start_x, start_y = starts[:, 0], starts[:, 1]
     d = stops - starts
-    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)[:, None]
-    normals = signs * np.stack([-d[:, 1], d[:, 0]], axis=1) / _edge_norms(d)[:, None]
+    dx, dy = d[:, 0], d[:, 1]
+    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)
+    length = _edge_norms(d)
+    normal_x, normal_y = signs * -dy / length, signs * dx / length  # signs · (−dy, dx) / length
 
     # Where the tissue behind a wall is thin (the carina, daughters curving toward each other), the capsule
     # gets thinner, so that it never reaches through the tissue into the lumen beyond. The tissue is the
@@ -203,12 +207,14 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     seg_b = np.concatenate([walls[w][1:] for w in names])
     seg_count = [len(walls[w]) - 1 for w in names]
     seg_end = np.cumsum(seg_count)
-    ends = np.stack([seg_a[seg_end - seg_count], seg_b[seg_end - 1]], axis=1)  # (n, 2, 2): each wall's ends
-    # Walls i and j count for each other unless they share an end (equal coordinates).
-    shared = (ends[:, None, :, None, :] == ends[None, :, None, :, :]).all(axis=4).any(axis=(2, 3))
-    counts = ~shared  # a wall shares its ends with itself
+    # Walls i and j count for each other unless they share an end (equal coordinates; as complex numbers).
+    points = seg_a[:, 0] + 1j * seg_a[:, 1], seg_b[:, 0] + 1j * seg_b[:, 1]
+    ends = np.stack([points[0][seg_end - seg_count], points[1][seg_end - 1]], axis=1)  # (n, 2)
+    counts = ~(ends[:, None, :, None] == ends[None, :, None, :]).any(axis=(2, 3))  # a wall shares its own ends
     counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
-    samples = starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]  # (edges, 5, 2)
+    along = _SAMPLES_ALONG[0, :, 0]
+    sample_x = start_x[:, None] + along * dx[:, None]  # (edges, 5): starts + along · d
+    sample_y = start_y[:, None] + along * dy[:, None]
     seg_wall = np.repeat(np.arange(n), seg_count)
     edge_wall = np.repeat(np.arange(n), edges)
     # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
@@ -216,18 +222,30 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     # both axes. A pair left out is farther than that, so the least distance either is one measured or both
     # exceed 4.2 mm (the capsule keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit
     # (the same arithmetic). The samples' box is that of the edge's first and last (they lie in order).
-    low, high = np.minimum(samples[:, 0], samples[:, -1]), np.maximum(samples[:, 0], samples[:, -1])
-    gap = np.maximum(np.minimum(seg_a, seg_b)[None] - high[:, None], low[:, None] - np.maximum(seg_a, seg_b)[None])
-    near = (gap < _TISSUE_CUTOFF).all(axis=2)
-    edge, seg = np.nonzero(near & counts[edge_wall[:, None], seg_wall[None, :]])
+    near = counts[edge_wall[:, None], seg_wall[None, :]]
+    for sample, a, b in ((sample_x, seg_a[:, 0], seg_b[:, 0]), (sample_y, seg_a[:, 1], seg_b[:, 1])):
+        low, high = np.minimum(sample[:, 0], sample[:, -1]), np.maximum(sample[:, 0], sample[:, -1])
+        near &= np.maximum(np.minimum(a, b) - high[:, None], low[:, None] - np.maximum(a, b)) < _TISSUE_CUTOFF
+    edge, seg = np.nonzero(near)
     thickness = np.full(len(starts), np.inf)
     if edge.size:
-        least = _pair_distances(samples[edge], seg_a[seg], seg_b[seg]).min(axis=1)
+        # _pair_distances' arithmetic, on the columns: per wall edge a → b, then per (edge, sample).
+        ax, ay = seg_a[:, 0], seg_a[:, 1]
+        abx, aby = seg_b[:, 0] - ax, seg_b[:, 1] - ay
+        square = np.maximum(abx * abx + aby * aby, 1e-24)
+        ax, ay, abx, aby = ax[seg, None], ay[seg, None], abx[seg, None], aby[seg, None]
+        px, py = sample_x[edge], sample_y[edge]
+        t = ((px - ax) * abx + (py - ay) * aby) / square[seg, None]
+        np.clip(t, 0.0, 1.0, out=t)
+        ex, ey = px - (ax + t * abx), py - (ay + t * aby)
+        least = np.sqrt(ex * ex + ey * ey).min(axis=1)
         first = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))  # edge is sorted
         thickness[edge[first]] = np.minimum.reduceat(least, first)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
-    shift = radii[:, None] * normals
-    capsule_starts, capsule_ends = starts + shift, stops + shift
+    shift_x, shift_y = radii * normal_x, radii * normal_y
+    capsule_starts, capsule_ends = np.empty_like(starts), np.empty_like(stops)
+    capsule_starts[:, 0], capsule_starts[:, 1] = start_x + shift_x, start_y + shift_y
+    capsule_ends[:, 0], capsule_ends[:, 1] = stops[:, 0] + shift_x, stops[:, 1] + shift_y
 
     # Each wall's run: its capsules thick enough to keep (the wedge's thin tip is left out, the tip sphere
     # covers it), as slices of one selection.
