@@ -526,6 +526,11 @@ class _Layout:
     node_order_ranges: np.ndarray  # (2N,) node_ranges in that order
     written_body: np.ndarray  # (S + 2,) body id of each written geom
     written_sameframe: np.ndarray  # (S + 2,) mjSAMEFRAME_NONE: a planar capsule's quat is never the identity
+    fixed_boxes: np.ndarray  # (F, 6) fixed_low, −fixed_high
+    leaf_order: np.ndarray  # (L,) leaf_rows without its last entry
+    table_levels: int  # levels of write_lumen's sparse table: 1 + floor(log2(most leaves of a node))
+    query_a: np.ndarray  # (N,) per node in id order: the two rows of the sparse table whose minimum it is
+    query_b: np.ndarray
 
 
 _GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb")
@@ -665,6 +670,10 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
     nodes = np.array(nodes, dtype=int)
     order = np.argsort(nodes, kind="stable")
     ranges = np.array(ranges, dtype=int)
+    node_lo, node_hi = ranges.reshape(-1, 2)[order].T
+    # The largest 2^k within each range (every node has a leaf).
+    level = np.array([int(count).bit_length() - 1 for count in node_hi - node_lo], dtype=int)
+    leaf_count = len(leaf_rows) - 1
     return _Layout(
         slots=slots,
         first=first,
@@ -705,6 +714,11 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         node_order_ranges=ranges.reshape(-1, 2)[order].reshape(-1),
         written_body=bodies[body_of],
         written_sameframe=np.full(len(written), int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE), dtype=np.uint8),
+        fixed_boxes=np.concatenate([fixed_low, -fixed_high], axis=1),
+        leaf_order=leaf_rows[:-1],
+        table_levels=int(level.max()) + 1 if len(level) else 1,
+        query_a=level * leaf_count + node_lo,
+        query_b=level * leaf_count + node_hi - (1 << level),
     )
 
 
@@ -961,10 +975,25 @@ def write_lumen(
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
     if len(layout.nodes):
-        low, high = _planar_boxes(pos, quat, aabb)
-        leaf = layout.leaf_rows
-        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[leaf], layout.node_order_ranges)[::2]
-        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[leaf], layout.node_order_ranges)[::2]
+        # Every leaf's box as (low, −high), so that one minimum gives both; then each node's leaves (a
+        # contiguous range of the depth-first leaves) by a sparse table: level k holds the minimum of 2^k
+        # leaves from each start, and a range is the minimum of two overlapping runs of one level. Minima
+        # select, they do not round: the bounds are those of reducing each range (no bound is −0).
+        half = _planar_half(quat, aabb)
+        boxes = np.empty((len(pos) + len(layout.fixed_boxes), 6))
+        np.subtract(pos, half, out=boxes[: len(pos), :3])
+        np.add(pos, half, out=boxes[: len(pos), 3:])
+        np.negative(boxes[: len(pos), 3:], out=boxes[: len(pos), 3:])
+        boxes[len(pos) :] = layout.fixed_boxes
+        leaves = len(layout.leaf_order)
+        table = np.empty((layout.table_levels, leaves, 6))
+        table[0] = boxes[layout.leaf_order]
+        for k in range(1, layout.table_levels):
+            width, count = 1 << (k - 1), leaves - (1 << k) + 1
+            np.minimum(table[k - 1, :count], table[k - 1, width : width + count], out=table[k, :count])
+        table = table.reshape(-1, 6)
+        bounds = np.minimum(table[layout.query_a], table[layout.query_b])
+        low, high = bounds[:, :3], np.negative(bounds[:, 3:])
         flat = high - low < _MJ_EPS  # the compiler inflates flat boxes
         low[flat] -= _MJ_EPS
         high[flat] += _MJ_EPS
