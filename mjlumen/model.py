@@ -526,7 +526,7 @@ class _Layout:
     node_order_ranges: np.ndarray  # (2N,) node_ranges in that order
     written_body: np.ndarray  # (S + 2,) body id of each written geom
     written_sameframe: np.ndarray  # (S + 2,) mjSAMEFRAME_NONE: a planar capsule's quat is never the identity
-    fixed_boxes: np.ndarray  # (F, 6) fixed_low, −fixed_high
+    fixed_boxes: np.ndarray  # (6, F) fixed_low, −fixed_high (transposed)
     leaf_order: np.ndarray  # (L,) leaf_rows without its last entry
     table_levels: int  # levels of write_lumen's sparse table: 1 + floor(log2(most leaves of a node))
     query_a: np.ndarray  # (N,) per node in id order: the two rows of the sparse table whose minimum it is
@@ -714,7 +714,7 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         node_order_ranges=ranges.reshape(-1, 2)[order].reshape(-1),
         written_body=bodies[body_of],
         written_sameframe=np.full(len(written), int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE), dtype=np.uint8),
-        fixed_boxes=np.concatenate([fixed_low, -fixed_high], axis=1),
+        fixed_boxes=np.concatenate([fixed_low, -fixed_high], axis=1).T.copy(),
         leaf_order=leaf_rows[:-1],
         table_levels=int(level.max()) + 1 if len(level) else 1,
         query_a=level * leaf_count + node_lo,
@@ -757,48 +757,38 @@ def _capsule_fields(a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> tuple[n
     """geom_pos, geom_quat, geom_size, geom_rbound, geom_aabb of capsules from a to b (n, 2) [m] in the plane,
     radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit.
 
-    Computed column by column: numpy runs an (n, 2) view a row at a time, a column in one loop."""
+    Returned transposed, a row per component ((3, n), (4, n), (3, n), (n,), (6, n)): numpy runs an (n, k)
+    array with small k a row at a time, a (k, n) one in k loops."""
     n = len(radius)
-    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
-    pos = np.zeros((n, 3))
-    pos[:, 0] = (ax + bx) / 2
-    pos[:, 1] = (ay + by) / 2
-    vx, vy = ax - bx, ay - by  # the compiler's axis runs from "to" to "from"
-    length = np.sqrt(vx * vx + vy * vy)
+    a, b = a.T, b.T
+    pos = np.zeros((3, n))
+    np.add(a, b, out=pos[:2])
+    pos[:2] /= 2
+    vec = a - b  # the compiler's axis runs from "to" to "from"
+    square = vec * vec
+    length = np.sqrt(square[0] + square[1])
     scale = np.abs(length - 1) > _MJ_EPS
-    if scale.all():  # the unit axis (a capsule 1 m long, within mjEPS, keeps its vector)
-        ux, uy = vx / length, vy / length
-    else:
-        ux, uy = np.where(scale, vx / length, vx), np.where(scale, vy / length, vy)
+    # The unit axis (a capsule 1 m long, within mjEPS, keeps its vector).
+    unit = vec / length if scale.all() else np.where(scale, vec / length, vec)
     # The rotation axis z × unit = (0·0 − 1·uy, 1·ux − 0·0, 0·uy − 0·ux), signed zeros as the compiler's,
     # normalised unless within mjEPS of unit length (its norm² is uy² + ux², the z term being +0).
-    axis = (np.subtract(0.0, uy), ux, 0.0 * uy - 0.0 * ux)
-    norm = np.sqrt(uy * uy + ux * ux)
+    zero = 0.0 * unit
+    axis = np.stack([np.subtract(0.0, unit[1]), unit[0], zero[1] - zero[0]])
+    square = unit * unit
+    norm = np.sqrt(square[1] + square[0])
     renorm = np.abs(norm - 1) > _MJ_EPS
-    quat = np.empty((n, 4))
-    quat[:, 0] = _Z2XY_COS
-    for k, component in enumerate(axis, start=1):
-        if renorm.any():
-            component = np.where(renorm, component / norm, component)
-        quat[:, k] = component * _Z2XY_SIN
+    if renorm.any():
+        axis = np.where(renorm, axis / norm, axis)
+    quat = np.empty((4, n))
+    quat[0] = _Z2XY_COS
+    np.multiply(axis, _Z2XY_SIN, out=quat[1:])
     half = length / 2
-    size = np.zeros((n, 3))
-    size[:, 0], size[:, 1] = radius, half
+    size = np.zeros((3, n))
+    size[0], size[1] = radius, half
     rbound = radius + half
-    aabb = np.zeros((n, 6))
-    aabb[:, 3], aabb[:, 4], aabb[:, 5] = radius, radius, rbound
+    aabb = np.zeros((6, n))
+    aabb[3], aabb[4], aabb[5] = radius, radius, rbound
     return pos, quat, size, rbound, aabb
-
-
-def _sphere_fields(center: np.ndarray, radius: float) -> tuple[np.ndarray, ...]:
-    """The fields of a sphere at ``center`` (2,) [m] (the carina tip), as for :func:`_capsule_fields`."""
-    return (
-        np.array([[center[0], center[1], 0.0]]),
-        np.array([[1.0, 0.0, 0.0, 0.0]]),
-        np.array([[radius, 0.0, 0.0]]),
-        np.array([radius]),
-        np.array([[0.0, 0.0, 0.0, radius, radius, radius]]),
-    )
 
 
 def _sameframe(pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
@@ -831,26 +821,29 @@ def _boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndar
     return pos - half, pos + half
 
 
-def _planar_half(quat: np.ndarray, aabb: np.ndarray) -> np.ndarray:
-    """The half sizes (n, 3) [m] of :func:`_boxes` for geoms whose quat has no z component (the wall capsules
-    and the tip sphere), bit for bit: the terms of z are ±0, which leave every sum, and after abs() every
-    entry, as they are; each is summed in the order einsum sums it, (j = 0) + (j = 2), then + (j = 1)."""
-    w, x, y = quat[:, 0], quat[:, 1], quat[:, 2]
-    xx, yy = x * x, y * y
-    r00, r11, r22 = np.abs(1 - 2 * yy), np.abs(1 - 2 * xx), np.abs(1 - 2 * (xx + yy))
-    r01, r02, r12 = np.abs(2 * (x * y)), np.abs(2 * (w * y)), np.abs(2 * (w * x))  # = r10, r20, r21
-    hx, hy, hz = aabb[:, 3], aabb[:, 4], aabb[:, 5]
-    half = np.empty((len(quat), 3))
-    half[:, 0] = (r00 * hx + r02 * hz) + r01 * hy
-    half[:, 1] = (r01 * hx + r12 * hz) + r11 * hy
-    half[:, 2] = (r02 * hx + r22 * hz) + r12 * hy
+_HALF_TERMS = (np.array([1, 3, 4]), np.array([4, 5, 2]), np.array([3, 0, 5]))
+"""Rows of _planar_half's entries [r11, r00, r22, r01, r02, r12] that multiply hx, hz and hy in the rows
+of the rotation (|R| is symmetric here: r10 = r01, r20 = r02, r21 = r12)."""
+
+
+def _planar_half(quat: np.ndarray, hx: np.ndarray, hy: np.ndarray, hz: np.ndarray) -> np.ndarray:
+    """The half sizes (3, n) [m] of :func:`_boxes` of geoms with quat (4, n) (transposed) without a z
+    component (the wall capsules, the tip sphere) and local half sizes hx, hy, hz (n,), bit for bit: the
+    terms of z are ±0, which leave every sum, and after abs() every entry, as they are; each half size is
+    summed in the order einsum sums it, (j = 0) + (j = 2), then + (j = 1)."""
+    entries = np.empty((6, quat.shape[1]))
+    np.multiply(quat[1:3], quat[1:3], out=entries[:2])  # xx, yy
+    np.add(entries[0], entries[1], out=entries[2])  # xx + yy (+ zz)
+    np.multiply(quat[1], quat[2], out=entries[3])  # xy (∓ wz)
+    np.multiply(quat[0], quat[2:0:-1], out=entries[4:])  # wy (± xz), wx (∓ yz)
+    entries *= 2
+    np.subtract(1, entries[:3], out=entries[:3])  # 1 - 2 (xx + zz), 1 - 2 (yy + zz), 1 - 2 (xx + yy)
+    np.abs(entries, out=entries)
+    x_terms, z_terms, y_terms = _HALF_TERMS
+    half = entries[x_terms] * hx
+    half += entries[z_terms] * hz
+    half += entries[y_terms] * hy
     return half
-
-
-def _planar_boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_boxes` of geoms whose quat has no z component, by :func:`_planar_half`."""
-    half = _planar_half(quat, aabb)
-    return pos - half, pos + half
 
 
 def _clear(model: mujoco.MjModel, layout: _Layout) -> None:
@@ -931,19 +924,19 @@ def write_lumen(
     row[len(slots) :] = (walls, walls + 1)
     # Every written geom is computed from its row (the same arithmetic as computing each row once, then
     # copying it), in written order: slots, then faces. The tip slot is the sphere.
-    pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])
+    pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])  # transposed
     t = layout.tip
-    pos[t] = (center[0], center[1], 0.0)
-    quat[t] = (1.0, 0.0, 0.0, 0.0)
-    size[t] = (tip_radius, 0.0, 0.0)
+    pos[:, t] = (center[0], center[1], 0.0)
+    quat[:, t] = (1.0, 0.0, 0.0, 0.0)
+    size[:, t] = (tip_radius, 0.0, 0.0)
     rbound[t] = tip_radius
-    aabb[t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
+    aabb[:, t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
     frame = layout.written_sameframe.copy()
     # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
     at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
     frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
     n_slots, index, entry = len(slots), layout.slot_index, layout.entry
-    for name, values in zip(_GEOM_FIELDS, (pos, quat, size, rbound, aabb), strict=True):
+    for name, values in zip(_GEOM_FIELDS, (pos.T, quat.T, size.T, rbound, aabb.T), strict=True):
         field = getattr(model, name)
         field[index] = values[:n_slots]
         field[entry] = values[n_slots:]
@@ -979,27 +972,31 @@ def write_lumen(
         # contiguous range of the depth-first leaves) by a sparse table: level k holds the minimum of 2^k
         # leaves from each start, and a range is the minimum of two overlapping runs of one level. Minima
         # select, they do not round: the bounds are those of reducing each range (no bound is −0).
-        half = _planar_half(quat, aabb)
-        boxes = np.empty((len(pos) + len(layout.fixed_boxes), 6))
-        np.subtract(pos, half, out=boxes[: len(pos), :3])
-        np.add(pos, half, out=boxes[: len(pos), 3:])
-        np.negative(boxes[: len(pos), 3:], out=boxes[: len(pos), 3:])
-        boxes[len(pos) :] = layout.fixed_boxes
-        leaves = len(layout.leaf_order)
-        table = np.empty((layout.table_levels, leaves, 6))
-        table[0] = boxes[layout.leaf_order]
-        for k in range(1, layout.table_levels):
+        half = _planar_half(quat, aabb[3], aabb[4], aabb[5])
+        written = pos.shape[1]
+        boxes = np.empty((6, written + layout.fixed_boxes.shape[1]))
+        np.subtract(pos, half, out=boxes[:3, :written])
+        np.add(pos, half, out=boxes[3:, :written])
+        np.negative(boxes[3:, :written], out=boxes[3:, :written])
+        boxes[:, written:] = layout.fixed_boxes
+        leaves, levels = len(layout.leaf_order), layout.table_levels
+        table = np.empty((6, levels, leaves))
+        table[:, 0] = boxes[:, layout.leaf_order]
+        for k in range(1, levels):
             width, count = 1 << (k - 1), leaves - (1 << k) + 1
-            np.minimum(table[k - 1, :count], table[k - 1, width : width + count], out=table[k, :count])
-        table = table.reshape(-1, 6)
-        bounds = np.minimum(table[layout.query_a], table[layout.query_b])
-        low, high = bounds[:, :3], np.negative(bounds[:, 3:])
-        flat = high - low < _MJ_EPS  # the compiler inflates flat boxes
-        low[flat] -= _MJ_EPS
-        high[flat] += _MJ_EPS
+            np.minimum(table[:, k - 1, :count], table[:, k - 1, width : width + count], out=table[:, k, :count])
+        table = table.reshape(6, levels * leaves)
+        bounds = np.minimum(table[:, layout.query_a], table[:, layout.query_b])
+        low, high = bounds[:3], np.negative(bounds[3:])
+        span = high - low
+        flat = span < _MJ_EPS  # the compiler inflates flat boxes
+        if flat.any():
+            low[flat] -= _MJ_EPS
+            high[flat] += _MJ_EPS
+            span = high - low
         bvh = model.bvh_aabb
-        bvh[layout.node_index, :3] = (high + low) / 2
-        bvh[layout.node_index, 3:] = (high - low) / 2
+        bvh[layout.node_index, :3] = ((high + low) / 2).T
+        bvh[layout.node_index, 3:] = (span / 2).T
 
     marker, marker_radius = _goal_marker(lumen, goal)
     model.site_pos[layout.goal] = marker
@@ -1010,19 +1007,21 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    _write_stat(model, layout, pos[live], rbound[live], np.asarray(marker), layout.written_body[live])
+    _write_stat(model, layout, pos[:, live], rbound[live], np.asarray(marker), layout.written_body[live])
 
 
 def _write_stat(
     model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, rbound: np.ndarray, goal: np.ndarray, body: np.ndarray
 ) -> None:
     """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen, from the
-    distinct written geoms (pos, rbound) and their bodies (every one in its body's geom range)."""
-    low = np.minimum(np.minimum(layout.box_min, (pos - rbound[:, None]).min(axis=0)), goal)
-    high = np.maximum(np.maximum(layout.box_max, (pos + rbound[:, None]).max(axis=0)), goal)
+    distinct written geoms (pos (3, n) transposed, rbound) and their bodies (every one in its body's geom
+    range)."""
+    low = np.minimum(np.minimum(layout.box_min, (pos - rbound).min(axis=1)), goal)
+    high = np.maximum(np.maximum(layout.box_max, (pos + rbound).max(axis=1)), goal)
     sizes = layout.sizes.copy()
     offset = pos  # from the bodies' inertial frames, at the origin
-    reach = rbound + np.sqrt(offset[:, 0] * offset[:, 0] + offset[:, 1] * offset[:, 1] + offset[:, 2] * offset[:, 2])
+    square = offset * offset
+    reach = rbound + np.sqrt(square[0] + square[1] + square[2])
     np.maximum.at(sizes, body, reach)
     meansize = float(np.cumsum(np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1))[-1])
     extent = float(model.stat.extent)
