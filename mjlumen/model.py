@@ -773,7 +773,10 @@ def _capsule_fields(a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> tuple[n
     # The rotation axis z × unit = (0·0 − 1·uy, 1·ux − 0·0, 0·uy − 0·ux), signed zeros as the compiler's,
     # normalised unless within mjEPS of unit length (its norm² is uy² + ux², the z term being +0).
     zero = 0.0 * unit
-    axis = np.stack([np.subtract(0.0, unit[1]), unit[0], zero[1] - zero[0]])
+    axis = np.empty((3, n))
+    np.subtract(0.0, unit[1], out=axis[0])
+    axis[1] = unit[0]
+    np.subtract(zero[1], zero[0], out=axis[2])
     square = unit * unit
     norm = np.sqrt(square[1] + square[0])
     renorm = np.abs(norm - 1) > _MJ_EPS
@@ -968,35 +971,7 @@ def write_lumen(
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
     if len(layout.nodes):
-        # Every leaf's box as (low, −high), so that one minimum gives both; then each node's leaves (a
-        # contiguous range of the depth-first leaves) by a sparse table: level k holds the minimum of 2^k
-        # leaves from each start, and a range is the minimum of two overlapping runs of one level. Minima
-        # select, they do not round: the bounds are those of reducing each range (no bound is −0).
-        half = _planar_half(quat, aabb[3], aabb[4], aabb[5])
-        written = pos.shape[1]
-        boxes = np.empty((6, written + layout.fixed_boxes.shape[1]))
-        np.subtract(pos, half, out=boxes[:3, :written])
-        np.add(pos, half, out=boxes[3:, :written])
-        np.negative(boxes[3:, :written], out=boxes[3:, :written])
-        boxes[:, written:] = layout.fixed_boxes
-        leaves, levels = len(layout.leaf_order), layout.table_levels
-        table = np.empty((6, levels, leaves))
-        table[:, 0] = boxes[:, layout.leaf_order]
-        for k in range(1, levels):
-            width, count = 1 << (k - 1), leaves - (1 << k) + 1
-            np.minimum(table[:, k - 1, :count], table[:, k - 1, width : width + count], out=table[:, k, :count])
-        table = table.reshape(6, levels * leaves)
-        bounds = np.minimum(table[:, layout.query_a], table[:, layout.query_b])
-        low, high = bounds[:3], np.negative(bounds[3:])
-        span = high - low
-        flat = span < _MJ_EPS  # the compiler inflates flat boxes
-        if flat.any():
-            low[flat] -= _MJ_EPS
-            high[flat] += _MJ_EPS
-            span = high - low
-        bvh = model.bvh_aabb
-        bvh[layout.node_index, :3] = ((high + low) / 2).T
-        bvh[layout.node_index, 3:] = (span / 2).T
+        _refit(model, layout, pos, quat, aabb)
 
     marker, marker_radius = _goal_marker(lumen, goal)
     model.site_pos[layout.goal] = marker
@@ -1008,6 +983,40 @@ def write_lumen(
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
     _write_stat(model, layout, pos[:, live], rbound[live], np.asarray(marker), layout.written_body[live])
+
+
+def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> None:
+    """The wall bodies' bounding-volume trees (bvh_aabb) over the written geoms (pos, quat, aabb transposed),
+    their compiled topology kept: each node bounds the leaves below it."""
+    # Every leaf's box as (low, −high), so that one minimum gives both; then each node's leaves (a
+    # contiguous range of the depth-first leaves) by a sparse table: level k holds the minimum of 2^k
+    # leaves from each start, and a range is the minimum of two overlapping runs of one level. Minima
+    # select, they do not round: the bounds are those of reducing each range (no bound is −0).
+    half = _planar_half(quat, aabb[3], aabb[4], aabb[5])
+    written = pos.shape[1]
+    boxes = np.empty((6, written + layout.fixed_boxes.shape[1]))
+    np.subtract(pos, half, out=boxes[:3, :written])
+    np.add(pos, half, out=boxes[3:, :written])
+    np.negative(boxes[3:, :written], out=boxes[3:, :written])
+    boxes[:, written:] = layout.fixed_boxes
+    leaves, levels = len(layout.leaf_order), layout.table_levels
+    table = np.empty((6, levels, leaves))
+    table[:, 0] = boxes[:, layout.leaf_order]
+    for k in range(1, levels):
+        width, count = 1 << (k - 1), leaves - (1 << k) + 1
+        np.minimum(table[:, k - 1, :count], table[:, k - 1, width : width + count], out=table[:, k, :count])
+    table = table.reshape(6, levels * leaves)
+    bounds = np.minimum(table[:, layout.query_a], table[:, layout.query_b])
+    low, high = bounds[:3], np.negative(bounds[3:])
+    span = high - low
+    flat = span < _MJ_EPS  # the compiler inflates flat boxes
+    if flat.any():
+        low[flat] -= _MJ_EPS
+        high[flat] += _MJ_EPS
+        span = high - low
+    bvh = model.bvh_aabb
+    bvh[layout.node_index, :3] = ((high + low) / 2).T
+    bvh[layout.node_index, 3:] = (span / 2).T
 
 
 def _write_stat(
