@@ -583,9 +583,10 @@ def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.nda
     a1 = np.concatenate([pl[1:] for pl in walls.values()])
     r = a1 - a0
     i, j = _pairs(len(a0))
-    rx, ry, x0, y0 = r[:, 0], r[:, 1], a0[:, 0], a0[:, 1]
-    rix, riy, rjx, rjy = rx[i], ry[i], rx[j], ry[j]
-    qx, qy = x0[j] - x0[i], y0[j] - y0[i]  # start_j - start_i
+    columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather per end of the pairs
+    rix, riy, xi, yi = columns[:, i]
+    rjx, rjy, xj, yj = columns[:, j]
+    qx, qy = xj - xi, yj - yi  # start_j - start_i
     den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qx * rjy - qy * rjx) / den
@@ -752,21 +753,26 @@ class Lumen:
             arr.flags.writeable = False
 
     def _build_walls(self, parent: _Arc, side: float, s_kp: float, s_kb: float) -> dict[str, np.ndarray]:
-        trunk, main, branch = self._arcs
+        _, main, branch = self._arcs
         w, _, wb = self._hw
         tol = self.max_sagitta
         length = self._length
 
-        def poly(arc: _Arc, offset: float, s_from: float, s_to: float) -> np.ndarray:
-            return arc.points(arc.wall_params(offset, s_from, s_to, tol), offset)
+        def polys(arc: _Arc, *walls: tuple[float, float, float]) -> list[np.ndarray]:
+            """The polylines of walls (offset, s_from, s_to) of one arc, its points computed in one call
+            (each with its own offset: the same arithmetic as one call per wall)."""
+            params = [arc.wall_params(offset, s_from, s_to, tol) for offset, s_from, s_to in walls]
+            sizes = [len(p) for p in params]
+            points = arc.points(np.concatenate(params), np.repeat([offset for offset, _, _ in walls], sizes))
+            return np.split(points, np.cumsum(sizes[:-1]))
 
         near, far = ("left", "right") if side > 0 else ("right", "left")
-        trunk_near = poly(parent, side * w, 0.0, s_kp)
-        trunk_far = poly(trunk, -side * w, 0.0, self._s_p)
-        main_outer = poly(main, -side * w, 0.0, length)
-        main_inner = poly(main, side * w, self._carina_s["main"], length)
-        branch_outer = poly(branch, side * wb, s_kb, length)
-        branch_inner = poly(branch, -side * wb, self._carina_s["branch"], length)
+        # The parent wall follows the trunk's arc (the same start, heading and radius) past P.
+        trunk_near, trunk_far = polys(parent, (side * w, 0.0, s_kp), (-side * w, 0.0, self._s_p))
+        main_outer, main_inner = polys(main, (-side * w, 0.0, length), (side * w, self._carina_s["main"], length))
+        branch_outer, branch_inner = polys(
+            branch, (side * wb, s_kb, length), (-side * wb, self._carina_s["branch"], length)
+        )
         trunk_near[-1] = branch_outer[0] = self.outer_corner  # exact shared joints
         main_outer[0] = trunk_far[-1]
         main_inner[0] = branch_inner[0] = self.carina

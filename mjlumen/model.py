@@ -904,7 +904,8 @@ def write_lumen(
         ends.append(run.end)
         radii.append(run.radius)
     used = np.concatenate([*used, [layout.tip]])
-    (_, face_a0, face_b0), (_, face_a1, face_b1) = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
+    faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
+    (_, face_a0, face_b0), (_, face_a1, face_b1) = faces
     tip = runs[CARINA_TIP]
     center = tip.start[0]
     tip_radius = float(tip.radius[0])
@@ -912,12 +913,12 @@ def write_lumen(
     # A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the entry
     # faces follow the slots.
     starts = np.concatenate([*starts, [face_a0, face_a1, center]])
-    ends = np.concatenate([*ends, [face_b0, face_b1, center + (1.0, 0.0)]])
+    dummy = center + np.array([1.0, 0.0])  # the tip's axis: any, not of zero length
+    ends = np.concatenate([*ends, [face_b0, face_b1, dummy]])
     radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS, tip_radius]])
     walls = len(used) - 1
-    faces = 2
     rows = np.arange(walls + 1)
-    rows[-1] = walls + faces
+    rows[-1] = walls + len(faces)
     last = np.zeros(len(POOL_WALLS), dtype=int)
     last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
     slots = layout.slots

@@ -123,11 +123,12 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
             parts.append(polyline[k + 1 :])
             break
         a, b = polyline[k], polyline[k + 1]
-        edge = _norm(b - a)
-        pieces = max(1, math.ceil(min(edge, length - travelled) / step))
+        d = b - a
+        edge = _norm(d)
         covered = min(edge, length - travelled)
+        pieces = max(1, math.ceil(covered / step))
         # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
-        points = a + (b - a) * (covered * np.arange(1, pieces + 1) / pieces / edge)[:, None]
+        points = a + d * (covered * np.arange(1, pieces + 1) / pieces / edge)[:, None]
         if edge - covered >= MIN_EDGE:
             parts += [points, polyline[k + 1 : k + 2]]
         else:
@@ -230,12 +231,14 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     thickness = np.full(len(starts), np.inf)
     if edge.size:
         # _pair_distances' arithmetic, on the columns: per wall edge a → b, then per (edge, sample).
-        ax, ay = seg_a[:, 0], seg_a[:, 1]
-        abx, aby = seg_b[:, 0] - ax, seg_b[:, 1] - ay
-        square = np.maximum(abx * abx + aby * aby, 1e-24)
-        ax, ay, abx, aby = ax[seg, None], ay[seg, None], abx[seg, None], aby[seg, None]
+        columns = np.empty((5, len(seg_a)))  # ax, ay, abx, aby, |ab|² (at least 1e-24)
+        columns[:2] = seg_a.T
+        np.subtract(seg_b.T, seg_a.T, out=columns[2:4])
+        abx, aby = columns[2], columns[3]
+        np.maximum(abx * abx + aby * aby, 1e-24, out=columns[4])
+        ax, ay, abx, aby, square = columns[:, seg, None]
         px, py = sample_x[edge], sample_y[edge]
-        t = ((px - ax) * abx + (py - ay) * aby) / square[seg, None]
+        t = ((px - ax) * abx + (py - ay) * aby) / square
         np.clip(t, 0.0, 1.0, out=t)
         ex, ey = px - (ax + t * abx), py - (ay + t * aby)
         least = np.sqrt(ex * ex + ey * ey).min(axis=1)
@@ -252,11 +255,13 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     kept = np.flatnonzero(radii >= MIN_RADIUS)
     kept_starts, kept_ends, kept_radii = capsule_starts[kept], capsule_ends[kept], radii[kept]
     offsets = np.cumsum([0, *edges])
-    bounds = np.searchsorted(kept, offsets).tolist()
+    bounds = np.searchsorted(kept, offsets)
+    local = kept - np.repeat(offsets[:-1], np.diff(bounds))  # each capsule's edge in its wall
+    bounds = bounds.tolist()
     runs: list[WallRun] = []
     for w, name in enumerate(names):
         lo, hi = bounds[w], bounds[w + 1]
-        runs.append(WallRun(name, kept[lo:hi] - offsets[w], kept_starts[lo:hi], kept_ends[lo:hi], kept_radii[lo:hi]))
+        runs.append(WallRun(name, local[lo:hi], kept_starts[lo:hi], kept_ends[lo:hi], kept_radii[lo:hi]))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
