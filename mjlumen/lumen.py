@@ -753,26 +753,21 @@ class Lumen:
             arr.flags.writeable = False
 
     def _build_walls(self, parent: _Arc, side: float, s_kp: float, s_kb: float) -> dict[str, np.ndarray]:
-        _, main, branch = self._arcs
+        trunk, main, branch = self._arcs
         w, _, wb = self._hw
         tol = self.max_sagitta
         length = self._length
 
-        def polys(arc: _Arc, *walls: tuple[float, float, float]) -> list[np.ndarray]:
-            """The polylines of walls (offset, s_from, s_to) of one arc, its points computed in one call
-            (each with its own offset: the same arithmetic as one call per wall)."""
-            params = [arc.wall_params(offset, s_from, s_to, tol) for offset, s_from, s_to in walls]
-            sizes = [len(p) for p in params]
-            points = arc.points(np.concatenate(params), np.repeat([offset for offset, _, _ in walls], sizes))
-            return np.split(points, np.cumsum(sizes[:-1]))
+        def poly(arc: _Arc, offset: float, s_from: float, s_to: float) -> np.ndarray:
+            return arc.points(arc.wall_params(offset, s_from, s_to, tol), offset)
 
         near, far = ("left", "right") if side > 0 else ("right", "left")
-        # The parent wall follows the trunk's arc (the same start, heading and radius) past P.
-        trunk_near, trunk_far = polys(parent, (side * w, 0.0, s_kp), (-side * w, 0.0, self._s_p))
-        main_outer, main_inner = polys(main, (-side * w, 0.0, length), (side * w, self._carina_s["main"], length))
-        branch_outer, branch_inner = polys(
-            branch, (side * wb, s_kb, length), (-side * wb, self._carina_s["branch"], length)
-        )
+        trunk_near = poly(parent, side * w, 0.0, s_kp)
+        trunk_far = poly(trunk, -side * w, 0.0, self._s_p)
+        main_outer = poly(main, -side * w, 0.0, length)
+        main_inner = poly(main, side * w, self._carina_s["main"], length)
+        branch_outer = poly(branch, side * wb, s_kb, length)
+        branch_inner = poly(branch, -side * wb, self._carina_s["branch"], length)
         trunk_near[-1] = branch_outer[0] = self.outer_corner  # exact shared joints
         main_outer[0] = trunk_far[-1]
         main_inner[0] = branch_inner[0] = self.carina
