@@ -455,7 +455,7 @@ def test_precomputed_runs_and_the_drawn_lumen_are_reused():
 @pytest.mark.parametrize(
     ("module", "argv", "expected"),
     [
-        ("train.bench_reset", ["--lumens", "2"], "model for the new lumen, reset"),
+        ("train.bench_reset", ["--lumens", "2"], "env reset with a new lumen"),
         ("train.pool_capacity", ["--lumens", "2"], "| wall_main_inner |"),
         (
             "train.bench_collision",

@@ -180,8 +180,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--rounds", type=int, default=4, help="alternations with --baseline")
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
-    if args.lumens < args.rounds or args.rounds < 1:
-        parser.error(f"--lumens={args.lumens}, --rounds={args.rounds}: need 1 <= rounds <= lumens")
+    if args.lumens < 1 or args.rounds < 1 or (args.baseline is not None and args.lumens < args.rounds):
+        parser.error(f"--lumens={args.lumens}, --rounds={args.rounds}: need lumens >= 1 and 1 <= rounds <= lumens")
     if args.baseline is not None and not (args.baseline / "mjlumen" / "__init__.py").is_file():
         parser.error(f"--baseline={args.baseline}: no mjlumen package there")
     run_with_report(lambda: _report(args), args.out, __spec__.name, argv)
