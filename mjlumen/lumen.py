@@ -488,9 +488,9 @@ def _in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:
     return (np.minimum(t, u) >= 0.0) & (np.maximum(t, u) <= 1.0)
 
 
-_FIRST_ROWS = 16
+_FIRST_ROWS = 8
 """Edges of the first polyline that :func:`_first_crossing` tries first: the crossings it looks for (carina,
-outer corner) lie within its first 11 edges in 1,000 sampled lumens."""
+outer corner) lie within its first 8 edges in 99% of 1,000 sampled lumens (all within 11)."""
 
 
 def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None:
