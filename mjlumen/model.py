@@ -521,10 +521,27 @@ class _Layout:
     cameras: tuple[int, int]  # top, oblique
     robot_diameter: float  # as compiled [m], to validate lumens
     link_length: float  # as compiled [m], to frame the cameras
+    slot_index: slice | np.ndarray  # slots as a slice where they are consecutive geoms (they are, in the pool)
+    node_index: slice | np.ndarray  # the refitted nodes in id order (a slice where consecutive)
+    node_order_ranges: np.ndarray  # (2N,) node_ranges in that order
+    written_body: np.ndarray  # (S + 2,) body id of each written geom
+    written_sameframe: np.ndarray  # (S + 2,) mjSAMEFRAME_NONE: a planar capsule's quat is never the identity
+    fixed_boxes: np.ndarray  # (6, F) fixed_low, −fixed_high (transposed)
+    leaf_order: np.ndarray  # (L,) leaf_rows without its last entry
+    table_levels: int  # levels of write_lumen's sparse table: 1 + floor(log2(most leaves of a node))
+    query_a: np.ndarray  # (N,) per node in id order: the two rows of the sparse table whose minimum it is
+    query_b: np.ndarray
 
 
-_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb", "geom_sameframe")
-"""The geom fields write_lumen computes per written geom (as _capsule_fields, then geom_sameframe)."""
+_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb")
+"""The geom fields write_lumen computes per written geom (as _capsule_fields)."""
+
+
+def _as_slice(ids: np.ndarray) -> slice | np.ndarray:
+    """``ids`` as a slice if they are consecutive (a slice assigns faster than an index array), else as is."""
+    if len(ids) and (np.diff(ids) == 1).all():
+        return slice(int(ids[0]), int(ids[-1]) + 1)
+    return ids
 
 _LAYOUTS: weakref.WeakKeyDictionary[mujoco.MjModel, _Layout] = weakref.WeakKeyDictionary()
 
@@ -650,6 +667,13 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         [g for g in range(a, a + n) if not is_written[g]] for a, n in zip(adr, model.body_geomnum[bodies], strict=True)
     ]
     enabled = _wall_class(model, len(slots))
+    nodes = np.array(nodes, dtype=int)
+    order = np.argsort(nodes, kind="stable")
+    ranges = np.array(ranges, dtype=int)
+    node_lo, node_hi = ranges.reshape(-1, 2)[order].T
+    # The largest 2^k within each range (every node has a leaf).
+    level = np.array([int(count).bit_length() - 1 for count in node_hi - node_lo], dtype=int)
+    leaf_count = len(leaf_rows) - 1
     return _Layout(
         slots=slots,
         first=first,
@@ -664,8 +688,8 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         body_starts=np.searchsorted(body_of, np.arange(len(bodies))),
         body_adr=adr,
         body_fixed_end=fixed_end,
-        nodes=np.array(nodes, dtype=int),
-        node_ranges=np.array(ranges, dtype=int),
+        nodes=nodes,
+        node_ranges=ranges,
         leaf_rows=leaf_rows,
         fixed_low=fixed_low,
         fixed_high=fixed_high,
@@ -685,6 +709,16 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         cameras=(name2id(model, obj.mjOBJ_CAMERA, "top"), name2id(model, obj.mjOBJ_CAMERA, "oblique")),
         robot_diameter=2.0 * float(model.geom_size[link, 0]),
         link_length=2.0 * float(model.geom_size[link, 1]),
+        slot_index=_as_slice(slots),
+        node_index=_as_slice(nodes[order]),
+        node_order_ranges=ranges.reshape(-1, 2)[order].reshape(-1),
+        written_body=bodies[body_of],
+        written_sameframe=np.full(len(written), int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE), dtype=np.uint8),
+        fixed_boxes=np.concatenate([fixed_low, -fixed_high], axis=1).T.copy(),
+        leaf_order=leaf_rows[:-1],
+        table_levels=int(level.max()) + 1 if len(level) else 1,
+        query_a=level * leaf_count + node_lo,
+        query_b=level * leaf_count + node_hi - (1 << level),
     )
 
 
@@ -721,39 +755,43 @@ _Z2XY_COS, _Z2XY_SIN = math.cos(_Z2XY / 2), math.sin(_Z2XY / 2)
 
 def _capsule_fields(a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, ...]:
     """geom_pos, geom_quat, geom_size, geom_rbound, geom_aabb of capsules from a to b (n, 2) [m] in the plane,
-    radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit."""
+    radii (n,) [m]: what MuJoCo's compiler makes of ``fromto`` (mjCGeom::Compile, mjuu_z2quat), bit for bit.
+
+    Returned transposed, a row per component ((3, n), (4, n), (3, n), (n,), (6, n)): numpy runs an (n, k)
+    array with small k a row at a time, a (k, n) one in k loops."""
     n = len(radius)
-    pos = np.zeros((n, 3))
-    pos[:, :2] = (a + b) / 2
+    a, b = a.T, b.T
+    pos = np.zeros((3, n))
+    np.add(a, b, out=pos[:2])
+    pos[:2] /= 2
     vec = a - b  # the compiler's axis runs from "to" to "from"
-    length = np.sqrt(vec[:, 0] * vec[:, 0] + vec[:, 1] * vec[:, 1])
-    unit = np.where((np.abs(length - 1) > _MJ_EPS)[:, None], vec / length[:, None], vec)
-    vx, vy, vz = unit[:, 0], unit[:, 1], np.zeros(n)
-    # The rotation axis z × unit, normalised unless within mjEPS of unit length, as the compiler does.
-    axis = np.stack([0.0 * vz - 1.0 * vy, 1.0 * vx - 0.0 * vz, 0.0 * vy - 0.0 * vx], axis=1)
-    norm = np.sqrt(axis[:, 0] * axis[:, 0] + axis[:, 1] * axis[:, 1] + axis[:, 2] * axis[:, 2])
-    axis = np.where((np.abs(norm - 1) > _MJ_EPS)[:, None], axis / norm[:, None], axis)
-    quat = np.empty((n, 4))
-    quat[:, 0] = _Z2XY_COS
-    quat[:, 1:] = axis * _Z2XY_SIN
+    square = vec * vec
+    length = np.sqrt(square[0] + square[1])
+    scale = np.abs(length - 1) > _MJ_EPS
+    # The unit axis (a capsule 1 m long, within mjEPS, keeps its vector).
+    unit = vec / length if scale.all() else np.where(scale, vec / length, vec)
+    # The rotation axis z × unit = (0·0 − 1·uy, 1·ux − 0·0, 0·uy − 0·ux), signed zeros as the compiler's,
+    # normalised unless within mjEPS of unit length (its norm² is uy² + ux², the z term being +0).
+    zero = 0.0 * unit
+    axis = np.empty((3, n))
+    np.subtract(0.0, unit[1], out=axis[0])
+    axis[1] = unit[0]
+    np.subtract(zero[1], zero[0], out=axis[2])
+    square = unit * unit
+    norm = np.sqrt(square[1] + square[0])
+    renorm = np.abs(norm - 1) > _MJ_EPS
+    if renorm.any():
+        axis = np.where(renorm, axis / norm, axis)
+    quat = np.empty((4, n))
+    quat[0] = _Z2XY_COS
+    np.multiply(axis, _Z2XY_SIN, out=quat[1:])
     half = length / 2
-    size = np.zeros((n, 3))
-    size[:, 0], size[:, 1] = radius, half
+    size = np.zeros((3, n))
+    size[0], size[1] = radius, half
     rbound = radius + half
-    aabb = np.zeros((n, 6))
-    aabb[:, 3], aabb[:, 4], aabb[:, 5] = radius, radius, rbound
+    aabb = np.zeros((6, n))
+    aabb[3], aabb[4], aabb[5] = radius, radius, rbound
     return pos, quat, size, rbound, aabb
-
-
-def _sphere_fields(center: np.ndarray, radius: float) -> tuple[np.ndarray, ...]:
-    """The fields of a sphere at ``center`` (2,) [m] (the carina tip), as for :func:`_capsule_fields`."""
-    return (
-        np.array([[center[0], center[1], 0.0]]),
-        np.array([[1.0, 0.0, 0.0, 0.0]]),
-        np.array([[radius, 0.0, 0.0]]),
-        np.array([radius]),
-        np.array([[0.0, 0.0, 0.0, radius, radius, radius]]),
-    )
 
 
 def _sameframe(pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
@@ -784,6 +822,31 @@ def _boxes(pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> tuple[np.ndar
     )  # fmt: skip
     half = np.einsum("nij,nj->ni", rotation, aabb[:, 3:])
     return pos - half, pos + half
+
+
+_HALF_TERMS = (np.array([1, 3, 4]), np.array([4, 5, 2]), np.array([3, 0, 5]))
+"""Rows of _planar_half's entries [r11, r00, r22, r01, r02, r12] that multiply hx, hz and hy in the rows
+of the rotation (|R| is symmetric here: r10 = r01, r20 = r02, r21 = r12)."""
+
+
+def _planar_half(quat: np.ndarray, hx: np.ndarray, hy: np.ndarray, hz: np.ndarray) -> np.ndarray:
+    """The half sizes (3, n) [m] of :func:`_boxes` of geoms with quat (4, n) (transposed) without a z
+    component (the wall capsules, the tip sphere) and local half sizes hx, hy, hz (n,), bit for bit: the
+    terms of z are ±0, which leave every sum, and after abs() every entry, as they are; each half size is
+    summed in the order einsum sums it, (j = 0) + (j = 2), then + (j = 1)."""
+    entries = np.empty((6, quat.shape[1]))
+    np.multiply(quat[1:3], quat[1:3], out=entries[:2])  # xx, yy
+    np.add(entries[0], entries[1], out=entries[2])  # xx + yy (+ zz)
+    np.multiply(quat[1], quat[2], out=entries[3])  # xy (∓ wz)
+    np.multiply(quat[0], quat[2:0:-1], out=entries[4:])  # wy (± xz), wx (∓ yz)
+    entries *= 2
+    np.subtract(1, entries[:3], out=entries[:3])  # 1 - 2 (xx + zz), 1 - 2 (yy + zz), 1 - 2 (xx + yy)
+    np.abs(entries, out=entries)
+    x_terms, z_terms, y_terms = _HALF_TERMS
+    half = entries[x_terms] * hx
+    half += entries[z_terms] * hz
+    half += entries[y_terms] * hy
+    return half
 
 
 def _clear(model: mujoco.MjModel, layout: _Layout) -> None:
@@ -842,67 +905,74 @@ def write_lumen(
         radii.append(run.radius)
     used = np.concatenate([*used, [layout.tip]])
     faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
-    capsules = _capsule_fields(
-        np.concatenate([*starts, [a for _, a, _ in faces]]),
-        np.concatenate([*ends, [b for _, _, b in faces]]),
-        np.concatenate([*radii, np.full(len(faces), WALL_RADIUS)]),
-    )
+    (_, face_a0, face_b0), (_, face_a1, face_b1) = faces
     tip = runs[CARINA_TIP]
-    fields = [
-        np.concatenate(parts)
-        for parts in zip(capsules, _sphere_fields(tip.start[0], float(tip.radius[0])), strict=True)
-    ]
-    # Rows of fields: the walls' capsules, the entry faces, the tip. A used slot takes its capsule's row, an
-    # unused one that of the last used slot of its wall; the entry faces follow the slots.
+    center = tip.start[0]
+    tip_radius = float(tip.radius[0])
+    # Rows of the inputs: the walls' capsules, the entry faces, the tip (its dummy axis is overwritten below).
+    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the entry
+    # faces follow the slots.
+    starts = np.concatenate([*starts, [face_a0, face_a1, center]])
+    dummy = center + np.array([1.0, 0.0])  # the tip's axis: any, not of zero length
+    ends = np.concatenate([*ends, [face_b0, face_b1, dummy]])
+    radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS, tip_radius]])
     walls = len(used) - 1
     rows = np.arange(walls + 1)
     rows[-1] = walls + len(faces)
     last = np.zeros(len(POOL_WALLS), dtype=int)
     last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
+    slots = layout.slots
     row = np.empty(len(layout.written), dtype=int)
-    row[: len(layout.slots)] = last[layout.slot_wall]
+    row[: len(slots)] = last[layout.slot_wall]
     row[used] = rows
-    row[len(layout.slots) :] = np.arange(walls, walls + len(faces))
-    # Everything per geom is computed on the rows of fields (walls, entry faces, tip) and gathered: every
-    # written geom is a copy of one row, and every row is written (used slots, faces).
-    low, high = _boxes(fields[0], fields[1], fields[4])
-    fields += [_sameframe(fields[0], fields[1])]
-    written = layout.written
-    for name, values in zip(_GEOM_FIELDS, fields, strict=True):
-        getattr(model, name)[written] = values[row]
+    row[len(slots) :] = (walls, walls + 1)
+    # Every written geom is computed from its row (the same arithmetic as computing each row once, then
+    # copying it), in written order: slots, then faces. The tip slot is the sphere.
+    pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])  # transposed
+    t = layout.tip
+    pos[:, t] = (center[0], center[1], 0.0)
+    quat[:, t] = (1.0, 0.0, 0.0, 0.0)
+    size[:, t] = (tip_radius, 0.0, 0.0)
+    rbound[t] = tip_radius
+    aabb[:, t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
+    frame = layout.written_sameframe.copy()
+    # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
+    at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
+    frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
+    n_slots, index, entry = len(slots), layout.slot_index, layout.entry
+    for name, values in zip(_GEOM_FIELDS, (pos.T, quat.T, size.T, rbound, aabb.T), strict=True):
+        field = getattr(model, name)
+        field[index] = values[:n_slots]
+        field[entry] = values[n_slots:]
+    model.geom_sameframe[index] = frame[:n_slots]
+    model.geom_sameframe[entry] = frame[n_slots:]
 
-    enabled = np.zeros(len(layout.slots), dtype=bool)
+    enabled = np.zeros(n_slots, dtype=bool)
     enabled[used] = True
-    slots, on = layout.slots, layout.enabled
-    model.geom_contype[slots] = np.where(enabled, on["contype"], 0)
-    model.geom_conaffinity[slots] = np.where(enabled, on["conaffinity"], 0)
-    model.geom_group[slots] = np.where(enabled, on["group"], HIDDEN_GROUP)
-    model.geom_matid[slots] = np.where(enabled, on["matid"], -1)
-    model.geom_rgba[slots] = np.where(enabled[:, None], on["rgba"], 0.0)
+    on = layout.enabled
+    model.geom_contype[index] = np.where(enabled, on["contype"], 0)
+    model.geom_conaffinity[index] = np.where(enabled, on["conaffinity"], 0)
+    model.geom_group[index] = np.where(enabled, on["group"], HIDDEN_GROUP)
+    model.geom_matid[index] = np.where(enabled, on["matid"], -1)
+    model.geom_rgba[index] = np.where(enabled[:, None], on["rgba"], 0.0)
 
     # Each body's geom range ends at its last used geom; a body collides by the geoms in its range.
     live = layout.live.copy()
-    live[: len(slots)] = enabled
-    starts = layout.body_starts  # written is in body order
-    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), starts))
-    model.body_geomnum[layout.bodies] = end - layout.body_adr
+    live[:n_slots] = enabled
+    body_starts = layout.body_starts  # written is in body order
+    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), body_starts))
     bodies = layout.bodies
+    model.body_geomnum[bodies] = end - layout.body_adr
     model.body_contype[bodies] = layout.body_fixed_contype | np.bitwise_or.reduceat(
-        np.where(live, layout.written_contype, 0), starts
+        np.where(live, layout.written_contype, 0), body_starts
     )
     model.body_conaffinity[bodies] = layout.body_fixed_conaffinity | np.bitwise_or.reduceat(
-        np.where(live, layout.written_conaffinity, 0), starts
+        np.where(live, layout.written_conaffinity, 0), body_starts
     )
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
     if len(layout.nodes):
-        leaf = np.concatenate([row, layout.fixed_rows + len(fields[0])])[layout.leaf_rows]
-        low = np.minimum.reduceat(np.concatenate([low, layout.fixed_low])[leaf], layout.node_ranges)[::2]
-        high = np.maximum.reduceat(np.concatenate([high, layout.fixed_high])[leaf], layout.node_ranges)[::2]
-        flat = high - low < _MJ_EPS  # the compiler inflates flat boxes
-        low[flat] -= _MJ_EPS
-        high[flat] += _MJ_EPS
-        model.bvh_aabb[layout.nodes] = np.concatenate([(high + low) / 2, (high - low) / 2], axis=1)
+        _refit(model, layout, pos, quat, aabb)
 
     marker, marker_radius = _goal_marker(lumen, goal)
     model.site_pos[layout.goal] = marker
@@ -913,21 +983,55 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    # The written geom each row of fields is (walls, faces, tip), for its body.
-    source = np.concatenate([used[:-1], layout.face_rows, used[-1:]])
-    _write_stat(model, layout, fields[0], fields[3], np.asarray(marker), layout.bodies[layout.body_of[source]])
+    _write_stat(model, layout, pos[:, live], rbound[live], np.asarray(marker), layout.written_body[live])
+
+
+def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> None:
+    """The wall bodies' bounding-volume trees (bvh_aabb) over the written geoms (pos, quat, aabb transposed),
+    their compiled topology kept: each node bounds the leaves below it."""
+    # Every leaf's box as (low, −high), so that one minimum gives both; then each node's leaves (a
+    # contiguous range of the depth-first leaves) by a sparse table: level k holds the minimum of 2^k
+    # leaves from each start, and a range is the minimum of two overlapping runs of one level. Minima
+    # select, they do not round: the bounds are those of reducing each range (no bound is −0).
+    half = _planar_half(quat, aabb[3], aabb[4], aabb[5])
+    written = pos.shape[1]
+    boxes = np.empty((6, written + layout.fixed_boxes.shape[1]))
+    np.subtract(pos, half, out=boxes[:3, :written])
+    np.add(pos, half, out=boxes[3:, :written])
+    np.negative(boxes[3:, :written], out=boxes[3:, :written])
+    boxes[:, written:] = layout.fixed_boxes
+    leaves, levels = len(layout.leaf_order), layout.table_levels
+    table = np.empty((6, levels, leaves))
+    table[:, 0] = boxes[:, layout.leaf_order]
+    for k in range(1, levels):
+        width, count = 1 << (k - 1), leaves - (1 << k) + 1
+        np.minimum(table[:, k - 1, :count], table[:, k - 1, width : width + count], out=table[:, k, :count])
+    table = table.reshape(6, levels * leaves)
+    bounds = np.minimum(table[:, layout.query_a], table[:, layout.query_b])
+    low, high = bounds[:3], np.negative(bounds[3:])
+    span = high - low
+    flat = span < _MJ_EPS  # the compiler inflates flat boxes
+    if flat.any():
+        low[flat] -= _MJ_EPS
+        high[flat] += _MJ_EPS
+        span = high - low
+    bvh = model.bvh_aabb
+    bvh[layout.node_index, :3] = ((high + low) / 2).T
+    bvh[layout.node_index, 3:] = (span / 2).T
 
 
 def _write_stat(
     model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, rbound: np.ndarray, goal: np.ndarray, body: np.ndarray
 ) -> None:
     """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen, from the
-    distinct written geoms (pos, rbound) and their bodies (every one in its body's geom range)."""
-    low = np.minimum(np.minimum(layout.box_min, (pos - rbound[:, None]).min(axis=0)), goal)
-    high = np.maximum(np.maximum(layout.box_max, (pos + rbound[:, None]).max(axis=0)), goal)
+    distinct written geoms (pos (3, n) transposed, rbound) and their bodies (every one in its body's geom
+    range)."""
+    low = np.minimum(np.minimum(layout.box_min, (pos - rbound).min(axis=1)), goal)
+    high = np.maximum(np.maximum(layout.box_max, (pos + rbound).max(axis=1)), goal)
     sizes = layout.sizes.copy()
     offset = pos  # from the bodies' inertial frames, at the origin
-    reach = rbound + np.sqrt(offset[:, 0] * offset[:, 0] + offset[:, 1] * offset[:, 1] + offset[:, 2] * offset[:, 2])
+    square = offset * offset
+    reach = rbound + np.sqrt(square[0] + square[1] + square[2])
     np.maximum.at(sizes, body, reach)
     meansize = float(np.cumsum(np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1))[-1])
     extent = float(model.stat.extent)

@@ -17,7 +17,6 @@ care, because a capsule offset from one wall could otherwise reach past the othe
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import NamedTuple
 
@@ -118,21 +117,26 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex: MuJoCo
     refuses a capsule whose ends are that close.
     """
-    points, travelled = [polyline[0]], 0.0
-    for k, (a, b) in enumerate(itertools.pairwise(polyline)):
+    parts, travelled = [polyline[:1]], 0.0
+    for k in range(len(polyline) - 1):
         if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
-            points.extend(polyline[k + 1 :])
+            parts.append(polyline[k + 1 :])
             break
-        edge = _norm(b - a)
-        pieces = max(1, math.ceil(min(edge, length - travelled) / step))
+        a, b = polyline[k], polyline[k + 1]
+        d = b - a
+        edge = _norm(d)
         covered = min(edge, length - travelled)
-        points.extend(a + (b - a) * (covered * i / pieces / edge) for i in range(1, pieces + 1))
+        pieces = max(1, math.ceil(covered / step))
+        # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
+        points = a + d * (covered * np.arange(1, pieces + 1) / pieces / edge)[:, None]
         if edge - covered >= MIN_EDGE:
-            points.append(b)
-        elif covered < edge:
-            points[-1] = b
+            parts += [points, polyline[k + 1 : k + 2]]
+        else:
+            if covered < edge:
+                points[-1] = b
+            parts.append(points)
         travelled += edge
-    return np.array(points)
+    return np.concatenate(parts)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -185,9 +189,13 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     edges = [len(p) - 1 for p in polylines]
     starts = np.concatenate([p[:-1] for p in polylines])
     stops = np.concatenate([p[1:] for p in polylines])
+    # Column by column from here (numpy runs an (n, 2) view a row at a time, a column in one loop).
+    start_x, start_y = starts[:, 0], starts[:, 1]
     d = stops - starts
-    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)[:, None]
-    normals = signs * np.stack([-d[:, 1], d[:, 0]], axis=1) / _edge_norms(d)[:, None]
+    dx, dy = d[:, 0], d[:, 1]
+    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)
+    length = _edge_norms(d)
+    normal_x, normal_y = signs * -dy / length, signs * dx / length  # signs · (−dy, dx) / length
 
     # Where the tissue behind a wall is thin (the carina, daughters curving toward each other), the capsule
     # gets thinner, so that it never reaches through the tissue into the lumen beyond. The tissue is the
@@ -196,41 +204,64 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     # One distance matrix holds every wall's samples against every wall's edges; walls that do not count
     # for a row are masked out.
     n = len(names)
-    ends = [{tuple(walls[w][0]), tuple(walls[w][-1])} for w in names]
-    counts = np.array([[i != j and not ends[i] & ends[j] for j in range(n)] for i in range(n)])
-    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
-    samples = starts[:, None, :] + _SAMPLES_ALONG * d[:, None, :]  # (edges, 5, 2)
     seg_a = np.concatenate([walls[w][:-1] for w in names])
     seg_b = np.concatenate([walls[w][1:] for w in names])
-    seg_wall = np.repeat(np.arange(n), [len(walls[w]) - 1 for w in names])
+    seg_count = [len(walls[w]) - 1 for w in names]
+    seg_end = np.cumsum(seg_count)
+    # Walls i and j count for each other unless they share an end (equal coordinates; as complex numbers).
+    points = seg_a[:, 0] + 1j * seg_a[:, 1], seg_b[:, 0] + 1j * seg_b[:, 1]
+    ends = np.stack([points[0][seg_end - seg_count], points[1][seg_end - 1]], axis=1)  # (n, 2)
+    counts = ~(ends[:, None, :, None] == ends[None, :, None, :]).any(axis=(2, 3))  # a wall shares its own ends
+    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
+    along = _SAMPLES_ALONG[0, :, 0]
+    sample_x = start_x[:, None] + along * dx[:, None]  # (edges, 5): starts + along · d
+    sample_y = start_y[:, None] + along * dy[:, None]
+    seg_wall = np.repeat(np.arange(n), seg_count)
     edge_wall = np.repeat(np.arange(n), edges)
     # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
-    # only against the wall edges their bounding box comes within _TISSUE_CUTOFF of. A pair left out is
-    # farther than that, so the least distance either is one measured or both exceed 4.2 mm (the capsule
-    # keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit (the same arithmetic).
-    low, high = samples.min(axis=1), samples.max(axis=1)
-    gap = np.maximum(
-        np.maximum(np.minimum(seg_a, seg_b)[None] - high[:, None], low[:, None] - np.maximum(seg_a, seg_b)[None]),
-        0.0,
-    )
-    near = gap[:, :, 0] * gap[:, :, 0] + gap[:, :, 1] * gap[:, :, 1] < _TISSUE_CUTOFF * _TISSUE_CUTOFF
-    edge, seg = np.nonzero(near & counts[edge_wall[:, None], seg_wall[None, :]])
+    # only against the wall edges whose bounding box their bounding box comes within _TISSUE_CUTOFF of, along
+    # both axes. A pair left out is farther than that, so the least distance either is one measured or both
+    # exceed 4.2 mm (the capsule keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit
+    # (the same arithmetic). The samples' box is that of the edge's first and last (they lie in order).
+    near = counts[edge_wall[:, None], seg_wall[None, :]]
+    for sample, a, b in ((sample_x, seg_a[:, 0], seg_b[:, 0]), (sample_y, seg_a[:, 1], seg_b[:, 1])):
+        low, high = np.minimum(sample[:, 0], sample[:, -1]), np.maximum(sample[:, 0], sample[:, -1])
+        near &= np.maximum(np.minimum(a, b) - high[:, None], low[:, None] - np.maximum(a, b)) < _TISSUE_CUTOFF
+    edge, seg = np.nonzero(near)
     thickness = np.full(len(starts), np.inf)
     if edge.size:
-        least = _pair_distances(samples[edge], seg_a[seg], seg_b[seg]).min(axis=1)
-        first = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])  # edge is sorted
+        # _pair_distances' arithmetic, on the columns: per wall edge a → b, then per (edge, sample).
+        columns = np.empty((5, len(seg_a)))  # ax, ay, abx, aby, |ab|² (at least 1e-24)
+        columns[:2] = seg_a.T
+        np.subtract(seg_b.T, seg_a.T, out=columns[2:4])
+        abx, aby = columns[2], columns[3]
+        np.maximum(abx * abx + aby * aby, 1e-24, out=columns[4])
+        ax, ay, abx, aby, square = columns[:, seg, None]
+        px, py = sample_x[edge], sample_y[edge]
+        t = ((px - ax) * abx + (py - ay) * aby) / square
+        np.clip(t, 0.0, 1.0, out=t)
+        ex, ey = px - (ax + t * abx), py - (ay + t * aby)
+        least = np.sqrt(ex * ex + ey * ey).min(axis=1)
+        first = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))  # edge is sorted
         thickness[edge[first]] = np.minimum.reduceat(least, first)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
-    shift = radii[:, None] * normals
-    capsule_starts, capsule_ends = starts + shift, stops + shift
+    shift_x, shift_y = radii * normal_x, radii * normal_y
+    capsule_starts, capsule_ends = np.empty_like(starts), np.empty_like(stops)
+    capsule_starts[:, 0], capsule_starts[:, 1] = start_x + shift_x, start_y + shift_y
+    capsule_ends[:, 0], capsule_ends[:, 1] = stops[:, 0] + shift_x, stops[:, 1] + shift_y
 
+    # Each wall's run: its capsules thick enough to keep (the wedge's thin tip is left out, the tip sphere
+    # covers it), as slices of one selection.
+    kept = np.flatnonzero(radii >= MIN_RADIUS)
+    kept_starts, kept_ends, kept_radii = capsule_starts[kept], capsule_ends[kept], radii[kept]
+    offsets = np.cumsum([0, *edges])
+    bounds = np.searchsorted(kept, offsets)
+    local = kept - np.repeat(offsets[:-1], np.diff(bounds))  # each capsule's edge in its wall
+    bounds = bounds.tolist()
     runs: list[WallRun] = []
-    offset = 0
-    for name, count in zip(names, edges, strict=True):
-        keep = np.flatnonzero(radii[offset : offset + count] >= MIN_RADIUS)  # the wedge's thin tip is left
-        rows = offset + keep  # out: the tip sphere covers it
-        offset += count
-        runs.append(WallRun(name, keep, capsule_starts[rows], capsule_ends[rows], radii[rows]))
+    for w, name in enumerate(names):
+        lo, hi = bounds[w], bounds[w + 1]
+        runs.append(WallRun(name, local[lo:hi], kept_starts[lo:hi], kept_ends[lo:hi], kept_radii[lo:hi]))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
