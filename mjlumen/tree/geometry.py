@@ -1,0 +1,396 @@
+"""A planar binary tree of airway segments: its construction, junctions (carina, wedge, corners) and walls.
+
+Pure geometry (numpy), SI units [m, rad], in the entry frame of :mod:`mjlumen.lumen`: the entrance is at the
+origin, the entry axis +x, angles CCW-positive, + lateral = left.
+
+A tree is given as :class:`SegmentSpec` rows in topological order (a parent before its children). Segment 0, the
+root, starts at the origin heading +x; every other segment starts where its parent ends, turned by its ``angle``
+from the parent's end heading. A segment has no child (a leaf, closed by a flat end cap) or two (a bifurcation at
+its end node P): the child with the larger angle is the left daughter. At each bifurcation (:class:`Junction`):
+
+* the carina C is where the daughters' facing (inner) walls meet; the tissue wedge between them starts there;
+* on each side, the outer corner K is where the parent's wall on that side, extended along its own circle past
+  P, meets that daughter's outer wall (the lumen turns towards that daughter, so the two walls overlap and are
+  trimmed at their crossing, as on the branch side of :class:`mjlumen.lumen.Lumen`). A daughter that continues
+  its parent (angle 0, same radius and diameter, the Lumen's "main") has no corner: the walls join abreast of P.
+
+Walls (``Tree.walls``, an ordered dict of (k, 2) polylines whose chords' sagitta is at most ``max_sagitta``):
+``wall_<i>_left`` and ``wall_<i>_right`` run forward along segment i, from the entrance (root) or from the
+corner / carina where they start, to the corner at their end junction or to the end of a leaf;
+``wall_<i>_cap`` closes leaf i from its right wall's end to its left wall's end. Joints are shared exactly, so the
+walls form one simple open polygon (``Tree.outline``) whose only gap is the entrance.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjlumen.tree.arc import Arc, wall_crossing
+from mjlumen.tree.queries import TreeQueries
+
+CARINA_SEARCH_DIAMETERS = 20.0
+"""The daughters' inner walls must meet within this many parent diameters of P."""
+
+LEAF_EXTRA_DIAMETERS = 3.0
+"""A leaf given without a length ends this many of its diameters past its carina (as the Lumen's daughters)."""
+
+
+class TreeGeometryError(ValueError):
+    """The specs do not make a valid planar lumen (no carina, walls crossing, a segment too short …)."""
+
+
+@dataclass(frozen=True)
+class SegmentSpec:
+    """One segment as given to :class:`Tree`.
+
+    Attributes:
+        parent: index of the parent segment, -1 for the root.
+        angle: heading change [rad] at its start from the parent's end heading (+ = left); 0 for the root.
+        radius: signed radius of curvature [m] (> 0 curves left, ``inf`` straight).
+        length: centerline length [m]; ``None`` for a leaf: its carina arc length + ``leaf_extra_diameters``
+            (:class:`Tree`'s argument) diameters.
+        diameter: lumen diameter [m].
+    """
+
+    parent: int
+    angle: float
+    radius: float
+    length: float | None
+    diameter: float
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A built segment.
+
+    Attributes:
+        index: its index in ``Tree.segments``.
+        parent: parent index, -1 for the root.
+        children: () for a leaf, else (left daughter, right daughter).
+        side: +1 left daughter, -1 right daughter, 0 root.
+        generation: bifurcations from the root (0 for the root).
+        start: (x, y) [m] of its first centerline point.
+        heading: centerline heading [rad] at its start.
+        radius: signed radius of curvature [m].
+        length: centerline length [m].
+        diameter: lumen diameter [m].
+    """
+
+    index: int
+    parent: int
+    children: tuple[int, ...]
+    side: int
+    generation: int
+    start: tuple[float, float]
+    heading: float
+    radius: float
+    length: float
+    diameter: float
+
+    @property
+    def half_width(self) -> float:
+        return 0.5 * self.diameter
+
+
+@dataclass(frozen=True)
+class Junction:
+    """One bifurcation, at the end node P of segment ``parent``.
+
+    Attributes:
+        index: its index in ``Tree.junctions``.
+        parent: the segment that ends here.
+        left, right: the daughters.
+        point: P, (x, y) [m].
+        heading: parent heading at P [rad].
+        carina: C, (x, y) [m], where the daughters' inner walls meet.
+        carina_arclength: (left, right) arc length [m] along each daughter from P to the foot of C.
+        wedge_angle: angle [rad] between the two inner walls at C (the tissue wedge's opening).
+        corners: ((x, y) left, (x, y) right) [m]: the outer corners K (abreast of P for a continuation).
+        corner_arclength: ((parent s, daughter s) left, (parent s, daughter s) right) [m] of the corners.
+    """
+
+    index: int
+    parent: int
+    left: int
+    right: int
+    point: tuple[float, float]
+    heading: float
+    carina: tuple[float, float]
+    carina_arclength: tuple[float, float]
+    wedge_angle: float
+    corners: tuple[tuple[float, float], tuple[float, float]]
+    corner_arclength: tuple[tuple[float, float], tuple[float, float]]
+
+
+def _continues(parent: Segment | SegmentSpec, child: SegmentSpec) -> bool:
+    return child.angle == 0.0 and child.diameter == parent.diameter and child.radius == parent.radius
+
+
+class Tree(TreeQueries):
+    """A built planar airway tree with walls and point queries (:class:`~mjlumen.tree.queries.TreeQueries`).
+
+    Args:
+        specs: the segments, a parent before its children; each segment has no child or two.
+        max_sagitta: largest chord sagitta of the wall polylines [m].
+        leaf_extra_diameters: a leaf given without a length ends this many of its diameters past its carina.
+        check: check that no wall crosses another and none lies behind the entrance plane x = 0.
+
+    Raises:
+        TreeGeometryError: bad structure, no carina or corner at a junction, a segment too short for the walls
+            its junctions trim, walls behind the entrance or crossing (naming the walls and the point).
+    """
+
+    def __init__(
+        self,
+        specs: list[SegmentSpec] | tuple[SegmentSpec, ...],
+        *,
+        max_sagitta: float = 5e-5,
+        leaf_extra_diameters: float = LEAF_EXTRA_DIAMETERS,
+        check: bool = True,
+    ) -> None:
+        specs = tuple(specs)
+        self.specs = specs
+        self.max_sagitta = float(max_sagitta)
+        n = len(specs)
+        if n == 0 or specs[0].parent != -1:
+            raise TreeGeometryError("specs[0] must be the root (parent=-1)")
+        kids: list[list[int]] = [[] for _ in range(n)]
+        for i, sp in enumerate(specs[1:], 1):
+            if not 0 <= sp.parent < i:
+                raise TreeGeometryError(f"specs[{i}].parent={sp.parent}: must be in [0, {i - 1}] (topological order)")
+            kids[sp.parent].append(i)
+        for i, k in enumerate(kids):
+            if len(k) not in (0, 2):
+                raise TreeGeometryError(f"segment {i} has {len(k)} children: must have 0 or 2")
+            if k and specs[k[0]].angle == specs[k[1]].angle:
+                raise TreeGeometryError(f"the daughters {k} of segment {i} leave at the same angle")
+            if k and specs[i].length is None:
+                raise TreeGeometryError(f"specs[{i}].length=None: only a leaf may leave its length to the carina")
+        if specs[0].length is None and not kids[0]:
+            raise TreeGeometryError("specs[0].length=None: a root without daughters needs a length")
+        children = [tuple(sorted(k, key=lambda j: -specs[j].angle)) for k in kids]  # (left, right)
+
+        # Starts, then junctions (which need only where the daughters start), then leaf lengths.
+        starts: list[tuple[tuple[float, float], float, int, int]] = [((0.0, 0.0), 0.0, 0, 0)]
+        for i, sp in enumerate(specs[1:], 1):
+            p = specs[sp.parent]
+            (x, y), h, gen, _ = starts[sp.parent]
+            arc = Arc((x, y), h, p.radius, p.length)
+            end = arc.point(arc.length)
+            side = 1 if children[sp.parent][0] == i else -1
+            starts.append(((float(end[0]), float(end[1])), float(arc.heading(arc.length)) + sp.angle, gen + 1, side))
+        junctions: list[Junction] = []
+        junction_of = [-1] * n
+        for i, k in enumerate(children):
+            if k:
+                junction_of[i] = len(junctions)
+                junctions.append(self._junction(len(junctions), i, k, specs, starts))
+        lengths = []
+        for i, sp in enumerate(specs):
+            if sp.length is None:
+                j = junctions[junction_of[sp.parent]]
+                s_c = j.carina_arclength[0 if j.left == i else 1]
+                lengths.append(s_c + leaf_extra_diameters * sp.diameter)
+            else:
+                lengths.append(float(sp.length))
+        self.segments: tuple[Segment, ...] = tuple(
+            Segment(i, sp.parent, children[i], starts[i][3], starts[i][2], starts[i][0], starts[i][1],
+                    float(sp.radius), lengths[i], float(sp.diameter))
+            for i, sp in enumerate(specs)
+        )
+        self.junctions: tuple[Junction, ...] = tuple(junctions)
+        self._junction_of = tuple(junction_of)
+        self._arcs = tuple(Arc(s.start, s.heading, s.radius, s.length) for s in self.segments)
+        self._hw = np.array([s.half_width for s in self.segments])
+        self.walls, self._outward_sign = self._build_walls()
+        for arr in self.walls.values():
+            arr.flags.writeable = False
+        if check:
+            xmin = min(float(pl[:, 0].min()) for pl in self.walls.values())
+            if xmin < -1e-9:
+                raise TreeGeometryError(f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m)")
+            crossing = find_crossing(self.walls)
+            if crossing is not None:
+                a, b, at = crossing
+                raise TreeGeometryError(f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m")
+        self._init_queries()
+
+    @staticmethod
+    def _junction(index: int, i: int, kids: tuple[int, ...], specs, starts) -> Junction:
+        p = specs[i]
+        (x, y), h, _, _ = starts[i]
+        parent = Arc((x, y), h, p.radius, p.length)
+        w = 0.5 * p.diameter
+        tmp = []
+        for c in kids:
+            sp = specs[c]
+            reach = min(CARINA_SEARCH_DIAMETERS * p.diameter, math.pi * abs(sp.radius))
+            tmp.append(Arc(starts[c][0], starts[c][1], sp.radius, reach))
+        (left, right), (wl, wr) = tmp, (0.5 * specs[kids[0]].diameter, 0.5 * specs[kids[1]].diameter)
+        for c in kids:
+            if specs[c].diameter > p.diameter:
+                raise TreeGeometryError(
+                    f"segment {c}: diameter={specs[c].diameter:.6g} m must not exceed its parent {i}'s "
+                    f"{p.diameter:.6g} m (the junction walls rely on it)"
+                )
+        carina = wall_crossing(left, -wl, (0.0, left.length), right, wr, (0.0, right.length))
+        if carina is None:
+            raise TreeGeometryError(
+                f"junction at the end of segment {i}: the inner walls of daughters {kids} do not meet within "
+                f"{CARINA_SEARCH_DIAMETERS:g} diameters (no carina)"
+            )
+        s_cl, s_cr, c_point = carina
+        corners, corner_s = [], []
+        for side, arc, c, wc, s_c in ((1.0, left, kids[0], wl, s_cl), (-1.0, right, kids[1], wr, s_cr)):
+            if _continues(p, specs[c]):
+                k = parent.point(parent.length, side * w)
+                corners.append((float(k[0]), float(k[1])))
+                corner_s.append((parent.length, 0.0))
+                continue
+            ext = parent.with_length(parent.length + s_c + 2.0 * p.diameter)
+            lo = max(0.0, parent.length - 2.0 * p.diameter)
+            hit = wall_crossing(arc, side * wc, (0.0, s_c), ext, side * w, (lo, ext.length))
+            if hit is None:
+                raise TreeGeometryError(
+                    f"junction at the end of segment {i}: the outer wall of daughter {c} does not meet the parent's "
+                    f"wall before the carina (angle={specs[c].angle:.6g} rad turns it towards its sibling)"
+                )
+            s_k, s_kp, k = hit
+            corners.append((float(k[0]), float(k[1])))
+            corner_s.append((s_kp, s_k))
+        dl = left.velocity(s_cl, -wl)
+        dr = right.velocity(s_cr, wr)
+        cos = (dl[0] * dr[0] + dl[1] * dr[1]) / math.hypot(*dl) / math.hypot(*dr)
+        return Junction(
+            index, i, kids[0], kids[1], starts[kids[0]][0], float(parent.heading(parent.length)),
+            (float(c_point[0]), float(c_point[1])), (s_cl, s_cr), math.acos(min(1.0, max(-1.0, cos))),
+            (corners[0], corners[1]), (corner_s[0], corner_s[1]),
+        )
+
+    def _build_walls(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+        walls: dict[str, np.ndarray] = {}
+        signs: dict[str, float] = {}
+        tol = self.max_sagitta
+        for seg, arc in zip(self.segments, self._arcs, strict=True):
+            ends = {}
+            for side, name in ((1, "left"), (-1, "right")):
+                off = side * seg.half_width
+                if seg.parent < 0:
+                    s_from, first = 0.0, None
+                else:
+                    j = self.junctions[self._junction_of[seg.parent]]
+                    k = 0 if seg.side > 0 else 1
+                    if side == seg.side:  # outer wall: from the corner
+                        s_from, first = j.corner_arclength[k][1], j.corners[k]
+                    else:  # inner wall: from the carina
+                        s_from, first = j.carina_arclength[k], j.carina
+                if seg.children:
+                    j = self.junctions[self._junction_of[seg.index]]
+                    k = 0 if side > 0 else 1
+                    s_to, last = j.corner_arclength[k][0], j.corners[k]
+                else:
+                    s_to, last = seg.length, None
+                if s_to <= s_from + 1e-9:
+                    raise TreeGeometryError(
+                        f"segment {seg.index} (length={seg.length:.6g} m) is too short: its {name} wall would "
+                        f"start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
+                    )
+                ext = arc.with_length(max(seg.length, s_to))
+                pl = ext.points(ext.wall_params(off, s_from, s_to, tol), off)
+                if first is not None:
+                    pl[0] = first
+                if last is not None:
+                    pl[-1] = last
+                walls[f"wall_{seg.index}_{name}"] = pl
+                signs[f"wall_{seg.index}_{name}"] = float(side)
+                ends[name] = pl[-1]
+            if not seg.children:
+                walls[f"wall_{seg.index}_cap"] = np.stack([ends["right"], ends["left"]])
+                signs[f"wall_{seg.index}_cap"] = -1.0
+        return walls, signs
+
+    # ---- structure ------------------------------------------------------------------------------------
+
+    def junction_at(self, segment: int) -> Junction | None:
+        """The junction at the end of ``segment``, or None for a leaf."""
+        j = self._junction_of[self._check(segment)]
+        return None if j < 0 else self.junctions[j]
+
+    @property
+    def leaves(self) -> tuple[int, ...]:
+        return tuple(s.index for s in self.segments if not s.children)
+
+    def outward_sign(self, name: str) -> float:
+        """+1.0 where the left normals of wall ``name``'s edges point out of the lumen, -1.0 where they point in."""
+        return self._outward_sign[name]
+
+    def outward_normals(self, name: str) -> np.ndarray:
+        """Unit normals (k-1, 2) of wall ``name``'s edges, pointing out of the lumen (from the construction)."""
+        d = np.diff(self.walls[name], axis=0)
+        n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.linalg.norm(d, axis=1, keepdims=True)
+        return self._outward_sign[name] * n
+
+    def wall_segments(self) -> np.ndarray:
+        """All wall edges, (m, 2, 2) [m]."""
+        return np.concatenate([np.stack([pl[:-1], pl[1:]], axis=1) for pl in self.walls.values()])
+
+    def outline(self) -> np.ndarray:
+        """Closed boundary polygon (n, 2) [m]: right walls outwards, caps, left walls back; the last edge (back to
+        the first point) is the open entrance."""
+        parts: list[np.ndarray] = []
+
+        def walk(i: int) -> None:
+            seg = self.segments[i]
+            parts.append(self.walls[f"wall_{i}_right"])
+            if seg.children:
+                walk(seg.children[1])
+                walk(seg.children[0])
+            parts.append(self.walls[f"wall_{i}_left"][::-1])
+
+        walk(0)
+        out = [parts[0]] + [p[1:] for p in parts[1:]]
+        return np.concatenate(out)
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) [m] of all walls."""
+        pts = np.concatenate(list(self.walls.values()))
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+
+@functools.lru_cache(maxsize=64)
+def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.triu_indices(n, 1)
+
+
+def find_crossing(walls: dict[str, np.ndarray]) -> tuple[str, str, np.ndarray] | None:
+    """Two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
+
+    Edge pairs whose bounding boxes are apart are skipped before the exact test."""
+    names = np.repeat(np.array(list(walls)), [len(pl) - 1 for pl in walls.values()])
+    a0 = np.concatenate([pl[:-1] for pl in walls.values()])
+    a1 = np.concatenate([pl[1:] for pl in walls.values()])
+    lo, hi = np.minimum(a0, a1), np.maximum(a0, a1)
+    i, j = _pairs(len(a0))
+    near = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+    i, j = i[near], j[near]
+    r = a1 - a0
+    rix, riy, rjx, rjy = r[i, 0], r[i, 1], r[j, 0], r[j, 1]
+    qx, qy = a0[j, 0] - a0[i, 0], a0[j, 1] - a0[i, 1]
+    den = rix * rjy - riy * rjx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qx * rjy - qy * rjx) / den
+        u = (qx * riy - qy * rix) / den
+    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+    for end_i in (a0[i], a1[i]):  # edges sharing an endpoint (to 1e-12 m) do not cross
+        for end_j in (a0[j], a1[j]):
+            hit &= np.hypot(end_i[:, 0] - end_j[:, 0], end_i[:, 1] - end_j[:, 1]) >= 1e-12
+    first = np.flatnonzero(hit)
+    if not first.size:
+        return None
+    k = int(first[0])
+    return str(names[i[k]]), str(names[j[k]]), a0[i[k]] + t[k] * r[i[k]]

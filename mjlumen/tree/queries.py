@@ -1,0 +1,244 @@
+"""Point and path queries on any :class:`~mjlumen.tree.geometry.Tree`: projection, containment, geodesic distance
+along the centerlines, the planned path to a target and the next bifurcation on it.
+
+Pure geometry (numpy), SI units [m, rad]. Segments are referred to by their integer index in ``Tree.segments``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from mjlumen.tree.arc import Arc
+    from mjlumen.tree.geometry import Junction, Segment
+
+_TWO_PI = 2.0 * math.pi
+
+
+class Projection(NamedTuple):
+    """A point projected onto the tree's centerlines.
+
+    Attributes:
+        segment: segment index.
+        arclength: arc length [m] from that segment's start.
+        lateral: signed distance [m] from the centerline, + = left of the tangent.
+        tangent_angle: centerline heading [rad] at the projection, in [-pi, pi).
+    """
+
+    segment: int
+    arclength: float
+    lateral: float
+    tangent_angle: float
+
+
+class NextBifurcation(NamedTuple):
+    """The next bifurcation on a planned path, seen from a point on it.
+
+    Attributes:
+        junction: index into ``Tree.junctions``.
+        distance: centerline distance [m] from the point's projection to the bifurcation node P.
+        turn: +1 if the path takes the left daughter there, -1 the right.
+        daughter: the path's daughter segment.
+        daughter_diameter: its diameter [m].
+        remaining: bifurcations left on the path, this one included.
+    """
+
+    junction: int
+    distance: float
+    turn: int
+    daughter: int
+    daughter_diameter: float
+    remaining: int
+
+
+def _point_in_polygon(px: np.ndarray, py: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Even-odd rule for (k,) points against a closed polygon (n, 2)."""
+    inside = np.zeros(px.shape, dtype=bool)
+    x0, y0 = poly[:, 0], poly[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    for a, b, c, d in zip(x0, y0, x1, y1, strict=True):
+        crosses = (b > py) != (d > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xs = a + (py - b) * (c - a) / (d - b)
+        inside ^= crosses & (px < xs)
+    return inside
+
+
+class TreeQueries:
+    """Queries mixed into :class:`~mjlumen.tree.geometry.Tree` (which sets the attributes below)."""
+
+    segments: tuple[Segment, ...]
+    junctions: tuple[Junction, ...]
+    _arcs: tuple[Arc, ...]
+    _hw: np.ndarray
+    _junction_of: tuple[int, ...]
+
+    def _init_queries(self) -> None:
+        n = len(self.segments)
+        self._start_s = np.zeros(n)  # arc length from the entrance to each segment's start
+        self._ancestor = np.zeros((n, n), dtype=bool)  # [a, i]: a is a strict ancestor of i
+        for s in self.segments[1:]:
+            self._start_s[s.index] = self._start_s[s.parent] + self.segments[s.parent].length
+            self._ancestor[:, s.index] = self._ancestor[:, s.parent]
+            self._ancestor[s.parent, s.index] = True
+        self._lengths = np.array([s.length for s in self.segments])
+        self._leaf_ends = {}
+        for s, arc in zip(self.segments, self._arcs, strict=True):
+            if not s.children:
+                e, h = arc.point(arc.length), arc.heading(arc.length)
+                self._leaf_ends[s.index] = (e, np.array([math.cos(h), math.sin(h)]))
+        # Junction polygons A_L, K_L, C, K_R, A_R: the lumen between the parent's end cross-section and the
+        # daughters' mouths, which the tubes leave uncovered next to a corner K past P.
+        self._junction_polygons = []
+        for j in self.junctions:
+            arc, w = self._arcs[j.parent], self._hw[j.parent]
+            a_l, a_r = arc.point(arc.length, w), arc.point(arc.length, -w)
+            self._junction_polygons.append(np.array([a_l, j.corners[0], j.carina, j.corners[1], a_r]))
+
+    def _check(self, segment: int) -> int:
+        if isinstance(segment, bool) or not isinstance(segment, int | np.integer) or not (
+            0 <= segment < len(self.segments)
+        ):
+            raise ValueError(f"segment={segment!r}: must be an index in [0, {len(self.segments) - 1}]")
+        return int(segment)
+
+    # ---- structure ------------------------------------------------------------------------------------
+
+    def path(self, target: int) -> tuple[int, ...]:
+        """Segments from the root to ``target`` (both included)."""
+        i = self._check(target)
+        out = [i]
+        while self.segments[i].parent >= 0:
+            i = self.segments[i].parent
+            out.append(i)
+        return tuple(reversed(out))
+
+    def path_length(self, segment: int) -> float:
+        """Centerline length [m] from the entrance to the end of ``segment``."""
+        i = self._check(segment)
+        return float(self._start_s[i] + self._lengths[i])
+
+    def carina_arclength(self, segment: int) -> float:
+        """Arc length [m] along a daughter from its start P to the foot of its junction's carina."""
+        s = self.segments[self._check(segment)]
+        if s.parent < 0:
+            raise ValueError(f"segment={segment}: the root has no carina")
+        j = self.junctions[self._junction_of[s.parent]]
+        return j.carina_arclength[0 if j.left == s.index else 1]
+
+    def point_at(self, segment: int, arclength: float) -> tuple[np.ndarray, float]:
+        """Centerline point (2,) [m] and heading [rad, in [-pi, pi)] at ``arclength`` [m] along ``segment``."""
+        arc = self._arcs[self._check(segment)]
+        if not -1e-12 <= arclength <= arc.length + 1e-12:
+            raise ValueError(f"arclength={arclength!r}: must be in [0, {arc.length:.6g}] m for segment {segment}")
+        return arc.point(arclength), (float(arc.heading(arclength)) + math.pi) % _TWO_PI - math.pi
+
+    def goal(self, target: int, past_carina: float = 1.0) -> tuple[float, np.ndarray]:
+        """Goal on ``target``'s centerline ``past_carina`` × its diameter past its carina: (arc length [m], (2,) [m])."""
+        s = self.segments[self._check(target)]
+        arclength = self.carina_arclength(target) + past_carina * s.diameter
+        if not 0.0 <= past_carina or arclength > s.length - 0.5 * s.diameter:
+            raise ValueError(
+                f"past_carina={past_carina!r}: must be >= 0 and leave half a diameter before the end of segment "
+                f"{target} (at most {(s.length - 0.5 * s.diameter - self.carina_arclength(target)) / s.diameter:.4g})"
+            )
+        return arclength, self.point_at(target, arclength)[0]
+
+    # ---- point queries --------------------------------------------------------------------------------
+
+    def _project_all(self, points: np.ndarray) -> tuple[np.ndarray, ...]:
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        res = [arc.project_many(pts[:, 0], pts[:, 1]) for arc in self._arcs]
+        return tuple(np.stack([r[j] for r in res]) for j in range(5))  # each (segments, k)
+
+    def project_many(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Vectorised :meth:`project` of (k, 2) points: (segment (int), arclength [m], lateral [m], tangent [rad])."""
+        s, raw, lat, d2, h = self._project_all(points)
+        n, k = d2.shape
+        # Nearest clamped centerline, ties (to a relative 1e-9) to the lower index.
+        best = np.zeros(k, dtype=int)
+        for i in range(1, n):
+            best = np.where(d2[i] < d2[best, np.arange(k)] * (1.0 - 1e-9) - 1e-24, i, best)
+        # A segment keeps the points of its tube up to its end from its descendants (the most senior wins), so
+        # the parent owns the junction until its end node, as the Lumen's trunk does.
+        claimed = np.zeros(k, dtype=bool)
+        for a in range(n):
+            if not self.segments[a].children:
+                continue
+            mine = ~claimed & self._ancestor[a, best] & (raw[a] <= self._lengths[a] + 1e-12)
+            mine &= np.abs(lat[a]) <= self._hw[a]
+            best[mine] = a
+            claimed |= mine
+        col = np.arange(k)
+        return best, s[best, col], lat[best, col], (h[best, col] + math.pi) % _TWO_PI - math.pi
+
+    def project(self, point: np.ndarray) -> Projection:
+        """Project a point (2,) [m] onto the nearest centerline (a parent keeps its tube up to its end)."""
+        seg, s, lat, h = self.project_many(np.asarray(point, dtype=float).reshape(1, 2))
+        return Projection(int(seg[0]), float(s[0]), float(lat[0]), float(h[0]))
+
+    def contains_many(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Vectorised :meth:`contains` of (k, 2) points: (k,) bool."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        px, py = pts[:, 0], pts[:, 1]
+        _, _, _, d2, _ = self._project_all(pts)
+        r = np.maximum(self._hw + margin, 0.0)[:, None]
+        hit = d2 < r * r
+        for i, (e, t) in self._leaf_ends.items():
+            hit[i] &= (px - e[0]) * t[0] + (py - e[1]) * t[1] <= margin
+        inside = hit.any(axis=0)
+        if margin >= 0.0:
+            for poly in self._junction_polygons:
+                inside |= _point_in_polygon(px, py, poly)
+        return inside & (px >= 0.0)
+
+    def contains(self, point: np.ndarray, margin: float = 0.0) -> bool:
+        """Whether a point (2,) [m] is in the lumen: x >= 0 (open entrance) and within some segment's tube (its
+        half-width + ``margin`` of its clamped centerline, not past a leaf's end cap + ``margin``) or in a junction
+        polygon (only for ``margin`` >= 0). A negative margin requires clearance from the walls."""
+        return bool(self.contains_many(np.asarray(point, dtype=float).reshape(1, 2), margin)[0])
+
+    # ---- distances along the tree ---------------------------------------------------------------------
+
+    def centerline_distance(self, segment_a: int, arclength_a: float, segment_b: int, arclength_b: float) -> float:
+        """Distance [m] along the centerlines between (segment, arc length) positions (through the junctions)."""
+        a, b = self._check(segment_a), self._check(segment_b)
+        da, db = self._start_s[a] + arclength_a, self._start_s[b] + arclength_b
+        if a == b:
+            return float(abs(arclength_a - arclength_b))
+        if self._ancestor[a, b]:
+            return float(db - da)
+        if self._ancestor[b, a]:
+            return float(da - db)
+        # Through the node where their branches part: the end of their lowest common ancestor.
+        common = np.flatnonzero(self._ancestor[:, a] & self._ancestor[:, b])
+        lca = int(common[np.argmax(self._start_s[common])])
+        fork = self._start_s[lca] + self._lengths[lca]
+        return float(da - fork + db - fork)
+
+    def geodesic_distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Distance [m] along the centerlines between the projections of two points (2,) [m]."""
+        pa, pb = self.project(a), self.project(b)
+        return self.centerline_distance(pa.segment, pa.arclength, pb.segment, pb.arclength)
+
+    def next_bifurcation(self, point: np.ndarray, target: int) -> NextBifurcation | None:
+        """The next bifurcation on the path to ``target`` ahead of a point (2,) [m], or None when the point
+        projects off the path or onto the target itself (no bifurcation left)."""
+        path = self.path(target)
+        pr = self.project(point)
+        if pr.segment not in path or pr.segment == path[-1]:
+            return None
+        k = path.index(pr.segment)
+        j = self.junctions[self._junction_of[pr.segment]]
+        daughter = path[k + 1]
+        return NextBifurcation(
+            j.index,
+            float(self._lengths[pr.segment] - pr.arclength),
+            1 if daughter == j.left else -1,
+            daughter,
+            self.segments[daughter].diameter,
+            len(path) - 1 - k,
+        )
