@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "mjlumen"
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("validation", "_gl"),
-    ("lumen", "walls"),  # geometry
+    ("lumen", "walls", "tree"),  # geometry (tree: the airway-tree package)
     ("robot", "contact", "model"),
     ("physics", "calibration"),
     ("observation", "task"),
@@ -33,6 +33,7 @@ FORBIDDEN = {
     "task": {"gymnasium"},
     "observation": {"gymnasium", "mujoco"},
     "agents": {"gymnasium", "mujoco"},
+    "tree": {"gymnasium", "mujoco"},
 }
 """Third-party packages a layer must not import (agents: numpy only; the task and physics: no Gymnasium)."""
 

@@ -115,31 +115,29 @@ def _neighbours(tree: Tree) -> np.ndarray:
 
 def least_gap(tree: Tree) -> tuple[float, int, int]:
     """The least wall-to-wall distance between segments sharing no junction, over the smaller diameter of
-    the two: (gap [diameters], segment a, segment b); (inf, -1, -1) if every pair of segments is adjacent."""
+    the two: (gap [diameters], segment a, segment b); (inf, -1, -1) if every pair of segments is adjacent.
+
+    Vertex-to-edge distances both ways, which is the distance of two polylines that do not cross."""
     names = list(tree.walls)
-    owner = np.array([int(name.split("_")[1]) for name in names])
-    adj = _neighbours(tree)
-    best = (math.inf, -1, -1)
+    owner = [int(name.split("_")[1]) for name in names]
     pls = [tree.walls[name] for name in names]
-    for ia in range(len(names)):
-        for ib in range(ia + 1, len(names)):
-            a, b = owner[ia], owner[ib]
-            if adj[a, b]:
-                continue
-            scale = min(tree.segments[a].diameter, tree.segments[b].diameter)
-            gap = min(_vertex_to_edges(pls[ia], pls[ib]), _vertex_to_edges(pls[ib], pls[ia])) / scale
-            if gap < best[0]:
-                best = (gap, int(a), int(b))
-    return best
-
-
-def _vertex_to_edges(points: np.ndarray, polyline: np.ndarray) -> float:
-    a, b = polyline[:-1], polyline[1:]
+    vertices = np.concatenate(pls)
+    v_owner = np.repeat(owner, [len(pl) for pl in pls])
+    a = np.concatenate([pl[:-1] for pl in pls])
+    b = np.concatenate([pl[1:] for pl in pls])
+    e_owner = np.repeat(owner, [len(pl) - 1 for pl in pls])
+    far = ~_neighbours(tree)[v_owner[:, None], e_owner[None, :]]
+    if not far.any():
+        return math.inf, -1, -1
     ab = b - a
-    t = np.einsum("kij,ij->ki", points[:, None, :] - a[None], ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30)
-    t = np.clip(t, 0.0, 1.0)
-    diff = points[:, None, :] - (a[None] + t[..., None] * ab[None])
-    return float(np.sqrt(np.einsum("kij,kij->ki", diff, diff)).min())
+    rel = vertices[:, None, :] - a[None]
+    t = np.clip((rel * ab[None]).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-30)[None], 0.0, 1.0)
+    diff = rel - t[..., None] * ab[None]
+    diameters = np.array([s.diameter for s in tree.segments])
+    scale = np.minimum(diameters[v_owner][:, None], diameters[e_owner][None, :])
+    gap = np.where(far, np.hypot(diff[..., 0], diff[..., 1]) / scale, np.inf)
+    i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
+    return float(gap[i, j]), int(v_owner[i]), int(e_owner[j])
 
 
 def generate(p: TreeParams) -> GeneratedTree:

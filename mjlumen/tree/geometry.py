@@ -349,6 +349,8 @@ class Tree(TreeQueries):
             if seg.children:
                 walk(seg.children[1])
                 walk(seg.children[0])
+            else:
+                parts.append(self.walls[f"wall_{i}_cap"])
             parts.append(self.walls[f"wall_{i}_left"][::-1])
 
         walk(0)

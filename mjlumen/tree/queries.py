@@ -137,10 +137,14 @@ class TreeQueries:
         return arc.point(arclength), (float(arc.heading(arclength)) + math.pi) % _TWO_PI - math.pi
 
     def goal(self, target: int, past_carina: float = 1.0) -> tuple[float, np.ndarray]:
-        """Goal on ``target``'s centerline ``past_carina`` × its diameter past its carina: (arc length [m], (2,) [m])."""
+        """Goal on ``target``'s centerline ``past_carina`` × its diameter past its carina.
+
+        Returns:
+            (arc length [m] along ``target``, point (2,) [m]).
+        """
         s = self.segments[self._check(target)]
         arclength = self.carina_arclength(target) + past_carina * s.diameter
-        if not 0.0 <= past_carina or arclength > s.length - 0.5 * s.diameter:
+        if not past_carina >= 0.0 or arclength > s.length - 0.5 * s.diameter:
             raise ValueError(
                 f"past_carina={past_carina!r}: must be >= 0 and leave half a diameter before the end of segment "
                 f"{target} (at most {(s.length - 0.5 * s.diameter - self.carina_arclength(target)) / s.diameter:.4g})"
