@@ -54,10 +54,7 @@ def test_out_of_range_fields_are_refused_naming_field_value_and_range(name):
 def test_any_float_is_accepted_in_range_or_refused_by_name(name, value):
     low, high = TREE_RANGES[name].bounds()
     fits = math.isfinite(value) and low <= value <= high
-    ratios = {"min_diameter_ratio": (value, 1.0), "max_diameter_ratio": (0.3, value)}.get(name)
     kwargs = {name: value}
-    if ratios:
-        kwargs |= {"min_diameter_ratio": ratios[0], "max_diameter_ratio": ratios[1]}
     if fits:
         assert getattr(TreeParams(**kwargs), name) == value
     else:
@@ -65,15 +62,13 @@ def test_any_float_is_accepted_in_range_or_refused_by_name(name, value):
             TreeParams(**kwargs)
 
 
-def test_turns_and_ratio_order_are_checked():
+def test_turns_and_keys_are_checked():
     with pytest.raises(ValueError, match=r"turns='LRX': must be 3 letters"):
         TreeParams(depth=3, turns="LRX")
     with pytest.raises(ValueError, match=r"turns='LR': must be 3 letters"):
         TreeParams(depth=3, turns="LR")
     with pytest.raises(TypeError, match="turns=3"):
         TreeParams(turns=3)
-    with pytest.raises(ValueError, match=r"min_diameter_ratio=0\.9: must not exceed max_diameter_ratio=0\.8"):
-        TreeParams(min_diameter_ratio=0.9, max_diameter_ratio=0.8)
     with pytest.raises(ValueError, match=r"unknown TreeParams key\(s\) \['dpeth'\]"):
         TreeParams.from_dict({"dpeth": 3})
     assert TreeParams(depth=np.int64(3)).depth == 3 and type(TreeParams(depth=np.int64(3)).depth) is int
@@ -112,18 +107,23 @@ def test_same_seed_same_tree_bit_for_bit_other_seed_other_tree():
 
 
 def test_generation_follows_weibel_and_murray():
-    g = TreeParams(start_generation=3, depth=5, seed=4, angle_jitter=0.0).build()
+    """The path keeps Weibel's diameter per generation (to the jitter), each stub has the diameter Murray's law
+    leaves, and the angles are Murray's minimum-work angles (no angle jitter here)."""
+    p = TreeParams(start_generation=3, depth=5, seed=4, angle_jitter=0.0)
+    g = p.build()
     tree = g.tree
     assert tree.segments[0].diameter == WEIBEL_DIAMETER[3]
     assert len(g.path) == 6 and tree.segments[g.target].generation == 5
+    for k, i in enumerate(g.path):
+        weibel = WEIBEL_DIAMETER[3 + k]
+        assert weibel * 0.9**k <= tree.segments[i].diameter <= weibel * 1.1**k
     for j in tree.junctions:
         d0, dl, dr = (tree.segments[i].diameter for i in (j.parent, j.left, j.right))
         assert d0**3 == pytest.approx(dl**3 + dr**3)  # Murray, n = 3
-        major, minor = max(dl, dr), min(dl, dr)
-        angles = murray_angles(d0, major, minor)
-        by_major = {j.left: abs(tree.specs[j.left].angle), j.right: abs(tree.specs[j.right].angle)}
-        big = j.left if dl >= dr else j.right
-        assert by_major[big] == pytest.approx(max(angles[0], math.radians(10.0)))
+        assert min(dl, dr) / max(dl, dr) >= p.min_diameter_ratio - 1e-12
+        left, right = murray_angles(d0, dl, dr)
+        assert tree.specs[j.left].angle == pytest.approx(min(max(left, math.radians(10)), math.radians(75)))
+        assert -tree.specs[j.right].angle == pytest.approx(min(max(right, math.radians(10)), math.radians(75)))
     assert murray_daughters(1.0, 1.0) == pytest.approx((2 ** (-1 / 3), 2 ** (-1 / 3)))
     # the path alternates sides unless told otherwise
     assert all(a != b for a, b in zip(g.turns, g.turns[1:], strict=False))
@@ -315,7 +315,7 @@ def test_path_queries():
         seg = tree.segments[i]
         start = 0.0 if k == 0 else tree.carina_arclength(i) + 0.3 * seg.diameter
         stop = seg.length - (0.5 if seg.children else 0.3) * seg.diameter
-        for s in np.linspace(start, stop, 7):
+        for s in np.linspace(start, stop, 7) if stop > start else []:  # (a short segment's start is its parent's)
             for lateral in (-0.3, 0.0, 0.3):
                 point, h = tree.point_at(i, s)
                 point = point + lateral * seg.diameter * np.array([-math.sin(h), math.cos(h)])

@@ -4,9 +4,10 @@ The rules of :mod:`mjlumen.walls`, applied at every junction: each wall edge bec
 offset outward by its radius (its inner surface on the wall line); at each carina the inner walls taper, the
 tip being a sphere of ``CARINA_TIP_RADIUS`` tangent to both (run ``wall_carina_tip_<junction>``); at each outer
 corner both capsules stop where a fillet circle of ``WALL_RADIUS`` touches them (measured along the wall, which
-may take several short edges of a curved wall); and a capsule is never thicker
-than 95% of half the tissue behind its wall. The tissue is measured only *behind* the wall (along its outward
-normal): in a tree the lumen across, between the left and right wall of a 2 mm airway, is not tissue.
+may take several short edges of a curved wall); and a capsule is never thicker than 95% of half the tissue
+behind its wall, nor so thick that it reaches another wall. The tissue is measured only *behind* the wall
+(along its outward normal): in a tree the lumen across, between the left and right wall of a 2 mm airway, is
+not tissue.
 """
 
 from __future__ import annotations
@@ -62,6 +63,44 @@ def _trim(polyline: np.ndarray, length: float) -> np.ndarray:
     if math.hypot(*(rest[0] - start)) < 1e-5 and len(rest) > 1:  # no capsule shorter than 10 µm
         rest = rest[1:]
     return np.concatenate([start[None], rest])
+
+
+def _point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances (k, s) from points p (k, 2) to segments a -> b (s, 2)."""
+    ab = b - a
+    t = np.clip(((p[:, None] - a[None]) * ab[None]).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-30)[None], 0.0, 1.0)
+    diff = p[:, None] - (a[None] + t[..., None] * ab[None])
+    return np.hypot(diff[..., 0], diff[..., 1])
+
+
+def _axis_clearance(a: np.ndarray, b: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray) -> np.ndarray:
+    """Distance (k, s) between capsule axes a -> b (k, 2) and wall edges (s, 2) that do not cross them."""
+    d = np.minimum(_point_segment(a, seg_a, seg_b), _point_segment(b, seg_a, seg_b))
+    return np.minimum(d, np.minimum(_point_segment(seg_a, a, b), _point_segment(seg_b, a, b)).T)
+
+
+def _clear_of_other_walls(starts, stops, normals, radii, edge_wall, seg_a, seg_b, seg_wall, steps: int = 16):
+    """Radii no larger than keeps each capsule off every other wall: where a capsule (its axis offset outward
+    by its radius) reaches another wall, e.g. next to an outer corner where a curved wall's short chords turn
+    within the fillet, its radius is bisected down until it clears."""
+
+    def reach(r: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        shift = r[:, None] * normals[rows]
+        gap = _axis_clearance(starts[rows] + shift, stops[rows] + shift, seg_a, seg_b)
+        gap = np.where(seg_wall[None, :] == edge_wall[rows, None], np.inf, gap).min(axis=1)
+        return gap < r * (1.0 - 1e-6)
+
+    rows = np.flatnonzero(reach(radii, np.arange(len(radii))))
+    if rows.size:
+        low, high = np.zeros(rows.size), radii[rows].copy()
+        for _ in range(steps):
+            mid = 0.5 * (low + high)
+            bad = reach(mid, rows)
+            high = np.where(bad, mid, high)
+            low = np.where(bad, low, mid)
+        radii = radii.copy()
+        radii[rows] = low
+    return radii
 
 
 def wall_runs(tree: Tree) -> list[WallRun]:
@@ -120,6 +159,7 @@ def wall_runs(tree: Tree) -> list[WallRun]:
     valid = (behind & counts[pair][:, None, :]) | across[pair][:, None, :]
     thickness = np.where(valid, dist, np.inf).min(axis=(1, 2))
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
+    radii = _clear_of_other_walls(starts, stops, normals, radii, edge_wall, seg_a, seg_b, seg_wall)
     shift = radii[:, None] * normals
     cap_starts, cap_ends = starts + shift, stops + shift
 

@@ -11,10 +11,14 @@ heading roughly along the entry axis and its stubs on alternating sides.
 A draw (all from one ``numpy.random.Generator``; see :mod:`mjlumen.tree.morphometry` for the sources):
 
 1. The root has Weibel's diameter of ``start_generation``.
-2. At each bifurcation the minor/major diameter ratio is uniform in [min_diameter_ratio, max_diameter_ratio];
-   the daughters' diameters follow Murray's law with ``murray_exponent``, their angles Murray's minimum-work
-   rule plus uniform noise of ±``angle_jitter``; the path takes the major or the minor daughter with equal
-   probability, on the side of its turn.
+2. At each bifurcation the path daughter's diameter is its parent's times Weibel's ratio of the two
+   generations' diameters, times a uniform 1 ± ``diameter_jitter`` (so the target of generation g is near
+   Weibel's d_g, the diameter a robot must fit); its sister, the stub, has the diameter Murray's law leaves,
+   (d0^n - d_path^n)^(1/n) with n = ``murray_exponent``. The pair is thus asymmetric as Horsfield measured: the
+   path daughter is the minor one where Weibel's ratio is below 2^(-1/n) (generations 1-3 and 5, e.g. a
+   5.6 mm segmental bronchus beside a 7.3 mm sister), and the minor/major ratio is kept >= ``min_diameter_ratio``.
+   The angles are Murray's minimum-work angles of the pair plus uniform noise of ±``angle_jitter``, bounded to
+   [10°, 75°]; the path daughter leaves on the side of its turn.
 3. A path segment of generation g is Weibel's length/diameter ratio of g times its diameter, times a uniform
    factor 1 ± ``length_jitter``, and at least ``min_length_diameters`` diameters; the target and the stubs end
    ``stub_diameters`` past their carina.
@@ -37,7 +41,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mjlumen.tree.geometry import SegmentSpec, Tree, TreeGeometryError
-from mjlumen.tree.morphometry import WEIBEL_DIAMETER, length_to_diameter, murray_angles, murray_daughters
+from mjlumen.tree.morphometry import WEIBEL_DIAMETER, length_to_diameter, murray_angles
 from mjlumen.tree.params import TreeParams
 
 MIN_ANGLE = math.radians(10.0)
@@ -78,6 +82,21 @@ def _length(p: TreeParams, rng: np.random.Generator, generation: int, diameter: 
     return max(p.min_length_diameters, length_to_diameter(generation) * factor) * diameter
 
 
+def path_daughters(p: TreeParams, generation: int, parent: float, u: float) -> tuple[float, float]:
+    """(path daughter, stub) diameters [m] at a bifurcation of a parent of diameter ``parent`` [m] whose path
+    daughter is of ``generation``, for a uniform draw ``u`` in [0, 1).
+
+    The path daughter follows Weibel's ratio of successive generations times 1 ± ``diameter_jitter``, bounded
+    so that the minor/major ratio of the pair stays >= ``min_diameter_ratio``; the stub gets what Murray's law
+    leaves, (parent^n - path^n)^(1/n)."""
+    n, r = p.murray_exponent, p.min_diameter_ratio
+    ratio = WEIBEL_DIAMETER[generation] / WEIBEL_DIAMETER[generation - 1]
+    ratio *= 1.0 + p.diameter_jitter * (2.0 * u - 1.0)
+    major = (1.0 + r**n) ** (-1.0 / n)  # the largest share of a daughter whose sister is r times as wide
+    ratio = min(major, max(r * major, ratio))
+    return parent * ratio, parent * (1.0 - ratio**n) ** (1.0 / n)
+
+
 def draw_specs(p: TreeParams, turns: str, rng: np.random.Generator) -> tuple[list[SegmentSpec], int]:
     """One draw of the segments (root, then per bifurcation the path daughter and the stub) and the target."""
     g = p.start_generation
@@ -85,20 +104,17 @@ def draw_specs(p: TreeParams, turns: str, rng: np.random.Generator) -> tuple[lis
     specs = [SegmentSpec(-1, 0.0, _radius(p, rng, d), _length(p, rng, g, d), d)]
     current = 0
     for k, turn in enumerate(turns):
-        u = rng.random(4)
-        ratio = p.min_diameter_ratio + (p.max_diameter_ratio - p.min_diameter_ratio) * u[0]
-        majors = murray_daughters(d, ratio, p.murray_exponent)
-        angles = murray_angles(d, *majors)
+        u = rng.random(3)
+        d_path, d_stub = path_daughters(p, g + k + 1, d, u[0])
+        angles = murray_angles(d, d_path, d_stub)
         jitter = p.angle_jitter * (2.0 * u[1:3] - 1.0)
-        angles = tuple(min(MAX_ANGLE, max(MIN_ANGLE, a + e)) for a, e in zip(angles, jitter, strict=True))
-        mine = 0 if u[3] < 0.5 else 1  # the path takes the major (0) or the minor (1) daughter
+        a_path, a_stub = (min(MAX_ANGLE, max(MIN_ANGLE, a + e)) for a, e in zip(angles, jitter, strict=True))
         side = 1.0 if turn == "L" else -1.0
         last = k == len(turns) - 1
-        d_path, d_stub = majors[mine], majors[1 - mine]
         path_radius, stub_radius = _radius(p, rng, d_path), _radius(p, rng, d_stub)
         length = None if last else _length(p, rng, g + k + 1, d_path)
-        specs.append(SegmentSpec(current, side * angles[mine], path_radius, length, d_path))
-        specs.append(SegmentSpec(current, -side * angles[1 - mine], stub_radius, None, d_stub))
+        specs.append(SegmentSpec(current, side * a_path, path_radius, length, d_path))
+        specs.append(SegmentSpec(current, -side * a_stub, stub_radius, None, d_stub))
         current, d = len(specs) - 2, d_path
     return specs, current
 

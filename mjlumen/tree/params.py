@@ -27,7 +27,7 @@ TREE_RANGES: dict[str, Range] = {
     "seed": Range(0, 2**63 - 1, integer=True),
     "murray_exponent": Range(2.5, 3.5),
     "min_diameter_ratio": Range(0.3, 1.0),
-    "max_diameter_ratio": Range(0.3, 1.0),
+    "diameter_jitter": Range(0.0, 0.3),
     "angle_jitter": Range(0.0, 0.35, "rad"),
     "length_jitter": Range(0.0, 0.5),
     "min_length_diameters": Range(1.0, 10.0),
@@ -51,8 +51,8 @@ class TreeParams:
             (e.g. "LRLR"); ``None``: the seed picks the first turn and the path alternates sides.
         seed: the random seed of the draw (a redraw uses seeds derived from it).
         murray_exponent: n of Murray's law d0^n = d1^n + d2^n for the daughters' diameters.
-        min_diameter_ratio, max_diameter_ratio: range [-] of the minor/major daughter diameter ratio drawn
-            at each bifurcation (asymmetric branching).
+        min_diameter_ratio: the least minor/major daughter diameter ratio [-] of a bifurcation.
+        diameter_jitter: relative half-width [-] of the uniform noise on the path's Weibel diameter ratio.
         angle_jitter: half-width [rad] of the uniform noise added to Murray's branching angles.
         length_jitter: relative half-width [-] of the uniform noise on a path segment's Weibel length.
         min_length_diameters: shortest path segment, in its diameters.
@@ -75,7 +75,7 @@ class TreeParams:
     seed: int = 0
     murray_exponent: float = 3.0
     min_diameter_ratio: float = 0.6
-    max_diameter_ratio: float = 1.0
+    diameter_jitter: float = 0.1
     angle_jitter: float = math.radians(5.0)
     length_jitter: float = 0.25
     min_length_diameters: float = 1.35
@@ -88,11 +88,6 @@ class TreeParams:
     def __post_init__(self) -> None:
         for name, rng in TREE_RANGES.items():
             object.__setattr__(self, name, rng.check(name, getattr(self, name)))
-        if self.min_diameter_ratio > self.max_diameter_ratio:
-            raise ValueError(
-                f"min_diameter_ratio={self.min_diameter_ratio!r}: must not exceed "
-                f"max_diameter_ratio={self.max_diameter_ratio!r}"
-            )
         turns = self.turns
         if turns is not None:
             if not isinstance(turns, str):
