@@ -116,7 +116,7 @@ def test_generation_follows_weibel_and_murray():
     assert len(g.path) == 6 and tree.segments[g.target].generation == 5
     for k, i in enumerate(g.path):
         weibel = WEIBEL_DIAMETER[3 + k]
-        assert weibel * 0.9**k <= tree.segments[i].diameter <= weibel * 1.1**k
+        assert 0.85 * weibel <= tree.segments[i].diameter <= 1.15 * weibel
     for j in tree.junctions:
         d0, dl, dr = (tree.segments[i].diameter for i in (j.parent, j.left, j.right))
         assert d0**3 == pytest.approx(dl**3 + dr**3)  # Murray, n = 3

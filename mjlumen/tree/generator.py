@@ -11,14 +11,15 @@ heading roughly along the entry axis and its stubs on alternating sides.
 A draw (all from one ``numpy.random.Generator``; see :mod:`mjlumen.tree.morphometry` for the sources):
 
 1. The root has Weibel's diameter of ``start_generation``.
-2. At each bifurcation the path daughter's diameter is its parent's times Weibel's ratio of the two
-   generations' diameters, times a uniform 1 ± ``diameter_jitter`` (so the target of generation g is near
-   Weibel's d_g, the diameter a robot must fit); its sister, the stub, has the diameter Murray's law leaves,
-   (d0^n - d_path^n)^(1/n) with n = ``murray_exponent``. The pair is thus asymmetric as Horsfield measured: the
-   path daughter is the minor one where Weibel's ratio is below 2^(-1/n) (generations 1-3 and 5, e.g. a
-   5.6 mm segmental bronchus beside a 7.3 mm sister), and the minor/major ratio is kept >= ``min_diameter_ratio``.
-   The angles are Murray's minimum-work angles of the pair plus uniform noise of ±``angle_jitter``, bounded to
-   [10°, 75°]; the path daughter leaves on the side of its turn.
+2. At each bifurcation the path daughter's diameter is Weibel's diameter of its generation times a uniform
+   1 ± ``diameter_jitter`` (so the path's airway of generation g is within that of Weibel's d_g, the diameter
+   a robot must fit, unless the asymmetry bound below moves it); its sister, the stub, has the diameter
+   Murray's law leaves, (d0^n - d_path^n)^(1/n) with n = ``murray_exponent``. The pair is thus asymmetric as
+   Horsfield measured: the path daughter is the minor one where Weibel's ratio of successive generations is
+   below 2^(-1/n) (generations 1-3 and 5, e.g. a 5.6 mm segmental bronchus beside a 7.3 mm sister), and the
+   minor/major ratio is kept >= ``min_diameter_ratio``. The angles are Murray's minimum-work angles of the
+   pair plus uniform noise of ±``angle_jitter``, bounded to [10°, 75°]; the path daughter leaves on the side
+   of its turn.
 3. A path segment of generation g is Weibel's length/diameter ratio of g times its diameter, times a uniform
    factor 1 ± ``length_jitter``, and at least ``min_length_diameters`` diameters; the target and the stubs end
    ``stub_diameters`` past their carina.
@@ -86,12 +87,11 @@ def path_daughters(p: TreeParams, generation: int, parent: float, u: float) -> t
     """(path daughter, stub) diameters [m] at a bifurcation of a parent of diameter ``parent`` [m] whose path
     daughter is of ``generation``, for a uniform draw ``u`` in [0, 1).
 
-    The path daughter follows Weibel's ratio of successive generations times 1 ± ``diameter_jitter``, bounded
-    so that the minor/major ratio of the pair stays >= ``min_diameter_ratio``; the stub gets what Murray's law
-    leaves, (parent^n - path^n)^(1/n)."""
+    The path daughter has Weibel's diameter of its generation times 1 ± ``diameter_jitter`` (not compounded
+    along the path), bounded so that the minor/major ratio of the pair stays >= ``min_diameter_ratio``; the
+    stub gets what Murray's law leaves, (parent^n - path^n)^(1/n)."""
     n, r = p.murray_exponent, p.min_diameter_ratio
-    ratio = WEIBEL_DIAMETER[generation] / WEIBEL_DIAMETER[generation - 1]
-    ratio *= 1.0 + p.diameter_jitter * (2.0 * u - 1.0)
+    ratio = WEIBEL_DIAMETER[generation] * (1.0 + p.diameter_jitter * (2.0 * u - 1.0)) / parent
     major = (1.0 + r**n) ** (-1.0 / n)  # the largest share of a daughter whose sister is r times as wide
     ratio = min(major, max(r * major, ratio))
     return parent * ratio, parent * (1.0 - ratio**n) ** (1.0 / n)

@@ -52,7 +52,7 @@ class TreeParams:
         seed: the random seed of the draw (a redraw uses seeds derived from it).
         murray_exponent: n of Murray's law d0^n = d1^n + d2^n for the daughters' diameters.
         min_diameter_ratio: the least minor/major daughter diameter ratio [-] of a bifurcation.
-        diameter_jitter: relative half-width [-] of the uniform noise on the path's Weibel diameter ratio.
+        diameter_jitter: relative half-width [-] of the uniform noise on a path airway's Weibel diameter.
         angle_jitter: half-width [rad] of the uniform noise added to Murray's branching angles.
         length_jitter: relative half-width [-] of the uniform noise on a path segment's Weibel length.
         min_length_diameters: shortest path segment, in its diameters.
