@@ -50,16 +50,20 @@ def _stub_fits(g: GeneratedTree, stub: int) -> bool:
 
 
 def _table(draws: int, random_turns: bool) -> None:
-    print("| depth | overlap-free | first draw | redraws (total / max) | shortened | path length [mm] "
+    print("| depth | overlap-free | first draw | redraws (total / max) | shortened | no valid draw | path length [mm] "
           "| narrowest path diameter [mm] | target diameter [mm] | stubs fitting daughters |")
-    print("|---:|---:|---:|---:|---:|---|---|---|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---|---|---|---:|")
     for depth in range(1, 9):
-        free, first, redraws, lengths, narrow, target, fits, stubs = 0, 0, [], [], [], [], 0, 0
+        free, first, failed, redraws, lengths, narrow, target, fits, stubs = 0, 0, 0, [], [], [], [], 0, 0
         for seed in tqdm(range(draws), desc=f"depth {depth}", leave=False):
             turns = None
             if random_turns:
                 turns = "".join(np.random.default_rng([seed, 999]).choice(["L", "R"], depth))
-            g = TreeParams(depth=depth, seed=seed, turns=turns).build()
+            try:
+                g = TreeParams(depth=depth, seed=seed, turns=turns).build()
+            except RuntimeError:  # every redraw failed (e.g. six turns to one side curl behind the entrance)
+                failed += 1
+                continue
             free += _overlap_free(g)
             first += g.redraws == 0
             redraws.append(g.redraws)
@@ -73,7 +77,7 @@ def _table(draws: int, random_turns: bool) -> None:
                     fits += _stub_fits(g, s)
         print(
             f"| {depth} | {100 * free / draws:.1f}% | {100 * first / draws:.1f}% | {sum(redraws)} / {max(redraws)} "
-            f"| 0 | {np.mean(lengths):.1f} ({min(lengths):.1f}-{max(lengths):.1f}) "
+            f"| 0 | {failed} | {np.mean(lengths):.1f} ({min(lengths):.1f}-{max(lengths):.1f}) "
             f"| {np.mean(narrow):.2f} ({min(narrow):.2f}-{max(narrow):.2f}) "
             f"| {np.mean(target):.2f} | {100 * fits / stubs:.1f}% |"
         )
@@ -120,8 +124,9 @@ def _run(args: argparse.Namespace) -> None:
     _table(args.draws, random_turns=False)
     print("\nTurns drawn uniformly at random per bifurcation (given as `turns`):\n")
     _table(args.draws, random_turns=True)
-    print("\nRepair: a rejected draw is redrawn whole from a derived seed (shortened: never; see "
-          "mjlumen/tree/generator.py). Overlap-free is re-checked here independently of the generator's verdict.")
+    print("\nRepair: a rejected draw is redrawn whole from a derived seed, up to max_redraws=50 times (shortened: "
+          "never; see mjlumen/tree/generator.py); 'no valid draw': the generator raised. Overlap-free (of all "
+          "draws) is re-checked here independently of the generator's verdict.")
     if args.figure:
         _figure(args.figure)
 
