@@ -30,23 +30,26 @@ wall names map as ``wall_trunk_<side>`` → ``wall_0_<side>``, ``wall_main_outer
 ``wall_branch_outer/inner`` → ``wall_2_<near/far>`` (near = the branch's side), ``wall_main_cap`` /
 ``wall_branch_cap`` → ``wall_1_cap`` / ``wall_2_cap`` (the tree's caps run right → left, the Lumen's outer →
 inner, so one of them is reversed), ``wall_carina_tip`` → ``wall_carina_tip_0``. With these rows the tree's walls
-equal the Lumen's to 1e-14 m (same vertex counts) and ``project_many`` / ``contains_many`` give the same answers
-on a grid, for the setups and 300 drawn lumens (that test). The query rules were chosen so: a parent keeps the
-points of its tube up to its end (the Lumen's trunk rule), the others go to the nearest clamped centerline with
-ties to the lower index; containment is the union of the tubes, cut at x = 0 and at the leaves' end caps, plus a
-junction polygon (A_L, K_L, C, K_R, A_R) that the Lumen does not need because its main covers that corner.
+equal the Lumen's within 1e-12 m (same vertex counts) and ``project_many`` / ``contains_many`` give the same
+answers on a grid, for the four setups and 40 drawn lumens (that test). The query rules were chosen so: a parent
+keeps the points of its tube up to its end (the Lumen's trunk rule), the others go to the nearest clamped
+centerline with ties to the lower index; containment is the union of the tubes, cut at x = 0 and at the leaves'
+end caps, plus a junction polygon (A_L, K_L, C, K_R, A_R) that the Lumen does not need because its main covers
+that corner.
 
 What must stay bit-identical when ``Lumen`` becomes this tree: the ``Bifurcation-*`` assets
 (``train/export_assets.py``), ``tests/test_geometry_digest.py`` (every wall polyline and capsule of many drawn
-lumens, and the written models) and ``python -m train.traj_digest``. The tree agrees to 1e-14, not bit for bit,
-because :mod:`~mjlumen.tree.arc` evaluates points with numpy instead of ``math`` and brackets the corner on other
-parameter ranges than ``lumen._wall_crossing``; the merge step must make one arc code (the Lumen's arithmetic:
-scalar ``math`` points, its search ranges and Newton tolerance) and keep ``LumenParams`` (fields, validation,
-``sample``'s random stream, ``SETUPS``) as a front end that writes these three rows. The Lumen's ``Projection``
-names segments by string; the tree's by index (``SEGMENTS[i]`` is the mapping), and :mod:`mjlumen.walls`'s
-single carina / single corner become the per-junction loop of :mod:`~mjlumen.tree.capsules` (whose tissue
-measure only looks behind a wall, which changes nothing at the Lumen's 8-12 mm diameters, where the lumen across
-is wider than the 4.2 mm cutoff, but must be checked against the digest).
+lumens, and the written models) and ``python -m train.traj_digest``. The tree agrees within 1e-12 m, not bit for
+bit, because :mod:`~mjlumen.tree.arc` evaluates points with numpy instead of ``math`` and brackets the corner on
+other parameter ranges than ``lumen._wall_crossing``; the merge step must make one arc code (the Lumen's
+arithmetic: scalar ``math`` points, its search ranges and Newton tolerance) and keep ``LumenParams`` (fields,
+validation, ``sample``'s random stream, ``SETUPS``) as a front end that writes these three rows. The Lumen's
+``Projection`` names segments by string, the tree's by index (``SEGMENTS[i]`` is the mapping). The capsules
+(:mod:`~mjlumen.tree.capsules`) follow :mod:`mjlumen.walls`'s rules per junction, with what trees need added
+(tissue measured only behind a wall, a radius cut where a capsule would reach another wall, the fillet measured
+along a curved wall, one tip per junction); on the four setups they equal ``walls.wall_runs`` to 1e-9 m except
+the capsule on each side of the outer corner (``test_depth_one_capsules_are_the_lumens``), which the merge must
+settle (keep walls.py's rule for the Lumen, or re-pin the digest on purpose).
 """
 
 from mjlumen.tree.generator import GeneratedTree, generate

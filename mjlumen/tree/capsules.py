@@ -16,10 +16,15 @@ import math
 
 import numpy as np
 
-from mjlumen.tree.geometry import Tree
+from mjlumen.tree.geometry import Tree, continues
 from mjlumen.walls import CARINA_STEP, CARINA_TIP_RADIUS, MIN_RADIUS, WALL_RADIUS, WallRun
 
 _SAMPLES_ALONG = np.linspace(0.0, 1.0, 5)
+
+CLEARANCE_TOLERANCE = 1e-5
+"""How far [m] a capsule may reach past another wall's polyline before its radius is cut: walls joining smoothly
+(a parent and its continuation) have chords that turn by a few mrad, so their capsules overlap the other's line
+by about a micrometre; the cut is for the tenths of a millimetre next to a corner."""
 
 
 def carina_tip_name(junction: int) -> str:
@@ -82,13 +87,13 @@ def _axis_clearance(a: np.ndarray, b: np.ndarray, seg_a: np.ndarray, seg_b: np.n
 def _clear_of_other_walls(starts, stops, normals, radii, edge_wall, seg_a, seg_b, seg_wall, steps: int = 16):
     """Radii no larger than keeps each capsule off every other wall: where a capsule (its axis offset outward
     by its radius) reaches another wall, e.g. next to an outer corner where a curved wall's short chords turn
-    within the fillet, its radius is bisected down until it clears."""
+    within the fillet, its radius is bisected down until it clears (to ``CLEARANCE_TOLERANCE``)."""
 
     def reach(r: np.ndarray, rows: np.ndarray) -> np.ndarray:
         shift = r[:, None] * normals[rows]
         gap = _axis_clearance(starts[rows] + shift, stops[rows] + shift, seg_a, seg_b)
         gap = np.where(seg_wall[None, :] == edge_wall[rows, None], np.inf, gap).min(axis=1)
-        return gap < r * (1.0 - 1e-6)
+        return gap < r - CLEARANCE_TOLERANCE
 
     rows = np.flatnonzero(reach(radii, np.arange(len(radii))))
     if rows.size:
@@ -122,7 +127,7 @@ def wall_runs(tree: Tree) -> list[WallRun]:
             pw, ow = walls[parent_wall], walls[outer]
             w_in, w_out = _unit(pw[-1] - pw[-2]), _unit(ow[1] - ow[0])
             turn = math.acos(min(1.0, max(-1.0, float(w_in @ w_out))))
-            if turn < 1e-9:  # a continuation: no corner
+            if continues(tree.specs[j.parent], tree.specs[daughter]):  # no corner
                 continue
             fillet = WALL_RADIUS * math.tan(0.5 * turn)
             walls[parent_wall] = _trim(pw[::-1], fillet)[::-1]

@@ -126,7 +126,8 @@ class Junction:
     corner_arclength: tuple[tuple[float, float], tuple[float, float]]
 
 
-def _continues(parent: Segment | SegmentSpec, child: SegmentSpec) -> bool:
+def continues(parent: Segment | SegmentSpec, child: Segment | SegmentSpec) -> bool:
+    """Whether ``child`` continues ``parent`` smoothly (at angle 0, same radius and diameter): no outer corner."""
     return child.angle == 0.0 and child.diameter == parent.diameter and child.radius == parent.radius
 
 
@@ -182,7 +183,7 @@ class Tree(TreeQueries):
             arc = Arc((x, y), h, p.radius, p.length)
             end = arc.point(arc.length)
             side = 1 if children[sp.parent][0] == i else -1
-            starts.append(((float(end[0]), float(end[1])), float(arc.heading(arc.length)) + sp.angle, gen + 1, side))
+            starts.append(((float(end[0]), float(end[1])), float(arc.heading(arc.length) + sp.angle), gen + 1, side))
         junctions: list[Junction] = []
         junction_of = [-1] * n
         for i, k in enumerate(children):
@@ -194,7 +195,7 @@ class Tree(TreeQueries):
             if sp.length is None:
                 j = junctions[junction_of[sp.parent]]
                 s_c = j.carina_arclength[0 if j.left == i else 1]
-                lengths.append(s_c + leaf_extra_diameters * sp.diameter)
+                lengths.append(float(s_c + leaf_extra_diameters * sp.diameter))
             else:
                 lengths.append(float(sp.length))
         self.segments: tuple[Segment, ...] = tuple(
@@ -243,10 +244,10 @@ class Tree(TreeQueries):
                 f"junction at the end of segment {i}: the inner walls of daughters {kids} do not meet within "
                 f"{CARINA_SEARCH_DIAMETERS:g} diameters (no carina)"
             )
-        s_cl, s_cr, c_point = carina
+        s_cl, s_cr, c_point = float(carina[0]), float(carina[1]), carina[2]
         corners, corner_s = [], []
         for side, arc, c, wc, s_c in ((1.0, left, kids[0], wl, s_cl), (-1.0, right, kids[1], wr, s_cr)):
-            if _continues(p, specs[c]):
+            if continues(p, specs[c]):
                 k = parent.point(parent.length, side * w)
                 corners.append((float(k[0]), float(k[1])))
                 corner_s.append((parent.length, 0.0))
@@ -259,7 +260,7 @@ class Tree(TreeQueries):
                     f"junction at the end of segment {i}: the outer wall of daughter {c} does not meet the parent's "
                     f"wall before the carina (angle={specs[c].angle:.6g} rad turns it towards its sibling)"
                 )
-            s_k, s_kp, k = hit
+            s_k, s_kp, k = float(hit[0]), float(hit[1]), hit[2]
             corners.append((float(k[0]), float(k[1])))
             corner_s.append((s_kp, s_k))
         dl = left.velocity(s_cl, -wl)
