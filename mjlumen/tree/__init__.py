@@ -4,6 +4,7 @@ Pure geometry (numpy only; no gymnasium or mujoco), SI units [m, rad], in the en
 :mod:`mjlumen.lumen`. One concept per module:
 
 * :mod:`~mjlumen.tree.arc`: a circular-arc (or straight) centerline and its offset walls;
+* :mod:`~mjlumen.tree.records`: :class:`SegmentSpec`, :class:`Segment`, :class:`Junction`;
 * :mod:`~mjlumen.tree.geometry`: :class:`SegmentSpec` → :class:`Tree` (segments, one :class:`Junction` per
   bifurcation with its carina, wedge and outer corners, and the wall polylines ``wall_<i>_left/right/cap``);
 * :mod:`~mjlumen.tree.queries`: projection (segment, arc length, signed lateral offset, tangent), containment,
@@ -53,9 +54,10 @@ settle (keep walls.py's rule for the Lumen, or re-pin the digest on purpose).
 """
 
 from mjlumen.tree.generator import GeneratedTree, generate
-from mjlumen.tree.geometry import Junction, Segment, SegmentSpec, Tree, TreeGeometryError
+from mjlumen.tree.geometry import Tree, TreeGeometryError
 from mjlumen.tree.params import TREE_RANGES, TreeParams
 from mjlumen.tree.queries import NextBifurcation, Projection
+from mjlumen.tree.records import Junction, Segment, SegmentSpec
 
 __all__ = [
     "TREE_RANGES",

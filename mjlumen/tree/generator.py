@@ -41,9 +41,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mjlumen.tree.geometry import SegmentSpec, Tree, TreeGeometryError
+from mjlumen.tree.geometry import Tree, TreeGeometryError
 from mjlumen.tree.morphometry import WEIBEL_DIAMETER, length_to_diameter, murray_angles
 from mjlumen.tree.params import TreeParams
+from mjlumen.tree.records import SegmentSpec
 
 MIN_ANGLE = math.radians(10.0)
 """Smallest branching angle [rad] after the noise (a shallower daughter's carina lies far down the airway)."""

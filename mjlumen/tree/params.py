@@ -10,13 +10,10 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from mjlumen.tree.morphometry import MAX_GENERATION
 from mjlumen.validation import Range
-
-if TYPE_CHECKING:
-    from mjlumen.tree.generator import GeneratedTree
 
 MAX_DEPTH = 8
 """Most bifurcations from the root to the target."""
@@ -99,8 +96,8 @@ class TreeParams:
     def target_generation(self) -> int:
         return self.start_generation + self.depth
 
-    def build(self) -> GeneratedTree:
-        """The tree these parameters draw (:func:`mjlumen.tree.generator.generate`)."""
+    def build(self):
+        """The tree these parameters draw: :func:`mjlumen.tree.generator.generate` (a ``GeneratedTree``)."""
         from mjlumen.tree.generator import generate
 
         return generate(self)

@@ -7,13 +7,12 @@ Pure geometry (numpy), SI units [m, rad]. Segments are referred to by their inte
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from mjlumen.tree.arc import Arc
-    from mjlumen.tree.geometry import Junction, Segment
+from mjlumen.tree.arc import Arc
+from mjlumen.tree.records import Junction, Segment
 
 _TWO_PI = 2.0 * math.pi
 
