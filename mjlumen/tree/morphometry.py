@@ -9,10 +9,11 @@ Sources:
 * Murray CD, "The physiological principle of minimum work: I. The vascular system and the cost of blood
   volume", PNAS 12:207 (1926): at a bifurcation d0^n = d1^n + d2^n with n = 3 (:func:`murray_daughters`), and the
   branching angles that minimise the work (:func:`murray_angles`), cos θ1 = (d0⁴ + d1⁴ - d2⁴) / (2 d0² d1²).
-  The exponent: Weibel's symmetric model halves the cross-section per daughter at a ratio of 2^(-1/3) = 0.794
-  (Murray's n = 3) over the conducting generations, while fits to asymmetric human bronchial trees give about
-  2.8-3 (Kitaoka & Suki, J Appl Physiol 82:968, 1997, n ≈ 2.8; Horsfield et al. 1971 used ratios close to
-  Murray's). The generator defaults to 3 (Murray's optimum, Weibel's homothety) and accepts 2.5-3.5.
+  The exponent: Weibel's symmetric model narrows the conducting airways by about 2^(-1/3) = 0.794 per
+  generation (Murray's n = 3 for equal daughters); Kitaoka & Suki ("Branching design of the bronchial tree based
+  on a diameter-flow relationship", J Appl Physiol 82:968, 1997) build bronchial trees on flow ∝ d^n with n
+  near 3, supported by the diameter distribution of Raabe et al.'s human airway casts; values a little below 3
+  (about 2.8) are also reported. The generator defaults to 3 and accepts 2.5-3.5.
 * Horsfield K & Cumming G, "Angles of branching and diameters of branches in the human bronchial tree",
   Bull Math Biophys 29:245 (1967); Horsfield K, Dart G, Olson DE, Filley GF, Cumming G, "Models of the human
   bronchial tree", J Appl Physiol 31:207 (1971): the bronchial tree branches asymmetrically, the smaller
