@@ -10,10 +10,10 @@ Sources:
   volume", PNAS 12:207 (1926): at a bifurcation d0^n = d1^n + d2^n with n = 3 (:func:`murray_daughters`), and the
   branching angles that minimise the work (:func:`murray_angles`), cos θ1 = (d0⁴ + d1⁴ - d2⁴) / (2 d0² d1²).
   The exponent: Weibel's symmetric model narrows the conducting airways by about 2^(-1/3) = 0.794 per
-  generation (Murray's n = 3 for equal daughters); Kitaoka & Suki ("Branching design of the bronchial tree based
-  on a diameter-flow relationship", J Appl Physiol 82:968, 1997) build bronchial trees on flow ∝ d^n with n
-  near 3, supported by the diameter distribution of Raabe et al.'s human airway casts; values a little below 3
-  (about 2.8) are also reported. The generator defaults to 3 and accepts 2.5-3.5.
+  generation, which is Murray's n = 3 for equal daughters; Kitaoka & Suki ("Branching design of the bronchial
+  tree based on a diameter-flow relationship", J Appl Physiol 82:968, 1997) also build bronchial trees on a
+  power-law diameter-flow relationship. The generator defaults to n = 3 and accepts 2.5-3.5, for studies of
+  how the narrowing changes the task (the range is a modelling choice, not a morphometric claim).
 * Horsfield K & Cumming G, "Angles of branching and diameters of branches in the human bronchial tree",
   Bull Math Biophys 29:245 (1967); Horsfield K, Dart G, Olson DE, Filley GF, Cumming G, "Models of the human
   bronchial tree", J Appl Physiol 31:207 (1971): the bronchial tree branches asymmetrically, the smaller
