@@ -50,6 +50,54 @@ so the checks at 4 and 6 are skipped: each costs about as much Python as a subst
 MAX_SUBSTEPS = 200
 """Substep cap of one env step."""
 
+WALL_RELAX_TOLERANCE = 0.03
+"""Quasi-static also needs every contact's penetration at rest: its spring force k2·Δ within this fraction
+of the force F the contact carries.
+
+MuJoCo's soft contact is a spring-damper, F = k2·(Δ + (B/(K·d))·dΔ/dt) near rest (``efc_KBIP`` holds K, B
+and the impedance d of each row), and its penetration relaxes with the slow pole of the reference dynamics
+(about 39 ms at τ = 10 ms, ζ = 1.5), slower than the overdamped chain: tested on the hinge speeds alone, a
+step reported settled with F a third of k2·Δ at the median (``python -m train.bench_walls``). The test is on
+the penetration rate, a property of the state, not on F: where two contacts share one indentation (a wall
+vertex, a hinge) the solver's split of the force between them is not unique."""
+
+WALL_RELAX_FLOOR = 1e-7
+"""Penetration lag [m] always accepted (0.1 mN at k2 = 1000 N/m): contacts that only graze the wall."""
+
+
+def is_quasi_static(
+    data: mujoco.MjData,
+    hinges: slice,
+    slide_dof: int,
+    tolerance: float,
+    slide_tolerance: float,
+    tissue: np.ndarray,
+) -> bool:
+    """The settle criterion of one chain, from its data alone (a batch evaluates it per copy).
+
+    True when the Euclidean norm of the hinge speeds ``data.qvel[hinges]`` is below ``tolerance``
+    [rad/s], the carriage speed ``data.qvel[slide_dof]`` below ``slide_tolerance`` [m/s], and every wall
+    contact (one with a geom where the per-geom bool array ``tissue`` is set; not the instrument sheath, whose
+    contacts at the chain's hinges chatter at a µm scale) is at rest on its spring: the penetration lag
+    (B/(K·d))·|dΔ/dt| ≤ ``WALL_RELAX_TOLERANCE``·Δ + ``WALL_RELAX_FLOOR``, from the rows of the last
+    substep's forward pass (``efc_pos`` = −Δ, ``efc_vel``, ``efc_KBIP``), so that F is within 5% of k2·Δ.
+    """
+    qvel = data.qvel
+    if mujoco.mju_norm(qvel[hinges]) >= tolerance or abs(qvel[slide_dof]) >= slide_tolerance:
+        return False
+    if data.ncon == 0:
+        return True
+    contact = data.contact
+    geom = contact.geom
+    wall = tissue[geom[:, 0]] | tissue[geom[:, 1]]
+    if not wall.any():
+        return True
+    rows = contact.efc_address[wall]
+    kbip = data.efc_KBIP[rows]
+    lag = kbip[:, 1] / (kbip[:, 0] * kbip[:, 2]) * np.abs(data.efc_vel[rows])
+    penetration = np.maximum(-data.efc_pos[rows], 0.0)
+    return bool((lag <= WALL_RELAX_TOLERANCE * penetration + WALL_RELAX_FLOOR).all())
+
 
 class SimulationUnstableError(RuntimeError):
     """The simulation produced NaN/inf state or MuJoCo raised a warning (divergence, full buffers).
@@ -143,6 +191,7 @@ class LumenPhysics:
         self.geom_link = np.full(model.ngeom, -1)
         self.geom_link[self.link_geoms] = np.arange(n_links)
         self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
+        self._no_tissue = np.zeros_like(self.geom_tissue)
         self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
         self._geom_link_list = self.geom_link.tolist()
         if (model.body_weldid[model.geom_bodyid[self.geom_tissue]] != 0).any():
@@ -218,7 +267,8 @@ class LumenPhysics:
         detached arrays, and MuJoCo's warning objects cannot be pickled.
         """
         data = self.data
-        self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
+        self._hinge_slice = slice(int(self.hinge_dof[0]), int(self.hinge_dof[-1]) + 1)
+        self._hinge_qvel = data.qvel[self._hinge_slice]
         self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
         self._slide_qpos = data.qpos[self.slide_qpos : self.slide_qpos + 1]
@@ -269,18 +319,23 @@ class LumenPhysics:
         ctrl[self.bend_actuator] = bend
 
     # -- settling ----------------------------------------------------------------------------------
-    def settle(self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE) -> tuple[int, bool]:
+    def settle(
+        self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE, relax_walls: bool = True
+    ) -> tuple[int, bool]:
         """Step until quasi-static or the cap; returns (substeps run, settled).
 
-        Quasi-static: the Euclidean norm of the hinge speeds is below ``tolerance`` [rad/s] and the
-        carriage speed below ``tolerance`` × link_length [m/s]. Checked after ``SETTLE_CHECKS`` substeps,
-        then every ``SETTLE_CHUNK``.
+        Quasi-static (:func:`is_quasi_static`): the Euclidean norm of the hinge speeds is below ``tolerance``
+        [rad/s], the carriage speed below ``tolerance`` × link_length [m/s] and every contact at rest on its
+        spring (k2·Δ within about ``WALL_RELAX_TOLERANCE`` of F). Checked after ``SETTLE_CHECKS`` substeps,
+        then every ``SETTLE_CHUNK``; then the kinematics of the returned state (:meth:`finish_step`).
+        ``relax_walls=False`` drops the wall test (the criterion before issue 11, for comparisons).
 
         Raises:
             SimulationUnstableError: MuJoCo warned during these substeps (see :meth:`check_stable`).
         """
         m, d = self.model, self.data
-        hinge_speed, slide_speed = self._hinge_qvel, self._slide_qvel
+        hinges, slide = self._hinge_slice, int(self.slide_dof)
+        tissue = self.geom_tissue if relax_walls else self._no_tissue
         slide_tolerance = tolerance * self.link_length
         warnings_before = self._warnings_seen
         substeps = 0
@@ -290,11 +345,21 @@ class LumenPhysics:
             chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
             mujoco.mj_step(m, d, chunk)
             substeps += chunk
-            if mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance:
+            if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue):
                 settled = True
                 break
         self.check_stable(warnings_before)
+        self.finish_step()
         return substeps, settled
+
+    def finish_step(self) -> None:
+        """Positions, frames and geom poses of the returned state (``mj_kinematics``).
+
+        ``mj_step`` integrates after its forward pass, so ``site_xpos`` and the geom poses it leaves describe
+        the state one substep before the returned ``qpos``; the tip, the rangefinders and the renderer read
+        them. Contacts and forces stay those of that forward pass, the pair they were computed from.
+        """
+        mujoco.mj_kinematics(self.model, self.data)
 
     def _warning_count(self) -> int:
         return sum(map(_NUMBER, self._warnings))
@@ -405,18 +470,19 @@ class LumenPhysics:
         return found
 
     def wall_summary(self) -> tuple[float, float]:
-        """(peak wall contact force [N], wall energy ½Σk2Δ² [J]) of the current state, cheaply.
+        """(peak wall contact force [N], wall energy ½ΣF²/k2 [J]) of the current state, cheaply.
 
-        The same numbers as :meth:`wall_load`, for the hot path of every step (no per-contact arrays kept).
+        The same numbers as :meth:`wall_load` and :meth:`wall_energy`, for the hot path of every step (no
+        per-contact arrays kept).
         """
         per_link: dict[int, float] = {}
-        penetration2 = 0.0
-        for _, link, dist, force in self._tissue_contacts():
-            per_link[link] = per_link.get(link, 0.0) + force
-            if dist < 0.0:
-                penetration2 += dist * dist
+        force2 = 0.0
+        for _, link, _, force in self._tissue_contacts():
+            if force > 0.0:
+                per_link[link] = per_link.get(link, 0.0) + force
+                force2 += force * force
         peak = max(per_link.values(), default=0.0)
-        return max(peak, 0.0), 0.5 * self.wall_stiffness * penetration2
+        return peak, 0.5 * force2 / self.wall_stiffness
 
     def wall_forces(self) -> dict[int, float]:
         """Total normal force [N] on each lumen wall geom in contact (geom id → force), for rendering."""
@@ -431,9 +497,14 @@ class LumenPhysics:
         return float(self.data.energy[0])
 
     def wall_energy(self, load: WallLoad | None = None) -> float:
-        """½Σk2Δ² over wall contacts [J]."""
+        """Wall energy ½Σk2Δ² [J] over wall contacts, as ½ΣF²/k2 from their forces.
+
+        At rest on its spring a contact has F = k2·Δ and both agree; the force form is the equilibrium's
+        value also while a penetration still lags its force (within ``WALL_RELAX_TOLERANCE`` at a settled
+        step), as the force is what the chain's balance sets.
+        """
         load = load or self.wall_load()
-        return float(0.5 * self.wall_stiffness * np.dot(load.penetration, load.penetration))
+        return float(0.5 * np.dot(load.force, load.force) / self.wall_stiffness)
 
     # -- rendering -------------------------------------------------------------------------------
     def render(

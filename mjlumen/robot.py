@@ -84,7 +84,12 @@ class RobotParams:
             instead of being driven through the wall (tissue safety, and no tunnelling).
         insertion_damping: viscous damping of the insertion slide [N·s/m]; with insertion_gain·timestep/
             damping = 1 the carriage reaches a free target in one substep (an overdamped, gradient-flow servo).
-        insertion_armature: added mass of the insertion slide [kg], small against damping·timestep.
+        insertion_armature: added mass of the insertion slide [kg]. ``implicitfast`` integrates the damping
+            implicitly but solves the contacts with the bare mass matrix; with the carriage's mass far below
+            damping·timestep (2.5e-4 kg against damping·timestep = 2.5e-3 kg at 5 ms, ratio 10) the contact impulses
+            the solver asks for are 1/11 delivered and a chain pushed end-on into a wall swings in a limit
+            cycle (2.5 mm, 60 ms period: 8 of 60 reset seeds never settled a two-action start in setup A).
+            1e-3 kg (ratio 2.5) settles every one of them (``python -m train.bench_walls --cycles``).
     """
 
     n_links: int = 18
@@ -101,7 +106,7 @@ class RobotParams:
     insertion_gain: float = 100.0
     insertion_force_limit: float = 0.1
     insertion_damping: float = 0.5
-    insertion_armature: float = 2.5e-4
+    insertion_armature: float = 1e-3
 
     def __post_init__(self) -> None:
         self.validate()

@@ -175,7 +175,8 @@ def test_reset_options_override_the_lumen():
 
 
 def test_info_reports_energy_and_mechanics():
-    """The paper's energy, recomputed from the state: ½Σk1θ² over the hinges, ½Σk2Δ² over wall contacts."""
+    """The paper's energy, recomputed from the state: ½Σk1θ² over the hinges, ½Σk2Δ² over wall contacts (as
+    ½ΣF²/k2 from the contact forces; at a settled step every wall contact has F within 5% of k2·Δ)."""
     env = LumenEnv(lumen="D")
     env.reset(seed=0)
     for _ in range(30):
@@ -186,7 +187,11 @@ def test_info_reports_energy_and_mechanics():
     assert info["energy_joint"] == pytest.approx(0.5 * env.robot.joint_stiffness * np.sum(theta**2))
     load = env.physics.wall_load()
     assert load.penetration.size > 0
-    assert info["energy_wall"] == pytest.approx(0.5 * env.wall_stiffness * np.sum(load.penetration**2))
+    assert info["energy_wall"] == pytest.approx(0.5 * np.sum(load.force**2) / env.wall_stiffness)
+    assert info["settled"]
+    spring = env.wall_stiffness * load.penetration
+    assert np.abs(load.force - spring).max() <= 0.05 * spring.max()
+    assert info["energy_wall"] == pytest.approx(0.5 * env.wall_stiffness * np.sum(load.penetration**2), rel=0.1)
     assert info["peak_wall_force"] == pytest.approx(load.peak_force) and info["peak_wall_force"] > 0
     assert info["energy"] == pytest.approx(info["energy_joint"] + info["energy_wall"])
     assert isinstance(info["substeps"], int) and isinstance(info["settled"], bool)

@@ -53,10 +53,11 @@ def test_model_is_verified_across_the_accepted_range(name, value):
 
 
 def test_the_verification_fails_outside_the_ranges():
-    """The criteria can fail: just past the timestep's upper end the tip tunnels and the shape changes."""
+    """The criteria can fail: at twice the timestep's upper end links leave the lumen and the shape changes (with
+    the carriage mass of issue 11, 1e-3 kg, 6 ms passes; with 2.5e-4 kg the tip tunnelled there)."""
     with unchecked_ranges():
-        tally = measure(setups="D", seeds=(0, 1), random_seeds=(), timestep=0.006)
-    assert tally.escapes and tally.shape_error > 0.02
+        tally = measure(setups="D", seeds=(0, 1), random_seeds=(), timestep=0.01)
+    assert tally.outside and tally.shape_error > 0.02
     assert any(f.startswith("escapes") for f in tally.failures())
 
 
