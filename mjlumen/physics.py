@@ -51,18 +51,17 @@ MAX_SUBSTEPS = 200
 """Substep cap of one env step."""
 
 WALL_RELAX_TOLERANCE = 0.03
-"""Quasi-static also needs every contact's penetration at rest: its spring force k2·Δ within this fraction
-of the force F the contact carries.
+"""Quasi-static also needs every wall contact at rest on its spring: its normal force F within this fraction
+of k2·Δ (plus ``WALL_RELAX_FLOOR``).
 
-MuJoCo's soft contact is a spring-damper, F = k2·(Δ + (B/(K·d))·dΔ/dt) near rest (``efc_KBIP`` holds K, B
-and the impedance d of each row), and its penetration relaxes with the slow pole of the reference dynamics
-(about 39 ms at τ = 10 ms, ζ = 1.5), slower than the overdamped chain: tested on the hinge speeds alone, a
-step reported settled with F a third of k2·Δ at the median (``python -m train.bench_walls``). The test is on
-the penetration rate, a property of the state, not on F: where two contacts share one indentation (a wall
-vertex, a hinge) the solver's split of the force between them is not unique."""
+MuJoCo's soft contact is a spring-damper whose penetration relaxes with the slow pole of its reference
+dynamics (about 39 ms at τ = 10 ms, ζ = 1.5), slower than the overdamped chain: tested on the hinge and
+carriage speeds alone, a step reported settled with the median F/(k2·Δ) at 0.9 and a p10 of 0.37, and a
+contact separating from the wall (F = 0, Δ > 0) counted in the wall energy (``python -m train.bench_walls``)."""
 
-WALL_RELAX_FLOOR = 1e-7
-"""Penetration lag [m] always accepted (0.1 mN at k2 = 1000 N/m): contacts that only graze the wall."""
+WALL_RELAX_FLOOR = 2e-8
+"""Penetration [m] of F − k2·Δ always accepted (0.02 mN at k2 = 1000 N/m): together with the 3% a contact
+loaded with k2·Δ ≥ 1 mN is within 5%; those below only graze the wall."""
 
 
 def is_quasi_static(
@@ -72,15 +71,17 @@ def is_quasi_static(
     tolerance: float,
     slide_tolerance: float,
     tissue: np.ndarray,
+    wall_stiffness: float,
 ) -> bool:
     """The settle criterion of one chain, from its data alone (a batch evaluates it per copy).
 
     True when the Euclidean norm of the hinge speeds ``data.qvel[hinges]`` is below ``tolerance``
     [rad/s], the carriage speed ``data.qvel[slide_dof]`` below ``slide_tolerance`` [m/s], and every wall
-    contact (one with a geom where the per-geom bool array ``tissue`` is set; not the instrument sheath, whose
-    contacts at the chain's hinges chatter at a µm scale) is at rest on its spring: the penetration lag
-    (B/(K·d))·|dΔ/dt| ≤ ``WALL_RELAX_TOLERANCE``·Δ + ``WALL_RELAX_FLOOR``, from the rows of the last
-    substep's forward pass (``efc_pos`` = −Δ, ``efc_vel``, ``efc_KBIP``), so that F is within 5% of k2·Δ.
+    contact (one with a geom where the per-geom bool array ``tissue`` is set) carries its spring force:
+    |F − k2·Δ| ≤ ``WALL_RELAX_TOLERANCE``·k2·Δ + k2·``WALL_RELAX_FLOOR``, with Δ = −``contact.dist`` and F its
+    ``efc_force``, both from the last substep's forward pass. The instrument sheath is left out: its contacts
+    at the chain's hinges chatter on a µm scale (two links' end caps on one sheath point, the solver's split of
+    the force between them not unique), and it is not tissue.
     """
     qvel = data.qvel
     if mujoco.mju_norm(qvel[hinges]) >= tolerance or abs(qvel[slide_dof]) >= slide_tolerance:
@@ -92,11 +93,9 @@ def is_quasi_static(
     wall = tissue[geom[:, 0]] | tissue[geom[:, 1]]
     if not wall.any():
         return True
-    rows = contact.efc_address[wall]
-    kbip = data.efc_KBIP[rows]
-    lag = kbip[:, 1] / (kbip[:, 0] * kbip[:, 2]) * np.abs(data.efc_vel[rows])
-    penetration = np.maximum(-data.efc_pos[rows], 0.0)
-    return bool((lag <= WALL_RELAX_TOLERANCE * penetration + WALL_RELAX_FLOOR).all())
+    spring = wall_stiffness * np.maximum(-contact.dist[wall], 0.0)
+    mismatch = np.abs(data.efc_force[contact.efc_address[wall]] - spring)
+    return bool((mismatch <= WALL_RELAX_TOLERANCE * spring + wall_stiffness * WALL_RELAX_FLOOR).all())
 
 
 class SimulationUnstableError(RuntimeError):
@@ -325,8 +324,8 @@ class LumenPhysics:
         """Step until quasi-static or the cap; returns (substeps run, settled).
 
         Quasi-static (:func:`is_quasi_static`): the Euclidean norm of the hinge speeds is below ``tolerance``
-        [rad/s], the carriage speed below ``tolerance`` × link_length [m/s] and every contact at rest on its
-        spring (k2·Δ within about ``WALL_RELAX_TOLERANCE`` of F). Checked after ``SETTLE_CHECKS`` substeps,
+        [rad/s], the carriage speed below ``tolerance`` × link_length [m/s] and every wall contact at rest on
+        its spring (F within ``WALL_RELAX_TOLERANCE`` of k2·Δ). Checked after ``SETTLE_CHECKS`` substeps,
         then every ``SETTLE_CHUNK``; then the kinematics of the returned state (:meth:`finish_step`).
         ``relax_walls=False`` drops the wall test (the criterion before issue 11, for comparisons).
 
@@ -334,7 +333,7 @@ class LumenPhysics:
             SimulationUnstableError: MuJoCo warned during these substeps (see :meth:`check_stable`).
         """
         m, d = self.model, self.data
-        hinges, slide = self._hinge_slice, int(self.slide_dof)
+        hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
         tissue = self.geom_tissue if relax_walls else self._no_tissue
         slide_tolerance = tolerance * self.link_length
         warnings_before = self._warnings_seen
@@ -345,7 +344,7 @@ class LumenPhysics:
             chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
             mujoco.mj_step(m, d, chunk)
             substeps += chunk
-            if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue):
+            if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue, k2):
                 settled = True
                 break
         self.check_stable(warnings_before)
@@ -500,7 +499,7 @@ class LumenPhysics:
         """Wall energy ½Σk2Δ² [J] over wall contacts, as ½ΣF²/k2 from their forces.
 
         At rest on its spring a contact has F = k2·Δ and both agree; the force form is the equilibrium's
-        value also while a penetration still lags its force (within ``WALL_RELAX_TOLERANCE`` at a settled
+        value also while a penetration still lags its force (by up to ``WALL_RELAX_TOLERANCE`` at a settled
         step), as the force is what the chain's balance sets.
         """
         load = load or self.wall_load()

@@ -183,8 +183,8 @@ def test_physics_follows_its_actuator_targets():
     assert physics.measured_insertion() == pytest.approx(0.012, abs=1e-5)
     theta = physics.data.qpos[physics.hinge_qpos]
     assert physics.joint_energy() == pytest.approx(0.5 * RobotParams().joint_stiffness * np.sum(theta**2))
-    # Planar: the heading sums the hinges (the pose is from the last substep's kinematics, qpos one step later).
-    assert physics.tip_heading() == pytest.approx(theta.sum(), abs=1e-3)
+    # Planar: the heading sums the hinges (the pose is the returned state's: settle ends with mj_kinematics).
+    assert physics.tip_heading() == pytest.approx(theta.sum(), abs=1e-12)
     physics.reset()  # retracted, targets at zero
     assert physics.measured_insertion() == 0.0 and physics.data.ctrl.tolist() == [0.0, 0.0]
 
@@ -211,3 +211,78 @@ def test_physics_refuses_a_divergence():
     physics.data.qvel[:] = 1e30
     with pytest.raises(SimulationUnstableError, match="BADQVEL"):
         physics.settle()
+
+
+def _wall_rollouts(steps: int = 40):
+    """(env, info) at every settled step of a heuristic-with-20%-random and a random rollout in setups A-D."""
+    from mjlumen.policies import Heuristic
+
+    for setup in "ABCD":
+        env = LumenEnv(lumen=setup)
+        for explore in (0.2, 1.0):
+            rng = np.random.default_rng(3)
+            obs, _ = env.reset(seed=3)
+            heuristic, random_policy = Heuristic(env), RandomPolicy(env, seed=3)
+            for _ in range(steps):
+                action = random_policy(obs) if rng.random() < explore else heuristic(obs)
+                obs, _, terminated, truncated, info = env.step(action)
+                if info["settled"]:
+                    yield env, info
+                if terminated or truncated:
+                    break
+
+
+def test_settled_steps_have_relaxed_walls():
+    """Issue 11: at a settled step every loaded wall contact carries k2·Δ within 5%, and energy_wall is within
+    5% of the equilibrium reached by stepping on with the same controls (before: median 10×). One state in 117
+    here is 8% off: its one contact is relaxed (F = 1.015·k2·Δ) but the chain itself still creeps 0.7 µm into
+    the wall within the hinge-speed tolerance (F: 11.7 → 12.2 mN), and the energy goes with F²."""
+    import mujoco
+
+    loaded = 0
+    energies = []
+    for env, info in _wall_rollouts():
+        load = env.physics.wall_load()
+        spring = env.wall_stiffness * load.penetration
+        heavy = spring >= 1e-3
+        assert np.all(np.abs(load.force[heavy] / spring[heavy] - 1.0) <= 0.05)
+        loaded += heavy.sum()
+        saved = mujoco.MjData(env.model)
+        mujoco.mj_copyData(saved, env.model, env.data)
+        mujoco.mj_step(env.model, env.data, 400)
+        after = env.physics.wall_load()
+        equilibrium = 0.5 * env.wall_stiffness * np.dot(after.penetration, after.penetration)
+        mujoco.mj_copyData(env.data, env.model, saved)
+        if max(equilibrium, info["energy_wall"]) >= 1e-9:
+            energies.append(info["energy_wall"] / equilibrium)
+    ratio = np.array(energies)
+    assert loaded > 100 and ratio.size > 100
+    assert np.mean(np.abs(ratio - 1.0) <= 0.05) >= 0.98 and np.all(np.abs(ratio - 1.0) <= 0.1)
+
+
+@pytest.mark.parametrize("seed", [201, 4, 5, 10, 14, 41, 51])
+@pytest.mark.parametrize("action", [0, 1])
+def test_no_limit_cycle_at_the_issue_11_starts(seed, action):
+    """Setup A, these reset seeds, the same action twice: with the carriage mass 2.5e-4 kg the second step swung
+    in a 2.5 mm, 60 ms limit cycle to the substep cap (``python -m train.bench_walls --settings old --cycles``)."""
+    env = LumenEnv(lumen="A")
+    env.reset(seed=seed)
+    for _ in range(2):
+        _, _, _, _, info = env.step(action)
+        assert info["settled"] and info["substeps"] < MAX_SUBSTEPS
+
+
+def test_tip_is_read_from_the_returned_state():
+    """info's tip and the observation come from the returned qpos, not the kinematics one substep before."""
+    import mujoco
+
+    env = LumenEnv(lumen="C")
+    obs, _ = env.reset(seed=0)
+    for action in (2, 2, 1, 2, 2, 0, 2):
+        obs, _, _, _, info = env.step(action)
+        fresh = mujoco.MjData(env.model)
+        fresh.qpos[:] = env.data.qpos
+        mujoco.mj_kinematics(env.model, fresh)
+        tip = fresh.site_xpos[env.physics.tip_site, :2]
+        np.testing.assert_array_equal(info["tip_position"], tip)
+        np.testing.assert_allclose(obs[:2], tip.astype(np.float32))
