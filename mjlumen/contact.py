@@ -9,7 +9,8 @@ carries the force
 
 (derivation: at rest the solver's regularisation R = A·(1−d)/d balances the reference acceleration
 k·d·Δ with k = 1/(d²τ²ζ²), so Δ = R·F/(k·d).) A depends on the link: a distal link swings on long lever
-arms and is light, a proximal one heavy, by four orders of magnitude along the default chain. So every link
+arms and is light, a proximal one heavy: A = 244–1945 1/kg along the default chain (``python -m
+train.calibrate_walls``, first table). So every link
 geom gets its own impedance and time constant, solved from its A for the wanted k2 (the link geoms have a
 higher ``priority`` than the walls, so theirs are the settings used):
 
@@ -37,7 +38,7 @@ WALL_STIFFNESS_RANGE = Range(300.0, 2000.0, "N/m")
 (the tip goes through, by the model's own physics); stiffer ones let links sink further than F/k2 (the
 contact cannot react within its time constant of 2 timesteps) and steps stop settling. Far above lies
 the largest k2 the soft contact can represent at all, 1/((1 − MAX_IMPEDANCE)·(2·timestep)²·ζ²·A) for the
-lightest link (the tip's A = 2241 /kg): 1.983e4 N/m for the default robot at 5 ms, refused below."""
+lightest link (the tip's A = 1945 /kg): 3.570e4 N/m for the default robot at 5 ms, refused below."""
 
 SOLIMP_WIDTH = 0.001
 """solimp width [m]; irrelevant with d0 = dwidth (constant impedance), kept for MuJoCo's solimp vector."""
@@ -45,8 +46,12 @@ SOLIMP_WIDTH = 0.001
 CONTACT_TIMECONST_STEPS = 2.0
 """Contact time constant τ in timesteps; MuJoCo recommends τ ≥ 2·timestep for stability."""
 
-CONTACT_DAMPRATIO = 1.5
-"""Contact damping ratio ζ of the reference dynamics; above 1 damps chatter of a link wedged between walls."""
+CONTACT_DAMPRATIO = 1.2
+"""Contact damping ratio ζ of the reference dynamics. Above 1 damps chatter of a link wedged between walls; the
+closer to 1, the faster a penetration relaxes onto its spring (slow pole (1 − sqrt(1 − 1/ζ²))/τ: 22 ms at
+ζ = 1.2, 39 ms at 1.5), which a settled step waits for (:data:`mjlumen.physics.WALL_RELAX_TOLERANCE`). Measured
+by ``python -m train.bench_walls``: ζ = 1.5 needs 32 substeps a step, 1.2 needs 24, 1.0 needs 21 but leaves
+0.4% of the steps unsettled (chatter)."""
 
 MIN_IMPEDANCE = 0.05
 """Lowest impedance d used; heavier contacts get a longer time constant instead."""

@@ -197,9 +197,14 @@ class LumenEnv(gym.Env):
     - ``reset_noise_scale``: spread of the starting insertion (fraction of ``advance_step``).
     - ``timestep``: integration timestep [s] (default 5 ms, accepted 2-5 ms); the settled shapes do not depend
       on it. The accepted ranges are where the model is verified (``python -m train.verify_ranges``).
-    - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion and substep cap of one step
-      (see :mod:`mjlumen.physics`); ``info["settled"]`` is False when the cap was hit. The cap is at most
-      5000, which bounds one step to under a second of wall-clock even for 60 links pressed on walls.
+    - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion (hinge and carriage speeds, and
+      every wall contact's force within 3% of k2·Δ; see :func:`mjlumen.physics.is_quasi_static`) and substep
+      cap of one step. ``info["settled"]`` is False when the cap was hit: the step then returns the state at
+      the cap as it is (observation, reward, termination and info all of that moving state, the chain still
+      moving or its walls not yet relaxed: ``energy_wall`` is ½ΣF²/k2 of the current forces), and the next
+      action starts from it. With the defaults no two-action start after 60 reset seeds in setups A-D, nor any
+      of the rollouts of ``python -m train.bench_walls``, hits the cap. The cap is at most 5000, which bounds
+      one step to under a second of wall-clock even for 60 links pressed on walls.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
 
     Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges

@@ -29,6 +29,7 @@ import numpy as np
 
 from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS
+from mjlumen.physics import LumenPhysics
 from mjlumen.policies import Heuristic, RandomPolicy
 from mjlumen.robot import RobotParams
 from train._report import run_with_report
@@ -41,13 +42,18 @@ GRAZING_FORCE = 1e-3  # [N]
 ENERGY_FLOOR = 1e-9  # [J]
 
 
+def use_old_settle(physics: LumenPhysics) -> None:
+    """Make ``physics.settle`` test the hinge and carriage speeds alone, as before issue 11."""
+    if not isinstance(physics.settle, functools.partial):
+        physics.settle = functools.partial(type(physics).settle, physics, relax_walls=False)
+
+
 def make_env(setup: str, setting: str) -> LumenEnv:
     """The setup's env with the setting's physics (``old``: as before issue 11)."""
     if setting == "new":
         return LumenEnv(lumen=setup)
     env = LumenEnv(lumen=setup, robot=RobotParams(insertion_armature=OLD_CARRIAGE_MASS))
-    physics = env.physics
-    physics.settle = functools.partial(type(physics).settle, physics, relax_walls=False)
+    use_old_settle(env.physics)
     return env
 
 
@@ -79,7 +85,7 @@ def equilibrium_energy(env: LumenEnv, substeps: int) -> float:
 
 def rollouts(setting: str, setups: str, seeds: int, steps: int, relax: int) -> dict[str, list]:
     """Ratios F/(k2·Δ) (all, loaded) and energy_wall/equilibrium at settled steps; step and substep counts."""
-    out: dict[str, list] = {"ratio": [], "loaded": [], "energy": [], "settled": [], "substeps": []}
+    out: dict[str, list] = {"ratio": [], "loaded": [], "energy": [], "settled": [], "substeps": [], "per_link": []}
     for setup in setups:
         env = make_env(setup, setting)
         for policy_name, seed in itertools.product(("heuristic", "random"), range(seeds)):
@@ -93,6 +99,8 @@ def rollouts(setting: str, setups: str, seeds: int, steps: int, relax: int) -> d
                 out["substeps"].append(info["substeps"])
                 if info["settled"]:
                     penetration, force = wall_contacts(env)
+                    links = env.physics.wall_load().link
+                    out["per_link"].extend(np.bincount(links)[np.unique(links)].tolist())
                     spring = env.wall_stiffness * penetration
                     touching = spring > 0.0
                     out["ratio"].extend(force[touching] / spring[touching])
@@ -172,6 +180,13 @@ def _run(args: argparse.Namespace) -> None:
                 f"| {setting} | {e.size} | {np.median(e):.3f} | {p90:.3f} | {e.max():.4g} | {e.min():.3f} "
                 f"| {100 * within:.0f}% |"
             )
+    print("\nWall contacts per link in contact at settled steps (one indentation, several springs: item 3)\n")
+    print("| setting | links in contact | 1 | 2 | 3 | 4+ |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for setting, out in results.items():
+        counts = np.asarray(out["per_link"])
+        shares = [np.mean(counts == 1), np.mean(counts == 2), np.mean(counts == 3), np.mean(counts >= 4)]
+        print(f"| {setting} | {counts.size} | " + " | ".join(f"{100 * x:.0f}%" for x in shares) + " |")
     if args.cycles:
         seeds = f"reset seeds 0-{args.cycle_seeds - 1}"
         print(f"\nLimit-cycle scan: {seeds} × all 9 two-action starts, setups {args.setups}\n")

@@ -5,6 +5,10 @@ wall with 0.02 N at the contact point and reports the contact's penetration Δ a
 stiffness the soft-contact settings of :mod:`mjlumen.contact` actually give, and Δ is compared with the
 applied force over k2 (near the clamped base, at link 2, the joint springs change the contact force).
 
+The first table gives the per-link contact settings behind it (:func:`mjlumen.contact.link_contact_settings`) at
+the verified timesteps' ends: the links' inverse inertia A (``body_invweight0``), impedance d and time constant τ,
+and how many links fall back to d = ``MIN_IMPEDANCE`` (a longer τ instead).
+
     python -m train.calibrate_walls [--stiffness 300 1000 2000] [--links 2 6 10 14 17]
 """
 
@@ -13,7 +17,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from mjlumen.calibration import probe_wall, tip_deflection
+from mjlumen.contact import MIN_IMPEDANCE
+from mjlumen.model import TIMESTEP_RANGE, compile_model
+from mjlumen.robot import RobotParams
 from train._report import run_with_report
 
 
@@ -26,7 +35,28 @@ def main(argv: list[str] | None = None) -> None:
     run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
 
 
+def _settings_table(stiffnesses: list[float]) -> None:
+    robot = RobotParams()
+    print("Per-link contact settings of the default robot (links 0 to n-1):\n")
+    print("| k2 [N/m] | timestep [ms] | A [1/kg] min–max | impedance d min–max | τ [ms] min–max | links at d = 0.05 |")
+    print("|---:|---:|---|---|---|---:|")
+    for stiffness in stiffnesses:
+        for timestep in TIMESTEP_RANGE.bounds():
+            model = compile_model(robot, stiffness, timestep)
+            geoms = [model.geom(f"link_{i}_geom").id for i in range(robot.n_links)]
+            a = model.body_invweight0[model.geom_bodyid[geoms], 0]
+            d = model.geom_solimp[geoms, 0]
+            tau = model.geom_solref[geoms, 0]
+            fallback = int(np.sum(np.isclose(d, 1.0 - MIN_IMPEDANCE)))
+            print(
+                f"| {stiffness:.0f} | {timestep * 1e3:g} | {a.min():.0f}–{a.max():.0f} | {d.min():.4f}–{d.max():.4f} "
+                f"| {tau.min() * 1e3:.2f}–{tau.max() * 1e3:.2f} | {fallback} |"
+            )
+    print()
+
+
 def _run(args: argparse.Namespace) -> None:
+    _settings_table(args.stiffness)
     tip = tip_deflection()
     print(
         f"tip deflection under {tip.force * 1e3:.2f} mN: measured {tip.measured * 1e3:.4f} mm, "
