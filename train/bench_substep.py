@@ -31,7 +31,7 @@ import mjlumen  # noqa: F401  (registers the envs)
 from mjlumen.policies import Heuristic, RandomPolicy
 from mjlumen.robot import RobotParams
 from train._report import run_with_report
-from train.bench_walls import OLD_CARRIAGE_MASS, SETTINGS, use_old_settle
+from train.bench_walls import OLD_CARRIAGE_MASS, SETTINGS, old_contacts, use_old_settle
 
 STAGES = (
     "STEP",
@@ -67,8 +67,11 @@ def mujoco_timers() -> Iterator[None]:
 
 def run(setting: str, policy_name: str, steps: int, seed: int = 0) -> dict[str, float]:
     """One run; µs per substep of every stage, contacts per substep, substeps per step, env steps/s."""
-    kwargs = {"robot": RobotParams(insertion_armature=OLD_CARRIAGE_MASS)} if setting == "old" else {}
-    env = gym.make("mjlumen/Bifurcation-v0", **kwargs).unwrapped
+    if setting == "old":
+        with old_contacts():  # a lumen beyond the pool compiles a model of its own at reset: with ζ = 1.2
+            env = gym.make("mjlumen/Bifurcation-v0", robot=RobotParams(insertion_armature=OLD_CARRIAGE_MASS)).unwrapped
+    else:
+        env = gym.make("mjlumen/Bifurcation-v0").unwrapped
     rng = np.random.default_rng(seed)
     obs, _ = env.reset(seed=seed)
     heuristic, random_policy = Heuristic(env), RandomPolicy(env, seed=seed)

@@ -1,7 +1,8 @@
 """Are the walls relaxed when a step reports settled? Contact force against k2·Δ, wall energy against equilibrium.
 
 For each setting (``new``: this version; ``old``: the settle test on hinge and carriage speeds alone, the wall
-energy from the penetrations ½k2ΣΔ² and the carriage mass 2.5e-4 kg, as before issue 11), in setups A-D, seeded
+energy from the penetrations ½k2ΣΔ², the carriage mass 2.5e-4 kg and the contact damping ratio 1.5, as before
+issue 11), in setups A-D, seeded
 rollouts of the heuristic (20% random actions, so that the chain meets the walls) and of a uniformly random
 policy. At every settled step:
 
@@ -20,13 +21,16 @@ a step that hits the substep cap is unsettled, and its tip is compared with a co
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import itertools
+from collections.abc import Iterator
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from mjlumen import contact, model
 from mjlumen.env import LumenEnv
 from mjlumen.lumen import SETUPS
 from mjlumen.physics import LumenPhysics
@@ -36,6 +40,23 @@ from train._report import run_with_report
 
 OLD_CARRIAGE_MASS = 2.5e-4
 """insertion_armature [kg] before issue 11."""
+
+OLD_DAMPRATIO = 1.5
+"""Contact damping ratio ζ before issue 11."""
+
+
+@contextlib.contextmanager
+def old_contacts() -> Iterator[None]:
+    """Models compiled inside use the contact damping ratio of before issue 11 (the compile cache is cleared
+    on entry and exit, so that no model of either setting leaks into the other)."""
+    saved = contact.CONTACT_DAMPRATIO
+    model._compiled.cache_clear()
+    contact.CONTACT_DAMPRATIO = OLD_DAMPRATIO
+    try:
+        yield
+    finally:
+        contact.CONTACT_DAMPRATIO = saved
+        model._compiled.cache_clear()
 
 SETTINGS = ("old", "new")
 GRAZING_FORCE = 1e-3  # [N]
@@ -52,7 +73,8 @@ def make_env(setup: str, setting: str) -> LumenEnv:
     """The setup's env with the setting's physics (``old``: as before issue 11)."""
     if setting == "new":
         return LumenEnv(lumen=setup)
-    env = LumenEnv(lumen=setup, robot=RobotParams(insertion_armature=OLD_CARRIAGE_MASS))
+    with old_contacts():
+        env = LumenEnv(lumen=setup, robot=RobotParams(insertion_armature=OLD_CARRIAGE_MASS))
     use_old_settle(env.physics)
     return env
 
