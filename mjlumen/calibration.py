@@ -135,3 +135,60 @@ def probe_wall(
         contact_force=float(load.force.sum()),
         wall_stiffness=wall_stiffness,
     )
+
+
+INDENTATION_SITES = ("straight", "hinge", "vertex")
+"""Where :func:`probe_indentation` presses: a link's middle on a straight wall, a hinge (two links' end caps
+over one wall point) and a wall polyline vertex (two wall capsules' end caps at one point)."""
+
+VERTEX_ANGLE = math.radians(20.0)
+"""Bend of the probe wall polyline at its vertex [rad] (the wall turns away from the chain on both sides)."""
+
+
+def probe_indentation(
+    site: str, wall_stiffness: float = 1000.0, force: float = 0.02, link: int = 10, robot: RobotParams | None = None
+) -> WallProbe:
+    """The effective wall stiffness of one indentation: ``force`` [N] pushed into the wall at ``site`` (one of
+    ``INDENTATION_SITES``) at link ``link`` of the clamped chain; ``penetration`` is the deepest contact's Δ
+    and ``contact_force`` the sum over the contacts, so ``applied_force / penetration`` is the stiffness the
+    chain feels there (k2 for one contact; each further contact on the same wall point adds another k2).
+    """
+    if site not in INDENTATION_SITES:
+        raise ValueError(f"site={site!r}: must be one of {INDENTATION_SITES}")
+    robot = robot or RobotParams()
+    spec = build_model(Lumen(WIDE), robot, wall_stiffness=wall_stiffness)
+    x_point = (link + (1.0 if site == "hinge" else 0.5)) * robot.link_length
+    y_axis = robot.link_radius + WALL_RADIUS
+    wall = spec.find_default("wall")
+    if site == "vertex":
+        for i, sign in enumerate((-1.0, 1.0)):
+            direction = np.array([sign * math.cos(VERTEX_ANGLE / 2), math.sin(VERTEX_ANGLE / 2)])
+            end = np.array([x_point, y_axis]) + 0.002 * direction
+            spec.worldbody.add_geom(
+                name=f"wall_probe_{i}", default=wall, fromto=[x_point, y_axis, 0.0, end[0], end[1], 0.0],
+                size=[WALL_RADIUS, 0.0, 0.0],
+            )
+    else:
+        half = 0.001 * np.array([math.cos(PROBE_TILT), math.sin(PROBE_TILT)])
+        spec.worldbody.add_geom(
+            name="wall_probe", default=wall,
+            fromto=[x_point - half[0], y_axis - half[1], 0.0, x_point + half[0], y_axis + half[1], 0.0],
+            size=[WALL_RADIUS, 0.0, 0.0],
+        )
+    mech = _clamped_chain(robot, spec, wall_stiffness)
+    data = mech.data
+    body = mech.link_bodies[link + 1 if site == "hinge" else link]
+    push = np.array([0.0, force, 0.0])
+    point = np.array([x_point, robot.link_radius, 0.0])  # the chain's side under the wall point
+    data.xfrc_applied[body, :3] = push
+    data.xfrc_applied[body, 3:] = np.cross(point - data.xipos[body], push)
+    _settle_fully(mech)
+    load = mech.wall_load()
+    return WallProbe(
+        link=link,
+        applied_force=force,
+        contact_links=tuple(int(i) for i in load.link),
+        penetration=float(load.penetration.max()) if load.penetration.size else 0.0,
+        contact_force=float(load.force.sum()),
+        wall_stiffness=wall_stiffness,
+    )

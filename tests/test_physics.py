@@ -286,3 +286,17 @@ def test_tip_is_read_from_the_returned_state():
         tip = fresh.site_xpos[env.physics.tip_site, :2]
         np.testing.assert_array_equal(info["tip_position"], tip)
         np.testing.assert_allclose(obs[:2], tip.astype(np.float32))
+
+
+def test_indentation_stiffness_map():
+    """Issue 11 item 3, the measured map: one contact on a straight wall and at a hinge (the loaded link's cap
+    takes it; 1.17·k2 at 300 N/m, where the neighbour's cap touches too), two coinciding contacts at a wall
+    polyline vertex (both capsules' end caps): 2·k2 there (``python -m train.calibrate_walls``)."""
+    from mjlumen.calibration import probe_indentation
+
+    for site, (low, high) in {"straight": (0.95, 1.05), "hinge": (0.95, 1.25), "vertex": (1.9, 2.1)}.items():
+        for k2 in (300.0, 2000.0):
+            probe = probe_indentation(site, k2)
+            effective = probe.applied_force / probe.penetration / k2
+            assert low <= effective <= high, f"{site} at k2={k2:g}: effective stiffness {effective:.3f}·k2"
+            assert probe.contact_force == pytest.approx(probe.applied_force, rel=0.05)

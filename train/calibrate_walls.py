@@ -7,7 +7,8 @@ applied force over k2 (near the clamped base, at link 2, the joint springs chang
 
 The first table gives the per-link contact settings behind it (:func:`mjlumen.contact.link_contact_settings`) at
 the verified timesteps' ends: the links' inverse inertia A (``body_invweight0``), impedance d and time constant τ,
-and how many links fall back to d = ``MIN_IMPEDANCE`` (a longer τ instead).
+and how many links fall back to d = ``MIN_IMPEDANCE`` (a longer τ instead). The second gives the effective
+stiffness of one indentation at three sites (:func:`mjlumen.calibration.probe_indentation`).
 
     python -m train.calibrate_walls [--stiffness 300 1000 2000] [--links 2 6 10 14 17]
 """
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjlumen.calibration import probe_wall, tip_deflection
+from mjlumen.calibration import INDENTATION_SITES, probe_indentation, probe_wall, tip_deflection
 from mjlumen.contact import MIN_IMPEDANCE
 from mjlumen.model import TIMESTEP_RANGE, compile_model
 from mjlumen.robot import RobotParams
@@ -55,8 +56,24 @@ def _settings_table(stiffnesses: list[float]) -> None:
     print()
 
 
+def _indentation_table(stiffnesses: list[float]) -> None:
+    print("One indentation, its springs: 20 mN pushed into the wall at link 10 (straight wall, hinge, vertex)\n")
+    print("| site | k2 [N/m] | contacts (links) | deepest Δ [µm] | contact force [mN] | effective stiffness / k2 |")
+    print("|---|---:|---|---:|---:|---:|")
+    for site in INDENTATION_SITES:
+        for stiffness in stiffnesses:
+            p = probe_indentation(site, stiffness)
+            effective = p.applied_force / p.penetration / stiffness
+            print(
+                f"| {site} | {stiffness:.0f} | {len(p.contact_links)} ({', '.join(map(str, p.contact_links))}) "
+                f"| {p.penetration * 1e6:.2f} | {p.contact_force * 1e3:.2f} | {effective:.3f} |"
+            )
+    print()
+
+
 def _run(args: argparse.Namespace) -> None:
     _settings_table(args.stiffness)
+    _indentation_table(args.stiffness)
     tip = tip_deflection()
     print(
         f"tip deflection under {tip.force * 1e3:.2f} mN: measured {tip.measured * 1e3:.4f} mm, "
