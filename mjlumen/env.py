@@ -202,9 +202,10 @@ class LumenEnv(gym.Env):
       cap of one step. ``info["settled"]`` is False when the cap was hit: the step then returns the state at
       the cap as it is (observation, reward, termination and info all of that moving state, the chain still
       moving or its walls not yet relaxed: ``energy_wall`` is ½ΣF²/k2 of the current forces), and the next
-      action starts from it. With the defaults no two-action start after 60 reset seeds in setups A-D, nor any
-      of the rollouts of ``python -m train.bench_walls``, hits the cap. The cap is at most 5000, which bounds
-      one step to under a second of wall-clock even for 60 links pressed on walls.
+      action starts from it. With the defaults no two-action start after 60 reset seeds in setups A-D hits
+      the cap; under uniformly random actions in random lumens 0.8% of the steps do, chattering within 0.2%
+      of the diameter of their equilibrium (``python -m train.bench_walls --cycles``). The cap is at most
+      5000, which bounds one step to under a second of wall-clock even for 60 links pressed on walls.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
 
     Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges

@@ -13,7 +13,8 @@ policy. At every settled step:
   both are below 1 nJ are left out (a grazing contact: any ratio).
 
 ``--cycles`` adds the limit-cycle scan: every two-action start after ``--cycle-seeds`` reset seeds per setup;
-a step that hits the substep cap is unsettled, and its tip is compared with a copy settled far further.
+a step that hits the substep cap is unsettled, and its tip is compared with a copy settled far further. And the
+same for 1000 uniformly random steps in random lumens per reset seed 0 … ``--cycle-seeds``/20 − 1.
 
     python -m train.bench_walls [--seeds 3] [--steps 60] [--setups ABCD] [--settings old new] [--cycles]
 """
@@ -161,16 +162,45 @@ def cycle_scan(setting: str, setups: str, seeds: int) -> tuple[int, list[tuple[s
                 _, _, terminated, _, info = env.step(action)
                 steps += 1
                 if not info["settled"]:
-                    tip = info["tip_position"].copy()
-                    saved = mujoco.MjData(env.model)
-                    mujoco.mj_copyData(saved, env.model, env.data)
-                    env.physics.settle(max_substeps=2000, tolerance=1e-6)
-                    far = env.physics.tip_position()
-                    mujoco.mj_copyData(env.data, env.model, saved)
-                    unsettled.append((setup, seed, pair, 100 * float(np.linalg.norm(tip - far)) / diameter))
+                    unsettled.append((setup, seed, pair, 100 * _far_distance(env) / diameter))
                 if terminated:
                     break
     return steps, unsettled
+
+
+def _far_distance(env: LumenEnv) -> float:
+    """Distance [m] of the tip from where a copy of the state settles to 1e-6 rad/s (the state is restored)."""
+    tip = env.physics.tip_position()
+    saved = mujoco.MjData(env.model)
+    mujoco.mj_copyData(saved, env.model, env.data)
+    env.physics.settle(max_substeps=2000, tolerance=1e-6)
+    far = env.physics.tip_position()
+    mujoco.mj_copyData(env.data, env.model, saved)
+    mujoco.mj_kinematics(env.model, env.data)
+    return float(np.linalg.norm(tip - far))
+
+
+def random_lumens(setting: str, seeds: int, steps: int) -> tuple[int, list[float]]:
+    """Uniformly random actions in random lumens (a new one every episode): (steps, the unsettled steps'
+    distances from equilibrium in % of the target daughter's diameter)."""
+    if setting == "old":
+        with old_contacts():
+            env = LumenEnv(lumen=None, robot=RobotParams(insertion_armature=OLD_CARRIAGE_MASS))
+    else:
+        env = LumenEnv(lumen=None)
+    distances = []
+    for seed in range(seeds):
+        obs, _ = env.reset(seed=seed)
+        policy = RandomPolicy(env, seed=seed)
+        for _ in range(steps):
+            if setting == "old":
+                use_old_settle(env.physics)
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            if not info["settled"]:
+                distances.append(100 * _far_distance(env) / env.task.target_diameter)
+            if terminated or truncated or env.task.insertion >= env.robot.length:
+                obs, _ = env.reset()
+    return seeds * steps, distances
 
 
 def _run(args: argparse.Namespace) -> None:
@@ -219,6 +249,14 @@ def _run(args: argparse.Namespace) -> None:
             worst = max((u[3] for u in unsettled), default=0.0)
             examples = ", ".join(f"{s} seed {seed} {list(pair)}" for s, seed, pair, _ in unsettled[:3])
             print(f"| {setting} | {steps} | {len(unsettled)} | {worst:.2f} | {examples or '–'} |")
+        lumen_seeds = args.cycle_seeds // 20
+        print(f"\nUniformly random actions in random lumens (Bifurcation-v0), reset seeds 0-{lumen_seeds - 1}\n")
+        print("| setting | steps | unsettled | distance from equilibrium [% D] median / max |")
+        print("|---|---:|---:|---|")
+        for setting in args.settings:
+            steps, distances = random_lumens(setting, lumen_seeds, 1000)
+            spread = f"{np.median(distances):.2f} / {max(distances):.2f}" if distances else "–"
+            print(f"| {setting} | {steps} | {len(distances)} | {spread} |")
 
 
 def main(argv: list[str] | None = None) -> None:
