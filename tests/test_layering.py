@@ -19,7 +19,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("render",),  # its scene callback is imported by the front ends; its recorders run the rollout
     ("env", "suite"),  # front ends: Gymnasium, dm_control
     ("policies",),
-    ("verification",),
+    ("verification", "equilibrium"),
     ("agents",),
     ("experiments",),
     ("cli",),
