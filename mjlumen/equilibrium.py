@@ -130,6 +130,20 @@ def _points(physics: LumenPhysics, model: mujoco.MjModel, scratch: mujoco.MjData
     return np.vstack([scratch.xanchor[physics.hinge_joints, :2], scratch.site_xpos[physics.tip_site, :2][None]])
 
 
+def physics_view(physics: LumenPhysics, model: mujoco.MjModel, data: mujoco.MjData) -> LumenPhysics:
+    """``physics``' measurements on another model and data of the same layout (``mj_forward`` run on them).
+
+    No name lookups (the indices are ``physics``'); e.g. the rest state of :func:`equilibrium`, or a state
+    with a given qpos: ``data = copy.copy(physics.data); data.qpos[:] = qpos``.
+    """
+    mujoco.mj_forward(model, data)
+    view = LumenPhysics.__new__(LumenPhysics)
+    view.__dict__.update(physics.__dict__)
+    view.model, view.data = model, data
+    view._bind()
+    return view
+
+
 def equilibrium(
     physics: LumenPhysics,
     diameter: float,
@@ -185,11 +199,7 @@ def equilibrium(
         _check(data, warnings_before)
         if at_rest:
             break
-    mujoco.mj_forward(model, data)
-    rest = LumenPhysics.__new__(LumenPhysics)  # the measurements of the physics on the copy, no name lookups
-    rest.__dict__.update(physics.__dict__)
-    rest.model, rest.data = model, data
-    rest._bind()
+    rest = physics_view(physics, model, data)
     points, qpos = mean if mean is not None else (_points(physics, model, scratch, data.qpos), data.qpos.copy())
     distances = np.linalg.norm(points - returned, axis=1)
     return Equilibrium(
@@ -420,17 +430,53 @@ class EnergyMinimum:
         return self.points[-1]
 
 
+def _crossings(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Which of the segments a→b (k, 2) properly cross which of c→d (m, 2): (k, m) bools."""
+
+    def orientation(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+        pq, pr = q - p, r - p
+        return np.sign(pq[..., 0] * pr[..., 1] - pq[..., 1] * pr[..., 0])
+
+    a, b, c, d = a[:, None], b[:, None], c[None], d[None]
+    return (orientation(a, b, c) * orientation(a, b, d) < 0) & (orientation(c, d, a) * orientation(c, d, b) < 0)
+
+
+def chain_in_lumen(points: np.ndarray, lumen: Lumen) -> bool:
+    """Whether a chain (its hinge and tip points, (n + 1, 2) [m]) lies in the lumen: its points past the entry
+    inside it and no link's axis across a wall line (a straight chain may pierce the carina into the other
+    daughter with every hinge inside)."""
+    inside = points[:, 0] > 0.0
+    if not lumen.contains_many(points[inside]).all():
+        return False
+    edges = lumen.wall_segments()
+    links = inside[1:] | inside[:-1]
+    return not _crossings(points[:-1][links], points[1:][links], edges[:, 0], edges[:, 1]).any()
+
+
+def _daughters(points: np.ndarray, lumen: Lumen) -> set[int]:
+    segments, *_ = lumen.project_many(points[points[:, 0] > 0.0])
+    return set(segments.tolist()) - {0}  # 0: the trunk
+
+
+def _same_branch(points: np.ndarray, held: np.ndarray, lumen: Lumen) -> bool:
+    """A minimum the chain can reach from the held state: in the lumen, and in the same daughter(s)."""
+    return chain_in_lumen(points, lumen) and _daughters(points, lumen) == _daughters(held, lumen)
+
+
 def minimize_energy(physics: LumenPhysics, stacking: str = "wall", lumen: Lumen | None = None) -> EnergyMinimum:
     """Minimise E over the hinge angles with the actuators held, from the current state and from straight.
 
     Returns the lower of the two minima (L-BFGS-B, analytic gradient). With ``lumen``, a minimum that puts a
-    hinge or the tip outside it (a straight start pokes through the walls into the free space beyond, where
-    E is lower) is not a state of the chain in the lumen and is left out.
+    hinge or the tip outside it, or a link across a wall line (a straight start pokes through the walls, where
+    E is lower), is not a state of the chain in the lumen (:func:`chain_in_lumen`), and one in another daughter
+    than the held state's (a straight chain runs down the main daughter with less bending) is one the chain
+    cannot reach past the carina: both are left out.
     """
     chain = ChainEnergy(physics, stacking)
     current = physics.data.qpos[physics.hinge_qpos].copy()
     straight = np.zeros(chain.n)
     straight[chain.bend] = chain.held_bend / len(chain.bend)
+    held = chain.points(current)
     best = None
     for name, theta0 in (("settled", current), ("straight", straight)):
         result = minimize(
@@ -440,8 +486,7 @@ def minimize_energy(physics: LumenPhysics, stacking: str = "wall", lumen: Lumen 
             method="L-BFGS-B",
             options={"maxiter": 5000, "gtol": 1e-12, "ftol": 1e-15},
         )
-        points = chain.points(chain.angles(result.x))
-        if lumen is not None and not lumen.contains_many(points[points[:, 0] > 0.0]).all():
+        if lumen is not None and not _same_branch(chain.points(chain.angles(result.x)), held, lumen):
             continue
         if best is None or result.fun < best[1].fun:
             best = (name, result)
