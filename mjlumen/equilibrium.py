@@ -33,10 +33,10 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
-from scipy.optimize import minimize
 
 from mjlumen.lumen import Lumen
 from mjlumen.physics import LumenPhysics, SimulationUnstableError
@@ -145,8 +145,8 @@ def physics_view(physics: LumenPhysics, model: mujoco.MjModel, data: mujoco.MjDa
 
 
 def equilibrium(
-    physics: LumenPhysics,
-    diameter: float,
+    physics: LumenPhysics | Any,
+    diameter: float | None = None,
     tolerance: float = EQUILIBRIUM_TOLERANCE,
     max_substeps: int = EQUILIBRIUM_SUBSTEPS,
     position_tolerance: float = POSITION_TOLERANCE,
@@ -161,13 +161,18 @@ def equilibrium(
     ``max_substeps`` (a limit cycle), it goes on from there at half the timestep for up to twice as many.
 
     Args:
-        physics: the physics right after a step (e.g. ``env.physics``).
-        diameter: the lumen diameter [m] the distances are expressed in.
+        physics: the physics right after a step, or an env (its ``physics``; unwrapped Gymnasium wrappers too).
+        diameter: the lumen diameter [m] the distances are expressed in; None: the env's lumen's.
 
     Raises:
         SimulationUnstableError: the copy diverged (a MuJoCo warning).
     """
-    if not diameter > 0.0:
+    if not isinstance(physics, LumenPhysics):
+        env = getattr(physics, "unwrapped", physics)
+        if diameter is None:
+            diameter = env.lumen.params.diameter
+        physics = env.physics
+    if diameter is None or not diameter > 0.0:
         raise ValueError(f"diameter={diameter!r}: must be > 0 m")
     model, data = physics.model, copy.copy(physics.data)
     scratch = copy.copy(data)
@@ -472,6 +477,8 @@ def minimize_energy(physics: LumenPhysics, stacking: str = "wall", lumen: Lumen 
     than the held state's (a straight chain runs down the main daughter with less bending) is one the chain
     cannot reach past the carina: both are left out.
     """
+    from scipy.optimize import minimize  # the train extra's, as in experiments/statistics.py
+
     chain = ChainEnergy(physics, stacking)
     current = physics.data.qpos[physics.hinge_qpos].copy()
     straight = np.zeros(chain.n)

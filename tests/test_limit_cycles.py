@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 
+import gymnasium
 import numpy as np
 import pytest
 
@@ -106,6 +107,16 @@ def test_equilibrium_finds_the_rest_of_a_step_that_ends_mid_motion():
     assert not info["settled"]  # the bend takes about 10 substeps
     eq = equilibrium(env.physics, env.lumen.params.diameter)
     assert eq.converged and eq.max_fraction > 0.05
+
+
+def test_equilibrium_of_an_env_is_that_of_its_physics():
+    env = gymnasium.make("mjlumen/Bifurcation-B-v0")
+    env.reset(seed=5)
+    env.step(1)
+    inner = env.unwrapped
+    a, b = equilibrium(env), equilibrium(inner.physics, inner.lumen.params.diameter)
+    np.testing.assert_array_equal(a.qpos, b.qpos)
+    assert (a.tip_distance, a.max_distance, a.diameter) == (b.tip_distance, b.max_distance, b.diameter)
 
 
 def test_equilibrium_refuses_a_bad_diameter():

@@ -19,6 +19,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import NamedTuple
 
+import gymnasium
 import numpy as np
 from tqdm import tqdm
 
@@ -59,7 +60,7 @@ _ENVS: dict[str, LumenEnv] = {}
 def _env(env_id: str) -> LumenEnv:
     """One env per id and process (its model is compiled once)."""
     if env_id not in _ENVS:
-        spec = mjlumen.gymnasium.spec(env_id)
+        spec = gymnasium.spec(env_id)
         _ENVS[env_id] = LumenEnv(**spec.kwargs)
     return _ENVS[env_id]
 
@@ -143,7 +144,8 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
         f"{args.seeds} reset seeds × every two-action start, and {args.episodes} random episodes (≤ "
         f"{EPISODE_STEPS} steps, reset seeds from {RANDOM_SEED_OFFSET}) per env; every step's returned state "
         "against its equilibrium (`mjlumen.equilibrium.equilibrium`: a copy stepped on with the same controls "
-        "to hinge speeds < 1e-6 rad/s, after a limit cycle at half the timestep). Distances are of the link "
+        "to hinge speeds < 1e-6 rad/s or link ends still within 10 µm over 200 substeps; after a limit cycle at "
+        "half the timestep). Distances are of the link "
         f"ends (hinges and tip), largest, in % of the lumen diameter. {len(steps)} steps in {seconds:.0f} s "
         f"({args.workers} workers, {args.backend}).\n"
     )
@@ -151,10 +153,10 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
     for step in steps:
         groups[(step.env_id, step.kind)].append(step)
     print(
-        "| env | starts | steps | unsettled | unsettled > 1% | no equilibrium | rest only at dt/2 | settled: max % "
-        "(case) | settled p99 % | unsettled: max % (case) |"
+        "| env | starts | steps | unsettled | unsettled > 1% | no rest found | rest only at dt/2 | settled > 1% | "
+        "settled > 5% | settled: max % (case) | settled p99 % | unsettled: max % (case) |"
     )
-    print("|---|---|---:|---:|---:|---:|---:|---|---:|---|")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---|")
     for (env_id, kind), group in sorted(groups.items()):
         settled = [s for s in group if s.settled]
         unsettled = [s for s in group if not s.settled]
@@ -168,7 +170,8 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
         print(
             f"| {env_id.removeprefix('mjlumen/')} | {kind} | {len(group)} | {len(unsettled)} | "
             f"{sum(s.max_fraction > LIMIT for s in unsettled)} | {sum(not s.converged for s in group)} | "
-            f"{sum(s.half_timestep for s in group)} | {cell(worst_settled)} | {100 * p99:.2f} | "
+            f"{sum(s.half_timestep for s in group)} | {sum(s.max_fraction > LIMIT for s in settled)} | "
+            f"{sum(s.max_fraction > 0.05 for s in settled)} | {cell(worst_settled)} | {100 * p99:.2f} | "
             f"{cell(worst_unsettled)} |"
         )
     unsettled = sorted((s for s in steps if not s.settled), key=lambda s: -s.max_fraction)
