@@ -23,20 +23,26 @@ from train import check_energy_minimum as check
 
 @functools.cache
 def _states(setup: str) -> list[LumenEnv]:
-    """Copies of envs in settled states with wall contact: heuristic and random steps of setup ``setup``."""
+    """Copies of envs in settled states with wall contact: in setup ``setup``, from a heuristic and a random
+    episode, the first such state at or after each of the steps ``AFTER``."""
     env = LumenEnv(lumen=setup)
     found = []
-    for policy_name, seed, steps in (("heuristic", 0, (17, 25)), ("random", 1, (40, 86))):
+    for policy_name, seed in (("heuristic", 0), ("random", 1)):
         policy = Heuristic(env) if policy_name == "heuristic" else RandomPolicy(env, seed=seed)
         obs, _ = env.reset(seed=seed)
-        for step in range(max(steps) + 1):
+        after = list(AFTER)
+        for step in range(150):
             obs, _, terminated, _, info = env.step(policy(obs))
-            if step in steps and info["settled"] and info["energy_wall"] > 0.0:
+            if after and step >= after[0] and info["settled"] and info["energy_wall"] > 0.0:
                 found.append(copy.deepcopy(env))
-            if terminated:
+                after.pop(0)
+            if terminated or not after:
                 break
-    assert found, f"setup {setup}: no settled state with wall contact at the chosen steps"
+    assert found, f"setup {setup}: no settled state with wall contact"
     return found
+
+
+AFTER = (15, 40)
 
 
 def _fresh(env: LumenEnv):
