@@ -1,13 +1,19 @@
-"""Where the jobs of a long experiment run: a local process pool that stops at the first Ctrl-C, or in-process.
+"""Where the jobs of a long experiment run: a local process pool that stops at the first Ctrl-C, in-process, or
+as Ray tasks on a local Ray or a cluster.
 
-The benchmark and the paper protocol take the same ``--backend`` and get their executor from one function,
-:func:`make_executor`; they submit independent jobs to it and handle each result as it arrives
-(:func:`as_finished`), writing it to disk at once. This is the seam where another backend (a cluster) is
-plugged in: anything with ``submit(fn, job) -> Future`` that is a context manager works.
+The benchmark and the paper protocol take the same ``--backend`` (:func:`add_backend_arguments`) and get their
+executor from one function, :func:`make_executor`; they submit independent jobs to it and handle each result
+as it arrives (:func:`as_finished`), writing it to disk at once, in the driver only. Anything with
+``submit(fn, job) -> Future`` that is a context manager works here.
 
 - ``process`` (the default): a :class:`WorkerPool` of ``workers`` processes.
 - ``serial``: every job in the calling process, one after the other (:class:`SerialExecutor`), for
   debugging (a breakpoint or a traceback lands in the job itself) and for tests.
+- ``ray``: every job a Ray task of one CPU (:class:`RayExecutor`; extra resources per job, a GPU share for
+  the deep agents, from :attr:`RayOptions.resources`). Without an address it starts a local Ray of
+  ``workers`` CPUs and stops it at the end; with one (``auto``, ``host:6379``) it joins a running cluster,
+  whose workers get the mjlumen package through Ray's runtime environment (:func:`default_runtime_env`).
+  ``ray`` is imported only here, when this backend is chosen.
 
 What :class:`WorkerPool` adds to :class:`~concurrent.futures.ProcessPoolExecutor`:
 
@@ -25,8 +31,11 @@ forever for the lost job. The executor has no public way to kill its workers bef
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import ctypes
+import json
+import logging
 import multiprocessing
 import os
 import signal
@@ -35,11 +44,13 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TypeVar
 
 J = TypeVar("J")
 
-BACKENDS = ("process", "serial")
+BACKENDS = ("process", "serial", "ray")
 """The values of ``--backend``; see :func:`make_executor`."""
 
 INTERRUPTED = 130
@@ -93,6 +104,7 @@ class WorkerPool(ProcessPoolExecutor):
 
     def __enter__(self) -> WorkerPool:
         _catch_ctrl_c(self, self._worker_pids)
+        self.where = f"on {self._max_workers} worker processes"
         return self
 
     def _worker_pids(self) -> list[int]:
@@ -158,6 +170,7 @@ class SerialExecutor(Executor):
 
     def __enter__(self) -> SerialExecutor:
         _catch_ctrl_c(self, list)
+        self.where = "in one process (the serial backend)"
         return self
 
     def __exit__(self, exc_type, exc, traceback) -> bool:
@@ -173,13 +186,139 @@ class SerialExecutor(Executor):
         return future
 
 
-def make_executor(backend: str, workers: int) -> Executor:
+@dataclass(frozen=True)
+class RayOptions:
+    """How the ``ray`` backend runs its tasks.
+
+    Attributes:
+        address: the cluster to join (``auto``: the one ``ray start`` runs on this machine; ``host:6379``);
+            None starts a local Ray of ``workers`` CPUs (or joins ``$RAY_ADDRESS`` when that is set, as
+            ``ray.init`` does).
+        runtime_env: Ray's runtime environment of the tasks; None takes :func:`default_runtime_env`, ``{}``
+            none at all (the package is installed on every node).
+        resources: extra Ray resources of one job's task, from the job (e.g. ``{"num_gpus": 0.5}`` for a
+            deep-agent cell); every task asks for one CPU besides.
+    """
+
+    address: str | None = None
+    runtime_env: dict | None = None
+    resources: Callable[[Any], dict[str, float]] | None = None
+
+
+def default_runtime_env(address: str | None) -> dict | None:
+    """None for a local Ray (its workers run this interpreter, its venv and the driver's ``sys.path``);
+    when joining a cluster, the mjlumen package of this driver as a ``py_modules`` entry, so that every node
+    runs the same code as the driver (its third-party packages must be installed on the nodes)."""
+    if address is None and not os.environ.get("RAY_ADDRESS"):
+        return None
+    return {"py_modules": [str(Path(__file__).resolve().parents[1])], "excludes": ["__pycache__", "*.pyc"]}
+
+
+class RemoteTraceback(Exception):
+    """The traceback of a job that raised in a Ray worker, as the ``__cause__`` of its own exception."""
+
+    def __str__(self) -> str:
+        return f"\n{self.args[0]}"
+
+
+def _call(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """A job inside a Ray task (a module-level function: the workers import it, they need no pickled code)."""
+    return fn(*args, **kwargs)
+
+
+def _settle(target: Future, source: Future) -> None:
+    """Pass a Ray future's outcome on, a job's own exception unwrapped from Ray's RayTaskError (which
+    names the job's error after the whole remote traceback), so that the report reads as the pool's."""
+    error = source.exception()
+    if error is None:
+        target.set_result(source.result())
+        return
+    cause = getattr(error, "cause", None)
+    if isinstance(cause, Exception):
+        cause.__cause__ = RemoteTraceback(getattr(error, "traceback_str", str(error)))
+        error = cause
+    target.set_exception(error)
+
+
+class RayExecutor(Executor):
+    """Every job a Ray task of one CPU; each result comes back to the driver as its task finishes.
+
+    Entering starts a local Ray (``ray.init(num_cpus=workers)``, quiet, no dashboard) or joins
+    ``options.address``; an already initialised Ray (a notebook's, a test's) is used as it is. Leaving
+    stops the Ray it started; leaving on an exception (Ctrl-C included) cancels the unfinished tasks first.
+    Ray retries a task whose worker died (a lost node) as it does by default, but not a job that raised:
+    that one is reported, and retried by the next run of the command.
+    """
+
+    def __init__(self, workers: int, options: RayOptions | None = None) -> None:
+        self.workers = workers
+        self.options = options or RayOptions()
+        self._refs: list = []
+        self._started = False
+
+    def __enter__(self) -> RayExecutor:
+        import ray
+
+        _catch_ctrl_c(self, list)  # a second Ctrl-C exits at once; a local Ray's processes die with us
+        try:
+            if not ray.is_initialized():
+                self._started = True
+                ray.init(**self._init_kwargs())
+            cpus = int(ray.cluster_resources().get("CPU", 0))
+            here = "a local Ray" if self._started and self.options.address is None else "the Ray cluster"
+            self.where = f"as Ray tasks on {here} of {cpus} CPUs"
+            self._remote = ray.remote(_call)
+        except BaseException:
+            self.__exit__(*sys.exc_info())
+            raise
+        return self
+
+    def _init_kwargs(self) -> dict:
+        address = self.options.address
+        runtime_env = (
+            default_runtime_env(address) if self.options.runtime_env is None else self.options.runtime_env or None
+        )
+        kwargs: dict = {"log_to_driver": False, "logging_level": logging.WARNING, "runtime_env": runtime_env}
+        if address is None and not os.environ.get("RAY_ADDRESS"):
+            # "local": never one found by ray.init's own search (a `ray start` on this machine)
+            kwargs |= {"address": "local", "num_cpus": self.workers, "include_dashboard": False}
+        else:
+            kwargs["address"] = address
+        return kwargs
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        resources = self.options.resources(args[0]) if self.options.resources and args else {}
+        ref = self._remote.options(num_cpus=1, **resources).remote(fn, *args, **kwargs)
+        self._refs.append(ref)
+        future: Future = Future()
+        ref.future().add_done_callback(lambda source: _settle(future, source))
+        return future
+
+    def __exit__(self, exc_type, exc, traceback) -> bool:
+        import ray
+
+        try:
+            if exc_type is not None and ray.is_initialized() and not self._started:
+                # a joined cluster would run them to the end (ray.shutdown below ends a local Ray's anyway)
+                for ref in self._refs:
+                    with contextlib.suppress(Exception):
+                        ray.cancel(ref, force=True)
+            if self._started:
+                ray.shutdown()
+        finally:
+            _release_ctrl_c(self)
+        return False
+
+
+def make_executor(backend: str, workers: int, ray: RayOptions | None = None) -> Executor:
     """The executor of ``--backend`` (one of :data:`BACKENDS`); use it as a context manager.
 
     Args:
-        backend: ``"process"`` (a :class:`WorkerPool` of ``workers`` processes) or ``"serial"`` (in this
-            process, one job at a time; ``workers`` is then not used).
+        backend: ``"process"`` (a :class:`WorkerPool` of ``workers`` processes), ``"serial"`` (in this
+            process, one job at a time; ``workers`` is then not used) or ``"ray"`` (a :class:`RayExecutor`:
+            a local Ray of ``workers`` CPUs, or the cluster of ``ray.address``).
         workers: worker processes (>= 1).
+        ray: the ``ray`` backend's options (None: a local Ray, no extra resources).
     """
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers={workers!r}: must be an integer >= 1")
@@ -187,7 +326,60 @@ def make_executor(backend: str, workers: int) -> Executor:
         return WorkerPool(workers)
     if backend == "serial":
         return SerialExecutor()
+    if backend == "ray":
+        return RayExecutor(workers, ray)
     raise ValueError(f"backend={backend!r}: must be one of {', '.join(BACKENDS)}")
+
+
+def _json_object(text: str) -> dict:
+    """An argparse ``type``: a JSON object (Ray's runtime environment)."""
+    try:
+        value = json.loads(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"{text!r} is not JSON ({error})") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a JSON object (allowed: e.g. '{{\"working_dir\": \".\"}}')")
+    return value
+
+
+_json_object.__name__ = "JSON object"
+
+
+def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--backend``, ``--address`` and ``--ray-runtime-env``, the same for every long experiment."""
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="process",
+        help="process: a pool of --workers; serial: in this process; ray: Ray tasks (a local Ray of --workers "
+        "CPUs, or the cluster of --address)",
+    )
+    parser.add_argument(
+        "--address",
+        help="with --backend ray: the Ray cluster to join (auto: the one `ray start` runs here; host:6379)",
+    )
+    parser.add_argument(
+        "--ray-runtime-env",
+        type=_json_object,
+        metavar="JSON",
+        help="with --backend ray: Ray's runtime environment of the tasks, e.g. '{\"working_dir\": \".\"}' "
+        "(default: none for a local Ray; the mjlumen package as py_modules when joining a cluster; '{}': none)",
+    )
+
+
+def check_backend_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """The Ray options only with ``--backend ray`` (a silently ignored ``--address`` would run locally)."""
+    if args.backend != "ray":
+        for option in ("address", "ray_runtime_env", "ray_gpus_per_deep_cell"):
+            value = getattr(args, option, None)
+            if value is not None:
+                name = "--" + option.replace("_", "-")
+                parser.error(f"{name}={value}: only with --backend ray (this run: --backend {args.backend})")
+
+
+def ray_options(args: argparse.Namespace, resources: Callable[[Any], dict[str, float]] | None = None) -> RayOptions:
+    """The :class:`RayOptions` of parsed :func:`add_backend_arguments` options."""
+    return RayOptions(address=args.address, runtime_env=args.ray_runtime_env, resources=resources)
 
 
 def as_finished(executor: Executor, fn: Callable[[J], object], jobs: Iterable[J]) -> Iterator[tuple[J, Future]]:

@@ -32,6 +32,7 @@ import math
 import os
 import shlex
 import sys
+import tempfile
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -41,7 +42,15 @@ import numpy as np
 
 from mjlumen.agents.tabular import QLearningConfig
 from mjlumen.experiments.arguments import check_output_dir, int_in
-from mjlumen.experiments.backend import BACKENDS, INTERRUPTED, as_finished, make_executor
+from mjlumen.experiments.backend import (
+    INTERRUPTED,
+    RayOptions,
+    add_backend_arguments,
+    as_finished,
+    check_backend_arguments,
+    make_executor,
+    ray_options,
+)
 from mjlumen.experiments.policy_spec import make_policy
 from mjlumen.experiments.statistics import censored_median, exact_ci, hierarchical_bootstrap_ci
 from mjlumen.experiments.store import ResultsError, append_line, locked_folder, repair_torn_tail, warn
@@ -80,8 +89,10 @@ class PaperConfig:
     baseline_episodes: int = 100
 
 
-def _run(job: tuple[int, PaperConfig, str | None]) -> dict:
-    index, config, runs_dir = job
+def _run(job: tuple[int, PaperConfig, bool]) -> dict:
+    """One training run; with ``keep_files``, its run folder's files come back in the result (``files``,
+    name to bytes) for the driver to write: on a cluster the worker's own disk may be another machine's."""
+    index, config, keep_files = job
     setup = SETUP_NAMES[index % len(SETUP_NAMES)]
     tabular = TabularConfig(
         env_id=f"mjlumen/Bifurcation-{setup}-v0",
@@ -92,9 +103,23 @@ def _run(job: tuple[int, PaperConfig, str | None]) -> dict:
         eval_epsilon=config.eval_epsilon,
         window=config.window,
     )
-    out = Path(runs_dir) / f"run_{index:02d}_{setup}" if runs_dir else None
-    summary = train(tabular, out, progress=False, command=f"python -m train.paper (run {index})")
-    return {"run": index, "setup": setup, "summary": summary, "curve": summary["training_successes"]}
+    with tempfile.TemporaryDirectory(prefix="mjlumen-paper-run-") as folder:
+        out = Path(folder) if keep_files else None
+        summary = train(tabular, out, progress=False, command=f"python -m train.paper (run {index})")
+        files = {str(f.relative_to(folder)): f.read_bytes() for f in sorted(Path(folder).rglob("*")) if f.is_file()}
+    return {"run": index, "setup": setup, "summary": summary, "curve": summary["training_successes"], "files": files}
+
+
+def run_folder(runs_dir: Path, index: int, setup: str) -> Path:
+    """Where run ``index`` (on ``setup``) keeps its Q-table, metrics and learning curve."""
+    return runs_dir / f"run_{index:02d}_{setup}"
+
+
+def _write_run_files(runs_dir: Path, result: dict) -> None:
+    folder = run_folder(runs_dir, result["run"], result["setup"])
+    for name, data in result.pop("files").items():
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / name).write_bytes(data)
 
 
 def _baseline(job: tuple[str, str, int]) -> dict:
@@ -276,9 +301,11 @@ def run_protocol(
     command: str,
     progress: bool = True,
     backend: str = "process",
+    ray: RayOptions | None = None,
 ) -> list[dict]:
     """Run every job on ``backend`` (:func:`~mjlumen.experiments.backend.make_executor`: ``workers`` processes,
-    or in this process) and write paper.csv, paper_baselines.csv, paper.md and paper_curves.png.
+    in this process, or Ray tasks with the options ``ray``) and write paper.csv, paper_baselines.csv, paper.md
+    and paper_curves.png.
 
     Each finished run or baseline is written to ``paper_progress.jsonl`` in ``out`` at once, so that an
     interrupted protocol (Ctrl-C, a kill) resumes with its finished jobs; the file is removed once the
@@ -291,11 +318,11 @@ def run_protocol(
         runs, baselines = _open_progress(progress_path, config)
         resumed = sum(i < config.runs for i in runs)
         pairs = [(n, p) for n in SETUP_NAMES for p in ("random", "heuristic")]
-        jobs = [("run", (i, config, str(runs_dir) if runs_dir else None)) for i in range(config.runs) if i not in runs]
+        jobs = [("run", (i, config, runs_dir is not None)) for i in range(config.runs) if i not in runs]
         jobs += [("baseline", (n, p, config.baseline_episodes)) for n, p in pairs if (n, p) not in baselines]
         start = time.perf_counter()
         failures = []
-        executor = make_executor(backend, max(1, min(workers, len(jobs))))
+        executor = make_executor(backend, max(1, min(workers, len(jobs))), ray=ray)
         with executor as pool, open(progress_path, "ab") as file:
             iterator = as_finished(pool, _job, jobs)
             if progress:
@@ -317,6 +344,9 @@ def run_protocol(
                     failures.append(f"{kind} {args[:2]}: {type(error).__name__}: {error}")
                     continue
                 if kind == "run":
+                    if runs_dir is not None:  # before the progress line: a kill between the two reruns the run
+                        _write_run_files(runs_dir, result)
+                    result.pop("files", None)
                     runs[result["run"]] = result
                     record = {k: result[k] for k in ("run", "setup", "summary")}  # the curve is in the summary
                 else:
@@ -326,7 +356,7 @@ def run_protocol(
             raise ProtocolIncomplete(f"{len(failures)} jobs failed (the others are kept): " + "; ".join(failures))
         results = [runs[i] for i in range(config.runs)]
         elapsed = time.perf_counter() - start
-        where = (backend, workers if backend == "process" else 1)
+        where = (backend, workers if backend != "serial" else 1, executor.where)
         _write_outputs(config, out, results, [baselines[p] for p in pairs], where, command, elapsed, resumed)
         progress_path.unlink()
     return results
@@ -337,14 +367,13 @@ def _write_outputs(
     out: Path,
     results: list[dict],
     baselines: list[dict],
-    where: tuple[str, int],
+    where: tuple[str, int, str],
     command: str,
     elapsed: float,
     resumed: int,
 ) -> None:
     rows = _rows(results, config.window)
-    backend, workers = where
-    ran_on = f"on {workers} worker processes" if backend == "process" else "in one process (the serial backend)"
+    backend, workers, ran_on = where
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "paper.csv", "w", newline="") as file:
         writer = csv.DictWriter(file, fieldnames=list(rows[0]))
@@ -410,14 +439,15 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.paper") -> 
     parser.add_argument(
         "--baseline-episodes", type=int_in(1, 100_000), default=defaults.baseline_episodes, help="per setup and policy"
     )
-    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes (>= 1)")
     parser.add_argument(
-        "--backend", choices=BACKENDS, default="process", help="process: a pool of --workers; serial: in this process"
+        "--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes, or a local Ray's CPUs (>= 1)"
     )
+    add_backend_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("results"))
     parser.add_argument("--runs-dir", type=Path, default=Path("runs/paper"))
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
+    check_backend_arguments(parser, args)
     try:
         check_output_dir(args.out, "--out")
         check_output_dir(args.runs_dir, "--runs-dir")
@@ -433,7 +463,14 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.paper") -> 
     command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     try:
         results = run_protocol(
-            config, args.out, args.runs_dir, args.workers, command, not args.no_progress, backend=args.backend
+            config,
+            args.out,
+            args.runs_dir,
+            args.workers,
+            command,
+            not args.no_progress,
+            backend=args.backend,
+            ray=ray_options(args),
         )
     except ResultsError as error:  # raised before any job was submitted
         parser.error(str(error))

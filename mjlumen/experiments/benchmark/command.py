@@ -10,13 +10,23 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from mjlumen.experiments.arguments import check_output_dir, choice_list, int_in
-from mjlumen.experiments.backend import BACKENDS, INTERRUPTED, make_executor
+from mjlumen.experiments.arguments import check_output_dir, choice_list, float_in, int_in
+from mjlumen.experiments.backend import (
+    INTERRUPTED,
+    add_backend_arguments,
+    check_backend_arguments,
+    make_executor,
+    ray_options,
+)
 from mjlumen.experiments.benchmark.config import AGENTS, FULL_OUT, MAX_SEEDS, QUICK_OUT, TASKS, BenchmarkConfig
 from mjlumen.experiments.benchmark.report import write_report
 from mjlumen.experiments.benchmark.results import cell_of, load
 from mjlumen.experiments.benchmark.runner import run_cells
 from mjlumen.experiments.store import ResultsError, locked_folder
+
+DEEP_AGENTS = ("dqn", "ppo")
+"""The agents whose cells may ask Ray for a GPU share (``--ray-gpus-per-deep-cell``)."""
+MAX_GPUS = 8.0
 
 DESCRIPTION = "One benchmark for every agent on the same tasks: tabular Q-learning, DQN, PPO, the heuristic, random."
 
@@ -29,9 +39,16 @@ def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
     )
     parser.add_argument("--agents", type=choice_list(AGENTS), default=AGENTS, help=f"from {','.join(AGENTS)}")
     parser.add_argument("--tasks", type=choice_list(TASKS), default=TASKS, help=f"from {','.join(TASKS)}")
-    parser.add_argument("--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes (>= 1)")
     parser.add_argument(
-        "--backend", choices=BACKENDS, default="process", help="process: a pool of --workers; serial: in this process"
+        "--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes, or a local Ray's CPUs (>= 1)"
+    )
+    add_backend_arguments(parser)
+    parser.add_argument(
+        "--ray-gpus-per-deep-cell",
+        type=float_in(0.0, MAX_GPUS),
+        metavar="GPUS",
+        help="with --backend ray: the GPUs each DQN or PPO cell asks for, a fraction (0.25: four cells share one "
+        "GPU) or a whole number (default 0: CPU only)",
     )
     parser.add_argument(
         "--out",
@@ -49,6 +66,10 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark")
     """
     parser = _parser(prog)
     args = parser.parse_args(argv)
+    check_backend_arguments(parser, args)
+    gpus = args.ray_gpus_per_deep_cell or 0.0
+    if gpus > 1 and not gpus.is_integer():
+        parser.error(f"--ray-gpus-per-deep-cell={gpus:g}: Ray takes a fraction below 1 or a whole number of GPUs")
     config = BenchmarkConfig.quick() if args.quick else BenchmarkConfig()
     if args.seeds is not None:
         config = replace(config, seeds=args.seeds)
@@ -62,7 +83,9 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark")
     command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
     try:
-        with locked_folder(out, "benchmark"), make_executor(args.backend, min(args.workers, len(cells))) as pool:
+        ray = ray_options(args, resources=lambda job: {"num_gpus": gpus} if gpus and job[0] in DEEP_AGENTS else {})
+        executor = make_executor(args.backend, min(args.workers, len(cells)), ray=ray)
+        with locked_folder(out, "benchmark"), executor as pool:
             failures = run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
             rows = load(csv_path)[0]  # its warnings were given before the run
             write_report(rows, out, config, command)
