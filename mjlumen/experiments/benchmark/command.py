@@ -7,6 +7,7 @@ import os
 import shlex
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -29,6 +30,12 @@ DEEP_AGENTS = ("dqn", "ppo")
 MAX_GPUS = 8.0
 
 DESCRIPTION = "One benchmark for every agent on the same tasks: tabular Q-learning, DQN, PPO, the heuristic, random."
+
+
+def cell_resources(gpus: float) -> Callable[[tuple], dict[str, float]]:
+    """The Ray resources of a cell's job ``(agent, task, seed, config)`` besides its CPU: ``gpus`` for DQN and
+    PPO (a GPU in its task makes SB3 train there), none for the others."""
+    return lambda job: {"num_gpus": gpus} if gpus and job[0] in DEEP_AGENTS else {}
 
 
 def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
@@ -83,7 +90,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark")
     command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
     try:
-        ray = ray_options(args, resources=lambda job: {"num_gpus": gpus} if gpus and job[0] in DEEP_AGENTS else {})
+        ray = ray_options(args, resources=cell_resources(gpus))
         executor = make_executor(args.backend, min(args.workers, len(cells)), ray=ray)
         with locked_folder(out, "benchmark"), executor as pool:
             failures = run_cells(cells, config, csv_path, pool, progress=not args.no_progress)
