@@ -27,7 +27,7 @@ import ray
 from mjlumen.experiments import benchmark, paper
 from mjlumen.experiments.backend import RayOptions, RemoteTraceback, default_runtime_env, make_executor
 from mjlumen.experiments.benchmark.command import cell_resources
-from tests.test_long_runs import LONG_BENCHMARK, PROMPT_S, _data_lines, _live_group_members, _start, _wait_until
+from tests.test_long_runs import LONG_BENCHMARK, PROMPT_S, _data_lines, _start, _wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = ["--quick", "--workers", "2", "--no-progress"]
@@ -41,6 +41,31 @@ def local_ray():
     ray.init(num_cpus=2, num_gpus=1, include_dashboard=False, log_to_driver=False)
     yield
     ray.shutdown()
+
+
+def _live_session_members(session: int) -> list[int]:
+    """Pids of the running processes of session ``session``: the driver, a local Ray's GCS, raylet and agents
+    (its process group) and Ray's workers (each in a process group of its own)."""
+    members = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rpartition(")")[2].split()
+            except OSError:
+                continue  # ended meanwhile
+            if int(fields[3]) == session and fields[0] != "Z":
+                members.append(int(entry.name))
+    return members
+
+
+def _running_ray_benchmark(tmp_path: Path) -> tuple[subprocess.Popen, list[str], Path]:
+    """A long benchmark on a local Ray (its own session) that has written its first row."""
+    args = [*LONG_BENCHMARK, "--backend", "ray", "--out", str(tmp_path)]
+    process = _start("train.benchmark", args)
+    csv_path = tmp_path / "benchmark.csv"
+    _wait_until(lambda: _data_lines(csv_path) >= 1 or process.poll() is not None, 120, "the first row")
+    assert process.poll() is None, process.communicate()
+    return process, args, csv_path
 
 
 def _deterministic(csv_path: Path) -> list[str]:
@@ -110,12 +135,8 @@ def test_the_deep_cells_ask_ray_for_their_gpu_share(local_ray):
 
 
 def test_ctrl_c_stops_a_ray_benchmark_at_once_and_the_same_command_resumes(tmp_path):
-    args = [*LONG_BENCHMARK, "--backend", "ray", "--out", str(tmp_path)]
-    process = _start("train.benchmark", args)
-    csv_path = tmp_path / "benchmark.csv"
+    process, args, csv_path = _running_ray_benchmark(tmp_path)
     try:
-        _wait_until(lambda: _data_lines(csv_path) >= 1 or process.poll() is not None, 120, "the first row")
-        assert process.poll() is None, process.communicate()
         start = time.monotonic()
         os.killpg(process.pid, signal.SIGINT)
         _, stderr = process.communicate(timeout=60)
@@ -130,8 +151,7 @@ def test_ctrl_c_stops_a_ray_benchmark_at_once_and_the_same_command_resumes(tmp_p
     assert len(resume) == 1 and f"python -m train.benchmark {' '.join(args)}" in resume[0], stderr
     kept = benchmark.read_rows(csv_path)  # every row whole
     assert 1 <= len(kept) < 500 and f"{len(kept)} of 500 cells are done" in resume[0]
-    # the local Ray (GCS, raylet: in the driver's process group) ends with its driver
-    _wait_until(lambda: not _live_group_members(process.pid), 15, "the local Ray's end")
+    _wait_until(lambda: not _live_session_members(process.pid), 15, "the local Ray's end")  # its workers too
 
     # resumed on fewer seeds, to keep it short: the kept rows stay as they are, the new cells are added once
     before, seeds = csv_path.read_bytes(), max(r["seed"] for r in kept) + 2
@@ -142,6 +162,24 @@ def test_ctrl_c_stops_a_ray_benchmark_at_once_and_the_same_command_resumes(tmp_p
     cells = [benchmark.cell_of(r) for r in benchmark.read_rows(csv_path)]
     assert len(cells) == len(set(cells)) and {benchmark.cell_of(r) for r in kept} <= set(cells)
     assert {("tabular", t, s) for t in tasks.split(",") for s in range(seeds)} <= set(cells)
+
+
+@pytest.mark.slow
+def test_a_second_ctrl_c_exits_at_once_and_takes_the_local_ray_with_it(tmp_path):
+    process, _, _ = _running_ray_benchmark(tmp_path)
+    try:
+        start = time.monotonic()
+        os.killpg(process.pid, signal.SIGINT)
+        time.sleep(0.02)  # the second one lands during the first one's clean-up (or just after it)
+        os.killpg(process.pid, signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert time.monotonic() - start < PROMPT_S and process.returncode in (130, -signal.SIGINT), stderr
+    assert "Traceback" not in stderr, stderr
+    _wait_until(lambda: not _live_session_members(process.pid), 15, "the local Ray's end")
 
 
 def test_the_paper_protocol_on_ray_writes_the_run_folders_in_the_driver(tmp_path, local_ray):

@@ -214,6 +214,23 @@ def default_runtime_env(address: str | None) -> dict | None:
     return {"py_modules": [str(Path(__file__).resolve().parents[1])], "excludes": ["__pycache__", "*.pyc"]}
 
 
+def _descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (a local Ray: GCS, raylet, its agents and workers), from /proc on Linux;
+    none elsewhere (Ray's own fate sharing then ends GCS, raylet and workers, a moment later)."""
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir() if sys.platform.startswith("linux") else ():
+        if entry.name.isdigit():
+            with contextlib.suppress(OSError, ValueError, IndexError):
+                parent = int((entry / "stat").read_text().rpartition(")")[2].split()[1])
+                children.setdefault(parent, []).append(int(entry.name))
+    found, todo = [], [pid]
+    while todo:
+        below = children.get(todo.pop(), [])
+        found += below
+        todo += below
+    return found
+
+
 class RemoteTraceback(Exception):
     """The traceback of a job that raised in a Ray worker, as the ``__cause__`` of its own exception."""
 
@@ -259,7 +276,7 @@ class RayExecutor(Executor):
     def __enter__(self) -> RayExecutor:
         import ray
 
-        _catch_ctrl_c(self, list)  # a second Ctrl-C exits at once; a local Ray's processes die with us
+        _catch_ctrl_c(self, lambda: _descendants(os.getpid()))  # a second one kills a local Ray's processes
         try:
             if not ray.is_initialized():
                 self._started = True
