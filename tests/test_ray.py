@@ -273,3 +273,27 @@ assert "ray" not in sys.modules, "ray imported by make_executor"
 """
     result = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+@pytest.mark.slow
+def test_a_deep_cell_does_not_depend_on_what_its_worker_ran_before():
+    """A PPO cell of 6,000 env steps alone in a fresh process, and after a DQN cell in the same process (as a
+    pool or Ray worker runs them): the same row, wall-clock aside."""
+    script = """
+import json, sys
+from mjlumen.experiments.benchmark import BenchmarkConfig, run_cell
+config = BenchmarkConfig(seeds=1, setup_steps=6000, checkpoints=2, checkpoint_episodes=2, eval_episodes=5)
+if sys.argv[1] == "after":
+    run_cell("dqn", "setup_A", 3, config)
+row = run_cell("ppo", "setup_A", 0, config)
+print(json.dumps({k: v for k, v in row.items() if k != "wall_clock_s"}))
+"""
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    rows = []
+    for history in ("fresh", "after"):
+        result = subprocess.run(
+            [sys.executable, "-c", script, history], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600
+        )
+        assert result.returncode == 0, result.stderr
+        rows.append(result.stdout.splitlines()[-1])
+    assert rows[0] == rows[1]

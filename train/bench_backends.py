@@ -69,7 +69,7 @@ def _report(args: argparse.Namespace) -> None:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(
         f"Quick benchmark (`python -m train.benchmark --quick --workers {args.workers}`, 50 cells), "
-        f"{args.repeats} repeats per backend, alternating; {os.cpu_count()} CPUs ({platform.processor() or '?'}), "
+        f"{args.repeats} repeats per backend, alternating; {os.cpu_count()} CPUs ({platform.machine()}), "
         f"load average {load:.1f} at the end.\n"
     )
     print("| backend | whole command, median [s] | range [s] | summed cell wall-clock, median [s] | vs process |")
