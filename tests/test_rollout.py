@@ -20,6 +20,8 @@ from mjlumen.render import rollout_frames
 from mjlumen.rollout import as_policy, rollout
 
 NAN = float("nan")
+LOCAL_BACKENDS = tuple(b for b in BACKENDS if b != "ray")
+"""The backends compared here (tests/test_ray.py compares the ray backend's rows with the pool's)."""
 
 
 def _same(actual, expected, where: str = "") -> None:
@@ -298,15 +300,15 @@ def test_the_serial_backend_runs_each_job_when_submitted_and_hands_it_over_at_on
 
     with pytest.raises(KeyboardInterrupt), make_executor("serial", 1) as executor:
         list(as_finished(executor, interrupted, [1]))
-    with pytest.raises(ValueError, match="backend='ray': must be one of process, serial"):
-        make_executor("ray", 2)
+    with pytest.raises(ValueError, match="backend='cluster': must be one of process, serial, ray"):
+        make_executor("cluster", 2)
     with pytest.raises(ValueError, match="workers=0"):
         make_executor("process", 0)
 
 
 def test_the_process_backend_gives_what_the_serial_one_gives():
     results = {}
-    for backend in BACKENDS:
+    for backend in LOCAL_BACKENDS:
         with make_executor(backend, 2) as executor:
             results[backend] = sorted((x, f.result()) for x, f in as_finished(executor, _square, range(5)))
     assert results["process"] == results["serial"] == [(x, x * x) for x in range(5)]
@@ -323,7 +325,7 @@ def test_the_benchmark_on_the_serial_backend_writes_the_cells_of_the_pool(tmp_pa
 def test_the_paper_protocol_gives_the_same_numbers_on_either_backend(tmp_path):
     tiny = ["--runs", "2", "--episodes", "3", "--eval-episodes", "2", "--baseline-episodes", "2", "--no-progress"]
     tables = {}
-    for backend in BACKENDS:
+    for backend in LOCAL_BACKENDS:
         out = tmp_path / backend
         args = [*tiny, "--backend", backend, "--out", str(out), "--runs-dir", str(tmp_path / f"runs-{backend}")]
         assert paper.main(args) == 0

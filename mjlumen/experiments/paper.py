@@ -3,7 +3,8 @@
     python -m train.paper [--runs 50] [--episodes 1000] [--workers 2] [--backend process] [--out results]
 
 Run i trains on setup "ABCD"[i mod 4] with seed 1000 + i and the same episode budget, in parallel on the
-``--backend`` (a process pool by default; ``serial`` runs every job in this process), then is evaluated
+``--backend`` (a process pool by default; ``serial`` runs every job in this process; ``ray``: Ray tasks on a
+local Ray or the cluster of ``--address``), then is evaluated
 (greedy and epsilon-greedy, ``eval_episodes`` each, start-state noise; see :mod:`mjlumen.experiments.tabular`).
 Writes to ``--out``:
 
@@ -16,7 +17,8 @@ Writes to ``--out``:
 - ``paper_curves.png``: rolling success rate against episodes, median and interquartile range over the
   runs of each setup.
 
-Per-run folders (Q-table, metrics, learning curve) go to ``--runs-dir`` (default ``runs/paper``).
+Per-run folders (Q-table, metrics, learning curve) go to ``--runs-dir`` (default ``runs/paper``), written by
+the driver from the files each job returns (on a cluster, no shared file system is needed).
 
 While the protocol is unfinished, ``--out`` also holds ``paper_progress.jsonl``: every finished run and
 baseline, so that an interrupted protocol (Ctrl-C, a kill) continues where it stopped when the same

@@ -1,12 +1,13 @@
 """One benchmark for every agent on the same tasks: tabular Q-learning, DQN, PPO, the heuristic, random.
 
-    python -m train.benchmark [--quick] [--seeds 5] [--workers 2] [--backend process] [--out results]
+    python -m train.benchmark [--quick] [--seeds 5] [--workers 2] [--backend process|serial|ray] [--out results]
 
 Tasks: ``setup_A`` … ``setup_D`` (train and evaluate on one fixed setup, the paper's task) and
 ``generalisation`` (train on ``Bifurcation-v0``, a new lumen every episode; evaluate on 100 held-out lumens
 drawn from seeds disjoint from every training seed). Every (agent, task, seed) cell is an independent job
 submitted to the executor of ``--backend`` (:func:`~mjlumen.experiments.backend.make_executor`: a process
-pool by default, ``serial`` in this process; the seam where a cluster backend can be plugged in); each
+pool by default, ``serial`` in this process, ``ray``: Ray tasks on a local Ray or the cluster of ``--address``,
+DQN and PPO cells with ``--ray-gpus-per-deep-cell`` GPUs each); each
 finished cell is appended to ``benchmark.csv`` at once, whole and fsynced, so an interrupted benchmark
 (Ctrl-C, a kill) resumes where it stopped. Budgets are env steps, the
 same for every learning agent on a task.
