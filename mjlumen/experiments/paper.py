@@ -17,8 +17,8 @@ Writes to ``--out``:
 - ``paper_curves.png``: rolling success rate against episodes, median and interquartile range over the
   runs of each setup.
 
-Per-run folders (Q-table, metrics, learning curve) go to ``--runs-dir`` (default ``runs/paper``), written by
-the driver from the files each job returns (on a cluster, no shared file system is needed).
+Per-run folders (Q-table, metrics, learning curve) go to ``--runs-dir`` (default ``runs/paper``); on the
+``ray`` backend the driver writes them from the files each job returns (a cluster needs no shared file system).
 
 While the protocol is unfinished, ``--out`` also holds ``paper_progress.jsonl``: every finished run and
 baseline, so that an interrupted protocol (Ctrl-C, a kill) continues where it stopped when the same
@@ -91,10 +91,12 @@ class PaperConfig:
     baseline_episodes: int = 100
 
 
-def _run(job: tuple[int, PaperConfig, bool]) -> dict:
-    """One training run; with ``keep_files``, its run folder's files come back in the result (``files``,
-    name to bytes) for the driver to write: on a cluster the worker's own disk may be another machine's."""
-    index, config, keep_files = job
+def _run(job: tuple[int, PaperConfig, str | None, bool]) -> dict:
+    """One training run, its folder in ``runs_dir`` (none if None). With ``ship_files`` (the ray backend: a
+    worker's disk may be another machine's) the folder's files come back in the result instead (``files``,
+    name to bytes) for the driver to write; a local worker writes them itself, and sends back no more than
+    the summary."""
+    index, config, runs_dir, ship_files = job
     setup = SETUP_NAMES[index % len(SETUP_NAMES)]
     tabular = TabularConfig(
         env_id=f"mjlumen/Bifurcation-{setup}-v0",
@@ -105,10 +107,15 @@ def _run(job: tuple[int, PaperConfig, bool]) -> dict:
         eval_epsilon=config.eval_epsilon,
         window=config.window,
     )
-    with tempfile.TemporaryDirectory(prefix="mjlumen-paper-run-") as folder:
-        out = Path(folder) if keep_files else None
-        summary = train(tabular, out, progress=False, command=f"python -m train.paper (run {index})")
-        files = {str(f.relative_to(folder)): f.read_bytes() for f in sorted(Path(folder).rglob("*")) if f.is_file()}
+    command = f"python -m train.paper (run {index})"
+    files = {}
+    if runs_dir is not None and ship_files:
+        with tempfile.TemporaryDirectory(prefix="mjlumen-paper-run-") as folder:
+            summary = train(tabular, Path(folder), progress=False, command=command)
+            files = {str(f.relative_to(folder)): f.read_bytes() for f in sorted(Path(folder).rglob("*")) if f.is_file()}
+    else:
+        out = run_folder(Path(runs_dir), index, setup) if runs_dir is not None else None
+        summary = train(tabular, out, progress=False, command=command)
     return {"run": index, "setup": setup, "summary": summary, "curve": summary["training_successes"], "files": files}
 
 
@@ -119,7 +126,7 @@ def run_folder(runs_dir: Path, index: int, setup: str) -> Path:
 
 def _write_run_files(runs_dir: Path, result: dict) -> None:
     folder = run_folder(runs_dir, result["run"], result["setup"])
-    for name, data in result.pop("files").items():
+    for name, data in result["files"].items():
         (folder / name).parent.mkdir(parents=True, exist_ok=True)
         (folder / name).write_bytes(data)
 
@@ -320,7 +327,8 @@ def run_protocol(
         runs, baselines = _open_progress(progress_path, config)
         resumed = sum(i < config.runs for i in runs)
         pairs = [(n, p) for n in SETUP_NAMES for p in ("random", "heuristic")]
-        jobs = [("run", (i, config, runs_dir is not None)) for i in range(config.runs) if i not in runs]
+        runs_at = str(runs_dir) if runs_dir is not None else None
+        jobs = [("run", (i, config, runs_at, backend == "ray")) for i in range(config.runs) if i not in runs]
         jobs += [("baseline", (n, p, config.baseline_episodes)) for n, p in pairs if (n, p) not in baselines]
         start = time.perf_counter()
         failures = []
@@ -346,9 +354,9 @@ def run_protocol(
                     failures.append(f"{kind} {args[:2]}: {type(error).__name__}: {error}")
                     continue
                 if kind == "run":
-                    if runs_dir is not None:  # before the progress line: a kill between the two reruns the run
+                    if result["files"]:  # before the progress line: a kill between the two reruns the run
                         _write_run_files(runs_dir, result)
-                    result.pop("files", None)
+                    result.pop("files")
                     runs[result["run"]] = result
                     record = {k: result[k] for k in ("run", "setup", "summary")}  # the curve is in the summary
                 else:
