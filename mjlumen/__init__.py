@@ -26,6 +26,10 @@ __version__ = "0.1.0"
 MAX_EPISODE_STEPS = 150
 """Step limit of every registered id (the default path needs about 40 advances and a few bends)."""
 
+VECTOR_ENTRY_POINT = "mjlumen.vector:LumenVectorEnv"
+"""``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``: the batched env (imported
+only then, so that importing mjlumen stays light)."""
+
 ENV_IDS = ("mjlumen/Bifurcation-v0", *(f"mjlumen/Bifurcation-{name}-v0" for name in sorted(SETUPS)))
 
 
@@ -33,6 +37,7 @@ def _register() -> None:
     gymnasium.register(
         id="mjlumen/Bifurcation-v0",
         entry_point="mjlumen.env:LumenEnv",
+        vector_entry_point=VECTOR_ENTRY_POINT,
         max_episode_steps=MAX_EPISODE_STEPS,
         kwargs={"lumen": None},
     )
@@ -40,6 +45,7 @@ def _register() -> None:
         gymnasium.register(
             id=f"mjlumen/Bifurcation-{name}-v0",
             entry_point="mjlumen.env:LumenEnv",
+            vector_entry_point=VECTOR_ENTRY_POINT,
             max_episode_steps=MAX_EPISODE_STEPS,
             kwargs={"lumen": name},
         )

@@ -19,7 +19,7 @@ Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from operator import attrgetter
 from typing import TYPE_CHECKING
@@ -49,6 +49,37 @@ so the checks at 4 and 6 are skipped: each costs about as much Python as a subst
 
 MAX_SUBSTEPS = 200
 """Substep cap of one env step."""
+
+
+# -- the settle criterion, shared by LumenPhysics.settle and the batched env (mjlumen.vector) ------------------
+UNSTABLE_WARNINGS = tuple(
+    int(w)
+    for w in (
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+        mujoco.mjtWarning.mjWARN_CONTACTFULL,
+        mujoco.mjtWarning.mjWARN_CNSTRFULL,
+    )
+)
+"""The MuJoCo warnings that make a step unstable (see :meth:`LumenPhysics.check_stable`)."""
+
+
+def settle_chunks(max_substeps: int) -> Iterator[int]:
+    """The substeps to run before each convergence check of one settle: ``SETTLE_CHECKS``, then every
+    ``SETTLE_CHUNK``, the last chunk cut at ``max_substeps``."""
+    substeps = 0
+    checks = iter(SETTLE_CHECKS)
+    while substeps < max_substeps:
+        chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
+        yield chunk
+        substeps += chunk
+
+
+def quasi_static(hinge_speed: np.ndarray, slide_speed: np.ndarray, tolerance: float, slide_tolerance: float) -> bool:
+    """The settle criterion: hinge-speed norm [rad/s] below ``tolerance`` and the carriage speed [m/s] below
+    ``slide_tolerance`` (``tolerance`` × link_length); the arguments as :meth:`LumenPhysics.speed_views`."""
+    return mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance
 
 
 class SimulationUnstableError(RuntimeError):
@@ -218,22 +249,16 @@ class LumenPhysics:
         detached arrays, and MuJoCo's warning objects cannot be pickled.
         """
         data = self.data
-        self._hinge_qvel = data.qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1]
+        self._hinge_qvel, self._slide_qvel = self.speed_views(data.qvel)
         self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
-        self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
         self._slide_qpos = data.qpos[self.slide_qpos : self.slide_qpos + 1]
         self._bend_angles = data.qpos[self.bend_qpos[0] : self.bend_qpos[-1] + 1]
-        warning = mujoco.mjtWarning
-        self._warnings = [
-            data.warning[int(w)]
-            for w in (
-                warning.mjWARN_BADQACC,
-                warning.mjWARN_BADQVEL,
-                warning.mjWARN_BADQPOS,
-                warning.mjWARN_CONTACTFULL,
-                warning.mjWARN_CNSTRFULL,
-            )
-        ]
+        self._warnings = [data.warning[w] for w in UNSTABLE_WARNINGS]
+
+    def speed_views(self, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(hinge speeds [rad/s], carriage speed [m/s] as a 1-vector): views into a ``qvel`` vector of this
+        model, what :func:`quasi_static` reads (the batched env passes the rows of a ``mujoco.batch.Batch``)."""
+        return qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1], qvel[self.slide_dof : self.slide_dof + 1]
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -285,12 +310,10 @@ class LumenPhysics:
         warnings_before = self._warnings_seen
         substeps = 0
         settled = False
-        checks = iter(SETTLE_CHECKS)
-        while substeps < max_substeps:
-            chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
+        for chunk in settle_chunks(max_substeps):
             mujoco.mj_step(m, d, chunk)
             substeps += chunk
-            if mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance:
+            if quasi_static(hinge_speed, slide_speed, tolerance, slide_tolerance):
                 settled = True
                 break
         self.check_stable(warnings_before)

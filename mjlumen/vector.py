@@ -1,0 +1,351 @@
+"""The batched front end: N copies of the task stepped together on one ``mujoco.batch.Batch``.
+
+:class:`LumenVectorEnv` is a ``gymnasium.vector.VectorEnv`` (``gymnasium.make_vec(id, num_envs=N,
+vectorization_mode="vector_entry_point")``). Each copy is a :class:`~mjlumen.env.LumenEnv` used as a
+container of one :class:`~mjlumen.task.LumenTask`, one :class:`~mjlumen.physics.LumenPhysics` (its own
+model, so its own lumen, and its own data) and one ``np_random``: arguments are checked, lumens loaded and
+episodes reset by exactly the single env's code. A step runs the task's stages over the copies, with the
+settle stage batched:
+
+    task.before_step(action, physics)                  # per copy: action -> actuator targets
+    batch.step(unsettled copies, chunk) ...            # settle_chunks / quasi_static of mjlumen.physics
+    batch.get_data(copy, physics.data)                 # the copy's whole MjData, as after its own mj_step
+    task.after_step(physics, substeps, settled)        # per copy: observation, reward, termination, info
+
+The batch is persistent (one MjData per copy), so that ``get_data`` gives the contacts and the derived
+fields one substep behind the state, exactly what ``LumenPhysics.settle`` leaves: observations, rewards and
+infos are bit-identical to N single envs (``tests/test_vector.py``). The batch runs each copy on its own
+model (``Batch.set_models``, which reads the caller's models in place: about 7 µs for 32, so it is set
+again after every reset that may have written a lumen). A copy whose lumen needed a model of its own (more
+wall slots than the fixed pool) has another data layout and settles on its own with ``LumenPhysics.settle``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from mujoco import batch as mjbatch
+
+from mjlumen.env import LumenEnv, _action_index
+from mjlumen.physics import UNSTABLE_WARNINGS, LumenPhysics, SimulationUnstableError, quasi_static, settle_chunks
+from mjlumen.validation import Range
+
+NUM_ENVS_RANGE = Range(1, 4096, integer=True)
+"""Allowed number of copies."""
+
+NTHREAD_RANGE = Range(0, 256, integer=True)
+"""Allowed batch thread count (0: every CPU, as ``mujoco.batch.Batch``)."""
+
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
+    """What MjData's layout depends on, to tell which models one batch can run side by side."""
+    return (model.nq, model.nv, model.nu, model.na, model.nbody, model.ngeom, model.nsite, model.nbvh, model.ntendon)
+
+
+class LumenVectorEnv(VectorEnv):
+    """N copies of an mjlumen env, their settling batched on a thread pool (``mujoco.batch``).
+
+    The same observations, rewards, terminations, truncations and infos, bit for bit, as
+    ``gymnasium.vector.SyncVectorEnv`` of N ``gymnasium.make`` single envs with the same seeds and autoreset
+    mode; only faster, because the substeps of all unsettled copies run in C on ``nthread`` threads, while
+    the copies that have settled are masked out.
+
+    ## Action space
+    ``MultiDiscrete([n] * num_envs)`` (``single_action_space`` is the single env's ``Discrete(n)``): one
+    integer action per copy, an integer array of shape ``(num_envs,)``. Another shape raises ValueError,
+    non-integers TypeError, an integer outside the action set ValueError naming the copy.
+
+    ## Observation space
+    ``Box(num_envs, 24)`` float32: row i is copy i's observation (the table of :class:`~mjlumen.env.LumenEnv`).
+
+    ## Rewards, starting state, episode end
+    As :class:`~mjlumen.env.LumenEnv`, per copy. Truncation at ``max_episode_steps`` (the registered 150 from
+    ``make_vec``), as the ``TimeLimit`` wrapper of ``gymnasium.make``.
+
+    ## Autoreset
+    ``autoreset_mode`` as ``SyncVectorEnv``'s (``metadata["autoreset_mode"]``): ``NEXT_STEP`` (default: the
+    step after an episode's end resets that copy, returning its start observation, reward 0, no termination
+    and its reset info), ``SAME_STEP`` (reset in the ending step; ``info["final_obs"]`` and
+    ``info["final_info"]`` hold the last observation and info) or ``DISABLED`` (reset with
+    ``reset(options={"reset_mask": mask})``). Infos are dicts of arrays with ``_key`` masks
+    (``VectorEnv._add_info``), as ``SyncVectorEnv`` returns them.
+
+    ## Seeding
+    ``reset(seed=s)`` seeds copy i with ``s + i`` (a list seeds each copy); every copy has its own
+    ``np_random``, so ``Bifurcation-v0`` gives each copy its own lumen per episode.
+
+    ## Unstable simulation
+    A MuJoCo divergence warning (NaN, inf, huge state) or full contact buffer in any copy raises
+    :class:`~mjlumen.physics.SimulationUnstableError` naming the copy; the env then refuses to step until
+    ``reset()``.
+
+    ## Arguments
+    - ``num_envs``: number of copies (1–4096).
+    - ``nthread``: threads of the batch (0: every CPU, default; 1 runs in the calling thread).
+    - ``max_episode_steps``: truncation (None: none).
+    - ``autoreset_mode``: an ``AutoresetMode`` or its value.
+    - every other keyword: an argument of :class:`~mjlumen.env.LumenEnv` (``lumen``, ``render_mode``, ...),
+      checked by it.
+
+    ## Version history
+    - v0: first release (issue 11): one ``mujoco.batch.Batch`` over per-copy models.
+    """
+
+    def __init__(
+        self,
+        num_envs: int,
+        nthread: int = 0,
+        max_episode_steps: int | None = None,
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        **env_kwargs: Any,
+    ) -> None:
+        self.num_envs = NUM_ENVS_RANGE.check("num_envs", num_envs)
+        self.nthread = NTHREAD_RANGE.check("nthread", nthread)
+        if max_episode_steps is not None:
+            max_episode_steps = Range(1, 10**9, integer=True).check("max_episode_steps", max_episode_steps)
+        self.max_episode_steps = max_episode_steps
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            allowed = [mode.value for mode in AutoresetMode]
+            raise ValueError(f"autoreset_mode={autoreset_mode!r}: must be one of {allowed}") from None
+        self.envs = [LumenEnv(**env_kwargs) for _ in range(self.num_envs)]
+        """The copies: each holds its task, physics and np_random (never stepped through ``LumenEnv.step``)."""
+        first = self.envs[0]
+        self.metadata = {**LumenEnv.metadata, "autoreset_mode": self.autoreset_mode}
+        self.render_mode = first.render_mode
+        self.single_action_space = first.action_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.single_observation_space = first.observation_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.max_substeps = first.max_substeps
+        self.settle_tolerance = first.settle_tolerance
+
+        # The batch runs on a template model of the shared layout; each copy's own model is set at every step.
+        self._template = LumenPhysics.for_robot(first.robot, first.wall_stiffness, first.timestep)
+        self._layout = _layout(self._template.model)
+        self.batch = mjbatch.Batch(self._template.model, self.num_envs, self.nthread, persistent=True)
+        self._qvel = self.batch.bind("qvel")
+        hinge, slide = zip(*(self._template.speed_views(row) for row in self._qvel), strict=True)
+        self._hinge_speed, self._slide_speed = list(hinge), list(slide)
+        self._slide_tolerance = self.settle_tolerance * self._template.link_length
+        self._in_batch = np.zeros(self.num_envs, dtype=bool)
+
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._terminations = np.zeros(self.num_envs, dtype=bool)
+        self._truncations = np.zeros(self.num_envs, dtype=bool)
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._observations = np.zeros(self.observation_space.shape, dtype=np.float32)
+        self._rewards = np.zeros(self.num_envs, dtype=np.float64)
+        # Why step() is refused (the error to raise), None when it is not.
+        self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
+
+    # -- the models of the batch -----------------------------------------------------------------------
+    def _sync_models(self) -> None:
+        """Run each copy on its own model (after a reset may have written a lumen or replaced the model)."""
+        models = []
+        for i, env in enumerate(self.envs):
+            model = env.physics.model
+            self._in_batch[i] = _layout(model) == self._layout
+            models.append(model if self._in_batch[i] else self._template.model)
+        # Set again even if the same objects: set_models documents that an edited model is set again.
+        self.batch.set_models(models)
+
+    # -- gymnasium API -------------------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the copies (all, or ``options["reset_mask"]``); ``seed`` as ``SyncVectorEnv.reset``."""
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif isinstance(seed, Sequence) and not isinstance(seed, str):
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed: a list of {len(seeds)} seeds, must have num_envs={self.num_envs}")
+        else:
+            raise TypeError(f"seed={seed!r}: must be an int, a list of num_envs ints (or None), or None")
+        options = dict(options) if options is not None else None
+        mask = np.ones(self.num_envs, dtype=bool)
+        if options is not None and "reset_mask" in options:
+            mask = options.pop("reset_mask")
+            if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+                raise ValueError(f"options['reset_mask']={mask!r}: must be a bool array of shape ({self.num_envs},)")
+            if not mask.any():
+                raise ValueError("options['reset_mask']: must reset at least one copy")
+        if self._refusal is not None and self._refusal[0] is SimulationUnstableError and not mask.all():
+            mask = np.ones(self.num_envs, dtype=bool)  # after a divergence every copy starts over
+        infos: dict[str, Any] = {}
+        for i in np.flatnonzero(mask):
+            self._observations[i], info = self.envs[i].reset(seed=seeds[i], options=options)
+            infos = self._add_info(infos, info, i)
+        self._elapsed[mask] = 0
+        self._terminations[mask] = False
+        self._truncations[mask] = False
+        self._autoreset[mask] = False
+        self._sync_models()
+        self._refusal = None
+        return self._observations.copy(), infos
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every copy (or, in ``NEXT_STEP`` mode, reset the copies whose episode ended at the last step)."""
+        if self._refusal is not None:
+            kind, message = self._refusal
+            raise kind(message)
+        indices = self._actions(actions)
+        mode = self.autoreset_mode
+        if mode is AutoresetMode.DISABLED and self._autoreset.any():
+            ended = np.flatnonzero(self._autoreset).tolist()
+            raise RuntimeError(
+                f"copies {ended} ended their episodes: reset them (options={{'reset_mask': mask}}) before step()"
+            )
+        resetting = self._autoreset if mode is AutoresetMode.NEXT_STEP else np.zeros(self.num_envs, dtype=bool)
+        reset_infos: dict[int, dict[str, Any]] = {}
+        for i in np.flatnonzero(resetting):
+            self._observations[i], reset_infos[i] = self.envs[i].reset()
+            self._elapsed[i] = 0
+        if reset_infos:
+            self._sync_models()
+        stepping = ~resetting
+        for i in np.flatnonzero(stepping):
+            env = self.envs[i]
+            env.task.before_step(indices[i], env.physics)
+            env.episode_step += 1
+        substeps, settled = self._settle(stepping)
+        infos: dict[str, Any] = {}
+        for i in range(self.num_envs):
+            if not stepping[i]:
+                self._rewards[i] = 0.0
+                self._terminations[i] = self._truncations[i] = False
+                infos = self._add_info(infos, reset_infos[i], i)
+                continue
+            env = self.envs[i]
+            obs, reward, terminated, info = env.task.after_step(env.physics, int(substeps[i]), bool(settled[i]))
+            if env.scene_callback is not None:
+                env.scene_callback.record(env.physics)
+            self._elapsed[i] += 1
+            truncated = self.max_episode_steps is not None and self._elapsed[i] >= self.max_episode_steps
+            self._observations[i] = obs
+            self._rewards[i] = reward
+            self._terminations[i] = terminated
+            self._truncations[i] = truncated
+            if mode is AutoresetMode.SAME_STEP and (terminated or truncated):
+                infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
+                self._observations[i], info = env.reset()
+                self._elapsed[i] = 0
+                self._sync_models()
+            infos = self._add_info(infos, info, i)
+        self._autoreset = self._terminations | self._truncations
+        return (
+            self._observations.copy(),
+            self._rewards.copy(),
+            self._terminations.copy(),
+            self._truncations.copy(),
+            infos,
+        )
+
+    def _actions(self, actions: Any) -> list[int]:
+        """One checked action index per copy."""
+        array = np.asarray(actions)
+        if array.shape != (self.num_envs,):
+            raise ValueError(
+                f"actions: shape {array.shape}, must be ({self.num_envs},): one action of "
+                f"{self.single_action_space} per copy"
+            )
+        if not np.issubdtype(array.dtype, np.integer):
+            raise TypeError(f"actions={actions!r}: must be integers of {self.single_action_space}, not {array.dtype}")
+        out = []
+        for i, action in enumerate(array):
+            try:
+                out.append(_action_index(action, self.single_action_space))
+            except ValueError as error:
+                raise ValueError(f"copy {i}: {error}") from None
+        return out
+
+    # -- settling --------------------------------------------------------------------------------------
+    def _settle(self, stepping: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Settle the stepping copies (the batched ``LumenPhysics.settle``); (substeps, settled) per copy."""
+        substeps = np.zeros(self.num_envs, dtype=np.int64)
+        settled = np.zeros(self.num_envs, dtype=bool)
+        batched = stepping & self._in_batch
+        state, warnings = self.batch.state, self.batch.warning
+        for i in np.flatnonzero(batched):
+            physics = self.envs[i].physics
+            mujoco.mj_getState(physics.model, physics.data, state[i], _STATE)
+        warnings[batched] = 0
+        active = np.flatnonzero(batched).tolist()
+        hinge, slide, tolerance, slide_tolerance = (
+            self._hinge_speed,
+            self._slide_speed,
+            self.settle_tolerance,
+            self._slide_tolerance,
+        )
+        ids = np.asarray(active, dtype=np.int32)
+        try:
+            for chunk in settle_chunks(self.max_substeps):
+                if not active:
+                    break
+                self.batch.step(ids, chunk)
+                substeps[ids] += chunk
+                still = [i for i in active if not quasi_static(hinge[i], slide[i], tolerance, slide_tolerance)]
+                if len(still) != len(active):
+                    unsettled = set(still)
+                    settled[[i for i in active if i not in unsettled]] = True
+                    active = still
+                    ids = np.asarray(active, dtype=np.int32)
+        except mjbatch.SimulationError as error:
+            self._fail(int(error.ids[0]), str(error))
+        unstable = np.flatnonzero(batched & (warnings[:, UNSTABLE_WARNINGS, 0] > 0).any(axis=1))
+        for i in np.flatnonzero(batched):
+            self.batch.get_data(int(i), self.envs[i].physics.data)
+        if unstable.size:
+            i = int(unstable[0])
+            d = self.envs[i].physics.data
+            counts = warnings[i, :, 0]
+            fired = [f"{mujoco.mjtWarning(w).name} (x{n})" for w, n in enumerate(counts.tolist()) if n]
+            self._fail(i, f"MuJoCo warning at t={d.time:.3f} s: {', '.join(fired)}")
+        # A copy with a model of its own (another layout) settles on its own, as the single env does.
+        for i in np.flatnonzero(stepping & ~self._in_batch):
+            try:
+                substeps[i], settled[i] = self.envs[i].physics.settle(self.max_substeps, self.settle_tolerance)
+            except SimulationUnstableError as error:
+                self._fail(int(i), error.summary)
+        return substeps, settled
+
+    def _fail(self, copy: int, summary: str) -> None:
+        """Raise SimulationUnstableError naming the copy; refuse further steps until reset()."""
+        step = self.envs[copy].episode_step
+        message = f"copy {copy}: the simulation diverged at step {step} of its episode ({summary})"
+        self._refusal = (SimulationUnstableError, f"{message}; call reset() before step()")
+        raise SimulationUnstableError(message, summary)
+
+    # -- rendering and closing -----------------------------------------------------------------------
+    def render(self) -> tuple[np.ndarray | None, ...] | None:
+        """Each copy's frame (``render_mode="rgb_array"``), as ``SyncVectorEnv.render``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to make_vec")
+            return None
+        return tuple(env.render() for env in self.envs)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for env in self.envs:
+            env.close()
+
+    @property
+    def np_random_seed(self) -> tuple[int, ...]:
+        """The seed of each copy's np_random."""
+        return tuple(env.np_random_seed for env in self.envs)
+
+    @property
+    def np_random(self) -> tuple[np.random.Generator, ...]:
+        """Each copy's np_random."""
+        return tuple(env.np_random for env in self.envs)
