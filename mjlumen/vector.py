@@ -156,6 +156,11 @@ class LumenVectorEnv(VectorEnv):
             model = env.physics.model
             self._in_batch[i] = _layout(model) == self._layout
             models.append(model if self._in_batch[i] else self._template.model)
+        # One model for all when every copy has the same lumen (a fixed setup): the copies' models are then
+        # equal field by field, and one model in the cache makes a substep cheaper than N of them.
+        lumens = {env.task.lumen.params for env in self.envs}
+        if len(lumens) == 1 and self._in_batch.all():
+            models = models[0]
         # Set again even if the same objects: set_models documents that an edited model is set again.
         self.batch.set_models(models)
 
@@ -164,6 +169,17 @@ class LumenVectorEnv(VectorEnv):
         self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset the copies (all, or ``options["reset_mask"]``); ``seed`` as ``SyncVectorEnv.reset``."""
+        infos: dict[str, Any] = {}
+        for i, info in enumerate(self.reset_copies(seed=seed, options=options)):
+            if info is not None:
+                infos = self._add_info(infos, info, i)
+        return self._observations.copy(), infos
+
+    def reset_copies(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> list[dict[str, Any] | None]:
+        """The reset of :meth:`reset` with per-copy infos (None for a copy not reset); observations in
+        :attr:`buffers`."""
         if seed is None:
             seeds: list[int | None] = [None] * self.num_envs
         elif isinstance(seed, int | np.integer) and not isinstance(seed, bool):
@@ -182,22 +198,43 @@ class LumenVectorEnv(VectorEnv):
                 raise ValueError(f"options['reset_mask']={mask!r}: must be a bool array of shape ({self.num_envs},)")
             if not mask.any():
                 raise ValueError("options['reset_mask']: must reset at least one copy")
-        if self._refusal is not None and self._refusal[0] is SimulationUnstableError and not mask.all():
-            mask = np.ones(self.num_envs, dtype=bool)  # after a divergence every copy starts over
-        infos: dict[str, Any] = {}
-        for i in np.flatnonzero(mask):
-            self._observations[i], info = self.envs[i].reset(seed=seeds[i], options=options)
-            infos = self._add_info(infos, info, i)
+        if self._refusal is not None and not mask.all():
+            raise RuntimeError(f"reset every copy first ({self._refusal[1]}): options['reset_mask'] resets only some")
+        infos: list[dict[str, Any] | None] = [None] * self.num_envs
+        for i in np.flatnonzero(mask).tolist():
+            self._observations[i], infos[i] = self.envs[i].reset(seed=seeds[i], options=options)
         self._elapsed[mask] = 0
         self._terminations[mask] = False
         self._truncations[mask] = False
         self._autoreset[mask] = False
         self._sync_models()
         self._refusal = None
-        return self._observations.copy(), infos
+        return infos
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every copy (or, in ``NEXT_STEP`` mode, reset the copies whose episode ended at the last step)."""
+        infos, finals = self.step_copies(actions)
+        vector_infos: dict[str, Any] = {}
+        for i, info in enumerate(infos):
+            if i in finals:
+                obs, final_info = finals[i]
+                vector_infos = self._add_info(vector_infos, {"final_obs": obs, "final_info": final_info}, i)
+            vector_infos = self._add_info(vector_infos, info, i)
+        return (
+            self._observations.copy(),
+            self._rewards.copy(),
+            self._terminations.copy(),
+            self._truncations.copy(),
+            vector_infos,
+        )
+
+    def step_copies(self, actions: Any) -> tuple[list[dict[str, Any]], dict[int, tuple[np.ndarray, dict[str, Any]]]]:
+        """The step of :meth:`step` with per-copy results, for other vector APIs (``mjlumen.sb3``).
+
+        Leaves the observations, rewards, terminations and truncations in the env's buffers (read them
+        with :attr:`buffers`). Returns each copy's info (the single env's dict) and, in ``SAME_STEP`` mode,
+        ``{copy: (final observation, final info)}`` of the copies that ended and were reset.
+        """
         if self._refusal is not None:
             kind, message = self._refusal
             raise kind(message)
@@ -209,11 +246,13 @@ class LumenVectorEnv(VectorEnv):
                 f"copies {ended} ended their episodes: reset them (options={{'reset_mask': mask}}) before step()"
             )
         resetting = self._autoreset if mode is AutoresetMode.NEXT_STEP else np.zeros(self.num_envs, dtype=bool)
-        reset_infos: dict[int, dict[str, Any]] = {}
+        infos: list[dict[str, Any]] = [{}] * self.num_envs
         for i in np.flatnonzero(resetting):
-            self._observations[i], reset_infos[i] = self.envs[i].reset()
+            self._observations[i], infos[i] = self.envs[i].reset()
             self._elapsed[i] = 0
-        if reset_infos:
+            self._rewards[i] = 0.0
+            self._terminations[i] = self._truncations[i] = False
+        if resetting.any():
             self._sync_models()
         stepping = ~resetting
         for i in np.flatnonzero(stepping):
@@ -221,13 +260,8 @@ class LumenVectorEnv(VectorEnv):
             env.task.before_step(indices[i], env.physics)
             env.episode_step += 1
         substeps, settled = self._settle(stepping)
-        infos: dict[str, Any] = {}
-        for i in range(self.num_envs):
-            if not stepping[i]:
-                self._rewards[i] = 0.0
-                self._terminations[i] = self._truncations[i] = False
-                infos = self._add_info(infos, reset_infos[i], i)
-                continue
+        finals: dict[int, tuple[np.ndarray, dict[str, Any]]] = {}
+        for i in np.flatnonzero(stepping).tolist():
             env = self.envs[i]
             obs, reward, terminated, info = env.task.after_step(env.physics, int(substeps[i]), bool(settled[i]))
             if env.scene_callback is not None:
@@ -239,19 +273,19 @@ class LumenVectorEnv(VectorEnv):
             self._terminations[i] = terminated
             self._truncations[i] = truncated
             if mode is AutoresetMode.SAME_STEP and (terminated or truncated):
-                infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
+                finals[i] = (obs, info)
                 self._observations[i], info = env.reset()
                 self._elapsed[i] = 0
-                self._sync_models()
-            infos = self._add_info(infos, info, i)
+            infos[i] = info
+        if finals:
+            self._sync_models()
         self._autoreset = self._terminations | self._truncations
-        return (
-            self._observations.copy(),
-            self._rewards.copy(),
-            self._terminations.copy(),
-            self._truncations.copy(),
-            infos,
-        )
+        return infos, finals
+
+    @property
+    def buffers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(observations, rewards, terminations, truncations) of the last step or reset: the env's own arrays."""
+        return self._observations, self._rewards, self._terminations, self._truncations
 
     def _actions(self, actions: Any) -> list[int]:
         """One checked action index per copy."""
