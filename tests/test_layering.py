@@ -17,7 +17,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("observation", "task"),
     ("rollout",),  # the one episode loop: duck typing only, it imports nothing of mjlumen (tests/test_imports.py)
     ("render",),  # its scene callback is imported by the front ends; its recorders run the rollout
-    ("env",),  # front ends
+    ("env", "vector", "sb3"),  # front ends: Gymnasium, the batched vector env, its SB3 VecEnv adapter
     ("policies",),
     ("verification",),
     ("agents",),

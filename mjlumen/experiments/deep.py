@@ -36,6 +36,9 @@ from mjlumen.experiments.arguments import check_output_dir, int_in
 HYPERPARAMS = resources.files("mjlumen.experiments") / "hyperparams"
 """The packaged hyperparameter files ``dqn.yml`` and ``ppo.yml`` (inside the installed package, also from a wheel)."""
 ALGOS = ("dqn", "ppo")
+VEC_KINDS = ("dummy", "batched")
+"""Training VecEnvs: ``dummy`` (SB3's DummyVecEnv of single envs, each in a Monitor) or ``batched``
+(:class:`mjlumen.sb3.BatchedVecEnv`, the copies settled on one ``mujoco.batch.Batch``, in a VecMonitor)."""
 EVAL_SEED = 1_500_000_000
 """Seed of the evaluation env of EvalCallback (training envs use seed, seed + 1, ...)."""
 MAX_SEED = 1_000_000_000
@@ -77,17 +80,39 @@ def _policy_kwargs(text: str | dict | None) -> dict | None:
     return {kw.arg: ast.literal_eval(kw.value) for kw in node.keywords}
 
 
-def make_model(algo: str, env_id: str, seed: int, params: dict[str, Any], out: Path | None):
-    """The SB3 model with its vectorised, monitored training envs."""
-    from stable_baselines3 import DQN, PPO
+def make_vec(env_id: str, n_envs: int, seed: int, vec: str = "dummy", nthread: int = 0):
+    """The monitored training VecEnv of ``n_envs`` copies (``vec`` one of :data:`VEC_KINDS`), seeded from ``seed``.
+
+    Both kinds give the same transitions (``tests/test_vector.py``); ``nthread`` is the batched env's thread count.
+    """
     from stable_baselines3.common.env_util import make_vec_env
+
+    if vec == "dummy":
+        return make_vec_env(env_id, n_envs=n_envs, seed=seed, monitor_kwargs={"info_keywords": ("is_success",)})
+    if vec != "batched":
+        raise ValueError(f"vec={vec!r}: must be one of {VEC_KINDS}")
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from mjlumen.sb3 import BatchedVecEnv
+
+    venv = BatchedVecEnv(env_id, n_envs, nthread=nthread)
+    venv.action_space.seed(seed)  # as make_vec_env seeds each env's action space
+    venv.seed(seed)
+    return VecMonitor(venv, info_keywords=("is_success",))
+
+
+def make_model(
+    algo: str, env_id: str, seed: int, params: dict[str, Any], out: Path | None, vec: str = "dummy", nthread: int = 0
+):
+    """The SB3 model with its vectorised, monitored training envs (``vec``: see :func:`make_vec`)."""
+    from stable_baselines3 import DQN, PPO
 
     params = dict(params)
     params.pop("total_timesteps", None)
     n_envs = int(params.pop("n_envs", 1))
     policy = params.pop("policy", "MlpPolicy")
     params["policy_kwargs"] = _policy_kwargs(params.get("policy_kwargs"))
-    venv = make_vec_env(env_id, n_envs=n_envs, seed=seed, monitor_kwargs={"info_keywords": ("is_success",)})
+    venv = make_vec(env_id, n_envs, seed, vec, nthread)
     cls = {"dqn": DQN, "ppo": PPO}[algo]
     return cls(policy, venv, seed=seed, verbose=0, tensorboard_log=str(out / "tb") if out else None, **params)
 
@@ -103,11 +128,15 @@ def train(
     eval_episodes: int = 20,
     command: str | None = None,
     hyperparams: Path | None = None,
+    vec: str = "dummy",
+    n_envs: int | None = None,
+    nthread: int = 0,
 ) -> dict[str, Any]:
     """Train, evaluate along the way, and write the model, the best model and the config to ``out``.
 
     ``timesteps`` None trains for the hyperparameters' ``total_timesteps``; ``hyperparams`` None reads the
-    packaged ``<algo>.yml``.
+    packaged ``<algo>.yml``; ``vec`` and ``nthread`` pick the training VecEnv (:func:`make_vec`); ``n_envs``
+    None keeps the hyperparameters' ``n_envs``.
     """
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.monitor import Monitor
@@ -115,14 +144,24 @@ def train(
     if env_id not in mjlumen.ENV_IDS:
         raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ENV_IDS}")
     params = load_hyperparams(algo, env_id, hyperparams)
+    if vec not in VEC_KINDS:
+        raise ValueError(f"vec={vec!r}: must be one of {VEC_KINDS}")
+    if n_envs is not None:
+        params["n_envs"] = n_envs
     total = _total_timesteps(params, timesteps, hyperparams_source(algo, hyperparams))
     for name, value in (("eval_freq", eval_freq), ("eval_episodes", eval_episodes)):
         if not (isinstance(value, int) and value >= 1):
             raise ValueError(f"{name}={value!r}: must be an integer >= 1")
     out.mkdir(parents=True, exist_ok=True)
-    model = make_model(algo, env_id, seed, params, out)
-    eval_env = Monitor(gym.make(env_id), info_keywords=("is_success",))
-    eval_env.reset(seed=EVAL_SEED + seed)
+    model = make_model(algo, env_id, seed, params, out, vec, nthread)
+    if vec == "dummy":
+        eval_env = Monitor(gym.make(env_id), info_keywords=("is_success",))
+        eval_env.reset(seed=EVAL_SEED + seed)
+    else:  # a VecMonitor like the training env's, so that EvalCallback finds the types alike
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+        eval_env = VecMonitor(DummyVecEnv([lambda: gym.make(env_id)]), info_keywords=("is_success",))
+        eval_env.seed(EVAL_SEED + seed)
     n_envs = model.get_env().num_envs
     callback = EvalCallback(
         eval_env,
@@ -142,6 +181,8 @@ def train(
                 "total_timesteps": total,
                 "hyperparams": params,
                 "hyperparams_file": hyperparams_source(algo, hyperparams),
+                "vec": vec,
+                "nthread": nthread,
                 "command": command or shlex.join(sys.argv),
                 "mjlumen_version": mjlumen.__version__,
             },
@@ -196,6 +237,14 @@ def main(algo: str, argv: list[str] | None = None, prog: str | None = None) -> i
     )
     parser.add_argument("--eval-freq", type=int_in(1), default=5000, help="env steps between evaluations")
     parser.add_argument("--eval-episodes", type=int_in(1, 1000), default=20, help="episodes per evaluation")
+    parser.add_argument(
+        "--vec",
+        choices=VEC_KINDS,
+        default="dummy",
+        help="training VecEnv: SB3's DummyVecEnv of single envs, or the batched env (mujoco.batch)",
+    )
+    parser.add_argument("--n-envs", type=int_in(1, 4096), help="training envs (default: n_envs of the hyperparameters)")
+    parser.add_argument("--nthread", type=int_in(0, 256), default=0, help="batch threads, --vec batched (0: all CPUs)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     if args.env not in mjlumen.ENV_IDS:
@@ -220,6 +269,9 @@ def main(algo: str, argv: list[str] | None = None, prog: str | None = None) -> i
         args.eval_episodes,
         command,
         args.hyperparams,
+        args.vec,
+        args.n_envs,
+        args.nthread,
     )
     print(json.dumps(summary, indent=2))
     return 0
