@@ -18,11 +18,18 @@ infos are bit-identical to N single envs (``tests/test_vector.py``). The batch r
 model (``Batch.set_models``, which reads the caller's models in place: about 7 µs for 32, so it is set
 again after every reset that may have written a lumen). A copy whose lumen needed a model of its own (more
 wall slots than the fixed pool) has another data layout and settles on its own with ``LumenPhysics.settle``.
+Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer.
+
+By default the batch runs in a worker thread (``pipeline=True``): it hands each copy over as soon as it has
+settled, and this thread computes that copy's observation, reward and info while the other copies still
+step (MuJoCo releases the GIL). The numbers do not depend on the order of hand-over.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import queue
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any
 
 import gymnasium as gym
@@ -48,6 +55,21 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
     """What MjData's layout depends on, to tell which models one batch can run side by side."""
     return (model.nq, model.nv, model.nu, model.na, model.nbody, model.ngeom, model.nsite, model.nbvh, model.ntendon)
+
+
+class _InlineExecutor:
+    """An executor that runs each call at once in the calling thread (``pipeline=False``)."""
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args))
+        except BaseException as error:  # handed to the caller, as a thread pool's future does
+            future.set_exception(error)
+        return future
+
+    def shutdown(self) -> None:
+        pass
 
 
 class LumenVectorEnv(VectorEnv):
@@ -89,7 +111,10 @@ class LumenVectorEnv(VectorEnv):
 
     ## Arguments
     - ``num_envs``: number of copies (1–4096).
-    - ``nthread``: threads of the batch (0: every CPU, default; 1 runs in the calling thread).
+    - ``nthread``: threads of the batch (0: every CPU, default; 1: one thread).
+    - ``pipeline``: run the batch in a worker thread and measure each copy (its observation, reward, info:
+      Python) in this thread as soon as it has settled, while the others still step (default True); False
+      does it all in this thread. Both give the same numbers.
     - ``max_episode_steps``: truncation (None: none).
     - ``autoreset_mode``: an ``AutoresetMode`` or its value.
     - every other keyword: an argument of :class:`~mjlumen.env.LumenEnv` (``lumen``, ``render_mode``, ...),
@@ -103,6 +128,7 @@ class LumenVectorEnv(VectorEnv):
         self,
         num_envs: int,
         nthread: int = 0,
+        pipeline: bool = True,
         max_episode_steps: int | None = None,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         **env_kwargs: Any,
@@ -133,6 +159,10 @@ class LumenVectorEnv(VectorEnv):
         self._template = LumenPhysics.for_robot(first.robot, first.wall_stiffness, first.timestep)
         self._layout = _layout(self._template.model)
         self.batch = mjbatch.Batch(self._template.model, self.num_envs, self.nthread, persistent=True)
+        if not isinstance(pipeline, bool):
+            raise TypeError(f"pipeline={pipeline!r}: must be a bool")
+        self.pipeline = pipeline
+        self._executor = ThreadPoolExecutor(1, "mjlumen-batch") if pipeline else _InlineExecutor()
         self._qvel = self.batch.bind("qvel")
         hinge, slide = zip(*(self._template.speed_views(row) for row in self._qvel), strict=True)
         self._hinge_speed, self._slide_speed = list(hinge), list(slide)
@@ -259,13 +289,11 @@ class LumenVectorEnv(VectorEnv):
             env = self.envs[i]
             env.task.before_step(indices[i], env.physics)
             env.episode_step += 1
-        substeps, settled = self._settle(stepping)
+        measured = self._settle_and_measure(stepping)
         finals: dict[int, tuple[np.ndarray, dict[str, Any]]] = {}
         for i in np.flatnonzero(stepping).tolist():
             env = self.envs[i]
-            obs, reward, terminated, info = env.task.after_step(env.physics, int(substeps[i]), bool(settled[i]))
-            if env.scene_callback is not None:
-                env.scene_callback.record(env.physics)
+            obs, reward, terminated, info = measured[i]
             self._elapsed[i] += 1
             truncated = self.max_episode_steps is not None and self._elapsed[i] >= self.max_episode_steps
             self._observations[i] = obs
@@ -306,54 +334,103 @@ class LumenVectorEnv(VectorEnv):
         return out
 
     # -- settling --------------------------------------------------------------------------------------
-    def _settle(self, stepping: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Settle the stepping copies (the batched ``LumenPhysics.settle``); (substeps, settled) per copy."""
+    def _settle_and_measure(self, stepping: np.ndarray) -> dict[int, tuple[np.ndarray, float, bool, dict[str, Any]]]:
+        """Settle the stepping copies (the batched ``LumenPhysics.settle``) and measure each: its
+        ``task.after_step`` (observation, reward, terminated, info).
+
+        A worker thread runs the batch and hands over each copy once it has settled (its MjData copied back);
+        meanwhile this thread measures the copies already handed over (the batch releases the GIL). Every
+        copy's numbers depend only on its own model and data, so the order of hand-over changes nothing.
+        """
         substeps = np.zeros(self.num_envs, dtype=np.int64)
         settled = np.zeros(self.num_envs, dtype=bool)
+        unstable = np.zeros(self.num_envs, dtype=bool)
         batched = stepping & self._in_batch
-        state, warnings = self.batch.state, self.batch.warning
-        for i in np.flatnonzero(batched):
+        state = self.batch.state
+        for i in np.flatnonzero(batched).tolist():
             physics = self.envs[i].physics
             mujoco.mj_getState(physics.model, physics.data, state[i], _STATE)
-        warnings[batched] = 0
-        active = np.flatnonzero(batched).tolist()
-        hinge, slide, tolerance, slide_tolerance = (
-            self._hinge_speed,
-            self._slide_speed,
-            self.settle_tolerance,
-            self._slide_tolerance,
+        self.batch.warning[batched] = 0
+        handed: queue.SimpleQueue[int | None] = queue.SimpleQueue()
+        work = self._executor.submit(
+            self._settle_batch, np.flatnonzero(batched).tolist(), substeps, settled, unstable, handed
         )
-        ids = np.asarray(active, dtype=np.int32)
+        measured: dict[int, tuple[np.ndarray, float, bool, dict[str, Any]]] = {}
+        failures: dict[int, str] = {}
         try:
+            # A copy with a model of its own (another layout) settles on its own, as the single env does.
+            for i in np.flatnonzero(stepping & ~self._in_batch).tolist():
+                try:
+                    substeps[i], settled[i] = self.envs[i].physics.settle(self.max_substeps, self.settle_tolerance)
+                except SimulationUnstableError as error:
+                    failures[i] = error.summary
+                    continue
+                measured[i] = self._measure(i, int(substeps[i]), bool(settled[i]))
+            while (i := handed.get()) is not None:
+                if unstable[i]:
+                    counts = self.batch.warning[i, :, 0].tolist()
+                    fired = [f"{mujoco.mjtWarning(w).name} (x{n})" for w, n in enumerate(counts) if n]
+                    failures[i] = f"MuJoCo warning at t={self.envs[i].physics.data.time:.3f} s: {', '.join(fired)}"
+                    continue
+                measured[i] = self._measure(i, int(substeps[i]), bool(settled[i]))
+        finally:
+            error = work.exception()  # waits for the worker
+        if isinstance(error, mjbatch.SimulationError):
+            failures.setdefault(int(error.ids[0]), str(error))
+        elif error is not None:
+            raise error
+        if failures:
+            first = min(failures)
+            self._fail(first, failures[first])
+        return measured
+
+    def _settle_batch(
+        self,
+        active: list[int],
+        substeps: np.ndarray,
+        settled: np.ndarray,
+        unstable: np.ndarray,
+        handed: queue.SimpleQueue[int | None],
+    ) -> None:
+        """The batched settle loop (worker thread): ``settle_chunks`` and ``quasi_static`` of mjlumen.physics
+        for the ``active`` copies, each handed over (its data copied back) once settled or at the cap."""
+        batch, hinge, slide = self.batch, self._hinge_speed, self._slide_speed
+        tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
+        warnings = batch.warning
+
+        def hand_over(i: int) -> None:
+            unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
+            batch.get_data(i, self.envs[i].physics.data)
+            handed.put(i)
+
+        try:
+            ids = np.asarray(active, dtype=np.int32)
             for chunk in settle_chunks(self.max_substeps):
                 if not active:
                     break
-                self.batch.step(ids, chunk)
+                batch.step(ids, chunk)
                 substeps[ids] += chunk
                 still = [i for i in active if not quasi_static(hinge[i], slide[i], tolerance, slide_tolerance)]
                 if len(still) != len(active):
                     unsettled = set(still)
-                    settled[[i for i in active if i not in unsettled]] = True
+                    for i in active:
+                        if i not in unsettled:
+                            settled[i] = True
+                            hand_over(i)
                     active = still
                     ids = np.asarray(active, dtype=np.int32)
-        except mjbatch.SimulationError as error:
-            self._fail(int(error.ids[0]), str(error))
-        unstable = np.flatnonzero(batched & (warnings[:, UNSTABLE_WARNINGS, 0] > 0).any(axis=1))
-        for i in np.flatnonzero(batched):
-            self.batch.get_data(int(i), self.envs[i].physics.data)
-        if unstable.size:
-            i = int(unstable[0])
-            d = self.envs[i].physics.data
-            counts = warnings[i, :, 0]
-            fired = [f"{mujoco.mjtWarning(w).name} (x{n})" for w, n in enumerate(counts.tolist()) if n]
-            self._fail(i, f"MuJoCo warning at t={d.time:.3f} s: {', '.join(fired)}")
-        # A copy with a model of its own (another layout) settles on its own, as the single env does.
-        for i in np.flatnonzero(stepping & ~self._in_batch):
-            try:
-                substeps[i], settled[i] = self.envs[i].physics.settle(self.max_substeps, self.settle_tolerance)
-            except SimulationUnstableError as error:
-                self._fail(int(i), error.summary)
-        return substeps, settled
+            for i in active:  # at the cap
+                hand_over(i)
+        finally:
+            handed.put(None)
+
+    def _measure(self, i: int, substeps: int, settled: bool) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
+        """Copy i's ``task.after_step`` once settled, and its scene callback's record (as ``LumenEnv.step``)."""
+        env = self.envs[i]
+        result = env.task.after_step(env.physics, substeps, settled)
+        if env.scene_callback is not None:
+            env.scene_callback.record(env.physics)
+        return result
 
     def _fail(self, copy: int, summary: str) -> None:
         """Raise SimulationUnstableError naming the copy; refuse further steps until reset()."""
@@ -371,6 +448,7 @@ class LumenVectorEnv(VectorEnv):
         return tuple(env.render() for env in self.envs)
 
     def close_extras(self, **kwargs: Any) -> None:
+        self._executor.shutdown()
         for env in self.envs:
             env.close()
 

@@ -72,10 +72,13 @@ def test_other_autoreset_modes_equal_sync_vector_env(mode):
     assert _compare(batched, _sync(env_id, mode=mode), steps=150, seed=5) >= 2
 
 
-def test_one_thread_and_truncation_equal_sync():
-    """nthread=1 gives the same; a short time limit truncates as TimeLimit does (the limit passes to both)."""
+@pytest.mark.parametrize("pipeline", [True, False])
+def test_one_thread_and_truncation_equal_sync(pipeline):
+    """nthread=1, with or without the pipeline, gives the same; a short time limit truncates as TimeLimit does."""
     env_id = "mjlumen/Bifurcation-B-v0"
-    batched = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point", nthread=1, max_episode_steps=7)
+    batched = gym.make_vec(
+        env_id, num_envs=3, vectorization_mode="vector_entry_point", nthread=1, pipeline=pipeline, max_episode_steps=7
+    )
     sync = gym.make_vec(env_id, num_envs=3, vectorization_mode="sync", max_episode_steps=7)
     assert _compare(batched, sync, steps=40, seed=2) >= 9
 
@@ -122,6 +125,7 @@ def test_spaces_seeding_and_returned_arrays():
         ({"num_envs": -2}, ValueError, "num_envs=-2"),
         ({"num_envs": 2.5}, TypeError, "num_envs=2.5"),
         ({"num_envs": 2, "nthread": -1}, ValueError, "nthread=-1"),
+        ({"num_envs": 2, "pipeline": 1}, TypeError, "pipeline=1"),
         ({"num_envs": 2, "autoreset_mode": "later"}, ValueError, "autoreset_mode='later'"),
         ({"num_envs": 2, "wall_stiffness": 5.0}, ValueError, "wall_stiffness=5.0"),
     ],

@@ -1,29 +1,96 @@
-"""Does vectorising the training envs help? SB3 PPO and DQN training throughput by VecEnv kind and size.
+"""Does vectorising help? The batched env's raw steps/s beside the single env's, and SB3 training throughput.
 
-Trains for ``--timesteps`` env steps on setup A with each configuration and prints env steps per second
-of ``model.learn`` (median of ``--repeats``): DummyVecEnv (one process) with 1, 4 and 8 envs, and
-SubprocVecEnv (one process per env) with 2 envs, this machine having 2 cores.
+1. Raw env steps per second under uniformly random actions (autoresets included): the single env
+   (``gymnasium.make``) against the batched vector env (``gymnasium.make_vec(..., vectorization_mode=
+   "vector_entry_point")``, one ``mujoco.batch.Batch``) at ``--sizes`` copies and 1 and 2 threads. Every
+   repeat measures the single env and then each configuration, interleaved, so the ratio (batched / single
+   of the same repeat; median of the repeats) is comparable on a loaded machine; the absolute rates are not.
+2. SB3 PPO and DQN training throughput (env steps per second of ``model.learn``, median of ``--repeats``)
+   on setup A: DummyVecEnv (one process) with 1, 4 and 8 envs, SubprocVecEnv with 2 (this machine has 2
+   cores) and the batched env (``--vec batched`` of ``train.dqn`` / ``train.ppo``) with 4, 8 and 32 copies
+   on 2 threads.
 
-    python -m train.bench_vec [--timesteps 8192] [--repeats 3] [--out results/bench_vec.md]
+    python -m train.bench_vec [--timesteps 8192] [--repeats 3] [--raw-steps 4096] [--out results/bench_vec.md]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 from pathlib import Path
 
-from mjlumen.experiments.deep import _policy_kwargs, load_hyperparams
+import numpy as np
+
+from mjlumen.experiments.arguments import check_output_dir, int_in
+from mjlumen.experiments.deep import _policy_kwargs, load_hyperparams, make_vec
 from train._report import run_with_report
 
 ENV_ID = "mjlumen/Bifurcation-A-v0"
+RAW_ENV_IDS = ("mjlumen/Bifurcation-A-v0", "mjlumen/Bifurcation-v0")
+SIZES = (8, 16, 32, 64)
+THREADS = (1, 2)
 
 
-def _rate(algo: str, n_envs: int, subprocess: bool, timesteps: int, seed: int) -> float:
+def _single_rate(env_id: str, steps: int, seed: int) -> float:
+    import gymnasium as gym
+
+    env = gym.make(env_id)
+    env.reset(seed=seed)
+    actions = np.random.default_rng(seed).integers(0, env.action_space.n, steps).tolist()
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def _batched_rate(env_id: str, num_envs: int, nthread: int, steps: int, seed: int) -> float:
+    import gymnasium as gym
+
+    venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", nthread=nthread)
+    venv.reset(seed=seed)
+    n = max(1, steps // num_envs)
+    actions = np.random.default_rng(seed).integers(0, venv.single_action_space.n, (n, num_envs))
+    start = time.perf_counter()
+    for row in actions:
+        venv.step(row)
+    rate = n * num_envs / (time.perf_counter() - start)
+    venv.close()
+    return rate
+
+
+def _raw(args: argparse.Namespace) -> None:
+    configs = [(n, t) for n in args.sizes for t in THREADS]
+    print(
+        f"Raw env steps/s, uniformly random actions, {args.raw_steps} env steps per measurement, median of "
+        f"{args.repeats} repeats; ratio = batched / single env of the same repeat (median)\n"
+    )
+    header = " | ".join(f"N={n}, {t} thr" for n, t in configs)
+    print(f"| env | single env steps/s | {header} |")
+    print("|---|---:|" + "---:|" * len(configs))
+    for env_id in RAW_ENV_IDS:
+        singles, ratios, rates = [], {c: [] for c in configs}, {c: [] for c in configs}
+        for repeat in range(args.repeats):
+            single = _single_rate(env_id, args.raw_steps, repeat)
+            singles.append(single)
+            for n, t in configs:
+                rate = _batched_rate(env_id, n, t, args.raw_steps, repeat)
+                rates[n, t].append(rate)
+                ratios[n, t].append(rate / single)
+        cells = " | ".join(
+            f"{statistics.median(rates[c]):.0f} ({statistics.median(ratios[c]):.2f}x)" for c in configs
+        )
+        print(f"| {env_id.split('/')[1]} | {statistics.median(singles):.0f} | {cells} |")
+    print()
+
+
+def _train_rate(algo: str, kind: str, n_envs: int, timesteps: int, seed: int) -> float:
     from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    from stable_baselines3.common.vec_env import SubprocVecEnv
 
     params = load_hyperparams(algo, ENV_ID)
     for key in ("total_timesteps", "n_envs", "policy"):
@@ -31,7 +98,10 @@ def _rate(algo: str, n_envs: int, subprocess: bool, timesteps: int, seed: int) -
     params["policy_kwargs"] = _policy_kwargs(params.get("policy_kwargs"))
     if algo == "ppo":
         params["n_steps"] = max(32, params["n_steps"] * 4 // n_envs)  # the same rollout size in env steps
-    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv if subprocess else DummyVecEnv)
+    if kind == "SubprocVecEnv":
+        venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv)
+    else:
+        venv = make_vec(ENV_ID, n_envs, seed, "batched" if kind == "batched" else "dummy", nthread=2)
     model = {"dqn": DQN, "ppo": PPO}[algo]("MlpPolicy", venv, seed=seed, verbose=0, **params)
     start = time.perf_counter()
     model.learn(total_timesteps=timesteps)
@@ -40,28 +110,50 @@ def _rate(algo: str, n_envs: int, subprocess: bool, timesteps: int, seed: int) -
     return timesteps / elapsed
 
 
-def _run(args: argparse.Namespace) -> None:
+def _sb3(args: argparse.Namespace) -> None:
     configs = [
-        ("DummyVecEnv", 1, False),
-        ("DummyVecEnv", 4, False),
-        ("DummyVecEnv", 8, False),
-        ("SubprocVecEnv", 2, True),
+        ("DummyVecEnv", 1),
+        ("DummyVecEnv", 4),
+        ("DummyVecEnv", 8),
+        ("SubprocVecEnv", 2),
+        ("batched", 4),
+        ("batched", 8),
+        ("batched", 32),
     ]
     print(f"SB3 training throughput on {ENV_ID}, {args.timesteps} env steps, median of {args.repeats}\n")
     print("| algorithm | VecEnv | envs | env steps/s |")
     print("|---|---|---:|---:|")
     for algo in ("ppo", "dqn"):
-        for kind, n_envs, subprocess in configs:
-            rates = [_rate(algo, n_envs, subprocess, args.timesteps, seed) for seed in range(args.repeats)]
-            print(f"| {algo.upper()} | {kind} | {n_envs} | {statistics.median(rates):.0f} |")
+        for kind, n_envs in configs:
+            rates = [_train_rate(algo, kind, n_envs, args.timesteps, seed) for seed in range(args.repeats)]
+            name = "batched (`--vec batched`, 2 threads)" if kind == "batched" else kind
+            print(f"| {algo.upper()} | {name} | {n_envs} | {statistics.median(rates):.0f} |")
+
+
+def _run(args: argparse.Namespace) -> None:
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"{os.cpu_count()} CPUs, 1-minute load average at the start: {load:.1f}\n")
+    if args.raw_steps:
+        _raw(args)
+    if args.timesteps:
+        _sb3(args)
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--timesteps", type=int, default=8192)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--timesteps", type=int_in(0, 10**7), default=8192, help="SB3 env steps per run (0: skip)")
+    parser.add_argument("--repeats", type=int_in(1, 100), default=3)
+    parser.add_argument(
+        "--raw-steps", type=int_in(0, 10**7), default=4096, help="env steps per raw measurement (0: skip)"
+    )
+    parser.add_argument("--sizes", type=int_in(1, 4096), nargs="+", default=list(SIZES), help="batched copies")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
+    if args.out is not None:
+        try:
+            check_output_dir(args.out.parent, "--out")
+        except (OSError, ValueError) as error:
+            parser.error(str(error))
     run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
 
 
