@@ -244,12 +244,15 @@ class LumenVectorEnv(VectorEnv):
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every copy (or, in ``NEXT_STEP`` mode, reset the copies whose episode ended at the last step)."""
         infos, finals = self.step_copies(actions)
-        vector_infos: dict[str, Any] = {}
-        for i, info in enumerate(infos):
-            if i in finals:
-                obs, final_info = finals[i]
-                vector_infos = self._add_info(vector_infos, {"final_obs": obs, "final_info": final_info}, i)
-            vector_infos = self._add_info(vector_infos, info, i)
+        if finals:
+            vector_infos: dict[str, Any] = {}
+            for i, info in enumerate(infos):
+                if i in finals:
+                    obs, final_info = finals[i]
+                    vector_infos = self._add_info(vector_infos, {"final_obs": obs, "final_info": final_info}, i)
+                vector_infos = self._add_info(vector_infos, info, i)
+        else:
+            vector_infos = self._batch_infos(infos)
         return (
             self._observations.copy(),
             self._rewards.copy(),
@@ -257,6 +260,46 @@ class LumenVectorEnv(VectorEnv):
             self._truncations.copy(),
             vector_infos,
         )
+
+    def _batch_infos(self, infos: list[dict[str, Any]]) -> dict[str, Any]:
+        """``VectorEnv._add_info`` over the copies in order, one key at a time (the same arrays and ``_key``
+        masks; each array typed from the first copy that has the key), for infos of plain values."""
+        columns: dict[str, tuple[list[int], list[Any]]] = {}
+        for i, info in enumerate(infos):
+            for key, value in info.items():
+                if key == "final_obs" or isinstance(value, dict):
+                    return self._add_infos(infos)
+                column = columns.get(key)
+                if column is None:
+                    column = columns[key] = ([], [])
+                column[0].append(i)
+                column[1].append(value)
+        out: dict[str, Any] = {}
+        n = self.num_envs
+        for key, (rows, values) in columns.items():
+            first = values[0]
+            if type(first) in (int, float, bool) or isinstance(first, np.number):
+                array = np.zeros(n, dtype=type(first))
+                array[rows] = values
+            elif isinstance(first, np.ndarray):
+                array = np.zeros((n, *first.shape), dtype=first.dtype)
+                for row, value in zip(rows, values, strict=True):
+                    array[row] = value
+            else:
+                array = np.full(n, fill_value=None, dtype=object)
+                for row, value in zip(rows, values, strict=True):
+                    array[row] = value
+            mask = np.zeros(n, dtype=np.bool_)
+            mask[rows] = True
+            out[key] = array
+            out[f"_{key}"] = mask
+        return out
+
+    def _add_infos(self, infos: list[dict[str, Any]]) -> dict[str, Any]:
+        vector_infos: dict[str, Any] = {}
+        for i, info in enumerate(infos):
+            vector_infos = self._add_info(vector_infos, info, i)
+        return vector_infos
 
     def step_copies(self, actions: Any) -> tuple[list[dict[str, Any]], dict[int, tuple[np.ndarray, dict[str, Any]]]]:
         """The step of :meth:`step` with per-copy results, for other vector APIs (``mjlumen.sb3``).

@@ -246,3 +246,15 @@ def test_tiny_training_with_the_batched_vec_env(algo, tmp_path):
     config = json.loads((out / "config.json").read_text())
     assert config["vec"] == "batched" and config["hyperparams"]["n_envs"] == 4
     assert (out / "model.zip").is_file()
+
+
+def test_batched_infos_equal_gymnasiums_add_info():
+    venv = _batched("mjlumen/Bifurcation-A-v0", n=3)
+    infos = [
+        {"a": 0, "b": np.array([1.0, 2.0]), "s": "trunk", "f": np.float32(1.5)},
+        {"a": 2.7, "s": "branch", "t": True},
+        {"b": np.array([3.0, 4.0]), "a": 5, "t": False},
+    ]
+    _assert_same(venv._batch_infos(infos), venv._add_infos(infos), "batched infos")
+    nested = [{"x": 1}, {"final_info": {"x": 2}, "x": 3}, {}]
+    _assert_same(venv._batch_infos(nested), venv._add_infos(nested), "nested infos")

@@ -1,10 +1,10 @@
 """Does vectorising help? The batched env's raw steps/s beside the single env's, and SB3 training throughput.
 
-1. Raw env steps per second under uniformly random actions (autoresets included): the single env
-   (``gymnasium.make``) against the batched vector env (``gymnasium.make_vec(..., vectorization_mode=
-   "vector_entry_point")``, one ``mujoco.batch.Batch``) at ``--sizes`` copies and 1 and 2 threads. Every
-   repeat measures the single env and then each configuration, interleaved, so the ratio (batched / single
-   of the same repeat; median of the repeats) is comparable on a loaded machine; the absolute rates are not.
+1. Raw env steps per second under uniformly random actions (autoresets included): the batched vector env
+   (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``, one ``mujoco.batch.Batch``) at
+   ``--sizes`` copies and 1 and 2 threads, each beside one single env (``gymnasium.make``) doing the same
+   copies' work copy after copy (same seeds, same actions: the same trajectories and substeps), measured
+   just before it; the ratio (median of the repeats) is comparable on a loaded machine, the rates are not.
 2. SB3 PPO and DQN training throughput (env steps per second of ``model.learn``, median of ``--repeats``)
    on setup A: DummyVecEnv (one process) with 1, 4 and 8 envs, SubprocVecEnv with 2 (this machine has 2
    cores) and the batched env (``--vec batched`` of ``train.dqn`` / ``train.ppo``) with 4, 8 and 32 copies
@@ -33,57 +33,80 @@ SIZES = (8, 16, 32, 64)
 THREADS = (1, 2)
 
 
-def _single_rate(env_id: str, steps: int, seed: int) -> float:
+def _actions(num_envs: int, steps: int, n_actions: int, seed: int) -> np.ndarray:
+    """(steps // num_envs, num_envs) uniformly random actions: the same for the batched env and its baseline."""
+    return np.random.default_rng(seed).integers(0, n_actions, (max(1, steps // num_envs), num_envs))
+
+
+def _single_rate(env_id: str, actions: np.ndarray, seed: int) -> float:
+    """Env steps/s of one single env (``gymnasium.make``) doing the batched copies' work, copy after copy.
+
+    Copy i is the single env reset with ``seed + i`` and stepped with column i of ``actions``, resetting
+    at the step after an episode's end (Gymnasium's NEXT_STEP autoreset, a step too): the same trajectories,
+    substeps and resets as the batched env's copies, so the ratio measures the implementation only.
+    """
     import gymnasium as gym
 
     env = gym.make(env_id)
-    env.reset(seed=seed)
-    actions = np.random.default_rng(seed).integers(0, env.action_space.n, steps).tolist()
-    start = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - start)
+    elapsed = 0.0
+    for i, column in enumerate(actions.T.tolist()):
+        env.reset(seed=seed + i)  # untimed, as the batched env's reset(seed=...)
+        ended = False
+        start = time.perf_counter()
+        for action in column:
+            if ended:
+                env.reset()
+                ended = False
+            else:
+                _, _, terminated, truncated, _ = env.step(action)
+                ended = terminated or truncated
+        elapsed += time.perf_counter() - start
+    return actions.size / elapsed
 
 
-def _batched_rate(env_id: str, num_envs: int, nthread: int, steps: int, seed: int) -> float:
+def _batched_rate(env_id: str, actions: np.ndarray, nthread: int, seed: int, pipeline: bool = True) -> float:
     import gymnasium as gym
 
-    venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", nthread=nthread)
+    num_envs = actions.shape[1]
+    venv = gym.make_vec(
+        env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", nthread=nthread, pipeline=pipeline
+    )
     venv.reset(seed=seed)
-    n = max(1, steps // num_envs)
-    actions = np.random.default_rng(seed).integers(0, venv.single_action_space.n, (n, num_envs))
     start = time.perf_counter()
     for row in actions:
         venv.step(row)
-    rate = n * num_envs / (time.perf_counter() - start)
+    rate = actions.size / (time.perf_counter() - start)
     venv.close()
     return rate
 
 
 def _raw(args: argparse.Namespace) -> None:
-    configs = [(n, t) for n in args.sizes for t in THREADS]
+    configs = [(n, t, True) for n in args.sizes for t in THREADS]
+    configs += [(n, t, False) for n in args.sizes if n == 32 for t in THREADS]
     print(
-        f"Raw env steps/s, uniformly random actions, {args.raw_steps} env steps per measurement, median of "
-        f"{args.repeats} repeats; ratio = batched / single env of the same repeat (median)\n"
+        f"Raw env steps/s under uniformly random actions, {args.raw_steps} env steps per measurement (autoresets "
+        f"included), median of {args.repeats} repeats. Each batched configuration is compared with one single env "
+        "(`gymnasium.make`) doing the same copies' work (the same seeds and actions, copy after copy), measured "
+        "just before it; ratio = batched / single of the same repeat (median). `thr`: batch threads; "
+        "`inline`: pipeline=False.\n"
     )
-    header = " | ".join(f"N={n}, {t} thr" for n, t in configs)
-    print(f"| env | single env steps/s | {header} |")
-    print("|---|---:|" + "---:|" * len(configs))
+    print("| env | copies | threads | single env steps/s | batched steps/s | ratio |")
+    print("|---|---:|---|---:|---:|---:|")
     for env_id in RAW_ENV_IDS:
-        singles, ratios, rates = [], {c: [] for c in configs}, {c: [] for c in configs}
-        for repeat in range(args.repeats):
-            single = _single_rate(env_id, args.raw_steps, repeat)
-            singles.append(single)
-            for n, t in configs:
-                rate = _batched_rate(env_id, n, t, args.raw_steps, repeat)
-                rates[n, t].append(rate)
-                ratios[n, t].append(rate / single)
-        cells = " | ".join(
-            f"{statistics.median(rates[c]):.0f} ({statistics.median(ratios[c]):.2f}x)" for c in configs
-        )
-        print(f"| {env_id.split('/')[1]} | {statistics.median(singles):.0f} | {cells} |")
+        for n, t, pipeline in configs:
+            singles, rates, ratios = [], [], []
+            for repeat in range(args.repeats):
+                actions = _actions(n, args.raw_steps, 3, repeat)
+                single = _single_rate(env_id, actions, repeat)
+                rate = _batched_rate(env_id, actions, t, repeat, pipeline)
+                singles.append(single)
+                rates.append(rate)
+                ratios.append(rate / single)
+            threads = f"{t}" + ("" if pipeline else ", inline")
+            print(
+                f"| {env_id.split('/')[1]} | {n} | {threads} | {statistics.median(singles):.0f} | "
+                f"{statistics.median(rates):.0f} | {statistics.median(ratios):.2f} |"
+            )
     print()
 
 
