@@ -15,8 +15,8 @@ settle stage batched:
 The batch is persistent (one MjData per copy), so that ``get_data`` gives the contacts and the derived
 fields one substep behind the state, exactly what ``LumenPhysics.settle`` leaves: observations, rewards and
 infos are bit-identical to N single envs (``tests/test_vector.py``). The batch runs each copy on its own
-model (``Batch.set_models``, which reads the caller's models in place: about 7 µs for 32, so it is set
-again after every reset that may have written a lumen). A copy whose lumen needed a model of its own (more
+model (``Batch.set_models``, which reads the caller's models in place, no copy; it is set again after
+every reset that may have written a lumen). A copy whose lumen needed a model of its own (more
 wall slots than the fixed pool) has another data layout and settles on its own with ``LumenPhysics.settle``.
 Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer.
 

@@ -258,3 +258,12 @@ def test_batched_infos_equal_gymnasiums_add_info():
     _assert_same(venv._batch_infos(infos), venv._add_infos(infos), "batched infos")
     nested = [{"x": 1}, {"final_info": {"x": 2}, "x": 3}, {}]
     _assert_same(venv._batch_infos(nested), venv._add_infos(nested), "nested infos")
+
+
+def test_the_settle_schedule_both_front_ends_share():
+    from mjlumen.physics import SETTLE_CHECKS, SETTLE_CHUNK, settle_chunks
+
+    chunks = list(settle_chunks(20))
+    assert sum(chunks) == 20 and np.cumsum(chunks)[: len(SETTLE_CHECKS)].tolist() == list(SETTLE_CHECKS)
+    assert set(chunks[len(SETTLE_CHECKS) :]) <= {SETTLE_CHUNK}
+    assert sum(settle_chunks(9)) == 9 and list(settle_chunks(2)) == [2]
