@@ -120,6 +120,9 @@ class LumenVectorEnv(VectorEnv):
     - every other keyword: an argument of :class:`~mjlumen.env.LumenEnv` (``lumen``, ``render_mode``, ...),
       checked by it.
 
+    ## Copies
+    Not supported: ``copy.deepcopy`` and pickle raise TypeError (the batch and its thread cannot be copied).
+
     ## Version history
     - v0: first release (issue 11): one ``mujoco.batch.Batch`` over per-copy models.
     """
@@ -481,6 +484,13 @@ class LumenVectorEnv(VectorEnv):
         message = f"copy {copy}: the simulation diverged at step {step} of its episode ({summary})"
         self._refusal = (SimulationUnstableError, f"{message}; call reset() before step()")
         raise SimulationUnstableError(message, summary)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The batch (MuJoCo's thread pool and per-copy MjData) and the worker thread cannot be copied.
+        raise TypeError(
+            "LumenVectorEnv cannot be copied or pickled (it holds a mujoco.batch.Batch and a worker thread): "
+            "make a new one with gymnasium.make_vec, or copy the single envs of a SyncVectorEnv"
+        )
 
     # -- rendering and closing -----------------------------------------------------------------------
     def render(self) -> tuple[np.ndarray | None, ...] | None:

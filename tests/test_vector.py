@@ -267,3 +267,14 @@ def test_the_settle_schedule_both_front_ends_share():
     assert sum(chunks) == 20 and np.cumsum(chunks)[: len(SETTLE_CHECKS)].tolist() == list(SETTLE_CHECKS)
     assert set(chunks[len(SETTLE_CHECKS) :]) <= {SETTLE_CHUNK}
     assert sum(settle_chunks(9)) == 9 and list(settle_chunks(2)) == [2]
+
+
+def test_copying_is_refused_clearly():
+    import copy
+    import pickle
+
+    venv = _batched("mjlumen/Bifurcation-A-v0", n=2)
+    with pytest.raises(TypeError, match="cannot be copied or pickled"):
+        copy.deepcopy(venv)
+    with pytest.raises(TypeError, match="cannot be copied or pickled"):
+        pickle.dumps(venv)
