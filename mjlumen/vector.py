@@ -20,9 +20,10 @@ every reset that may have written a lumen). A copy whose lumen needed a model of
 wall slots than the fixed pool) has another data layout and settles on its own with ``LumenPhysics.settle``.
 Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer.
 
-By default the batch runs in a worker thread (``pipeline=True``): it hands each copy over as soon as it has
+With ``pipeline=True`` the batch runs in a worker thread: it hands each copy over as soon as it has
 settled, and this thread computes that copy's observation, reward and info while the other copies still
-step (MuJoCo releases the GIL). The numbers do not depend on the order of hand-over.
+step (MuJoCo releases the GIL). The numbers do not depend on the order of hand-over; the default (False)
+measured faster.
 """
 
 from __future__ import annotations
@@ -113,8 +114,9 @@ class LumenVectorEnv(VectorEnv):
     - ``num_envs``: number of copies (1–4096).
     - ``nthread``: threads of the batch (0: every CPU, default; 1: one thread).
     - ``pipeline``: run the batch in a worker thread and measure each copy (its observation, reward, info:
-      Python) in this thread as soon as it has settled, while the others still step (default True); False
-      does it all in this thread. Both give the same numbers.
+      Python) in this thread as soon as it has settled, while the others still step; False (default) does it
+      all in this thread, which measured faster (``python -m train.bench_vec``: the GIL hand-overs cost more
+      than the overlap saves). Both give the same numbers.
     - ``max_episode_steps``: truncation (None: none).
     - ``autoreset_mode``: an ``AutoresetMode`` or its value.
     - every other keyword: an argument of :class:`~mjlumen.env.LumenEnv` (``lumen``, ``render_mode``, ...),
@@ -131,7 +133,7 @@ class LumenVectorEnv(VectorEnv):
         self,
         num_envs: int,
         nthread: int = 0,
-        pipeline: bool = True,
+        pipeline: bool = False,
         max_episode_steps: int | None = None,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         **env_kwargs: Any,

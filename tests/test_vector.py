@@ -67,7 +67,7 @@ def test_batched_equals_sync_vector_env_of_single_envs(env_id):
 @pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.DISABLED])
 def test_other_autoreset_modes_equal_sync_vector_env(mode):
     env_id = "mjlumen/Bifurcation-v0"
-    batched = _batched(env_id, autoreset_mode=mode)
+    batched = _batched(env_id, autoreset_mode=mode, pipeline=True)
     assert batched.metadata["autoreset_mode"] is mode
     assert _compare(batched, _sync(env_id, mode=mode), steps=150, seed=5) >= 2
 

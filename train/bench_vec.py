@@ -64,7 +64,7 @@ def _single_rate(env_id: str, actions: np.ndarray, seed: int) -> float:
     return actions.size / elapsed
 
 
-def _batched_rate(env_id: str, actions: np.ndarray, nthread: int, seed: int, pipeline: bool = True) -> float:
+def _batched_rate(env_id: str, actions: np.ndarray, nthread: int, seed: int, pipeline: bool = False) -> float:
     import gymnasium as gym
 
     num_envs = actions.shape[1]
@@ -81,14 +81,14 @@ def _batched_rate(env_id: str, actions: np.ndarray, nthread: int, seed: int, pip
 
 
 def _raw(args: argparse.Namespace) -> None:
-    configs = [(n, t, True) for n in args.sizes for t in THREADS]
-    configs += [(n, t, False) for n in args.sizes if n == 32 for t in THREADS]
+    configs = [(n, t, False) for n in args.sizes for t in THREADS]
+    configs += [(n, t, True) for n in args.sizes if n == 32 for t in THREADS]
     print(
         f"Raw env steps/s under uniformly random actions, {args.raw_steps} env steps per measurement (autoresets "
         f"included), median of {args.repeats} repeats. Each batched configuration is compared with one single env "
         "(`gymnasium.make`) doing the same copies' work (the same seeds and actions, copy after copy), measured "
-        "just before it; ratio = batched / single of the same repeat (median). `thr`: batch threads; "
-        "`inline`: pipeline=False.\n"
+        "just before it; ratio = batched / single of the same repeat (median). threads: the batch's; "
+        "`pipelined`: pipeline=True (the default is False).\n"
     )
     print("| env | copies | threads | single env steps/s | batched steps/s | ratio |")
     print("|---|---:|---|---:|---:|---:|")
@@ -102,7 +102,7 @@ def _raw(args: argparse.Namespace) -> None:
                 singles.append(single)
                 rates.append(rate)
                 ratios.append(rate / single)
-            threads = f"{t}" + ("" if pipeline else ", inline")
+            threads = f"{t}" + (", pipelined" if pipeline else "")
             print(
                 f"| {env_id.split('/')[1]} | {n} | {threads} | {statistics.median(singles):.0f} | "
                 f"{statistics.median(rates):.0f} | {statistics.median(ratios):.2f} |"
