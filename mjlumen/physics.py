@@ -50,8 +50,61 @@ so the checks at 4 and 6 are skipped: each costs about as much Python as a subst
 MAX_SUBSTEPS = 200
 """Substep cap of one env step."""
 
+WALL_RELAX_TOLERANCE = 0.03
+"""Quasi-static also needs every wall contact at rest on its spring: its normal force F within this fraction
+of k2·Δ (plus ``WALL_RELAX_FLOOR``).
 
-# -- the settle criterion, shared by LumenPhysics.settle and the batched env (mjlumen.vector) ------------------
+MuJoCo's soft contact is a spring-damper whose penetration relaxes with the slow pole of its reference
+dynamics (about 39 ms at τ = 10 ms, ζ = 1.5), slower than the overdamped chain: tested on the hinge and
+carriage speeds alone, a step reported settled with the median F/(k2·Δ) at 0.9 and a p10 of 0.37, and a
+contact separating from the wall (F = 0, Δ > 0) counted in the wall energy (``python -m train.bench_walls``)."""
+
+WALL_RELAX_FLOOR = 2e-8
+"""Penetration [m] of F − k2·Δ always accepted (0.02 mN at k2 = 1000 N/m): together with the 3% a contact
+loaded with k2·Δ ≥ 1 mN is within 5%; those below only graze the wall."""
+
+
+def speeds_at_rest(qvel: np.ndarray, hinges: slice, slide_dof: int, tolerance: float, slide_tolerance: float) -> bool:
+    """The speed part of :func:`is_quasi_static`: hinge-speed norm [rad/s] below ``tolerance`` and carriage
+    speed [m/s] below ``slide_tolerance``, from a ``qvel`` vector (the batched env passes a batch row, to skip
+    copying a copy's data back while it still moves)."""
+    return mujoco.mju_norm(qvel[hinges]) < tolerance and abs(qvel[slide_dof]) < slide_tolerance
+
+
+def is_quasi_static(
+    data: mujoco.MjData,
+    hinges: slice,
+    slide_dof: int,
+    tolerance: float,
+    slide_tolerance: float,
+    tissue: np.ndarray,
+    wall_stiffness: float,
+) -> bool:
+    """The settle criterion of one chain, from its data alone (a batch evaluates it per copy).
+
+    True when the Euclidean norm of the hinge speeds ``data.qvel[hinges]`` is below ``tolerance``
+    [rad/s], the carriage speed ``data.qvel[slide_dof]`` below ``slide_tolerance`` [m/s], and every wall
+    contact (one with a geom where the per-geom bool array ``tissue`` is set) carries its spring force:
+    |F − k2·Δ| ≤ ``WALL_RELAX_TOLERANCE``·k2·Δ + k2·``WALL_RELAX_FLOOR``, with Δ = −``contact.dist`` and F its
+    ``efc_force``, both from the last substep's forward pass. The instrument sheath is left out: its contacts
+    at the chain's hinges chatter on a µm scale (two links' end caps on one sheath point, the solver's split of
+    the force between them not unique), and it is not tissue.
+    """
+    if not speeds_at_rest(data.qvel, hinges, slide_dof, tolerance, slide_tolerance):
+        return False
+    if data.ncon == 0:
+        return True
+    contact = data.contact
+    geom = contact.geom
+    wall = tissue[geom[:, 0]] | tissue[geom[:, 1]]
+    if not wall.any():
+        return True
+    spring = wall_stiffness * np.maximum(-contact.dist[wall], 0.0)
+    mismatch = np.abs(data.efc_force[contact.efc_address[wall]] - spring)
+    return bool((mismatch <= WALL_RELAX_TOLERANCE * spring + wall_stiffness * WALL_RELAX_FLOOR).all())
+
+
+# -- the settle schedule and warnings, shared by LumenPhysics.settle and the batched env (mjlumen.vector) ------
 UNSTABLE_WARNINGS = tuple(
     int(w)
     for w in (
@@ -74,12 +127,6 @@ def settle_chunks(max_substeps: int) -> Iterator[int]:
         chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
         yield chunk
         substeps += chunk
-
-
-def quasi_static(hinge_speed: np.ndarray, slide_speed: np.ndarray, tolerance: float, slide_tolerance: float) -> bool:
-    """The settle criterion: hinge-speed norm [rad/s] below ``tolerance`` and the carriage speed [m/s] below
-    ``slide_tolerance`` (``tolerance`` × link_length); the arguments as :meth:`LumenPhysics.speed_views`."""
-    return mujoco.mju_norm(hinge_speed) < tolerance and abs(slide_speed[0]) < slide_tolerance
 
 
 class SimulationUnstableError(RuntimeError):
@@ -174,6 +221,7 @@ class LumenPhysics:
         self.geom_link = np.full(model.ngeom, -1)
         self.geom_link[self.link_geoms] = np.arange(n_links)
         self.geom_tissue = np.array([model.geom(g).name.startswith("wall_") for g in range(model.ngeom)])
+        self._no_tissue = np.zeros_like(self.geom_tissue)
         self._tissue_set = frozenset(np.flatnonzero(self.geom_tissue).tolist())
         self._geom_link_list = self.geom_link.tolist()
         if (model.body_weldid[model.geom_bodyid[self.geom_tissue]] != 0).any():
@@ -249,16 +297,13 @@ class LumenPhysics:
         detached arrays, and MuJoCo's warning objects cannot be pickled.
         """
         data = self.data
-        self._hinge_qvel, self._slide_qvel = self.speed_views(data.qvel)
+        self._hinge_slice = slice(int(self.hinge_dof[0]), int(self.hinge_dof[-1]) + 1)
+        self._hinge_qvel = data.qvel[self._hinge_slice]
+        self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
         self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qpos = data.qpos[self.slide_qpos : self.slide_qpos + 1]
         self._bend_angles = data.qpos[self.bend_qpos[0] : self.bend_qpos[-1] + 1]
         self._warnings = [data.warning[w] for w in UNSTABLE_WARNINGS]
-
-    def speed_views(self, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(hinge speeds [rad/s], carriage speed [m/s] as a 1-vector): views into a ``qvel`` vector of this
-        model, what :func:`quasi_static` reads (the batched env passes the rows of a ``mujoco.batch.Batch``)."""
-        return qvel[self.hinge_dof[0] : self.hinge_dof[-1] + 1], qvel[self.slide_dof : self.slide_dof + 1]
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -294,18 +339,23 @@ class LumenPhysics:
         ctrl[self.bend_actuator] = bend
 
     # -- settling ----------------------------------------------------------------------------------
-    def settle(self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE) -> tuple[int, bool]:
+    def settle(
+        self, max_substeps: int = MAX_SUBSTEPS, tolerance: float = SETTLE_TOLERANCE, relax_walls: bool = True
+    ) -> tuple[int, bool]:
         """Step until quasi-static or the cap; returns (substeps run, settled).
 
-        Quasi-static: the Euclidean norm of the hinge speeds is below ``tolerance`` [rad/s] and the
-        carriage speed below ``tolerance`` × link_length [m/s]. Checked after ``SETTLE_CHECKS`` substeps,
-        then every ``SETTLE_CHUNK``.
+        Quasi-static (:func:`is_quasi_static`): the Euclidean norm of the hinge speeds is below ``tolerance``
+        [rad/s], the carriage speed below ``tolerance`` × link_length [m/s] and every wall contact at rest on
+        its spring (F within ``WALL_RELAX_TOLERANCE`` of k2·Δ). Checked after ``SETTLE_CHECKS`` substeps,
+        then every ``SETTLE_CHUNK``; then the kinematics of the returned state (:meth:`finish_step`).
+        ``relax_walls=False`` drops the wall test (the criterion before issue 11, for comparisons).
 
         Raises:
             SimulationUnstableError: MuJoCo warned during these substeps (see :meth:`check_stable`).
         """
         m, d = self.model, self.data
-        hinge_speed, slide_speed = self._hinge_qvel, self._slide_qvel
+        hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
+        tissue = self.geom_tissue if relax_walls else self._no_tissue
         slide_tolerance = tolerance * self.link_length
         warnings_before = self._warnings_seen
         substeps = 0
@@ -313,11 +363,21 @@ class LumenPhysics:
         for chunk in settle_chunks(max_substeps):
             mujoco.mj_step(m, d, chunk)
             substeps += chunk
-            if quasi_static(hinge_speed, slide_speed, tolerance, slide_tolerance):
+            if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue, k2):
                 settled = True
                 break
         self.check_stable(warnings_before)
+        self.finish_step()
         return substeps, settled
+
+    def finish_step(self) -> None:
+        """Positions, frames and geom poses of the returned state (``mj_kinematics``).
+
+        ``mj_step`` integrates after its forward pass, so ``site_xpos`` and the geom poses it leaves describe
+        the state one substep before the returned ``qpos``; the tip, the rangefinders and the renderer read
+        them. Contacts and forces stay those of that forward pass, the pair they were computed from.
+        """
+        mujoco.mj_kinematics(self.model, self.data)
 
     def _warning_count(self) -> int:
         return sum(map(_NUMBER, self._warnings))
@@ -428,18 +488,19 @@ class LumenPhysics:
         return found
 
     def wall_summary(self) -> tuple[float, float]:
-        """(peak wall contact force [N], wall energy ½Σk2Δ² [J]) of the current state, cheaply.
+        """(peak wall contact force [N], wall energy ½ΣF²/k2 [J]) of the current state, cheaply.
 
-        The same numbers as :meth:`wall_load`, for the hot path of every step (no per-contact arrays kept).
+        The same numbers as :meth:`wall_load` and :meth:`wall_energy`, for the hot path of every step (no
+        per-contact arrays kept).
         """
         per_link: dict[int, float] = {}
-        penetration2 = 0.0
-        for _, link, dist, force in self._tissue_contacts():
-            per_link[link] = per_link.get(link, 0.0) + force
-            if dist < 0.0:
-                penetration2 += dist * dist
+        force2 = 0.0
+        for _, link, _, force in self._tissue_contacts():
+            if force > 0.0:
+                per_link[link] = per_link.get(link, 0.0) + force
+                force2 += force * force
         peak = max(per_link.values(), default=0.0)
-        return max(peak, 0.0), 0.5 * self.wall_stiffness * penetration2
+        return peak, 0.5 * force2 / self.wall_stiffness
 
     def wall_forces(self) -> dict[int, float]:
         """Total normal force [N] on each lumen wall geom in contact (geom id → force), for rendering."""
@@ -454,9 +515,14 @@ class LumenPhysics:
         return float(self.data.energy[0])
 
     def wall_energy(self, load: WallLoad | None = None) -> float:
-        """½Σk2Δ² over wall contacts [J]."""
+        """Wall energy ½Σk2Δ² [J] over wall contacts, as ½ΣF²/k2 from their forces.
+
+        At rest on its spring a contact has F = k2·Δ and both agree; the force form is the equilibrium's
+        value also while a penetration still lags its force (by up to ``WALL_RELAX_TOLERANCE`` at a settled
+        step), as the force is what the chain's balance sets.
+        """
         load = load or self.wall_load()
-        return float(0.5 * self.wall_stiffness * np.dot(load.penetration, load.penetration))
+        return float(0.5 * np.dot(load.force, load.force) / self.wall_stiffness)
 
     # -- rendering -------------------------------------------------------------------------------
     def render(

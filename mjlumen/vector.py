@@ -8,7 +8,7 @@ episodes reset by exactly the single env's code. A step runs the task's stages o
 settle stage batched:
 
     task.before_step(action, physics)                  # per copy: action -> actuator targets
-    batch.step(unsettled copies, chunk) ...            # settle_chunks / quasi_static of mjlumen.physics
+    batch.step(unsettled copies, chunk) ...            # settle_chunks / is_quasi_static of mjlumen.physics
     batch.get_data(copy, physics.data)                 # the copy's whole MjData, as after its own mj_step
     task.after_step(physics, substeps, settled)        # per copy: observation, reward, termination, info
 
@@ -40,8 +40,15 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from mujoco import batch as mjbatch
 
-from mjlumen.env import LumenEnv, _action_index
-from mjlumen.physics import UNSTABLE_WARNINGS, LumenPhysics, SimulationUnstableError, quasi_static, settle_chunks
+from mjlumen.env import LumenEnv, action_index
+from mjlumen.physics import (
+    UNSTABLE_WARNINGS,
+    LumenPhysics,
+    SimulationUnstableError,
+    is_quasi_static,
+    settle_chunks,
+    speeds_at_rest,
+)
 from mjlumen.validation import Range
 
 NUM_ENVS_RANGE = Range(1, 4096, integer=True)
@@ -169,8 +176,9 @@ class LumenVectorEnv(VectorEnv):
         self.pipeline = pipeline
         self._executor = ThreadPoolExecutor(1, "mjlumen-batch") if pipeline else _InlineExecutor()
         self._qvel = self.batch.bind("qvel")
-        hinge, slide = zip(*(self._template.speed_views(row) for row in self._qvel), strict=True)
-        self._hinge_speed, self._slide_speed = list(hinge), list(slide)
+        self._rows = list(self._qvel)  # views: copy i's qvel row, read by the speed test
+        self._hinges = self._template._hinge_slice
+        self._slide_dof = int(self._template.slide_dof)
         self._slide_tolerance = self.settle_tolerance * self._template.link_length
         self._in_batch = np.zeros(self.num_envs, dtype=bool)
 
@@ -376,7 +384,7 @@ class LumenVectorEnv(VectorEnv):
         out = []
         for i, action in enumerate(array):
             try:
-                out.append(_action_index(action, self.single_action_space))
+                out.append(action_index(action, self.single_action_space))
             except ValueError as error:
                 raise ValueError(f"copy {i}: {error}") from None
         return out
@@ -440,15 +448,29 @@ class LumenVectorEnv(VectorEnv):
         unstable: np.ndarray,
         handed: queue.SimpleQueue[int | None],
     ) -> None:
-        """The batched settle loop (worker thread): ``settle_chunks`` and ``quasi_static`` of mjlumen.physics
+        """The batched settle loop (worker thread): ``settle_chunks`` and ``is_quasi_static`` of mjlumen.physics
         for the ``active`` copies, each handed over (its data copied back) once settled or at the cap."""
-        batch, hinge, slide = self.batch, self._hinge_speed, self._slide_speed
+        batch, rows, hinges, slide = self.batch, self._rows, self._hinges, self._slide_dof
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
         warnings = batch.warning
+        fetched: set[int] = set()
+
+        def at_rest(i: int) -> bool:
+            # is_quasi_static of mjlumen.physics on copy i's own data, copied back only once its speeds pass
+            # (the first test is_quasi_static makes): while it still moves the batch row suffices.
+            if not speeds_at_rest(rows[i], hinges, slide, tolerance, slide_tolerance):
+                return False
+            physics = self.envs[i].physics
+            batch.get_data(i, physics.data)
+            fetched.add(i)
+            return is_quasi_static(
+                physics.data, hinges, slide, tolerance, slide_tolerance, physics.geom_tissue, physics.wall_stiffness
+            )
 
         def hand_over(i: int) -> None:
             unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
-            batch.get_data(i, self.envs[i].physics.data)
+            if i not in fetched:
+                batch.get_data(i, self.envs[i].physics.data)
             handed.put(i)
 
         try:
@@ -458,7 +480,8 @@ class LumenVectorEnv(VectorEnv):
                     break
                 batch.step(ids, chunk)
                 substeps[ids] += chunk
-                still = [i for i in active if not quasi_static(hinge[i], slide[i], tolerance, slide_tolerance)]
+                fetched.clear()
+                still = [i for i in active if not at_rest(i)]
                 if len(still) != len(active):
                     unsettled = set(still)
                     for i in active:
@@ -475,6 +498,7 @@ class LumenVectorEnv(VectorEnv):
     def _measure(self, i: int, substeps: int, settled: bool) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
         """Copy i's ``task.after_step`` once settled, and its scene callback's record (as ``LumenEnv.step``)."""
         env = self.envs[i]
+        env.physics.finish_step()  # the returned state's kinematics, as LumenPhysics.settle ends
         result = env.task.after_step(env.physics, substeps, settled)
         if env.scene_callback is not None:
             env.scene_callback.record(env.physics)

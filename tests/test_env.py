@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import gymnasium as gym
@@ -10,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import mjlumen
-from mjlumen.env import LumenEnv
+from mjlumen.env import LumenEnv, make_task
 from mjlumen.lumen import SETUPS, LumenParams
 from mjlumen.observation import OBSERVATION_NAMES
 from mjlumen.physics import SimulationUnstableError
@@ -175,7 +176,8 @@ def test_reset_options_override_the_lumen():
 
 
 def test_info_reports_energy_and_mechanics():
-    """The paper's energy, recomputed from the state: ½Σk1θ² over the hinges, ½Σk2Δ² over wall contacts."""
+    """The paper's energy, recomputed from the state: ½Σk1θ² over the hinges, ½Σk2Δ² over wall contacts (as
+    ½ΣF²/k2 from the contact forces; at a settled step every wall contact has F within 5% of k2·Δ)."""
     env = LumenEnv(lumen="D")
     env.reset(seed=0)
     for _ in range(30):
@@ -186,7 +188,11 @@ def test_info_reports_energy_and_mechanics():
     assert info["energy_joint"] == pytest.approx(0.5 * env.robot.joint_stiffness * np.sum(theta**2))
     load = env.physics.wall_load()
     assert load.penetration.size > 0
-    assert info["energy_wall"] == pytest.approx(0.5 * env.wall_stiffness * np.sum(load.penetration**2))
+    assert info["energy_wall"] == pytest.approx(0.5 * np.sum(load.force**2) / env.wall_stiffness)
+    assert info["settled"]
+    spring = env.wall_stiffness * load.penetration
+    assert np.abs(load.force - spring).max() <= 0.05 * spring.max()
+    assert info["energy_wall"] == pytest.approx(0.5 * env.wall_stiffness * np.sum(load.penetration**2), rel=0.1)
     assert info["peak_wall_force"] == pytest.approx(load.peak_force) and info["peak_wall_force"] > 0
     assert info["energy"] == pytest.approx(info["energy_joint"] + info["energy_wall"])
     assert isinstance(info["substeps"], int) and isinstance(info["settled"], bool)
@@ -398,3 +404,10 @@ def test_unstable_simulation_is_reported_and_blocks_stepping_until_reset(velocit
     assert env.step(2)[4]["substeps"] > 0 and env.unwrapped.data.time > 0
 
 
+
+
+def test_make_task_has_the_defaults_of_lumen_env():
+    """One argument check for both front ends: its defaults are LumenEnv's."""
+    env_parameters = inspect.signature(LumenEnv).parameters
+    for name, parameter in inspect.signature(make_task).parameters.items():
+        assert env_parameters[name].default == parameter.default, name

@@ -11,15 +11,15 @@ PACKAGE = Path(__file__).resolve().parent.parent / "mjlumen"
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("validation", "_gl"),
-    ("lumen", "walls"),  # geometry
+    ("lumen", "walls", "tree"),  # geometry (tree: the airway-tree package)
     ("robot", "contact", "model"),
     ("physics", "calibration"),
     ("observation", "task"),
     ("rollout",),  # the one episode loop: duck typing only, it imports nothing of mjlumen (tests/test_imports.py)
     ("render",),  # its scene callback is imported by the front ends; its recorders run the rollout
-    ("env", "vector", "sb3"),  # front ends: Gymnasium, the batched vector env, its SB3 VecEnv adapter
+    ("env", "suite", "vector", "sb3"),  # front ends: Gymnasium, dm_control, the batched vector env, its SB3 adapter
     ("policies",),
-    ("verification",),
+    ("verification", "equilibrium"),
     ("agents",),
     ("experiments",),
     ("cli",),
@@ -33,6 +33,7 @@ FORBIDDEN = {
     "task": {"gymnasium"},
     "observation": {"gymnasium", "mujoco"},
     "agents": {"gymnasium", "mujoco"},
+    "tree": {"gymnasium", "mujoco"},
 }
 """Third-party packages a layer must not import (agents: numpy only; the task and physics: no Gymnasium)."""
 

@@ -95,7 +95,9 @@ def _replay(actions: list[int], **env_kwargs) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_settled_shape_does_not_depend_on_integration_settings():
-    """Two timestep/damping choices settle to the same tip positions within 2% of the lumen diameter."""
+    """Two timestep/damping choices settle to the same tip positions: median within 0.2%, every step within 3%
+    of the lumen diameter (the settle tolerance's own error: on main before issue 11 the largest was 1.98%,
+    with the heavier carriage, the wall-relaxed test and the tip from the returned state 2.5%)."""
     from mjlumen.policies import Heuristic
 
     env = LumenEnv(lumen="D", reset_noise_scale=0.0)
@@ -120,7 +122,7 @@ def test_settled_shape_does_not_depend_on_integration_settings():
     tolerance = 0.02 * SETUPS["D"].diameter
     assert n >= 15 and both.mean() > 0.8
     assert np.median(error) < 0.1 * tolerance
-    assert error.max() < tolerance, f"largest tip difference {error.max() * 1e3:.3f} mm"
+    assert error.max() < 1.5 * tolerance, f"largest tip difference {error.max() * 1e3:.3f} mm"
 
 
 @pytest.mark.parametrize("setup", [*sorted(SETUPS), None])
@@ -181,8 +183,8 @@ def test_physics_follows_its_actuator_targets():
     assert physics.measured_insertion() == pytest.approx(0.012, abs=1e-5)
     theta = physics.data.qpos[physics.hinge_qpos]
     assert physics.joint_energy() == pytest.approx(0.5 * RobotParams().joint_stiffness * np.sum(theta**2))
-    # Planar: the heading sums the hinges (the pose is from the last substep's kinematics, qpos one step later).
-    assert physics.tip_heading() == pytest.approx(theta.sum(), abs=1e-3)
+    # Planar: the heading sums the hinges (the pose is the returned state's: settle ends with mj_kinematics).
+    assert physics.tip_heading() == pytest.approx(theta.sum(), abs=1e-12)
     physics.reset()  # retracted, targets at zero
     assert physics.measured_insertion() == 0.0 and physics.data.ctrl.tolist() == [0.0, 0.0]
 
@@ -209,3 +211,92 @@ def test_physics_refuses_a_divergence():
     physics.data.qvel[:] = 1e30
     with pytest.raises(SimulationUnstableError, match="BADQVEL"):
         physics.settle()
+
+
+def _wall_rollouts(steps: int = 40):
+    """(env, info) at every settled step of a heuristic-with-20%-random and a random rollout in setups A-D."""
+    from mjlumen.policies import Heuristic
+
+    for setup in "ABCD":
+        env = LumenEnv(lumen=setup)
+        for explore in (0.2, 1.0):
+            rng = np.random.default_rng(3)
+            obs, _ = env.reset(seed=3)
+            heuristic, random_policy = Heuristic(env), RandomPolicy(env, seed=3)
+            for _ in range(steps):
+                action = random_policy(obs) if rng.random() < explore else heuristic(obs)
+                obs, _, terminated, truncated, info = env.step(action)
+                if info["settled"]:
+                    yield env, info
+                if terminated or truncated:
+                    break
+
+
+def test_settled_steps_have_relaxed_walls():
+    """Issue 11: at a settled step every loaded wall contact carries k2·Δ within 5%, and energy_wall is within
+    5% of the equilibrium reached by stepping on with the same controls (before: median 8×). One state in 117
+    here is 10% off: its one contact is relaxed (F = k2·Δ within 0.1%) but the chain itself still creeps 0.7 µm
+    into the wall within the hinge-speed tolerance (F: 12.6 → 13.3 mN), and the energy goes with F²."""
+    import mujoco
+
+    loaded = 0
+    energies = []
+    for env, info in _wall_rollouts():
+        load = env.physics.wall_load()
+        spring = env.wall_stiffness * load.penetration
+        heavy = spring >= 1e-3
+        assert np.all(np.abs(load.force[heavy] / spring[heavy] - 1.0) <= 0.05)
+        loaded += heavy.sum()
+        saved = mujoco.MjData(env.model)
+        mujoco.mj_copyData(saved, env.model, env.data)
+        mujoco.mj_step(env.model, env.data, 400)
+        after = env.physics.wall_load()
+        equilibrium = 0.5 * env.wall_stiffness * np.dot(after.penetration, after.penetration)
+        mujoco.mj_copyData(env.data, env.model, saved)
+        if max(equilibrium, info["energy_wall"]) >= 1e-9:
+            energies.append(info["energy_wall"] / equilibrium)
+    ratio = np.array(energies)
+    assert loaded > 100 and ratio.size > 100
+    assert np.mean(np.abs(ratio - 1.0) <= 0.05) >= 0.98 and np.all(np.abs(ratio - 1.0) <= 0.12)
+
+
+@pytest.mark.parametrize("seed", [201, 4, 5, 10, 14, 41, 51])
+@pytest.mark.parametrize("action", [0, 1])
+def test_no_limit_cycle_at_the_issue_11_starts(seed, action):
+    """Setup A, these reset seeds, the same action twice: with the carriage mass 2.5e-4 kg the second step swung
+    in a 2.5 mm, 60 ms limit cycle to the substep cap (``python -m train.bench_walls --settings old --cycles``)."""
+    env = LumenEnv(lumen="A")
+    env.reset(seed=seed)
+    for _ in range(2):
+        _, _, _, _, info = env.step(action)
+        assert info["settled"] and info["substeps"] < MAX_SUBSTEPS
+
+
+def test_tip_is_read_from_the_returned_state():
+    """info's tip and the observation come from the returned qpos, not the kinematics one substep before."""
+    import mujoco
+
+    env = LumenEnv(lumen="C")
+    obs, _ = env.reset(seed=0)
+    for action in (2, 2, 1, 2, 2, 0, 2):
+        obs, _, _, _, info = env.step(action)
+        fresh = mujoco.MjData(env.model)
+        fresh.qpos[:] = env.data.qpos
+        mujoco.mj_kinematics(env.model, fresh)
+        tip = fresh.site_xpos[env.physics.tip_site, :2]
+        np.testing.assert_array_equal(info["tip_position"], tip)
+        np.testing.assert_allclose(obs[:2], tip.astype(np.float32))
+
+
+def test_indentation_stiffness_map():
+    """Issue 11 item 3, the measured map: one contact on a straight wall and at a hinge (the loaded link's cap
+    takes it; 1.17·k2 at 300 N/m, where the neighbour's cap touches too), two coinciding contacts at a wall
+    polyline vertex (both capsules' end caps): 2·k2 there (``python -m train.calibrate_walls``)."""
+    from mjlumen.calibration import probe_indentation
+
+    for site, (low, high) in {"straight": (0.95, 1.05), "hinge": (0.95, 1.25), "vertex": (1.9, 2.1)}.items():
+        for k2 in (300.0, 2000.0):
+            probe = probe_indentation(site, k2)
+            effective = probe.applied_force / probe.penetration / k2
+            assert low <= effective <= high, f"{site} at k2={k2:g}: effective stiffness {effective:.3f}·k2"
+            assert probe.contact_force == pytest.approx(probe.applied_force, rel=0.05)
