@@ -19,7 +19,7 @@ Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from operator import attrgetter
 from typing import TYPE_CHECKING
@@ -64,6 +64,13 @@ WALL_RELAX_FLOOR = 2e-8
 loaded with k2·Δ ≥ 1 mN is within 5%; those below only graze the wall."""
 
 
+def speeds_at_rest(qvel: np.ndarray, hinges: slice, slide_dof: int, tolerance: float, slide_tolerance: float) -> bool:
+    """The speed part of :func:`is_quasi_static`: hinge-speed norm [rad/s] below ``tolerance`` and carriage
+    speed [m/s] below ``slide_tolerance``, from a ``qvel`` vector (the batched env passes a batch row, to skip
+    copying a copy's data back while it still moves)."""
+    return mujoco.mju_norm(qvel[hinges]) < tolerance and abs(qvel[slide_dof]) < slide_tolerance
+
+
 def is_quasi_static(
     data: mujoco.MjData,
     hinges: slice,
@@ -83,8 +90,7 @@ def is_quasi_static(
     at the chain's hinges chatter on a µm scale (two links' end caps on one sheath point, the solver's split of
     the force between them not unique), and it is not tissue.
     """
-    qvel = data.qvel
-    if mujoco.mju_norm(qvel[hinges]) >= tolerance or abs(qvel[slide_dof]) >= slide_tolerance:
+    if not speeds_at_rest(data.qvel, hinges, slide_dof, tolerance, slide_tolerance):
         return False
     if data.ncon == 0:
         return True
@@ -96,6 +102,31 @@ def is_quasi_static(
     spring = wall_stiffness * np.maximum(-contact.dist[wall], 0.0)
     mismatch = np.abs(data.efc_force[contact.efc_address[wall]] - spring)
     return bool((mismatch <= WALL_RELAX_TOLERANCE * spring + wall_stiffness * WALL_RELAX_FLOOR).all())
+
+
+# -- the settle schedule and warnings, shared by LumenPhysics.settle and the batched env (mjlumen.vector) ------
+UNSTABLE_WARNINGS = tuple(
+    int(w)
+    for w in (
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+        mujoco.mjtWarning.mjWARN_CONTACTFULL,
+        mujoco.mjtWarning.mjWARN_CNSTRFULL,
+    )
+)
+"""The MuJoCo warnings that make a step unstable (see :meth:`LumenPhysics.check_stable`)."""
+
+
+def settle_chunks(max_substeps: int) -> Iterator[int]:
+    """The substeps to run before each convergence check of one settle: ``SETTLE_CHECKS``, then every
+    ``SETTLE_CHUNK``, the last chunk cut at ``max_substeps``."""
+    substeps = 0
+    checks = iter(SETTLE_CHECKS)
+    while substeps < max_substeps:
+        chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
+        yield chunk
+        substeps += chunk
 
 
 class SimulationUnstableError(RuntimeError):
@@ -268,21 +299,11 @@ class LumenPhysics:
         data = self.data
         self._hinge_slice = slice(int(self.hinge_dof[0]), int(self.hinge_dof[-1]) + 1)
         self._hinge_qvel = data.qvel[self._hinge_slice]
-        self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qvel = data.qvel[self.slide_dof : self.slide_dof + 1]
+        self._hinge_angles = data.qpos[self.hinge_qpos[0] : self.hinge_qpos[-1] + 1]
         self._slide_qpos = data.qpos[self.slide_qpos : self.slide_qpos + 1]
         self._bend_angles = data.qpos[self.bend_qpos[0] : self.bend_qpos[-1] + 1]
-        warning = mujoco.mjtWarning
-        self._warnings = [
-            data.warning[int(w)]
-            for w in (
-                warning.mjWARN_BADQACC,
-                warning.mjWARN_BADQVEL,
-                warning.mjWARN_BADQPOS,
-                warning.mjWARN_CONTACTFULL,
-                warning.mjWARN_CNSTRFULL,
-            )
-        ]
+        self._warnings = [data.warning[w] for w in UNSTABLE_WARNINGS]
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -339,9 +360,7 @@ class LumenPhysics:
         warnings_before = self._warnings_seen
         substeps = 0
         settled = False
-        checks = iter(SETTLE_CHECKS)
-        while substeps < max_substeps:
-            chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
+        for chunk in settle_chunks(max_substeps):
             mujoco.mj_step(m, d, chunk)
             substeps += chunk
             if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue, k2):
