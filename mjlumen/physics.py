@@ -47,8 +47,29 @@ at least 8 (a free bend step 10; of 6,000 random and heuristic steps in A-D one 
 so the checks at 4 and 6 are skipped: each costs about as much Python as a substep costs physics.
 """
 
-MAX_SUBSTEPS = 200
-"""Substep cap of one env step."""
+MAX_SUBSTEPS = 1000
+"""Hard substep cap of one env step; a step still unsettled after ``PROGRESS_START`` substeps only goes on
+while it makes progress (:func:`making_progress`)."""
+
+PROGRESS_START = 200
+"""Substeps after which an unsettled step ends at the first ``PROGRESS_WINDOW`` in which the chain did not
+move (the cap of one step before issue 11).
+
+Most steps that reach it are not moving on: the chain rests, but for a µm chatter of a link between two wall
+capsules that keeps the hinge speeds just above the tolerance, and 2,000 more substeps move its tip by less
+than 0.05 mm. A few are a slow transient (a chain buckling past a wall bend, setup C): they go on for up to
+``MAX_SUBSTEPS`` instead of ending 5-50% of the diameter short of their rest (``python -m
+train.scan_limit_cycles``)."""
+
+PROGRESS_WINDOW = 20
+"""Substeps over which progress is measured after ``PROGRESS_START``."""
+
+PROGRESS_ANGLE = 2e-3
+"""A window makes progress when a hinge turned by more than this [rad] ..."""
+
+PROGRESS_SLIDE = 0.02
+"""... or the carriage moved by more than this × link_length [m] (measured: a chatter 0.00001-0.003 rad and
+up to 0.01 link lengths a window, a transient 0.01-0.04 rad and 0.05-0.6 link lengths)."""
 
 WALL_RELAX_TOLERANCE = 0.03
 """Quasi-static also needs every wall contact at rest on its spring: its normal force F within this fraction
@@ -116,6 +137,21 @@ UNSTABLE_WARNINGS = tuple(
     )
 )
 """The MuJoCo warnings that make a step unstable (see :meth:`LumenPhysics.check_stable`)."""
+
+
+def making_progress(
+    qpos_before: np.ndarray, qpos: np.ndarray, hinges: slice, slide_qpos: int, slide_tolerance: float
+) -> bool:
+    """Did the chain move over a ``PROGRESS_WINDOW``: a hinge by more than ``PROGRESS_ANGLE`` [rad] or the
+    carriage by more than ``slide_tolerance`` [m] (``PROGRESS_SLIDE`` × link_length)? From two qpos vectors."""
+    turned = float(np.abs(qpos[hinges] - qpos_before[hinges]).max())
+    return turned > PROGRESS_ANGLE or abs(float(qpos[slide_qpos] - qpos_before[slide_qpos])) > slide_tolerance
+
+
+def progress_marks(max_substeps: int) -> frozenset[int]:
+    """Substep counts at which a settle compares qpos with the last mark: every ``PROGRESS_WINDOW`` from
+    ``PROGRESS_START`` on (the first mark is taken one window before)."""
+    return frozenset(range(PROGRESS_START - PROGRESS_WINDOW, max_substeps, PROGRESS_WINDOW))
 
 
 def settle_chunks(max_substeps: int) -> Iterator[int]:
@@ -215,6 +251,7 @@ class LumenPhysics:
         consecutive = (np.diff(self.hinge_dof) == 1).all() and (np.diff(self.hinge_qpos) == 1).all()
         if not consecutive or (np.diff(self.bend_qpos) != 1).any():
             raise ValueError("model layout: the hinges must be consecutive degrees of freedom (chain order)")
+        self.hinge_qpos_slice = slice(int(self.hinge_qpos[0]), int(self.hinge_qpos[-1]) + 1)
         self._bind()
         self._warnings_seen = self._warning_count()  # counted once per step; reset() zeroes it
         # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
@@ -347,7 +384,9 @@ class LumenPhysics:
         Quasi-static (:func:`is_quasi_static`): the Euclidean norm of the hinge speeds is below ``tolerance``
         [rad/s], the carriage speed below ``tolerance`` × link_length [m/s] and every wall contact at rest on
         its spring (F within ``WALL_RELAX_TOLERANCE`` of k2·Δ). Checked after ``SETTLE_CHECKS`` substeps,
-        then every ``SETTLE_CHUNK``; then the kinematics of the returned state (:meth:`finish_step`).
+        then every ``SETTLE_CHUNK``; then the kinematics of the returned state (:meth:`finish_step`). After
+        ``PROGRESS_START`` substeps an unsettled step ends (settled False) at the first ``PROGRESS_WINDOW`` in
+        which the chain did not move (:func:`making_progress`), and at ``max_substeps`` at the latest.
         ``relax_walls=False`` drops the wall test (the criterion before issue 11, for comparisons).
 
         Raises:
@@ -360,12 +399,19 @@ class LumenPhysics:
         warnings_before = self._warnings_seen
         substeps = 0
         settled = False
+        marks, mark = progress_marks(max_substeps), None
+        hinge_qpos, slide_qpos = self.hinge_qpos_slice, int(self.slide_qpos)
+        progress_slide = PROGRESS_SLIDE * self.link_length
         for chunk in settle_chunks(max_substeps):
             mujoco.mj_step(m, d, chunk)
             substeps += chunk
             if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue, k2):
                 settled = True
                 break
+            if substeps in marks:
+                if mark is not None and not making_progress(mark, d.qpos, hinge_qpos, slide_qpos, progress_slide):
+                    break
+                mark = d.qpos.copy()
         self.check_stable(warnings_before)
         self.finish_step()
         return substeps, settled

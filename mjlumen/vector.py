@@ -42,10 +42,13 @@ from mujoco import batch as mjbatch
 
 from mjlumen.env import LumenEnv, action_index
 from mjlumen.physics import (
+    PROGRESS_SLIDE,
     UNSTABLE_WARNINGS,
     LumenPhysics,
     SimulationUnstableError,
     is_quasi_static,
+    making_progress,
+    progress_marks,
     settle_chunks,
     speeds_at_rest,
 )
@@ -177,6 +180,10 @@ class LumenVectorEnv(VectorEnv):
         self._executor = ThreadPoolExecutor(1, "mjlumen-batch") if pipeline else _InlineExecutor()
         self._qvel = self.batch.bind("qvel")
         self._rows = list(self._qvel)  # views: copy i's qvel row, read by the speed test
+        self._qpos_rows = list(self.batch.bind("qpos"))  # copy i's qpos row, read by the progress test
+        self._hinge_qpos = self._template.hinge_qpos_slice
+        self._slide_qpos = int(self._template.slide_qpos)
+        self._progress_slide = PROGRESS_SLIDE * self._template.link_length
         self._hinges = self._template._hinge_slice
         self._slide_dof = int(self._template.slide_dof)
         self._slide_tolerance = self.settle_tolerance * self._template.link_length
@@ -473,22 +480,37 @@ class LumenVectorEnv(VectorEnv):
                 batch.get_data(i, self.envs[i].physics.data)
             handed.put(i)
 
+        qpos_rows, hinge_qpos, slide_qpos = self._qpos_rows, self._hinge_qpos, self._slide_qpos
+        marks: dict[int, np.ndarray] = {}  # copy -> qpos at the last progress mark (LumenPhysics.settle)
+
+        def moving(i: int) -> bool:
+            # LumenPhysics.settle's progress test after PROGRESS_START: False ends copy i's step unsettled.
+            mark = marks.get(i)
+            marks[i] = qpos_rows[i].copy()
+            return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)
+
         try:
             ids = np.asarray(active, dtype=np.int32)
+            total = 0  # every active copy has run the same substeps of this step
+            progress_at = progress_marks(self.max_substeps)
             for chunk in settle_chunks(self.max_substeps):
                 if not active:
                     break
                 batch.step(ids, chunk)
                 substeps[ids] += chunk
+                total += chunk
                 fetched.clear()
                 still = [i for i in active if not at_rest(i)]
-                if len(still) != len(active):
+                stalled = {i for i in still if not moving(i)} if total in progress_at else set()
+                if len(still) != len(active) or stalled:
                     unsettled = set(still)
                     for i in active:
                         if i not in unsettled:
                             settled[i] = True
                             hand_over(i)
-                    active = still
+                        elif i in stalled:  # unsettled, ends as LumenPhysics.settle ends it
+                            hand_over(i)
+                    active = [i for i in still if i not in stalled]
                     ids = np.asarray(active, dtype=np.int32)
             for i in active:  # at the cap
                 hand_over(i)

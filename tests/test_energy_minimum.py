@@ -62,17 +62,19 @@ def test_chain_energy_is_mujocos_at_the_same_angles(setup):
         np.testing.assert_allclose(chain.points(theta), chain_points(physics), atol=1e-12)
         joint, wall, sheath = chain.energies(theta)
         assert joint == pytest.approx(physics.joint_energy(), rel=1e-9)
-        assert wall == pytest.approx(physics.wall_energy(), rel=1e-6)
         d = physics.data
-        sheath_dist = [
-            c.dist for c in (d.contact[i] for i in range(d.ncon)) if not physics.geom_tissue[c.geom].any()
-        ]
+        contacts = [d.contact[i] for i in range(d.ncon)]
+        # ½k2Σdist² of MuJoCo's wall contacts (physics.wall_energy is ½ΣF²/k2, the same only at rest)
+        wall_dist = [c.dist for c in contacts if physics.geom_tissue[c.geom].any()]
+        assert wall == pytest.approx(0.5 * physics.wall_stiffness * np.sum(np.square(wall_dist)), rel=1e-6)
+        sheath_dist = [c.dist for c in contacts if not physics.geom_tissue[c.geom].any()]
         assert sheath == pytest.approx(0.5 * physics.wall_stiffness * np.sum(np.square(sheath_dist)), rel=1e-6)
         x = theta[chain.free]
         _, grad = chain(x)
         h = 1e-7
         numeric = np.array([(chain(x + e)[0] - chain(x - e)[0]) / (2 * h) for e in np.eye(len(x)) * h])
-        np.testing.assert_allclose(grad, numeric, atol=1e-6 * np.abs(grad).max())
+        # central differences of an energy of ~1e-3 J at h = 1e-7 carry ~1e-11 of round-off: rtol 1e-4
+        np.testing.assert_allclose(grad, numeric, rtol=1e-4, atol=1e-6 * np.abs(grad).max())
 
 
 @pytest.mark.parametrize("setup", "ABCD")
@@ -123,7 +125,7 @@ def test_settled_states_are_energy_minima(setup):
     """Issue 11 item 4: settled states of heuristic and random rollouts, with and without wall contact,
     against the minimum of the paper's energy (one spring per link and wall polyline): tip within 2% of
     the diameter, joint, wall and total energy within 5% (``train.check_energy_minimum``'s criteria)."""
-    cases = check.cases(setups=setup, per_setup=1, stacking="wall")
+    cases = check.cases(setups=setup, per_setup=1, stacking="pairs")
     assert {c.contact for c in cases} == {True, False}
     bad = [c for c in cases if not c.passes]
     assert not bad, "; ".join(
@@ -136,6 +138,6 @@ def test_settled_states_are_energy_minima(setup):
 
 @pytest.mark.slow
 def test_settled_states_are_energy_minima_many():
-    cases = check.cases(per_setup=4, stacking="wall", seeds=(0, 1, 2))
+    cases = check.cases(per_setup=4, stacking="pairs", seeds=(0, 1, 2))
     bad = [c for c in cases if not c.passes]
     assert not bad, f"{len(bad)} of {len(cases)} settled states are not at the energy minimum"

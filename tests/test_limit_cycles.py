@@ -42,7 +42,9 @@ KNOWN_EPISODES = [
 
 
 def _check(steps: list[scan.Step]) -> None:
-    bad = [s for s in steps if not s.settled and (not s.converged or s.max_fraction > LIMIT)]
+    # A copy that finds no rest (a chatter above the rest finder's 10 µm peak to peak, for 6,000 substeps) is
+    # measured from where it ends, within the chatter, and held to the same limit.
+    bad = [s for s in steps if not s.settled and s.max_fraction > LIMIT]
     assert not bad, "unsettled steps far from equilibrium (% of the diameter): " + "; ".join(
         f"{s.env_id} seed {s.seed} {list(s.actions)[-4:]}: {100 * s.max_fraction:.2f}%"
         + ("" if s.converged else " (no rest found)")
