@@ -324,13 +324,15 @@ class LumenEnv(gym.Env):
       on it. The accepted ranges are where the model is verified (``python -m train.verify_ranges``).
     - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion (hinge and carriage speeds, and
       every wall contact's force within 3% of k2·Δ; see :func:`mjlumen.physics.is_quasi_static`) and substep
-      cap of one step. ``info["settled"]`` is False when the cap was hit: the step then returns the state at
-      the cap as it is (observation, reward, termination and info all of that moving state, the chain still
-      moving or its walls not yet relaxed: ``energy_wall`` is ½ΣF²/k2 of the current forces), and the next
-      action starts from it. With the defaults no two-action start after 60 reset seeds in setups A-D hits
-      the cap; under uniformly random actions in random lumens 0.8% of the steps do, chattering within 0.2%
-      of the diameter of their equilibrium (``python -m train.bench_walls --cycles``). The cap is at most
-      5000, which bounds one step to under a second of wall-clock even for 60 links pressed on walls.
+      cap of one step (default 1000). A step not settled after 200 substeps ends at the first 20 substeps in
+      which the chain no longer moves (no hinge turned 2 mrad, the carriage moved under 0.02 link lengths:
+      :func:`mjlumen.physics.making_progress`), else at the cap. ``info["settled"]`` is False then: the step
+      returns the state where it ended as it is (observation, reward, termination and info all of that
+      state, the chain chattering or its walls not yet relaxed: ``energy_wall`` is ½ΣF²/k2 of the current
+      forces), and the next action starts from it. Over 37,748 steps of two-action starts and random
+      episodes in every env, 78 end unsettled, 76 of them within 1% of the diameter of their equilibrium
+      (worst 3.7%; ``python -m train.scan_limit_cycles``). The cap is at most 5000, which bounds one step
+      to under a second of wall-clock even for 60 links pressed on walls.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
 
     Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges
