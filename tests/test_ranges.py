@@ -53,11 +53,15 @@ def test_model_is_verified_across_the_accepted_range(name, value):
 
 
 def test_the_verification_fails_outside_the_ranges():
-    """The criteria can fail: at twice the timestep's upper end links leave the lumen and the shape changes (with
-    the carriage mass of issue 11, 1e-3 kg, 6 ms passes; with 2.5e-4 kg the tip tunnelled there)."""
+    """The criteria can fail: at twice the timestep's upper end the shape changes and the heuristic fails, and a
+    little further links leave the lumen (with issue 11's 1e-3 kg carriage and its progress rule past 200
+    substeps, 6 ms passes and 10 ms no longer escapes; with 2.5e-4 kg the tip tunnelled at 6 ms)."""
     with unchecked_ranges():
         tally = measure(setups="D", seeds=(0, 1), random_seeds=(), timestep=0.01)
-    assert tally.outside and tally.shape_error > 0.02
+        assert tally.shape_error > 0.02
+        assert any(f.startswith("heuristic success 0/") for f in tally.failures())
+        tally = measure(setups="A", seeds=(0, 1), random_seeds=(), timestep=0.012)
+    assert tally.outside
     assert any(f.startswith("escapes") for f in tally.failures())
 
 
