@@ -126,6 +126,11 @@ def probe_wall(
         if data.ncon:
             data.xfrc_applied[body, 3:] = np.cross(data.contact.pos[0] - data.xipos[body], push)
             _settle_fully(mech)
+    return _probe(mech, link, force, wall_stiffness)
+
+
+def _probe(mech, link: int, force: float, wall_stiffness: float) -> WallProbe:
+    """The wall contacts of the settled probe as a WallProbe (deepest penetration, summed force)."""
     load = mech.wall_load()
     return WallProbe(
         link=link,
@@ -183,12 +188,4 @@ def probe_indentation(
     data.xfrc_applied[body, :3] = push
     data.xfrc_applied[body, 3:] = np.cross(point - data.xipos[body], push)
     _settle_fully(mech)
-    load = mech.wall_load()
-    return WallProbe(
-        link=link,
-        applied_force=force,
-        contact_links=tuple(int(i) for i in load.link),
-        penetration=float(load.penetration.max()) if load.penetration.size else 0.0,
-        contact_force=float(load.force.sum()),
-        wall_stiffness=wall_stiffness,
-    )
+    return _probe(mech, link, force, wall_stiffness)
