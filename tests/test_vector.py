@@ -278,3 +278,30 @@ def test_copying_is_refused_clearly():
         copy.deepcopy(venv)
     with pytest.raises(TypeError, match="cannot be copied or pickled"):
         pickle.dumps(venv)
+
+
+@pytest.mark.parametrize(("episode", "steps"), [(20, 72), (4, 78)])
+def test_steps_past_200_substeps_end_as_the_single_envs_do(episode, steps):
+    """The progress rule past PROGRESS_START (LumenPhysics.settle): setup C random episode 20 has a slow transient
+    that runs on to 540 substeps, episode 4 a carriage limit cycle that ends unsettled at the first window
+    without progress (the limit-cycle scan's cases); the batched copy returns the same, bit for bit."""
+    from mjlumen.physics import PROGRESS_START
+    from mjlumen.policies import RandomPolicy
+
+    single = gym.make("mjlumen/Bifurcation-C-v0").unwrapped
+    policy = RandomPolicy(single, seed=episode)
+    obs, _ = single.reset(seed=10_000 + episode)
+    actions, expected = [], []
+    for _ in range(steps):
+        actions.append(policy(obs))
+        obs, reward, terminated, truncated, info = single.step(actions[-1])
+        expected.append((obs, reward, info["substeps"], info["settled"]))
+        if terminated or truncated:
+            break
+    assert max(substeps for *_, substeps, _ in expected) > PROGRESS_START
+    batched = _batched("mjlumen/Bifurcation-C-v0", n=2)
+    batched.reset(seed=10_000 + episode)  # copy 0 is seeded with it, copy 1 with the next
+    for t, (action, (obs, reward, substeps, settled)) in enumerate(zip(actions, expected, strict=True)):
+        got_obs, got_reward, _, _, infos = batched.step(np.array([action, action]))
+        _assert_same(got_obs[0], obs, f"step {t} obs")
+        assert (got_reward[0], infos["substeps"][0], infos["settled"][0]) == (reward, substeps, settled), t
