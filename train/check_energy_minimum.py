@@ -32,9 +32,11 @@ TIP_TOLERANCE = 0.02
 ENERGY_TOLERANCE = 0.05
 """Energies within this fraction of the minimum's (issue 11 item 4)."""
 
-ENERGY_FLOOR = 1e-9
-"""Energy [J] below which two energies are compared absolutely (a graze of Δ ≈ 1.4 µm at k2 = 1000 N/m:
-the relative error of nothing is meaningless)."""
+ENERGY_FLOOR = 1e-7
+"""Energy [J] below which two energies are compared absolutely: 0.1 µJ is a graze of Δ ≈ 14 µm at k2 =
+1000 N/m, or the 18 hinges of a nearly straight chain each 0.75 mrad from straight (k1 = 0.02 N·m/rad), the
+residue the settle tolerance leaves (measured: a straight chain settled at 5.0 nJ against the minimum's
+4.1 nJ, setup C random seed 1 step 17); the relative error of nearly nothing is meaningless."""
 
 WALL_FLOOR_FRACTION = 0.005
 """The wall energy is compared relative to itself, but to no less than this fraction of the state's total
