@@ -18,6 +18,7 @@ Wall stiffness k2 [N/m] maps to per-link soft-contact settings in :mod:`mjlumen.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -148,9 +149,10 @@ def making_progress(
     return turned > PROGRESS_ANGLE or abs(float(qpos[slide_qpos] - qpos_before[slide_qpos])) > slide_tolerance
 
 
+@functools.lru_cache(maxsize=8)
 def progress_marks(max_substeps: int) -> frozenset[int]:
     """Substep counts at which a settle compares qpos with the last mark: every ``PROGRESS_WINDOW`` from
-    ``PROGRESS_START`` on (the first mark is taken one window before)."""
+    ``PROGRESS_START`` on (the first mark is taken one window before); cached, as every step asks."""
     return frozenset(range(PROGRESS_START - PROGRESS_WINDOW, max_substeps, PROGRESS_WINDOW))
 
 

@@ -51,9 +51,9 @@ FIRST_STEP = 5
 """States are taken from this step on (before it the chain has barely left the sheath: E ≈ 0)."""
 
 
-def energy_error(value: float, reference: float) -> float:
-    """Relative difference of an energy from its reference (absolute, over ``ENERGY_FLOOR``, below it)."""
-    return abs(value - reference) / max(abs(reference), ENERGY_FLOOR)
+def energy_error(value: float, reference: float, floor: float = ENERGY_FLOOR) -> float:
+    """Relative difference of an energy from its reference (absolute, over ``floor`` [J], below it)."""
+    return abs(value - reference) / max(abs(reference), floor)
 
 
 @dataclass(frozen=True)
@@ -81,8 +81,8 @@ class Case:
 
     @property
     def wall_error(self) -> float:
-        floor = WALL_FLOOR_FRACTION * (self.minimum_joint + self.minimum_wall)
-        return abs(self.info_wall - self.minimum_wall) / max(abs(self.minimum_wall), ENERGY_FLOOR, floor)
+        floor = max(ENERGY_FLOOR, WALL_FLOOR_FRACTION * (self.minimum_joint + self.minimum_wall))
+        return energy_error(self.info_wall, self.minimum_wall, floor)
 
     @property
     def total_error(self) -> float:
