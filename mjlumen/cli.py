@@ -14,6 +14,7 @@ COMMANDS = {
     "tabular": ("mjlumen.experiments.tabular:main", "train and evaluate tabular Q-learning on one env"),
     "dqn": ("mjlumen.experiments.deep:main_dqn", "train Stable-Baselines3 DQN on one env (the train extra)"),
     "ppo": ("mjlumen.experiments.deep:main_ppo", "train Stable-Baselines3 PPO on one env (the train extra)"),
+    "tune": ("mjlumen.experiments.tune:main", "Optuna search of DQN / PPO hyperparameters on one env (tune extra)"),
     "paper": ("mjlumen.experiments.paper:main", "the founding paper's protocol: 50 runs over setups A-D"),
     "render": ("mjlumen.experiments.render:main", "render a policy's rollout to MP4 and a snapshot strip, headless"),
     "bench": (

@@ -1,0 +1,69 @@
+"""The Optuna hyperparameter search (mjlumen.experiments.tune): search space, YAML block writing, a real search."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+pytest.importorskip("optuna")
+pytest.importorskip("stable_baselines3")
+
+from mjlumen.experiments import tune  # noqa: E402
+from mjlumen.experiments.deep import HYPERPARAMS, load_hyperparams  # noqa: E402
+
+ENV = "mjlumen/Bifurcation-A-v0"
+
+
+def test_trial_hyperparams_map_net_arch_and_fit_ppo_batches():
+    dqn = tune.trial_hyperparams("dqn", ENV, {"learning_rate": 1e-3, "net_arch": "large"})
+    assert dqn["learning_rate"] == 1e-3 and dqn["policy_kwargs"] == "dict(net_arch=[256, 256])"
+    assert "net_arch" not in dqn and dqn["buffer_size"] == load_hyperparams("dqn", ENV)["buffer_size"]
+    ppo = tune.trial_hyperparams("ppo", ENV, {"n_steps": 16, "batch_size": 256, "net_arch": "small"})
+    assert ppo["batch_size"] == 16 * ppo["n_envs"]  # never larger than one rollout
+
+
+def test_replace_block_keeps_the_rest_of_the_file():
+    text = "# header\ndefault:\n  a: 1\n\nmjlumen/X-v0:\n  b: 2\nmjlumen/Y-v0:\n  c: 3\n"
+    first = tune.replace_block(text, "mjlumen/X-v0", "# tuned by `x`:\nmjlumen/X-v0:\n  b: 5\n")
+    assert first == "# header\ndefault:\n  a: 1\n\n# tuned by `x`:\nmjlumen/X-v0:\n  b: 5\nmjlumen/Y-v0:\n  c: 3\n"
+    again = tune.replace_block(first, "mjlumen/X-v0", "# tuned by `y`:\nmjlumen/X-v0:\n  b: 6\n")
+    assert again.count("tuned by") == 1 and "b: 6" in again and "b: 5" not in again
+    added = tune.replace_block(text, "mjlumen/Z-v0", "mjlumen/Z-v0:\n  d: 4\n")
+    assert added == text + "mjlumen/Z-v0:\n  d: 4\n"
+
+
+def test_a_real_search_writes_resumes_and_refuses_another(tmp_path):
+    out = tmp_path / "search"
+    yml = tmp_path / "dqn.yml"
+    yml.write_text((HYPERPARAMS / "dqn.yml").read_text())
+    args = dict(timesteps=600, eval_freq=300, eval_episodes=2, seed=3, progress=False)
+    summary = tune.tune("dqn", ENV, out, trials=2, write_hyperparams=yml, **args)
+    assert summary["trials"] == 2
+    with (out / "trials.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [row["number"] for row in rows] == ["0", "1"] and {row["state"] for row in rows} <= {"COMPLETE", "PRUNED"}
+    best = rows[summary["best_trial"]]
+    tuned = load_hyperparams("dqn", ENV, yml)
+    assert tuned["learning_rate"] == pytest.approx(float(best["learning_rate"]))
+    assert tuned["policy_kwargs"] == f"dict(net_arch={tune.NET_ARCHS[best['net_arch']]})"
+    assert "# tuned by" in yml.read_text() and "default:" in yml.read_text()
+    assert load_hyperparams("dqn", ENV, out / "best.yml") == tuned  # best.yml is a whole file for --hyperparams
+    # run again with one more trial: the stored two are kept, one is added
+    assert tune.tune("dqn", ENV, out, trials=3, **args)["trials"] == 3
+    assert json.loads((out / "config.json").read_text())["trials"] == 3
+    with pytest.raises(ValueError, match="another search"):
+        tune.tune("dqn", ENV, out, trials=3, **{**args, "timesteps": 900})
+
+
+def test_cli_refuses_bad_arguments(capsys, tmp_path):
+    for argv, needle in (
+        (["--algo", "dqn", "--out", str(tmp_path), "--timesteps", "500", "--eval-freq", "600"], "--eval-freq=600"),
+        (["--algo", "dqn", "--out", str(tmp_path), "--env", "mjlumen/Nope-v0"], "--env='mjlumen/Nope-v0'"),
+        (["--algo", "a2c", "--out", str(tmp_path)], "invalid choice: 'a2c'"),
+        (["--algo", "ppo", "--out", str(tmp_path), "--write-hyperparams", str(tmp_path / "x.yml")], "no such file"),
+    ):
+        with pytest.raises(SystemExit) as exit_info:
+            tune.main(argv)
+        assert exit_info.value.code == 2 and needle in capsys.readouterr().err
