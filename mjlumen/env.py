@@ -21,7 +21,7 @@ from gymnasium import spaces
 from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE, PoolCapacityError
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
-from mjlumen.render import LumenScene
+from mjlumen.render import CAMERAS, TIP_VIEW_DIAMETERS, LumenScene, tip_camera
 from mjlumen.robot import ROBOT_RANGES, RobotParams
 from mjlumen.task import ACTIONS, SEGMENT_OTHER, LumenTask
 from mjlumen.validation import Range
@@ -333,7 +333,10 @@ class LumenEnv(gym.Env):
       episodes in every env, 78 end unsettled, 76 of them within 1% of the diameter of their equilibrium
       (worst 3.7%; ``python -m train.scan_limit_cycles``). The cap is at most 5000, which bounds one step
       to under a second of wall-clock even for 60 links pressed on walls.
-    - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
+    - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px]; ``camera_name``:
+      the view (:data:`mjlumen.render.CAMERAS`): ``"top"`` the whole lumen from above (default), ``"oblique"``,
+      or ``"tip"``, a top-down view that follows the tip, :data:`~mjlumen.render.TIP_VIEW_DIAMETERS` lumen
+      diameters high (of the segment the tip is in).
 
     Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges
     are :data:`ENV_RANGES`; a value outside, or not finite, raises ValueError, a bool, string or other
@@ -383,9 +386,12 @@ class LumenEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
+        camera_name: str = "top",
     ) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
+        if camera_name not in CAMERAS:
+            raise ValueError(f"camera_name={camera_name!r}: must be one of {CAMERAS}")
         self.task, self.settings = make_task(
             lumen=lumen,
             robot=robot,
@@ -418,6 +424,7 @@ class LumenEnv(gym.Env):
         self.render_mode = render_mode
         self.width: int = size["width"]
         self.height: int = size["height"]
+        self.camera_name = camera_name
 
         self.action_space = spaces.Discrete(self.task.n_actions)
         low, high = self.task.observation_low, self.task.observation_high
@@ -543,8 +550,13 @@ class LumenEnv(gym.Env):
                 ) from error
             self._scene_option = mujoco.MjvOption()
             self._scene_option.geomgroup[3] = 1  # the instrument sheath
+        camera: str | mujoco.MjvCamera = self.camera_name
+        if camera == "tip":
+            tip = self.physics.tip_position()
+            view = TIP_VIEW_DIAMETERS * self.task.local_diameter((tip[0], tip[1]))
+            camera = tip_camera(tip, view, self.physics.model.vis.global_.fovy)
         return self.physics.render(
-            self._renderer, camera="top", scene_option=self._scene_option, scene_callback=self.scene_callback
+            self._renderer, camera=camera, scene_option=self._scene_option, scene_callback=self.scene_callback
         )
 
     def close(self) -> None:

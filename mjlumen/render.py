@@ -30,6 +30,13 @@ TRAIL_LENGTH = 80
 PRESSED_FORCE = 0.02
 """Wall force [N] at which a wall capsule is drawn fully in the 'pressed' colour (white)."""
 
+CAMERAS = ("top", "oblique", "tip")
+"""Views a front end renders: the model's cameras ``top`` (the whole lumen, top-down, orthographic) and
+``oblique``, and ``tip``, a top-down view that follows the tip (:func:`tip_camera`)."""
+
+TIP_VIEW_DIAMETERS = 4.0
+"""Height of the ``tip`` view in lumen diameters at the tip: the tip's neighbourhood, a few diameters each way."""
+
 _PRESSED_RGBA = np.array([1.0, 1.0, 1.0, 1.0], dtype=np.float32)
 _IDENTITY = np.eye(3).ravel()
 
@@ -66,6 +73,21 @@ class LumenScene:
         tissue = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, "tissue")
         _shade_pressed_walls(scene, physics.wall_forces(), model.mat_rgba[tissue], self.pressed_force)
         _draw_trail(scene, self.trail, physics.link_radius)
+
+
+def tip_camera(tip: np.ndarray, view_height: float, fovy: float) -> mujoco.MjvCamera:
+    """A free camera looking straight down on ``tip`` [m] (x right, y up, like ``top``), at the distance where
+    a perspective view of vertical field ``fovy`` [deg] (the model's ``vis.global.fovy``) spans ``view_height``
+    [m] on the lumen's plane."""
+    if not (np.isfinite(view_height) and view_height > 0):
+        raise ValueError(f"view_height={view_height!r}: must be a finite length > 0 [m]")
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = (float(tip[0]), float(tip[1]), 0.0)
+    camera.distance = view_height / (2.0 * np.tan(np.radians(fovy) / 2.0))
+    camera.azimuth = 90.0  # looking along +y before the tilt, so that +y is up in the image
+    camera.elevation = -90.0
+    return camera
 
 
 def _shade_pressed_walls(

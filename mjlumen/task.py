@@ -153,6 +153,10 @@ class LumenTask:
         self.target_diameter = 2.0 * lumen.half_width(self.target)
         self.lumen = lumen
 
+    def local_diameter(self, point: tuple[float, float]) -> float:
+        """The lumen's diameter [m] where ``point`` [m] projects (the segment's; what a view of the tip zooms to)."""
+        return 2.0 * self._half_widths[self.lumen.project(point).segment]
+
     # -- the episode ---------------------------------------------------------------------------------
     def initialize_episode(self, physics: LumenPhysics, rng: np.random.Generator) -> StepState:
         """Start an episode on the current lumen: a straight chain with its tip just inside the entrance.

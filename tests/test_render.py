@@ -13,6 +13,7 @@ import mediapy
 import numpy as np
 import pytest
 
+from mjlumen import render as render_module
 from mjlumen.experiments import render as render_cli
 from mjlumen.policies import Heuristic
 from mjlumen.render import record_rollout, rollout_frames, snapshot_strip
@@ -150,6 +151,7 @@ def test_render_cli_errors(tmp_path, capsys):
         (["--out", out, "--fps", "0"], "argument --fps: 0 is out of range (allowed: [1, 240])"),
         (["--out", out, "--episodes", "0"], "argument --episodes: 0 is out of range (allowed: [1, 1000])"),
         (["--out", out, "--size", "8"], "argument --size: 8 is out of range (allowed: [16, 1280])"),
+        (["--out", out, "--camera", "side"], "argument --camera: invalid choice: 'side'"),
     ):
         with pytest.raises(SystemExit) as exit_info:
             render_cli.main(argv)
@@ -255,3 +257,58 @@ def test_scene_trail_keeps_the_last_positions():
     assert [p[0] for p in scene.trail] == [4.0, 5.0, 6.0]
     scene.reset(tip)
     assert [p[0] for p in scene.trail] == [7.0]
+
+
+def _yellow_centroid(frame: np.ndarray) -> np.ndarray:
+    """Pixel centroid (row, column) of the yellow tip links."""
+    mask = (frame[..., 0] > 200) & (frame[..., 1] > 150) & (frame[..., 2] < 120)
+    assert mask.sum() > 10, "the tip is in view"
+    return np.argwhere(mask).mean(axis=0)
+
+
+def test_the_tip_camera_follows_the_tip_at_a_few_diameters():
+    size = 240
+    env = gym.make("mjlumen/Bifurcation-A-v0", render_mode="rgb_array", width=size, height=size, camera_name="tip")
+    policy = Heuristic(env)
+    obs, _ = env.reset(seed=0)
+    centroids, tips, terminated = [], [], False
+    while not terminated:
+        env.unwrapped.scene_callback.trail = []  # the trail is yellow too
+        centroids.append(_yellow_centroid(env.render()))
+        tips.append(env.unwrapped.physics.tip_position()[:2])
+        obs, _, terminated, _, _ = env.step(policy(obs))
+    assert np.ptp(np.array(tips), axis=0).max() > 0.02, "the tip travelled several of the views' widths"
+    # the tip link's centroid lies a little behind the tip, toward the chain: near the centre, never far from it
+    assert all(np.abs(c - size / 2).max() < 0.15 * size for c in centroids), centroids
+    # four steps in, the tip is in the trunk: its walls, one diameter apart, are size / 4 apart in the view
+    obs, _ = env.reset(seed=0)
+    for _ in range(4):
+        obs, *_ = env.step(policy(obs))
+    column = env.render()[:, size // 2 - 20].astype(int)
+    wall = np.flatnonzero(column[:, 0] - column[:, 1] > 60)  # the pink tissue (not the yellow tip: R ≈ G)
+    gap = np.diff(wall).max()  # the lumen between the two walls' inner edges [px]
+    expected = size / render_module.TIP_VIEW_DIAMETERS
+    assert abs(gap - expected) < 0.2 * expected, (gap, expected)
+    with pytest.raises(ValueError, match="camera_name='side'"):
+        gym.make("mjlumen/Bifurcation-A-v0", camera_name="side")
+    with pytest.raises(ValueError, match="view_height"):
+        render_module.tip_camera(np.zeros(3), 0.0, 45.0)
+
+
+def test_render_cli_writes_the_tip_view(tmp_path, capsys):
+    out = tmp_path / "tip.mp4"
+    argv = ["--env", "mjlumen/Bifurcation-B-v0", "--out", str(out), "--size", "64", "--camera", "tip"]
+    assert render_cli.main(argv) == 0 and "success" in capsys.readouterr().out
+    top = tmp_path / "top.mp4"
+    assert render_cli.main([*argv[:3], str(top), *argv[4:-1], "top"]) == 0
+    tip_frames, top_frames = _read_mp4(out), _read_mp4(top)
+    assert len(tip_frames) == len(top_frames) > 2 and np.abs(tip_frames[-1] - top_frames[-1]).mean() > 5
+
+
+def _read_mp4(path: Path) -> np.ndarray:
+    """(frames, H, W, 3) int, read with imageio-ffmpeg's reader (mediapy.read_video passes -vsync, gone in ffmpeg 8)."""
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(path))
+    width, height = next(reader)["size"]
+    return np.stack([np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader]).astype(int)

@@ -10,8 +10,8 @@ import pytest
 pytest.importorskip("optuna")
 pytest.importorskip("stable_baselines3")
 
-from mjlumen.experiments import tune  # noqa: E402
-from mjlumen.experiments.deep import HYPERPARAMS, load_hyperparams  # noqa: E402
+from mjlumen.experiments import tune
+from mjlumen.experiments.deep import HYPERPARAMS, load_hyperparams
 
 ENV = "mjlumen/Bifurcation-A-v0"
 

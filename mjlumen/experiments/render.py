@@ -4,7 +4,8 @@
     mjlumen render --env mjlumen/Bifurcation-A-v0 --policy runs/tabular_A/qtable.npz --out a.mp4 --episodes 3
 
 ``--policy`` is ``heuristic``, ``random`` or the path of a saved Q-table (``qtable.npz``, which must fit the
-env: it was trained on it, same actions). The video shows the top camera at ``--size`` pixels.
+env: it was trained on it, same actions). The video shows the ``--camera`` view (``top``, the whole lumen;
+``tip``, following the tip; ``oblique``) at ``--size`` pixels.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import gymnasium as gym
 import mjlumen
 from mjlumen.experiments.arguments import check_output_file, int_in
 from mjlumen.experiments.policy_spec import check_policy, make_policy
-from mjlumen.render import record_rollout, snapshot_strip
+from mjlumen.render import CAMERAS, record_rollout, snapshot_strip
 
 MAX_FPS = 240
 
@@ -42,6 +43,7 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int_in(0), default=0, help="reset seed of the first episode (>= 0)")
     parser.add_argument("--episodes", type=int_in(1, 1000), default=1)
     parser.add_argument("--size", type=int_in(16, 1280), default=480, help="frame width and height [px]")
+    parser.add_argument("--camera", choices=CAMERAS, default="top", help="view: whole lumen, oblique, or tip-following")
     parser.add_argument("--fps", type=int_in(1, MAX_FPS), default=10, help="frames per second of the MP4")
     return parser
 
@@ -60,7 +62,9 @@ def main(argv: list[str] | None = None, prog: str = "mjlumen render") -> int:
     except ValueError as error:
         parser.error(str(error))
     try:
-        env = gym.make(args.env, render_mode="rgb_array", width=args.size, height=args.size)
+        env = gym.make(
+            args.env, render_mode="rgb_array", width=args.size, height=args.size, camera_name=args.camera
+        )
         _probe_rendering(env, args.seed)
         policy = make_policy(args.policy, env, args.seed)
         result = record_rollout(env, policy, args.out, fps=args.fps, seed=args.seed, episodes=args.episodes)
