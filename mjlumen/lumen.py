@@ -159,6 +159,8 @@ def _encode(value: float) -> float | str:
 
 
 def _decode(name: str, value: Any) -> float | None:
+    if type(value) is float:  # the common case (every draw of the sampler): as float(value) below
+        return value
     if value is None and name == "branch_diameter":
         return None
     if isinstance(value, str):
@@ -208,11 +210,11 @@ class LumenParams:
     branch_diameter: float | None = None
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if value is None and f.name == "branch_diameter":
+        for name in _PARAM_FIELDS:
+            value = getattr(self, name)
+            if value is None and name == "branch_diameter":
                 value = self.diameter
-            object.__setattr__(self, f.name, _decode(f.name, value))
+            object.__setattr__(self, name, _decode(name, value))
         self.validate()
         built_lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
 
@@ -335,7 +337,7 @@ class LumenParams:
         """
         r = ranges
         for _ in range(max_tries):
-            u = rng.random(11)
+            u = rng.random(11).tolist()  # Python floats: the same values, without numpy's scalar arithmetic
             diameter = _lerp(r.diameter, u[0])
             main_radius = math.inf
             if u[3] >= r.main_straight_probability:
@@ -362,6 +364,9 @@ class LumenParams:
                 continue
             return params
         raise RuntimeError(f"LumenParams.sample: no valid lumen in {max_tries} attempts; ranges={ranges}")
+
+
+_PARAM_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(LumenParams))
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -431,10 +436,16 @@ class _Arc:
             out[..., 0] = self.x0 + s * self.c0 - offset * self.s0
             out[..., 1] = self.y0 + s * self.s0 + offset * self.c0
             return out
-        h = self.h0 + s * self.curv
+        h = s * self.curv
+        h += self.h0  # h0 + s·curv
         r = self.radius - offset
-        out[..., 0] = self.cx + r * np.sin(h)
-        out[..., 1] = self.cy - r * np.cos(h)
+        x, y = out[..., 0], out[..., 1]
+        np.sin(h, out=x)
+        x *= r
+        x += self.cx  # cx + r·sin(h)
+        np.cos(h, out=y)
+        y *= r
+        np.subtract(self.cy, y, out=y)  # cy − r·cos(h)
         return out
 
     def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
@@ -512,16 +523,16 @@ def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | Non
             t = (dx * qy - dy * qx) / den
             u = (dx * ry - dy * rx) / den
         ok = _in_unit_square(t, u)
-        hits = np.flatnonzero(ok)
+        hits = ok.ravel().nonzero()[0]
         if not hits.size:
             continue
         # The least ia = i + t is in the first row i with a hit (t in [0, 1]); among equal values the first
         # in row-major order wins, as an argmin over every hit would pick it.
         m = ok.shape[1]
         i = int(hits[0]) // m
-        row = hits[: int(np.searchsorted(hits, (i + 1) * m))] - i * m
-        along = (lo + i) + t[i, row]
-        k = int(np.argmin(along))
+        row = hits[: int(hits.searchsorted((i + 1) * m))] - i * m
+        along = (lo + i) + t[i].take(row)
+        k = int(along.argmin())
         j = int(row[k])
         return float(along[k]), float(j + u[i, j])
     return None
@@ -575,30 +586,37 @@ def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.triu_indices(n, 1)
 
 
-def _find_crossing_walls(walls: dict[str, np.ndarray]) -> tuple[str, str, np.ndarray] | None:
+def _wall_edges(walls: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Every wall edge's start and end (m, 2) [m], the walls' edges in ``walls`` order."""
+    return np.concatenate([pl[:-1] for pl in walls.values()]), np.concatenate([pl[1:] for pl in walls.values()])
+
+
+def _find_crossing_walls(
+    walls: dict[str, np.ndarray], edges: tuple[np.ndarray, np.ndarray] | None = None
+) -> tuple[str, str, np.ndarray] | None:
     """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
 
-    The first such pair (i < j) in row-major order of the edges (in ``walls`` order)."""
-    a0 = np.concatenate([pl[:-1] for pl in walls.values()])
-    a1 = np.concatenate([pl[1:] for pl in walls.values()])
+    The first such pair (i < j) in row-major order of the edges (in ``walls`` order); ``edges`` is
+    ``_wall_edges(walls)`` if already computed."""
+    a0, a1 = _wall_edges(walls) if edges is None else edges
     r = a1 - a0
     i, j = _pairs(len(a0))
     columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather per end of the pairs
-    rix, riy, xi, yi = columns[:, i]
-    rjx, rjy, xj, yj = columns[:, j]
+    rix, riy, xi, yi = columns.take(i, 1)  # take: indexing's gather, without its overhead
+    rjx, rjy, xj, yj = columns.take(j, 1)
     qx, qy = xj - xi, yj - yi  # start_j - start_i
     den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qx * rjy - qy * rjx) / den
         u = (qx * riy - qy * rix) / den
-    hit = np.flatnonzero(_in_unit_square(t, u))
+    hit = _in_unit_square(t, u).nonzero()[0]
     if not hit.size:
         return None
     # Edges sharing an endpoint (to 1e-12 m) do not cross: the four end-to-end distances of each pair.
-    ends = np.stack([a0, a1], axis=1)  # (edges, 2 ends, 2)
-    gap = ends[i[hit], :, None, :] - ends[j[hit], None, :, :]  # (hits, end of i, end of j, 2)
+    ends = np.concatenate((a0, a1), axis=1).reshape(-1, 2, 2)  # (edges, 2 ends, 2)
+    gap = ends.take(i.take(hit), 0)[:, :, None, :] - ends.take(j.take(hit), 0)[:, None, :, :]  # (hits, i end, j end, 2)
     dx, dy = gap[..., 0], gap[..., 1]
-    first = hit[(np.sqrt(dx * dx + dy * dy) >= 1e-12).all(axis=(1, 2))]
+    first = hit[np.logical_and.reduce((np.sqrt(dx * dx + dy * dy) >= 1e-12).reshape(-1, 4), axis=1)]
     if not first.size:
         return None
     k = int(first[0])
@@ -728,14 +746,16 @@ class Lumen:
             "wall_branch_cap": side,
         }
 
-        xmin = float(np.concatenate(list(self._walls.values()))[:, 0].min())
+        # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
+        self._edges = _wall_edges(self._walls)
+        xmin = float(min(self._edges[0][:, 0].min(), self._edges[1][:, 0].min()))
         if xmin < -1e-9:
             raise ValueError(
                 f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m), the lumen curls back: "
                 f"main_radius={p.main_radius:.6g} m, bifurcation_distance={p.bifurcation_distance:.6g} m, "
                 f"branch_radius={p.branch_radius:.6g} m, bifurcation_angle={p.bifurcation_angle:.6g} rad"
             )
-        crossing = _find_crossing_walls(self._walls)
+        crossing = _find_crossing_walls(self._walls, self._edges)
         if crossing is not None:
             a, b, at = crossing
             raise ValueError(f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m; params={p.to_dict()}")
@@ -747,9 +767,7 @@ class Lumen:
             self._ends.append((ex, ey, math.cos(h), math.sin(h)))
         self._centerline_step = centerline_step
         self._centerlines: dict[str, Centerline] = {}  # sampled on first use
-        for arr in self._walls.values():
-            arr.flags.writeable = False
-        for arr in (self.bifurcation_point, self.carina, self.outer_corner):
+        for arr in (*self._walls.values(), *self._edges, self.bifurcation_point, self.carina, self.outer_corner):
             arr.flags.writeable = False
 
     def _build_walls(self, parent: _Arc, side: float, s_kp: float, s_kb: float) -> dict[str, np.ndarray]:
@@ -778,8 +796,8 @@ class Lumen:
             "wall_main_inner": main_inner,
             "wall_branch_outer": branch_outer,
             "wall_branch_inner": branch_inner,
-            "wall_main_cap": np.stack([main_outer[-1], main_inner[-1]]),
-            "wall_branch_cap": np.stack([branch_outer[-1], branch_inner[-1]]),
+            "wall_main_cap": np.concatenate((main_outer[-1:], main_inner[-1:])),
+            "wall_branch_cap": np.concatenate((branch_outer[-1:], branch_inner[-1:])),
         }
 
     # ---- structure -------------------------------------------------------------------------------------
@@ -848,6 +866,11 @@ class Lumen:
         d = np.diff(pl, axis=0)
         n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.linalg.norm(d, axis=1, keepdims=True)
         return self._outward_sign[name] * n
+
+    @property
+    def wall_edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every wall edge's start and end, (m, 2) [m] each (read-only), the walls' edges in :attr:`walls` order."""
+        return self._edges
 
     def wall_segments(self) -> np.ndarray:
         """All wall edges, (m, 2, 2) [m]: edge k goes from ``[k, 0]`` to ``[k, 1]``."""

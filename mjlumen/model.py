@@ -522,6 +522,7 @@ class _Layout:
     robot_diameter: float  # as compiled [m], to validate lumens
     link_length: float  # as compiled [m], to frame the cameras
     slot_index: slice | np.ndarray  # slots as a slice where they are consecutive geoms (they are, in the pool)
+    entry_index: slice | np.ndarray  # entry as a slice where evenly spaced (they are, in the pool)
     node_index: slice | np.ndarray  # the refitted nodes in id order (a slice where consecutive)
     node_order_ranges: np.ndarray  # (2N,) node_ranges in that order
     written_body: np.ndarray  # (S + 2,) body id of each written geom
@@ -533,14 +534,19 @@ class _Layout:
     query_b: np.ndarray
 
 
+_SAMEFRAME_BODY = int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY)
+_SAMEFRAME_BODYROT = int(mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT)
+
 _GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb")
 """The geom fields write_lumen computes per written geom (as _capsule_fields)."""
 
 
 def _as_slice(ids: np.ndarray) -> slice | np.ndarray:
-    """``ids`` as a slice if they are consecutive (a slice assigns faster than an index array), else as is."""
-    if len(ids) and (np.diff(ids) == 1).all():
-        return slice(int(ids[0]), int(ids[-1]) + 1)
+    """``ids`` as a slice if they are evenly spaced, increasing (a slice assigns faster than an index array),
+    else as is."""
+    steps = np.diff(ids)
+    if len(ids) == 1 or (len(ids) > 1 and steps[0] > 0 and (steps == steps[0]).all()):
+        return slice(int(ids[0]), int(ids[-1]) + 1, int(steps[0]) if len(steps) else 1)
     return ids
 
 _LAYOUTS: weakref.WeakKeyDictionary[mujoco.MjModel, _Layout] = weakref.WeakKeyDictionary()
@@ -565,6 +571,9 @@ def _wall_class(model: mujoco.MjModel, count: int) -> dict[str, np.ndarray]:
         "group": np.full(count, wall.group),
         "matid": np.full(count, matid),
         "rgba": np.tile(np.asarray(wall.rgba, dtype=np.float32), (count, 1)),
+        # write_lumen's steps from a disabled slot's value (HIDDEN_GROUP, matid −1) to the enabled one
+        "group_step": np.full(count, wall.group - HIDDEN_GROUP),
+        "matid_step": np.full(count, matid + 1),
     }
 
 
@@ -710,6 +719,7 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         robot_diameter=2.0 * float(model.geom_size[link, 0]),
         link_length=2.0 * float(model.geom_size[link, 1]),
         slot_index=_as_slice(slots),
+        entry_index=_as_slice(entry),
         node_index=_as_slice(nodes[order]),
         node_order_ranges=ranges.reshape(-1, 2)[order].reshape(-1),
         written_body=bodies[body_of],
@@ -920,15 +930,16 @@ def write_lumen(
     rows = np.arange(walls + 1)
     rows[-1] = walls + len(faces)
     last = np.zeros(len(POOL_WALLS), dtype=int)
-    last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
+    last[layout.slot_wall.take(used)] = rows  # the last write per wall wins: used is in slot order
     slots = layout.slots
     row = np.empty(len(layout.written), dtype=int)
-    row[: len(slots)] = last[layout.slot_wall]
+    row[: len(slots)] = last.take(layout.slot_wall)
     row[used] = rows
     row[len(slots) :] = (walls, walls + 1)
     # Every written geom is computed from its row (the same arithmetic as computing each row once, then
-    # copying it), in written order: slots, then faces. The tip slot is the sphere.
-    pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])  # transposed
+    # copying it), in written order: slots, then faces. The tip slot is the sphere. (take: the gathers of
+    # indexing, without its overhead.)
+    pos, quat, size, rbound, aabb = _capsule_fields(starts.take(row, 0), ends.take(row, 0), radii.take(row))
     t = layout.tip
     pos[:, t] = (center[0], center[1], 0.0)
     quat[:, t] = (1.0, 0.0, 0.0, 0.0)
@@ -938,8 +949,8 @@ def write_lumen(
     frame = layout.written_sameframe.copy()
     # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
     at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
-    frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
-    n_slots, index, entry = len(slots), layout.slot_index, layout.entry
+    frame[t] = _SAMEFRAME_BODY if at_origin else _SAMEFRAME_BODYROT
+    n_slots, index, entry = len(slots), layout.slot_index, layout.entry_index
     for name, values in zip(_GEOM_FIELDS, (pos.T, quat.T, size.T, rbound, aabb.T), strict=True):
         field = getattr(model, name)
         field[index] = values[:n_slots]
@@ -950,24 +961,27 @@ def write_lumen(
     enabled = np.zeros(n_slots, dtype=bool)
     enabled[used] = True
     on = layout.enabled
-    model.geom_contype[index] = np.where(enabled, on["contype"], 0)
-    model.geom_conaffinity[index] = np.where(enabled, on["conaffinity"], 0)
-    model.geom_group[index] = np.where(enabled, on["group"], HIDDEN_GROUP)
-    model.geom_matid[index] = np.where(enabled, on["matid"], -1)
-    model.geom_rgba[index] = np.where(enabled[:, None], on["rgba"], 0.0)
+    # Each field as np.where(enabled, on, off): off + (on − off)·enabled is exact in integers, and the rgba
+    # (finite, >= 0) times 1 or 0 are themselves or +0.
+    model.geom_contype[index] = on["contype"] * enabled
+    model.geom_conaffinity[index] = on["conaffinity"] * enabled
+    model.geom_group[index] = on["group_step"] * enabled + HIDDEN_GROUP
+    model.geom_matid[index] = on["matid_step"] * enabled - 1
+    model.geom_rgba[index] = on["rgba"] * enabled[:, None]
 
     # Each body's geom range ends at its last used geom; a body collides by the geoms in its range.
     live = layout.live.copy()
     live[:n_slots] = enabled
     body_starts = layout.body_starts  # written is in body order
-    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), body_starts))
+    # np.where(live, x, 0) as x·live (integers)
+    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(layout.written_end * live, body_starts))
     bodies = layout.bodies
     model.body_geomnum[bodies] = end - layout.body_adr
     model.body_contype[bodies] = layout.body_fixed_contype | np.bitwise_or.reduceat(
-        np.where(live, layout.written_contype, 0), body_starts
+        layout.written_contype * live, body_starts
     )
     model.body_conaffinity[bodies] = layout.body_fixed_conaffinity | np.bitwise_or.reduceat(
-        np.where(live, layout.written_conaffinity, 0), body_starts
+        layout.written_conaffinity * live, body_starts
     )
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
@@ -983,7 +997,9 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    _write_stat(model, layout, pos[:, live], rbound[live], np.asarray(marker), layout.written_body[live])
+    _write_stat(
+        model, layout, pos.compress(live, 1), rbound.compress(live), np.asarray(marker), layout.written_body.compress(live)
+    )
 
 
 def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> None:
@@ -1002,12 +1018,12 @@ def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.nda
     boxes[:, written:] = layout.fixed_boxes
     leaves, levels = len(layout.leaf_order), layout.table_levels
     table = np.empty((6, levels, leaves))
-    table[:, 0] = boxes[:, layout.leaf_order]
+    boxes.take(layout.leaf_order, 1, out=table[:, 0])
     for k in range(1, levels):
         width, count = 1 << (k - 1), leaves - (1 << k) + 1
         np.minimum(table[:, k - 1, :count], table[:, k - 1, width : width + count], out=table[:, k, :count])
     table = table.reshape(6, levels * leaves)
-    bounds = np.minimum(table[:, layout.query_a], table[:, layout.query_b])
+    bounds = np.minimum(table.take(layout.query_a, 1), table.take(layout.query_b, 1))
     low, high = bounds[:3], np.negative(bounds[3:])
     span = high - low
     flat = span < _MJ_EPS  # the compiler inflates flat boxes
@@ -1026,17 +1042,18 @@ def _write_stat(
     """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen, from the
     distinct written geoms (pos (3, n) transposed, rbound) and their bodies (every one in its body's geom
     range)."""
-    low = np.minimum(np.minimum(layout.box_min, (pos - rbound).min(axis=1)), goal)
-    high = np.maximum(np.maximum(layout.box_max, (pos + rbound).max(axis=1)), goal)
+    low = np.minimum(np.minimum(layout.box_min, np.minimum.reduce(pos - rbound, axis=1)), goal)
+    high = np.maximum(np.maximum(layout.box_max, np.maximum.reduce(pos + rbound, axis=1)), goal)
     sizes = layout.sizes.copy()
     offset = pos  # from the bodies' inertial frames, at the origin
     square = offset * offset
     reach = rbound + np.sqrt(square[0] + square[1] + square[2])
     np.maximum.at(sizes, body, reach)
-    meansize = float(np.cumsum(np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1))[-1])
-    extent = float(model.stat.extent)
+    meansize = float((np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1)).cumsum()[-1])
+    stat = model.stat
+    extent = float(stat.extent)
     if high[0] > low[0]:
         extent = max(1e-5, float((high - low).max()))
-    model.stat.center[:] = (low + high) * 0.5
-    model.stat.extent = max(extent, 2 * meansize)
-    model.stat.meansize = meansize
+    stat.center[:] = (low + high) * 0.5
+    stat.extent = max(extent, 2 * meansize)
+    stat.meansize = meansize

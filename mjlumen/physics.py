@@ -365,11 +365,13 @@ class LumenPhysics:
         """
         mujoco.mj_resetData(self.model, self.data)  # also zeroes the warning counters
         self._warnings_seen = 0
-        mujoco.mj_forward(self.model, self.data)
         if insertion is not None:
+            # Set before the one mj_forward: a forward of qpos0 first leaves nothing that the second does not
+            # overwrite (mj_forward reads only the state; the warm start is written by mj_step), so the data
+            # is that of resetting, forwarding, setting and forwarding again, bit for bit (test_physics).
             self.data.qpos[self.slide_qpos] = insertion
             self.set_targets(insertion, bend)
-            mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
 
     def set_targets(self, insertion: float, bend: float) -> None:
         """Actuator targets: insertion depth of the carriage [m] and tip bend [rad]."""

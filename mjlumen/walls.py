@@ -117,10 +117,12 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex: MuJoCo
     refuses a capsule whose ends are that close.
     """
-    parts, travelled = [polyline[:1]], 0.0
+    # The new vertices in Python floats (an edge gets a few): the same operations as numpy's on each element.
+    rows: list[tuple[float, float]] = []
+    rest, travelled = polyline[len(polyline) :], 0.0
     for k in range(len(polyline) - 1):
         if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
-            parts.append(polyline[k + 1 :])
+            rest = polyline[k + 1 :]
             break
         a, b = polyline[k], polyline[k + 1]
         d = b - a
@@ -128,15 +130,15 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
         covered = min(edge, length - travelled)
         pieces = max(1, math.ceil(covered / step))
         # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
-        points = a + d * (covered * np.arange(1, pieces + 1) / pieces / edge)[:, None]
+        (ax, ay), (dx, dy) = a.tolist(), d.tolist()
+        points = [(ax + dx * f, ay + dy * f) for f in [covered * i / pieces / edge for i in range(1, pieces + 1)]]
         if edge - covered >= MIN_EDGE:
-            parts += [points, polyline[k + 1 : k + 2]]
-        else:
-            if covered < edge:
-                points[-1] = b
-            parts.append(points)
+            points.append(tuple(b.tolist()))
+        elif covered < edge:
+            points[-1] = tuple(b.tolist())
+        rows += points
         travelled += edge
-    return np.concatenate(parts)
+    return np.concatenate((polyline[:1], np.array(rows).reshape(-1, 2), rest))
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -156,6 +158,7 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     """The capsules of every wall of ``lumen`` (in ``lumen.walls`` order), then the carina tip sphere."""
     walls = lumen.walls
     names = list(walls)
+    seg_a, seg_b = lumen.wall_edges  # every wall edge, in walls order
     near = "left" if lumen.params.bifurcation_angle > 0 else "right"
 
     # Carina: both inner walls start at C; the wedge between them is thin near C.
@@ -193,7 +196,7 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     start_x, start_y = starts[:, 0], starts[:, 1]
     d = stops - starts
     dx, dy = d[:, 0], d[:, 1]
-    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)
+    signs = np.array([lumen.outward_sign(name) for name in names]).repeat(edges)
     length = _edge_norms(d)
     normal_x, normal_y = signs * -dy / length, signs * dx / length  # signs · (−dy, dx) / length
 
@@ -204,31 +207,39 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     # One distance matrix holds every wall's samples against every wall's edges; walls that do not count
     # for a row are masked out.
     n = len(names)
-    seg_a = np.concatenate([walls[w][:-1] for w in names])
-    seg_b = np.concatenate([walls[w][1:] for w in names])
     seg_count = [len(walls[w]) - 1 for w in names]
-    seg_end = np.cumsum(seg_count)
-    # Walls i and j count for each other unless they share an end (equal coordinates; as complex numbers).
-    points = seg_a[:, 0] + 1j * seg_a[:, 1], seg_b[:, 0] + 1j * seg_b[:, 1]
-    ends = np.stack([points[0][seg_end - seg_count], points[1][seg_end - 1]], axis=1)  # (n, 2)
-    counts = ~(ends[:, None, :, None] == ends[None, :, None, :]).any(axis=(2, 3))  # a wall shares its own ends
-    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
+    # Walls i and j count for each other unless they share an end (equal coordinates, -0.0 equal to 0.0, as
+    # the floats and their hashes are): the walls at each end point, from a dict of the walls' ends.
+    at_point: dict[tuple[float, float], list[int]] = {}
+    for w, name in enumerate(names):
+        polyline = walls[name]
+        for end in (polyline[0], polyline[-1]):
+            at_point.setdefault(tuple(end.tolist()), []).append(w)
+    flat = [True] * (n * n)
+    for sharing in at_point.values():  # a wall shares its own ends
+        for i in sharing:
+            for j in sharing:
+                flat[i * n + j] = False
+    main_inner, branch_inner = names.index(inner[0]), names.index(inner[1])
+    flat[main_inner * n + branch_inner] = flat[branch_inner * n + main_inner] = True
+    counts = np.array(flat).reshape(n, n)
     along = _SAMPLES_ALONG[0, :, 0]
     sample_x = start_x[:, None] + along * dx[:, None]  # (edges, 5): starts + along · d
     sample_y = start_y[:, None] + along * dy[:, None]
-    seg_wall = np.repeat(np.arange(n), seg_count)
-    edge_wall = np.repeat(np.arange(n), edges)
+    seg_wall = np.arange(n).repeat(seg_count)
+    edge_wall = np.arange(n).repeat(edges)
     # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
     # only against the wall edges whose bounding box their bounding box comes within _TISSUE_CUTOFF of, along
     # both axes. A pair left out is farther than that, so the least distance either is one measured or both
     # exceed 4.2 mm (the capsule keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit
     # (the same arithmetic). The samples' box is that of the edge's first and last (they lie in order).
-    near = counts[edge_wall[:, None], seg_wall[None, :]]
+    near = counts.take(edge_wall, 0).take(seg_wall, 1)  # take: indexing's gathers, without its overhead
     for sample, a, b in ((sample_x, seg_a[:, 0], seg_b[:, 0]), (sample_y, seg_a[:, 1], seg_b[:, 1])):
         low, high = np.minimum(sample[:, 0], sample[:, -1]), np.maximum(sample[:, 0], sample[:, -1])
         near &= np.maximum(np.minimum(a, b) - high[:, None], low[:, None] - np.maximum(a, b)) < _TISSUE_CUTOFF
-    edge, seg = np.nonzero(near)
-    thickness = np.full(len(starts), np.inf)
+    edge, seg = near.nonzero()
+    thickness = np.empty(len(starts))
+    thickness.fill(np.inf)
     if edge.size:
         # _pair_distances' arithmetic, on the columns: per wall edge a → b, then per (edge, sample).
         columns = np.empty((5, len(seg_a)))  # ax, ay, abx, aby, |ab|² (at least 1e-24)
@@ -236,14 +247,14 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
         np.subtract(seg_b.T, seg_a.T, out=columns[2:4])
         abx, aby = columns[2], columns[3]
         np.maximum(abx * abx + aby * aby, 1e-24, out=columns[4])
-        ax, ay, abx, aby, square = columns[:, seg, None]
-        px, py = sample_x[edge], sample_y[edge]
+        ax, ay, abx, aby, square = columns.take(seg, 1)[:, :, None]
+        px, py = sample_x.take(edge, 0), sample_y.take(edge, 0)
         t = ((px - ax) * abx + (py - ay) * aby) / square
-        np.clip(t, 0.0, 1.0, out=t)
+        t.clip(0.0, 1.0, out=t)
         ex, ey = px - (ax + t * abx), py - (ay + t * aby)
-        least = np.sqrt(ex * ex + ey * ey).min(axis=1)
-        first = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))  # edge is sorted
-        thickness[edge[first]] = np.minimum.reduceat(least, first)
+        least = np.minimum.reduce(np.sqrt(ex * ex + ey * ey), axis=1)
+        first = np.concatenate(([True], edge[1:] != edge[:-1])).nonzero()[0]  # edge is sorted
+        thickness[edge.take(first)] = np.minimum.reduceat(least, first)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
     shift_x, shift_y = radii * normal_x, radii * normal_y
     capsule_starts, capsule_ends = np.empty_like(starts), np.empty_like(stops)
@@ -252,12 +263,14 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
 
     # Each wall's run: its capsules thick enough to keep (the wedge's thin tip is left out, the tip sphere
     # covers it), as slices of one selection.
-    kept = np.flatnonzero(radii >= MIN_RADIUS)
-    kept_starts, kept_ends, kept_radii = capsule_starts[kept], capsule_ends[kept], radii[kept]
-    offsets = np.cumsum([0, *edges])
-    bounds = np.searchsorted(kept, offsets)
-    local = kept - np.repeat(offsets[:-1], np.diff(bounds))  # each capsule's edge in its wall
-    bounds = bounds.tolist()
+    kept = (radii >= MIN_RADIUS).nonzero()[0]
+    kept_starts, kept_ends, kept_radii = capsule_starts.take(kept, 0), capsule_ends.take(kept, 0), radii.take(kept)
+    offsets = [0]
+    for count in edges:
+        offsets.append(offsets[-1] + count)
+    offsets = np.array(offsets)
+    bounds = kept.searchsorted(offsets).tolist()
+    local = kept - offsets.take(edge_wall.take(kept))  # each capsule's edge in its wall
     runs: list[WallRun] = []
     for w, name in enumerate(names):
         lo, hi = bounds[w], bounds[w + 1]
