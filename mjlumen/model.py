@@ -997,9 +997,8 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    _write_stat(
-        model, layout, pos.compress(live, 1), rbound.compress(live), np.asarray(marker), layout.written_body.compress(live)
-    )
+    used_pos, used_rbound, used_body = pos.compress(live, 1), rbound.compress(live), layout.written_body.compress(live)
+    _write_stat(model, layout, used_pos, used_rbound, np.asarray(marker), used_body)
 
 
 def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> None:
