@@ -586,6 +586,12 @@ def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.triu_indices(n, 1)
 
 
+@functools.lru_cache(maxsize=64)
+def _pair_sides(n: int) -> np.ndarray:
+    """The i of every pair of :func:`_pairs`, then the j."""
+    return np.concatenate(_pairs(n))
+
+
 def _wall_edges(walls: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Every wall edge's start and end (m, 2) [m], the walls' edges in ``walls`` order."""
     return np.concatenate([pl[:-1] for pl in walls.values()]), np.concatenate([pl[1:] for pl in walls.values()])
@@ -601,9 +607,8 @@ def _find_crossing_walls(
     a0, a1 = _wall_edges(walls) if edges is None else edges
     r = a1 - a0
     i, j = _pairs(len(a0))
-    columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather per end of the pairs
-    rix, riy, xi, yi = columns.take(i, 1)  # take: indexing's gather, without its overhead
-    rjx, rjy, xj, yj = columns.take(j, 1)
+    columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather for both ends of the pairs
+    (rix, rjx), (riy, rjy), (xi, xj), (yi, yj) = columns.take(_pair_sides(len(a0)), 1).reshape(4, 2, -1)
     qx, qy = xj - xi, yj - yi  # start_j - start_i
     den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -614,7 +619,8 @@ def _find_crossing_walls(
         return None
     # Edges sharing an endpoint (to 1e-12 m) do not cross: the four end-to-end distances of each pair.
     ends = np.concatenate((a0, a1), axis=1).reshape(-1, 2, 2)  # (edges, 2 ends, 2)
-    gap = ends.take(i.take(hit), 0)[:, :, None, :] - ends.take(j.take(hit), 0)[:, None, :, :]  # (hits, i end, j end, 2)
+    sides = ends.take(_pair_sides(len(a0)).reshape(2, -1).take(hit, 1).ravel(), 0).reshape(2, -1, 2, 2)
+    gap = sides[0][:, :, None, :] - sides[1][:, None, :, :]  # (hits, end of i, end of j, 2)
     dx, dy = gap[..., 0], gap[..., 1]
     first = hit[np.logical_and.reduce((np.sqrt(dx * dx + dy * dy) >= 1e-12).reshape(-1, 4), axis=1)]
     if not first.size:
