@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import itertools
 import math
 import weakref
 from dataclasses import dataclass
@@ -46,7 +47,7 @@ if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
 from mjlumen.validation import Range
-from mjlumen.walls import CARINA_TIP, WALL_RADIUS, WallRun, wall_capsules, wall_runs
+from mjlumen.walls import CARINA_TIP, WALL_RADIUS, CapsuleTable, WallRun, capsule_table, wall_capsules, wall_runs
 
 GOAL_MARKER_SIZE = 0.175
 """Radius of the goal marker, in lumen diameters (visual only)."""
@@ -897,40 +898,43 @@ def write_lumen(
     """
     layout = _layout(model)
     lumen.params.validate(robot_diameter=layout.robot_diameter)
-    runs = {run.wall: run for run in (wall_runs(lumen) if runs is None else runs)}
-    used, starts, ends, radii = [], [], [], []
+    table = capsule_table(lumen) if runs is None else _runs_table(runs)
+    bounds, index, position = table.bounds, table.index, {wall: w for w, wall in enumerate(table.walls)}
+    first_row = None  # the first row in slot order
     for wall in POOL_WALLS[:-1]:
-        run = runs[wall]
-        if not run.index.size:  # e.g. a daughter's end cap dropped where it would reach into the lumen
+        w = position[wall]
+        lo, hi = bounds[w], bounds[w + 1]
+        if lo == hi:  # e.g. a daughter's end cap dropped where it would reach into the lumen
             continue  # all its slots stay disabled, out of the body's range: as build_model, which adds none
-        if run.index[-1] >= layout.capacity[wall]:
+        if first_row is None:
+            first_row = lo
+        if index[hi - 1] >= layout.capacity[wall]:
             raise PoolCapacityError(
-                f"{wall}: the lumen needs {int(run.index[-1]) + 1} wall slots, the model holds "
+                f"{wall}: the lumen needs {int(index[hi - 1]) + 1} wall slots, the model holds "
                 f"{layout.capacity[wall]}; compile the model with capacity=pool_capacity(lumen, ...) "
                 f"(params: {lumen.params})"
             )
-        used.append(layout.first[wall] + run.index)
-        starts.append(run.start)
-        ends.append(run.end)
-        radii.append(run.radius)
-    used = np.concatenate([*used, [layout.tip]])
+    counts = [hi - lo for lo, hi in itertools.pairwise(bounds)]
+    # Each capsule's slot (walls in table order, each wall's in slot order), then the tip's.
+    first = np.array([layout.first[wall] for wall in table.walls]).repeat(counts)
+    used = np.concatenate((index + first, [layout.tip]))
     faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
     (_, face_a0, face_b0), (_, face_a1, face_b1) = faces
-    tip = runs[CARINA_TIP]
-    center = tip.start[0]
-    tip_radius = float(tip.radius[0])
+    center = table.tip
+    tip_radius = float(table.tip_radius)
     # Rows of the inputs: the walls' capsules, the entry faces, the tip (its dummy axis is overwritten below).
-    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the entry
-    # faces follow the slots.
-    starts = np.concatenate([*starts, [face_a0, face_a1, center]])
+    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall (the first row
+    # in slot order where its wall has none); the entry faces follow the slots.
+    starts = np.concatenate((table.start, [face_a0, face_a1, center]))
     dummy = center + np.array([1.0, 0.0])  # the tip's axis: any, not of zero length
-    ends = np.concatenate([*ends, [face_b0, face_b1, dummy]])
-    radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS, tip_radius]])
+    ends = np.concatenate((table.end, [face_b0, face_b1, dummy]))
+    radii = np.concatenate((table.radius, [WALL_RADIUS, WALL_RADIUS, tip_radius]))
     walls = len(used) - 1
     rows = np.arange(walls + 1)
     rows[-1] = walls + len(faces)
-    last = np.zeros(len(POOL_WALLS), dtype=int)
-    last[layout.slot_wall.take(used)] = rows  # the last write per wall wins: used is in slot order
+    last = np.full(len(POOL_WALLS), first_row or 0)
+    # The last write per wall wins: each wall's capsules are in slot order (the walls in any order).
+    last[layout.slot_wall.take(used)] = rows
     slots = layout.slots
     row = np.empty(len(layout.written), dtype=int)
     row[: len(slots)] = last.take(layout.slot_wall)
@@ -999,6 +1003,20 @@ def write_lumen(
     model.cam_fovy[layout.cameras[0]] = top_fovy
     used_pos, used_rbound, used_body = pos.compress(live, 1), rbound.compress(live), layout.written_body.compress(live)
     _write_stat(model, layout, used_pos, used_rbound, np.asarray(marker), used_body)
+
+
+def _runs_table(runs: list[WallRun]) -> CapsuleTable:
+    """The table of wall runs that a caller passed (in any order, the tip's among them), walls in slot order."""
+    by_wall = {run.wall: run for run in runs}
+    parts = [by_wall[wall] for wall in POOL_WALLS[:-1]]
+    bounds = [0]
+    for run in parts:
+        bounds.append(bounds[-1] + len(run.index))
+    tip = by_wall[CARINA_TIP]
+    columns = ([run.index for run in parts], [run.start for run in parts], [run.end for run in parts])
+    index, start, end = (np.concatenate(column) for column in columns)
+    radius = np.concatenate([run.radius for run in parts])
+    return CapsuleTable(list(POOL_WALLS[:-1]), bounds, index, start, end, radius, tip.start[0], float(tip.radius[0]))
 
 
 def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> None:

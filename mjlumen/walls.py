@@ -69,6 +69,21 @@ CARINA_TIP = "wall_carina_tip"
 """Name of the carina's tip sphere: its geom, and the wall (run) it forms alone."""
 
 
+class CapsuleTable(NamedTuple):
+    """The capsules of every wall in one set of arrays (what :func:`wall_runs` slices into runs), and the
+    carina tip sphere: wall ``walls[w]`` has the rows ``bounds[w]:bounds[w + 1]``, as its :class:`WallRun`
+    has them (``index``, ``start``, ``end``, ``radius``); the tip sphere's centre (2,) and radius [m]."""
+
+    walls: list[str]
+    bounds: list[int]
+    index: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    radius: np.ndarray
+    tip: np.ndarray
+    tip_radius: float
+
+
 def _distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance [m] from each of (k, 2) points to each of the (n, 2) → (n, 2) segments a → b: (k, n)."""
     abx, aby = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
@@ -156,6 +171,19 @@ _SAMPLES_ALONG = np.linspace(0.0, 1.0, 5)[None, :, None]
 
 def wall_runs(lumen: Lumen) -> list[WallRun]:
     """The capsules of every wall of ``lumen`` (in ``lumen.walls`` order), then the carina tip sphere."""
+    table = capsule_table(lumen)
+    bounds = table.bounds
+    runs = [
+        WallRun(name, table.index[lo:hi], table.start[lo:hi], table.end[lo:hi], table.radius[lo:hi])
+        for name, lo, hi in zip(table.walls, bounds[:-1], bounds[1:], strict=True)
+    ]
+    tip = table.tip[None, :]
+    runs.append(WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([table.tip_radius])))
+    return runs
+
+
+def capsule_table(lumen: Lumen) -> CapsuleTable:
+    """The capsules of :func:`wall_runs`, as one table (walls in ``lumen.walls`` order)."""
     walls = lumen.walls
     names = list(walls)
     seg_a, seg_b = lumen.wall_edges  # every wall edge, in walls order
@@ -271,16 +299,10 @@ def wall_runs(lumen: Lumen) -> list[WallRun]:
     offsets = np.array(offsets)
     bounds = kept.searchsorted(offsets).tolist()
     local = kept - offsets.take(edge_wall.take(kept))  # each capsule's edge in its wall
-    runs: list[WallRun] = []
-    for w, name in enumerate(names):
-        lo, hi = bounds[w], bounds[w + 1]
-        runs.append(WallRun(name, local[lo:hi], kept_starts[lo:hi], kept_ends[lo:hi], kept_radii[lo:hi]))
 
     bisector = _unit(w_main + w_branch)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
-    tip = np.array([center])
-    runs.append(WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([CARINA_TIP_RADIUS])))
-    return runs
+    return CapsuleTable(names, bounds, local, kept_starts, kept_ends, kept_radii, center, CARINA_TIP_RADIUS)
 
 
 def wall_capsules(lumen: Lumen) -> list[WallCapsule]:

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import mjlumen.lumen as lumen_module
+import mjlumen.model as model_module
 from mjlumen.env import LumenEnv
 from mjlumen.lumen import (
     DEFAULT_RANGES,
@@ -53,11 +54,13 @@ from mjlumen.walls import (
     MIN_EDGE,
     MIN_RADIUS,
     WALL_RADIUS,
+    CapsuleTable,
     WallRun,
     _edge_norms,
     _norm,
     _subdivide,
     _unit,
+    capsule_table,
     wall_runs,
 )
 
@@ -587,6 +590,51 @@ def test_written_models_are_the_code_before(lumens):
         write_lumen(model, lumen, goal, runs)
         _write_lumen_before(before, lumen, goal, runs)
         assert _model_bits(model) == _model_bits(before), lumen.params
+
+
+def _runs_of(table: CapsuleTable) -> list[WallRun]:
+    runs = [
+        WallRun(wall, table.index[lo:hi], table.start[lo:hi], table.end[lo:hi], table.radius[lo:hi])
+        for wall, lo, hi in zip(table.walls, table.bounds[:-1], table.bounds[1:], strict=True)
+    ]
+    tip = table.tip[None, :]
+    return [*runs, WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([table.tip_radius]))]
+
+
+def test_a_wall_without_capsules_in_either_wall_order_is_written_as_before(monkeypatch):
+    """write_lumen takes a lumen's table in its walls' order (the near trunk wall first): any wall left
+    without capsules (one lumen in 2,000 drawn has one) gives the fields of before, for branches to either
+    side."""
+    model, before = compile_model(), compile_model()
+    seeds = [s for s in range(40) if LumenParams.sample(np.random.default_rng(s)).bifurcation_angle < 0][:4]
+    seeds += [s for s in range(40) if LumenParams.sample(np.random.default_rng(s)).bifurcation_angle > 0][:2]
+    for seed in seeds:
+        lumen = Lumen(LumenParams.sample(np.random.default_rng(seed)))
+        table = capsule_table(lumen)
+        for w in range(len(table.walls)):
+            lo, hi = table.bounds[w], table.bounds[w + 1]
+            keep = np.r_[0:lo, hi : len(table.index)]
+            bounds = [b if k <= w else b - (hi - lo) for k, b in enumerate(table.bounds)]
+            emptied = table._replace(
+                bounds=bounds,
+                index=table.index[keep],
+                start=table.start[keep],
+                end=table.end[keep],
+                radius=table.radius[keep],
+            )
+            monkeypatch.setattr(model_module, "capsule_table", lambda _, emptied=emptied: emptied)
+            write_lumen(model, lumen, (0.05, 0.0))
+            _write_lumen_before(before, lumen, (0.05, 0.0), _runs_of(emptied))
+            assert _model_bits(model) == _model_bits(before), (seed, table.walls[w])
+
+
+def test_capsule_table_is_the_runs():
+    for seed in range(50):
+        lumen = Lumen(LumenParams.sample(np.random.default_rng(seed)))
+        runs, table_runs = wall_runs(lumen), _runs_of(capsule_table(lumen))
+        for run, other in zip(runs, table_runs, strict=True):
+            assert run.wall == other.wall
+            assert all(_bits(a) == _bits(b) for a, b in zip(run[1:], other[1:], strict=True))
 
 
 def test_the_carina_tip_at_the_origin_is_written_as_before():
