@@ -79,6 +79,7 @@ which is the round-off of a circle centre that far away: large finite radii are 
 continuously, instead of computing walls from a centre 1e12 m away."""
 
 _TWO_PI = 2.0 * math.pi
+_FEW_POINTS = 4  # straight walls and grids have 2 points: _Arc.points computes up to this many in Python floats
 _SEG_INDEX = {name: i for i, name in enumerate(SEGMENTS)}
 _SEARCH_SAGITTA = 1e-5  # [m] polyline resolution used to bracket wall crossings before Newton refinement
 
@@ -431,6 +432,9 @@ class _Arc:
 
     def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         s = np.asarray(s, dtype=float)
+        if self.straight and s.ndim == 1 and len(s) <= _FEW_POINTS:  # Python floats: the same operations
+            x0, c0, y0, s0, ox, oy = self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0
+            return np.array([(x0 + si * c0 - ox, y0 + si * s0 + oy) for si in s.tolist()]).reshape(-1, 2)
         out = np.empty((*s.shape, 2))
         if self.straight:
             out[..., 0] = self.x0 + s * self.c0 - offset * self.s0

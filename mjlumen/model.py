@@ -854,9 +854,9 @@ def _planar_half(quat: np.ndarray, hx: np.ndarray, hy: np.ndarray, hz: np.ndarra
     np.subtract(1, entries[:3], out=entries[:3])  # 1 - 2 (xx + zz), 1 - 2 (yy + zz), 1 - 2 (xx + yy)
     np.abs(entries, out=entries)
     x_terms, z_terms, y_terms = _HALF_TERMS
-    half = entries[x_terms] * hx
-    half += entries[z_terms] * hz
-    half += entries[y_terms] * hy
+    half = entries.take(x_terms, 0) * hx  # take: indexing's gather, without its overhead
+    half += entries.take(z_terms, 0) * hz
+    half += entries.take(y_terms, 0) * hy
     return half
 
 

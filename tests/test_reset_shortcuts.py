@@ -659,6 +659,9 @@ def test_arc_points_are_the_code_before():
         s = rng.uniform(0.0, arc.length, int(rng.integers(1, 120)))
         assert _bits(arc.points(s, offset)) == _bits(_points_before(arc, s, offset))
         assert _bits(arc.points(s[0], offset)) == _bits(_points_before(arc, s[0], offset))  # one parameter
+        ends = np.array([0.0, arc.length])  # a straight wall's or grid's two parameters
+        assert _bits(arc.points(ends, offset)) == _bits(_points_before(arc, ends, offset))
+        assert _bits(arc.points(s[:3], offset)) == _bits(_points_before(arc, s[:3], offset))
 
 
 def test_lumens_are_built_as_before(monkeypatch):
