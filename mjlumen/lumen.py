@@ -41,7 +41,6 @@ continuation's tube covers the gap. This is exactly the boundary of the union of
 """
 
 import functools
-import itertools
 import json
 import math
 import numbers
@@ -455,19 +454,12 @@ class _Arc:
 
     def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
         """Centerline parameters of the wall polyline vertices on [s_from, s_to] (chord sagitta bound)."""
-        num = self.wall_count(offset, s_from, s_to, max_sagitta)
-        if num == 2 and (self.straight or s_to <= s_from):
-            return np.array([s_from, s_to])
-        return _linspace(s_from, s_to, num)
-
-    def wall_count(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> int:
-        """Number of :meth:`wall_params` (2: the ends, for a straight arc or an empty range)."""
         if self.straight or s_to <= s_from:
-            return 2
+            return np.array([s_from, s_to])
         r = abs(self.radius - offset)
         step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
-        return max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9)) + 1
-
+        n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
+        return _linspace(s_from, s_to, n + 1)
 
     def project(self, px: float, py: float) -> tuple[float, float, float, float, float]:
         """Nearest point on the clamped arc: (s, s_unclamped, lateral, distance^2, heading)."""
@@ -503,64 +495,6 @@ class _Arc:
         sh, ch = np.sin(h), np.cos(h)
         ex, ey = vx - self.radius * sh, vy + self.radius * ch
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
-
-
-def _wall_polylines(
-    walls: list[tuple[_Arc, float, float, float]], max_sagitta: float
-) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """For each wall (arc, offset, s_from, s_to): its parameters ``arc.wall_params(offset, s_from, s_to,
-    max_sagitta)`` and polyline ``arc.points(params, offset)``, all walls in one set of numpy calls (numpy's
-    cost is per call: one call for every wall instead of one per wall). Each element is computed by the same
-    operations as there (_linspace: i·step + start, the last set to stop; the two ends i·(s_to − s_from) +
-    s_from = s_from, s_to), so the values are the same to the bit; they are views of one array."""
-    rows, nums = [], []
-    for arc, offset, s_from, s_to in walls:
-        num = arc.wall_count(offset, s_from, s_to, max_sagitta)
-        step = (s_to - s_from) / (num - 1)
-        if step == 0.0 and not (arc.straight or s_to <= s_from):  # _linspace's other branch: wall by wall
-            params = [arc.wall_params(offset, a, b, max_sagitta) for _, _, a, b in walls]
-            return params, [a.points(p, o) for (a, o, _, _), p in zip(walls, params, strict=True)]
-        first = sum(nums)
-        if arc.straight:  # the x and y formulas of _Arc.points for a straight arc, in the curved ones' columns
-            rows.append((first, step, s_from, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, arc.x0, arc.c0, offset * arc.s0,
-                         arc.y0, arc.s0, offset * arc.c0))  # fmt: skip
-        else:
-            rows.append((first, step, s_from, arc.curv, arc.h0, arc.radius - offset, arc.cx, arc.cy, 0.0, 0.0,
-                         0.0, 0.0, 0.0, 0.0, 0.0))  # fmt: skip
-        nums.append(num)
-    total = sum(nums)
-    (first, step, start, curv, h0, r, cx, cy, straight, x0, c0, ox, y0, s0, oy) = np.array(rows).T.repeat(nums, 1)
-    s = np.arange(total, dtype=float)
-    s -= first  # i, exactly
-    s *= step
-    s += start
-    ends = list(itertools.accumulate(nums))
-    s[[end - 1 for end in ends]] = [b for _, _, _, b in walls]
-    out = np.empty((total, 2))
-    kinds = {row[8] for row in rows}
-    if 0.0 in kinds:  # curved: cx + r·sin(h0 + s·curv), cy − r·cos(h0 + s·curv)
-        h = s * curv
-        h += h0
-        x, y = np.sin(h), np.cos(h)
-        x *= r
-        x += cx
-        y *= r
-        np.subtract(cy, y, out=y)
-    if 1.0 in kinds:  # straight: x0 + s·c0 − offset·s0, y0 + s·s0 + offset·c0
-        sx = s * c0
-        sx += x0
-        sx -= ox
-        sy = s * s0
-        sy += y0
-        sy += oy
-        if 0.0 in kinds:
-            line = straight == 1.0
-            x, y = np.where(line, sx, x), np.where(line, sy, y)
-        else:
-            x, y = sx, sy
-    out[:, 0], out[:, 1] = x, y
-    bounds = [0, *ends]
-    return [s[a:b] for a, b in itertools.pairwise(bounds)], [out[a:b] for a, b in itertools.pairwise(bounds)]
 
 
 def _in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -623,9 +557,9 @@ def _wall_crossing(
     arc_a: _Arc, off_a: float, range_a: float, arc_b: _Arc, off_b: float, range_b: float
 ) -> tuple[float, float, np.ndarray] | None:
     """First crossing along wall a of walls a and b on s in [0, range]: (s_a, s_b, point), Newton-refined."""
-    walls = [(arc_a, off_a, 0.0, range_a), (arc_b, off_b, 0.0, range_b)]
-    (sa_grid, sb_grid), (pa, pb) = _wall_polylines(walls, _SEARCH_SAGITTA)
-    hit = _first_crossing(pa, pb)
+    sa_grid = arc_a.wall_params(off_a, 0.0, range_a, _SEARCH_SAGITTA)
+    sb_grid = arc_b.wall_params(off_b, 0.0, range_b, _SEARCH_SAGITTA)
+    hit = _first_crossing(arc_a.points(sa_grid, off_a), arc_b.points(sb_grid, off_b))
     if hit is None:
         return None
     sa = _interp_index(hit[0], sa_grid)
@@ -852,19 +786,16 @@ class Lumen:
         tol = self.max_sagitta
         length = self._length
 
+        def poly(arc: _Arc, offset: float, s_from: float, s_to: float) -> np.ndarray:
+            return arc.points(arc.wall_params(offset, s_from, s_to, tol), offset)
+
         near, far = ("left", "right") if side > 0 else ("right", "left")
-        # Each wall is arc.points(arc.wall_params(offset, s_from, s_to, tol), offset), all in one go.
-        _, (trunk_near, trunk_far, main_outer, main_inner, branch_outer, branch_inner) = _wall_polylines(
-            [
-                (parent, side * w, 0.0, s_kp),
-                (trunk, -side * w, 0.0, self._s_p),
-                (main, -side * w, 0.0, length),
-                (main, side * w, self._carina_s["main"], length),
-                (branch, side * wb, s_kb, length),
-                (branch, -side * wb, self._carina_s["branch"], length),
-            ],
-            tol,
-        )
+        trunk_near = poly(parent, side * w, 0.0, s_kp)
+        trunk_far = poly(trunk, -side * w, 0.0, self._s_p)
+        main_outer = poly(main, -side * w, 0.0, length)
+        main_inner = poly(main, side * w, self._carina_s["main"], length)
+        branch_outer = poly(branch, side * wb, s_kb, length)
+        branch_inner = poly(branch, -side * wb, self._carina_s["branch"], length)
         trunk_near[-1] = branch_outer[0] = self.outer_corner  # exact shared joints
         main_outer[0] = trunk_far[-1]
         main_inner[0] = branch_inner[0] = self.carina

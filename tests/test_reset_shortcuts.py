@@ -17,20 +17,15 @@ import mjlumen.lumen as lumen_module
 import mjlumen.model as model_module
 from mjlumen.env import LumenEnv
 from mjlumen.lumen import (
-    _SEARCH_SAGITTA,
     DEFAULT_RANGES,
     Lumen,
     LumenParams,
     _Arc,
     _decode,
     _find_crossing_walls,
-    _first_crossing,
     _in_unit_square,
-    _interp_index,
     _lerp,
-    _linspace,
     _pairs,
-    _wall_polylines,
 )
 from mjlumen.model import (
     _GEOM_FIELDS,
@@ -479,78 +474,6 @@ def _find_crossing_walls_before(walls: dict[str, np.ndarray]) -> tuple[str, str,
     return names[i[k]], names[j[k]], a0[i[k]] + t[k] * r[i[k]]
 
 
-def _wall_params_before(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
-    """Centerline parameters of the wall polyline vertices on [s_from, s_to] (chord sagitta bound)."""
-    if self.straight or s_to <= s_from:
-        return np.array([s_from, s_to])
-    r = abs(self.radius - offset)
-    step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
-    n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
-    return _linspace(s_from, s_to, n + 1)
-
-
-def _build_walls_before(self, parent: _Arc, side: float, s_kp: float, s_kb: float) -> dict[str, np.ndarray]:
-    trunk, main, branch = self._arcs
-    w, _, wb = self._hw
-    tol = self.max_sagitta
-    length = self._length
-
-    def poly(arc: _Arc, offset: float, s_from: float, s_to: float) -> np.ndarray:
-        return _points_before(arc, _wall_params_before(arc, offset, s_from, s_to, tol), offset)
-
-    near, far = ("left", "right") if side > 0 else ("right", "left")
-    trunk_near = poly(parent, side * w, 0.0, s_kp)
-    trunk_far = poly(trunk, -side * w, 0.0, self._s_p)
-    main_outer = poly(main, -side * w, 0.0, length)
-    main_inner = poly(main, side * w, self._carina_s["main"], length)
-    branch_outer = poly(branch, side * wb, s_kb, length)
-    branch_inner = poly(branch, -side * wb, self._carina_s["branch"], length)
-    trunk_near[-1] = branch_outer[0] = self.outer_corner  # exact shared joints
-    main_outer[0] = trunk_far[-1]
-    main_inner[0] = branch_inner[0] = self.carina
-    return {
-        f"wall_trunk_{near}": trunk_near,
-        f"wall_trunk_{far}": trunk_far,
-        "wall_main_outer": main_outer,
-        "wall_main_inner": main_inner,
-        "wall_branch_outer": branch_outer,
-        "wall_branch_inner": branch_inner,
-        "wall_main_cap": np.stack([main_outer[-1], main_inner[-1]]),
-        "wall_branch_cap": np.stack([branch_outer[-1], branch_inner[-1]]),
-    }
-
-
-def _wall_crossing_before(
-    arc_a: _Arc, off_a: float, range_a: float, arc_b: _Arc, off_b: float, range_b: float
-) -> tuple[float, float, np.ndarray] | None:
-    """First crossing along wall a of walls a and b on s in [0, range]: (s_a, s_b, point), Newton-refined."""
-    sa_grid = _wall_params_before(arc_a, off_a, 0.0, range_a, _SEARCH_SAGITTA)
-    sb_grid = _wall_params_before(arc_b, off_b, 0.0, range_b, _SEARCH_SAGITTA)
-    hit = _first_crossing(_points_before(arc_a, sa_grid, off_a), _points_before(arc_b, sb_grid, off_b))
-    if hit is None:
-        return None
-    sa = _interp_index(hit[0], sa_grid)
-    sb = _interp_index(hit[1], sb_grid)
-    # Converged at 1e-14 m, or at the arcs' round-off if larger (radii of kilometres): no closer is reachable.
-    tolerance = max(1e-14, arc_a.roundoff, arc_b.roundoff)
-    for _ in range(50):
-        ax, ay = arc_a.point(sa, off_a)
-        bx, by = arc_b.point(sb, off_b)
-        fx, fy = ax - bx, ay - by
-        if fx * fx + fy * fy < tolerance * tolerance:
-            break
-        tax, tay = arc_a.velocity(sa, off_a)
-        tbx, tby = arc_b.velocity(sb, off_b)
-        det = tbx * tay - tax * tby
-        if det == 0.0:
-            return None
-        sa += (fx * tby - tbx * fy) / det
-        sb += (tay * fx - tax * fy) / det
-    else:
-        return None
-    return sa, sb, np.array(arc_a.point(sa, off_a))
-
-
 def _sample_before(rng: np.random.Generator) -> LumenParams:
     """LumenParams.sample's draw on numpy scalars (u = rng.random(11), not its list), as before."""
     r = DEFAULT_RANGES
@@ -742,8 +665,8 @@ def test_arc_points_are_the_code_before():
 
 
 def test_lumens_are_built_as_before(monkeypatch):
-    """Every Lumen, valid or refused (with its message), as with the walls, the carina and corner searches
-    and the crossing test of before; its wall edges are its walls' edges."""
+    """Every Lumen, valid or refused (with its message), with the polyline points and the crossing search
+    of before; its wall edges are its walls' edges."""
     rng = np.random.default_rng(6)
     draws = [LumenParams.sample(np.random.default_rng(seed)).to_dict() for seed in range(SAMPLED)]
     for _ in range(1000):  # raw draws, many refused: no carina, walls crossing
@@ -778,8 +701,7 @@ def test_lumens_are_built_as_before(monkeypatch):
         return built
 
     now = build()
-    monkeypatch.setattr(Lumen, "_build_walls", _build_walls_before)
-    monkeypatch.setattr(lumen_module, "_wall_crossing", _wall_crossing_before)
+    monkeypatch.setattr(_Arc, "points", _points_before)
     monkeypatch.setattr(lumen_module, "_find_crossing_walls", lambda walls, _=None: _find_crossing_walls_before(walls))
     before = build()
     assert now == before
@@ -865,24 +787,3 @@ def test_as_slice_takes_only_evenly_spaced_ids():
         assert isinstance(index, slice) == (len(ids) == 1 or even)
     layout = _layout(model)
     assert isinstance(layout.slot_index, slice) and isinstance(layout.entry_index, slice)
-
-
-def test_wall_polylines_are_the_walls_one_by_one():
-    """Walls computed together (_wall_polylines) against each wall's parameters and points as before, for
-    straight and curved arcs, empty ranges and two-point grids mixed in one call."""
-    rng = np.random.default_rng(8)
-    for _ in range(1500):
-        walls = []
-        for _ in range(int(rng.integers(1, 7))):
-            radius = math.inf if rng.random() < 0.3 else float(rng.choice([-1.0, 1.0]) * rng.uniform(0.02, 2.0))
-            arc = _Arc(tuple(rng.uniform(-0.1, 0.1, 2)), float(rng.uniform(-3, 3)), radius, float(rng.uniform(0, 0.5)))
-            s_from = float(rng.uniform(0.0, 0.1))
-            s_to = s_from - 0.01 if rng.random() < 0.1 else s_from + float(rng.uniform(0.0, 0.4))
-            walls.append((arc, float(rng.uniform(-0.01, 0.01)), s_from, s_to))
-        tol = float(rng.choice([5e-5, _SEARCH_SAGITTA]))
-        params, points = _wall_polylines(walls, tol)
-        for (arc, offset, s_from, s_to), p, q in zip(walls, params, points, strict=True):
-            expected = _wall_params_before(arc, offset, s_from, s_to, tol)
-            assert _bits(p) == _bits(expected)
-            assert _bits(arc.wall_params(offset, s_from, s_to, tol)) == _bits(expected)
-            assert _bits(q) == _bits(_points_before(arc, expected, offset))
