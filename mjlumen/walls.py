@@ -251,9 +251,10 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     main_inner, branch_inner = names.index(inner[0]), names.index(inner[1])
     flat[main_inner * n + branch_inner] = flat[branch_inner * n + main_inner] = True
     counts = np.array(flat).reshape(n, n)
-    along = _SAMPLES_ALONG[0, :, 0]
-    sample_x = start_x[:, None] + along * dx[:, None]  # (edges, 5): starts + along · d
-    sample_y = start_y[:, None] + along * dy[:, None]
+    # Samples by rows (5, edges): numpy's inner loops then run along the edges, not along five samples.
+    along = _SAMPLES_ALONG[0, :, :]  # (5, 1)
+    sample_x = start_x + along * dx  # starts + along · d
+    sample_y = start_y + along * dy
     seg_wall = np.arange(n).repeat(seg_count)
     edge_wall = np.arange(n).repeat(edges)
     # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
@@ -263,7 +264,7 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     # (the same arithmetic). The samples' box is that of the edge's first and last (they lie in order).
     near = counts.take(edge_wall, 0).take(seg_wall, 1)  # take: indexing's gathers, without its overhead
     for sample, a, b in ((sample_x, seg_a[:, 0], seg_b[:, 0]), (sample_y, seg_a[:, 1], seg_b[:, 1])):
-        low, high = np.minimum(sample[:, 0], sample[:, -1]), np.maximum(sample[:, 0], sample[:, -1])
+        low, high = np.minimum(sample[0], sample[-1]), np.maximum(sample[0], sample[-1])
         near &= np.maximum(np.minimum(a, b) - high[:, None], low[:, None] - np.maximum(a, b)) < _TISSUE_CUTOFF
     edge, seg = near.nonzero()
     thickness = np.empty(len(starts))
@@ -275,12 +276,12 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
         np.subtract(seg_b.T, seg_a.T, out=columns[2:4])
         abx, aby = columns[2], columns[3]
         np.maximum(abx * abx + aby * aby, 1e-24, out=columns[4])
-        ax, ay, abx, aby, square = columns.take(seg, 1)[:, :, None]
-        px, py = sample_x.take(edge, 0), sample_y.take(edge, 0)
+        ax, ay, abx, aby, square = columns.take(seg, 1)
+        px, py = sample_x.take(edge, 1), sample_y.take(edge, 1)  # (5, pairs)
         t = ((px - ax) * abx + (py - ay) * aby) / square
         t.clip(0.0, 1.0, out=t)
         ex, ey = px - (ax + t * abx), py - (ay + t * aby)
-        least = np.minimum.reduce(np.sqrt(ex * ex + ey * ey), axis=1)
+        least = np.minimum.reduce(np.sqrt(ex * ex + ey * ey), axis=0)
         first = np.concatenate(([True], edge[1:] != edge[:-1])).nonzero()[0]  # edge is sorted
         thickness[edge.take(first)] = np.minimum.reduceat(least, first)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
