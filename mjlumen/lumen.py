@@ -532,9 +532,8 @@ def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | Non
             continue
         # The least ia = i + t is in the first row i with a hit (t in [0, 1]); among equal values the first
         # in row-major order wins, as an argmin over every hit would pick it.
-        m = ok.shape[1]
-        i = int(hits[0]) // m
-        row = hits[: int(hits.searchsorted((i + 1) * m))] - i * m
+        i = int(hits[0]) // ok.shape[1]
+        row = ok[i].nonzero()[0]  # the hits of row i, in order
         along = (lo + i) + t[i].take(row)
         k = int(along.argmin())
         j = int(row[k])
