@@ -14,7 +14,9 @@ with a new lumen and prints the medians [ms]:
 - the whole of it as an env does it: ``LumenEnv(lumen=None).reset(seed=s)`` (Bifurcation-v0: a new lumen
   drawn, its walls written, the episode started), for seeds 1,000,000 + i (lumens the loop above did not
   draw, so that no Lumen is cached), and a bare ``mj_resetData`` + ``mj_forward`` of the env's model timed
-  right after each reset: the ratio of the two is what a loaded machine changes least.
+  right after each reset: the ratio of the two is what a loaded machine changes less; and the same resets
+  ``BEST_OF`` times more (the Lumen cache cleared before each), the least time per lumen, of which the
+  median over the lumens: a reset that other processes did not interrupt.
 
 With ``--baseline DIR`` (a checkout of an older commit, e.g. ``git archive 601d752 | tar -x -C DIR``) the
 same measurement runs on that code too, in a subprocess with ``PYTHONPATH=DIR``, alternating with this
@@ -28,12 +30,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+BEST_OF = 5
+"""Resets of each lumen for the row of least times (the Lumen cache cleared, the lumen changing each time)."""
 
 STEPS = {  # name: what it times, in report order
     "sample": "draw the parameters (`LumenParams.sample`, builds one Lumen to validate)",
@@ -43,6 +49,7 @@ STEPS = {  # name: what it times, in report order
     "write": "`write_lumen` into the compiled model",
     "reset_pool": "`mj_resetData` + `mj_forward`",
     "env_reset": "**env reset with a new lumen** (`LumenEnv(lumen=None).reset(seed=s)`)",
+    "env_best": f"env reset with a new lumen, the least of {BEST_OF} per lumen (what load changes less)",
     "bare": "bare `mj_resetData` + `mj_forward` of the env's model",
 }
 RECOMPILE = ("build", "compile", "data", "reset")
@@ -95,6 +102,14 @@ def _measure(seeds: range, recompile: bool) -> dict[str, list[float]]:
     for seed in seeds:
         _timed(times, "env_reset", env.reset, seed=1_000_000 + seed)
         _timed(times, "bare", lambda: (mujoco.mj_resetData(model, data), mujoco.mj_forward(model, data)))
+    best: dict[int, float] = {}
+    for _ in range(BEST_OF):  # every lumen again, each reset a new lumen built from scratch
+        for seed in seeds:
+            built_lumen.cache_clear()
+            start = time.perf_counter()
+            env.reset(seed=1_000_000 + seed)
+            best[seed] = min(best.get(seed, math.inf), 1e3 * (time.perf_counter() - start))
+    times["env_best"] = list(best.values())
     env.reset(seed=0)  # the env's state as after a reset, not as after the bare reset
     return times
 
