@@ -368,7 +368,7 @@ class LumenPhysics:
         if insertion is not None:
             # Set before the one mj_forward: a forward of qpos0 first leaves nothing that the second does not
             # overwrite (mj_forward reads only the state; the warm start is written by mj_step), so the data
-            # is that of resetting, forwarding, setting and forwarding again, bit for bit (test_physics).
+            # is that of resetting, forwarding, setting and forwarding again, bit for bit (test_reset_shortcuts).
             self.data.qpos[self.slide_qpos] = insertion
             self.set_targets(insertion, bend)
         mujoco.mj_forward(self.model, self.data)
