@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import itertools
 import math
 import weakref
 from dataclasses import dataclass
@@ -46,7 +47,7 @@ if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
 from mjlumen.robot import RobotParams
 from mjlumen.validation import Range
-from mjlumen.walls import CARINA_TIP, WALL_RADIUS, WallRun, wall_capsules, wall_runs
+from mjlumen.walls import CARINA_TIP, WALL_RADIUS, CapsuleTable, WallRun, capsule_table, wall_capsules, wall_runs
 
 GOAL_MARKER_SIZE = 0.175
 """Radius of the goal marker, in lumen diameters (visual only)."""
@@ -522,6 +523,7 @@ class _Layout:
     robot_diameter: float  # as compiled [m], to validate lumens
     link_length: float  # as compiled [m], to frame the cameras
     slot_index: slice | np.ndarray  # slots as a slice where they are consecutive geoms (they are, in the pool)
+    entry_index: slice | np.ndarray  # entry as a slice where evenly spaced (they are, in the pool)
     node_index: slice | np.ndarray  # the refitted nodes in id order (a slice where consecutive)
     node_order_ranges: np.ndarray  # (2N,) node_ranges in that order
     written_body: np.ndarray  # (S + 2,) body id of each written geom
@@ -533,14 +535,19 @@ class _Layout:
     query_b: np.ndarray
 
 
+_SAMEFRAME_BODY = int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY)
+_SAMEFRAME_BODYROT = int(mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT)
+
 _GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb")
 """The geom fields write_lumen computes per written geom (as _capsule_fields)."""
 
 
 def _as_slice(ids: np.ndarray) -> slice | np.ndarray:
-    """``ids`` as a slice if they are consecutive (a slice assigns faster than an index array), else as is."""
-    if len(ids) and (np.diff(ids) == 1).all():
-        return slice(int(ids[0]), int(ids[-1]) + 1)
+    """``ids`` as a slice if they are evenly spaced, increasing (a slice assigns faster than an index array),
+    else as is."""
+    steps = np.diff(ids)
+    if len(ids) == 1 or (len(ids) > 1 and steps[0] > 0 and (steps == steps[0]).all()):
+        return slice(int(ids[0]), int(ids[-1]) + 1, int(steps[0]) if len(steps) else 1)
     return ids
 
 _LAYOUTS: weakref.WeakKeyDictionary[mujoco.MjModel, _Layout] = weakref.WeakKeyDictionary()
@@ -565,6 +572,9 @@ def _wall_class(model: mujoco.MjModel, count: int) -> dict[str, np.ndarray]:
         "group": np.full(count, wall.group),
         "matid": np.full(count, matid),
         "rgba": np.tile(np.asarray(wall.rgba, dtype=np.float32), (count, 1)),
+        # write_lumen's steps from a disabled slot's value (HIDDEN_GROUP, matid −1) to the enabled one
+        "group_step": np.full(count, wall.group - HIDDEN_GROUP),
+        "matid_step": np.full(count, matid + 1),
     }
 
 
@@ -710,6 +720,7 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
         robot_diameter=2.0 * float(model.geom_size[link, 0]),
         link_length=2.0 * float(model.geom_size[link, 1]),
         slot_index=_as_slice(slots),
+        entry_index=_as_slice(entry),
         node_index=_as_slice(nodes[order]),
         node_order_ranges=ranges.reshape(-1, 2)[order].reshape(-1),
         written_body=bodies[body_of],
@@ -843,9 +854,9 @@ def _planar_half(quat: np.ndarray, hx: np.ndarray, hy: np.ndarray, hz: np.ndarra
     np.subtract(1, entries[:3], out=entries[:3])  # 1 - 2 (xx + zz), 1 - 2 (yy + zz), 1 - 2 (xx + yy)
     np.abs(entries, out=entries)
     x_terms, z_terms, y_terms = _HALF_TERMS
-    half = entries[x_terms] * hx
-    half += entries[z_terms] * hz
-    half += entries[y_terms] * hy
+    half = entries.take(x_terms, 0) * hx  # take: indexing's gather, without its overhead
+    half += entries.take(z_terms, 0) * hz
+    half += entries.take(y_terms, 0) * hy
     return half
 
 
@@ -887,48 +898,52 @@ def write_lumen(
     """
     layout = _layout(model)
     lumen.params.validate(robot_diameter=layout.robot_diameter)
-    runs = {run.wall: run for run in (wall_runs(lumen) if runs is None else runs)}
-    used, starts, ends, radii = [], [], [], []
+    table = capsule_table(lumen) if runs is None else _runs_table(runs)
+    bounds, index, position = table.bounds, table.index, {wall: w for w, wall in enumerate(table.walls)}
+    first_row = None  # the first row in slot order
     for wall in POOL_WALLS[:-1]:
-        run = runs[wall]
-        if not run.index.size:  # e.g. a daughter's end cap dropped where it would reach into the lumen
+        w = position[wall]
+        lo, hi = bounds[w], bounds[w + 1]
+        if lo == hi:  # e.g. a daughter's end cap dropped where it would reach into the lumen
             continue  # all its slots stay disabled, out of the body's range: as build_model, which adds none
-        if run.index[-1] >= layout.capacity[wall]:
+        if first_row is None:
+            first_row = lo
+        if index[hi - 1] >= layout.capacity[wall]:
             raise PoolCapacityError(
-                f"{wall}: the lumen needs {int(run.index[-1]) + 1} wall slots, the model holds "
+                f"{wall}: the lumen needs {int(index[hi - 1]) + 1} wall slots, the model holds "
                 f"{layout.capacity[wall]}; compile the model with capacity=pool_capacity(lumen, ...) "
                 f"(params: {lumen.params})"
             )
-        used.append(layout.first[wall] + run.index)
-        starts.append(run.start)
-        ends.append(run.end)
-        radii.append(run.radius)
-    used = np.concatenate([*used, [layout.tip]])
+    counts = [hi - lo for lo, hi in itertools.pairwise(bounds)]
+    # Each capsule's slot (walls in table order, each wall's in slot order), then the tip's.
+    first = np.array([layout.first[wall] for wall in table.walls]).repeat(counts)
+    used = np.concatenate((index + first, [layout.tip]))
     faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
     (_, face_a0, face_b0), (_, face_a1, face_b1) = faces
-    tip = runs[CARINA_TIP]
-    center = tip.start[0]
-    tip_radius = float(tip.radius[0])
+    center = table.tip
+    tip_radius = float(table.tip_radius)
     # Rows of the inputs: the walls' capsules, the entry faces, the tip (its dummy axis is overwritten below).
-    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the entry
-    # faces follow the slots.
-    starts = np.concatenate([*starts, [face_a0, face_a1, center]])
+    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall (the first row
+    # in slot order where its wall has none); the entry faces follow the slots.
+    starts = np.concatenate((table.start, [face_a0, face_a1, center]))
     dummy = center + np.array([1.0, 0.0])  # the tip's axis: any, not of zero length
-    ends = np.concatenate([*ends, [face_b0, face_b1, dummy]])
-    radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS, tip_radius]])
+    ends = np.concatenate((table.end, [face_b0, face_b1, dummy]))
+    radii = np.concatenate((table.radius, [WALL_RADIUS, WALL_RADIUS, tip_radius]))
     walls = len(used) - 1
     rows = np.arange(walls + 1)
     rows[-1] = walls + len(faces)
-    last = np.zeros(len(POOL_WALLS), dtype=int)
-    last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
+    last = np.full(len(POOL_WALLS), first_row or 0)
+    # The last write per wall wins: each wall's capsules are in slot order (the walls in any order).
+    last[layout.slot_wall.take(used)] = rows
     slots = layout.slots
     row = np.empty(len(layout.written), dtype=int)
-    row[: len(slots)] = last[layout.slot_wall]
+    row[: len(slots)] = last.take(layout.slot_wall)
     row[used] = rows
     row[len(slots) :] = (walls, walls + 1)
     # Every written geom is computed from its row (the same arithmetic as computing each row once, then
-    # copying it), in written order: slots, then faces. The tip slot is the sphere.
-    pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])  # transposed
+    # copying it), in written order: slots, then faces. The tip slot is the sphere. (take: the gathers of
+    # indexing, without its overhead.)
+    pos, quat, size, rbound, aabb = _capsule_fields(starts.take(row, 0), ends.take(row, 0), radii.take(row))
     t = layout.tip
     pos[:, t] = (center[0], center[1], 0.0)
     quat[:, t] = (1.0, 0.0, 0.0, 0.0)
@@ -938,8 +953,8 @@ def write_lumen(
     frame = layout.written_sameframe.copy()
     # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
     at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
-    frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
-    n_slots, index, entry = len(slots), layout.slot_index, layout.entry
+    frame[t] = _SAMEFRAME_BODY if at_origin else _SAMEFRAME_BODYROT
+    n_slots, index, entry = len(slots), layout.slot_index, layout.entry_index
     for name, values in zip(_GEOM_FIELDS, (pos.T, quat.T, size.T, rbound, aabb.T), strict=True):
         field = getattr(model, name)
         field[index] = values[:n_slots]
@@ -950,24 +965,27 @@ def write_lumen(
     enabled = np.zeros(n_slots, dtype=bool)
     enabled[used] = True
     on = layout.enabled
-    model.geom_contype[index] = np.where(enabled, on["contype"], 0)
-    model.geom_conaffinity[index] = np.where(enabled, on["conaffinity"], 0)
-    model.geom_group[index] = np.where(enabled, on["group"], HIDDEN_GROUP)
-    model.geom_matid[index] = np.where(enabled, on["matid"], -1)
-    model.geom_rgba[index] = np.where(enabled[:, None], on["rgba"], 0.0)
+    # Each field as np.where(enabled, on, off): off + (on − off)·enabled is exact in integers, and the rgba
+    # (finite, >= 0) times 1 or 0 are themselves or +0.
+    model.geom_contype[index] = on["contype"] * enabled
+    model.geom_conaffinity[index] = on["conaffinity"] * enabled
+    model.geom_group[index] = on["group_step"] * enabled + HIDDEN_GROUP
+    model.geom_matid[index] = on["matid_step"] * enabled - 1
+    model.geom_rgba[index] = on["rgba"] * enabled[:, None]
 
     # Each body's geom range ends at its last used geom; a body collides by the geoms in its range.
     live = layout.live.copy()
     live[:n_slots] = enabled
     body_starts = layout.body_starts  # written is in body order
-    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(np.where(live, layout.written_end, 0), body_starts))
+    # np.where(live, x, 0) as x·live (integers)
+    end = np.maximum(layout.body_fixed_end, np.maximum.reduceat(layout.written_end * live, body_starts))
     bodies = layout.bodies
     model.body_geomnum[bodies] = end - layout.body_adr
     model.body_contype[bodies] = layout.body_fixed_contype | np.bitwise_or.reduceat(
-        np.where(live, layout.written_contype, 0), body_starts
+        layout.written_contype * live, body_starts
     )
     model.body_conaffinity[bodies] = layout.body_fixed_conaffinity | np.bitwise_or.reduceat(
-        np.where(live, layout.written_conaffinity, 0), body_starts
+        layout.written_conaffinity * live, body_starts
     )
 
     # The bodies' bounding-volume trees: each node bounds the leaves below it.
@@ -983,7 +1001,22 @@ def write_lumen(
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body
         model.cam_poscom0[camera] = np.asarray(camera_pos) - layout.com0  # relative to the centre of mass
     model.cam_fovy[layout.cameras[0]] = top_fovy
-    _write_stat(model, layout, pos[:, live], rbound[live], np.asarray(marker), layout.written_body[live])
+    used_pos, used_rbound, used_body = pos.compress(live, 1), rbound.compress(live), layout.written_body.compress(live)
+    _write_stat(model, layout, used_pos, used_rbound, np.asarray(marker), used_body)
+
+
+def _runs_table(runs: list[WallRun]) -> CapsuleTable:
+    """The table of wall runs that a caller passed (in any order, the tip's among them), walls in slot order."""
+    by_wall = {run.wall: run for run in runs}
+    parts = [by_wall[wall] for wall in POOL_WALLS[:-1]]
+    bounds = [0]
+    for run in parts:
+        bounds.append(bounds[-1] + len(run.index))
+    tip = by_wall[CARINA_TIP]
+    columns = ([run.index for run in parts], [run.start for run in parts], [run.end for run in parts])
+    index, start, end = (np.concatenate(column) for column in columns)
+    radius = np.concatenate([run.radius for run in parts])
+    return CapsuleTable(list(POOL_WALLS[:-1]), bounds, index, start, end, radius, tip.start[0], float(tip.radius[0]))
 
 
 def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.ndarray, aabb: np.ndarray) -> None:
@@ -1002,12 +1035,12 @@ def _refit(model: mujoco.MjModel, layout: _Layout, pos: np.ndarray, quat: np.nda
     boxes[:, written:] = layout.fixed_boxes
     leaves, levels = len(layout.leaf_order), layout.table_levels
     table = np.empty((6, levels, leaves))
-    table[:, 0] = boxes[:, layout.leaf_order]
+    boxes.take(layout.leaf_order, 1, out=table[:, 0])
     for k in range(1, levels):
         width, count = 1 << (k - 1), leaves - (1 << k) + 1
         np.minimum(table[:, k - 1, :count], table[:, k - 1, width : width + count], out=table[:, k, :count])
     table = table.reshape(6, levels * leaves)
-    bounds = np.minimum(table[:, layout.query_a], table[:, layout.query_b])
+    bounds = np.minimum(table.take(layout.query_a, 1), table.take(layout.query_b, 1))
     low, high = bounds[:3], np.negative(bounds[3:])
     span = high - low
     flat = span < _MJ_EPS  # the compiler inflates flat boxes
@@ -1026,17 +1059,18 @@ def _write_stat(
     """stat.center, extent and meansize as mj_setConst computes them (setStat) for the written lumen, from the
     distinct written geoms (pos (3, n) transposed, rbound) and their bodies (every one in its body's geom
     range)."""
-    low = np.minimum(np.minimum(layout.box_min, (pos - rbound).min(axis=1)), goal)
-    high = np.maximum(np.maximum(layout.box_max, (pos + rbound).max(axis=1)), goal)
+    low = np.minimum(np.minimum(layout.box_min, np.minimum.reduce(pos - rbound, axis=1)), goal)
+    high = np.maximum(np.maximum(layout.box_max, np.maximum.reduce(pos + rbound, axis=1)), goal)
     sizes = layout.sizes.copy()
     offset = pos  # from the bodies' inertial frames, at the origin
     square = offset * offset
     reach = rbound + np.sqrt(square[0] + square[1] + square[2])
     np.maximum.at(sizes, body, reach)
-    meansize = float(np.cumsum(np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1))[-1])
-    extent = float(model.stat.extent)
+    meansize = float((np.maximum(sizes[1:], 1e-5) / (len(sizes) - 1)).cumsum()[-1])
+    stat = model.stat
+    extent = float(stat.extent)
     if high[0] > low[0]:
         extent = max(1e-5, float((high - low).max()))
-    model.stat.center[:] = (low + high) * 0.5
-    model.stat.extent = max(extent, 2 * meansize)
-    model.stat.meansize = meansize
+    stat.center[:] = (low + high) * 0.5
+    stat.extent = max(extent, 2 * meansize)
+    stat.meansize = meansize
