@@ -44,9 +44,10 @@ from mjlumen.env import LumenEnv, action_index
 from mjlumen.physics import (
     PROGRESS_SLIDE,
     UNSTABLE_WARNINGS,
+    WALL_RELAX_FLOOR,
+    WALL_RELAX_TOLERANCE,
     LumenPhysics,
     SimulationUnstableError,
-    is_quasi_static,
     making_progress,
     progress_marks,
     settle_chunks,
@@ -66,6 +67,51 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
     """What MjData's layout depends on, to tell which models one batch can run side by side."""
     return (model.nq, model.nv, model.nu, model.na, model.nbody, model.ngeom, model.nsite, model.nbvh, model.ntendon)
+
+
+# -- the settle criterion over the batch: physics.is_quasi_static, split so that most checks read no copy's data ----
+NORM_MARGIN = 1e-9
+"""Relative margin around the squared hinge-speed tolerance within which :func:`speeds_at_rest_rows` asks
+``speeds_at_rest`` itself: numpy's sum of squares and ``mju_norm``'s differ only in summation order (~1e-15)."""
+
+
+def speeds_at_rest_rows(
+    qvel: np.ndarray, hinges: slice, slide_dof: int, tolerance: float, slide_tolerance: float
+) -> np.ndarray:
+    """``speeds_at_rest`` of mjlumen.physics for every row of ``qvel`` (copies x nv) at once: a bool per row,
+    the same answers as a loop of it (a row within ``NORM_MARGIN`` of the tolerance is decided by that loop)."""
+    hinge = qvel[:, hinges]
+    norm2 = np.einsum("ij,ij->i", hinge, hinge)
+    limit = tolerance * tolerance
+    carriage = np.abs(qvel[:, slide_dof]) < slide_tolerance
+    rest = carriage & (norm2 < limit * (1.0 - NORM_MARGIN))
+    unsure = carriage & ~rest & ~(norm2 > limit * (1.0 + NORM_MARGIN))  # NaN rows too
+    for k in np.flatnonzero(unsure).tolist():
+        rest[k] = speeds_at_rest(qvel[k], hinges, slide_dof, tolerance, slide_tolerance)
+    return rest
+
+
+def walls_at_rest(data: mujoco.MjData, tissue: frozenset[int], wall_stiffness: float) -> bool:
+    """The wall part of ``is_quasi_static`` of mjlumen.physics on one copy's data: every contact with a geom
+    in ``tissue`` has |F − k2·Δ| ≤ ``WALL_RELAX_TOLERANCE``·k2·Δ + k2·``WALL_RELAX_FLOOR``.
+
+    The same arithmetic in plain Python floats (a handful of contacts: numpy's per-call cost is most of the
+    numpy version's time), so the same answer bit for bit (``tests/test_vector.py`` holds it against
+    ``is_quasi_static``); a change of the wall rule there is mirrored here.
+    """
+    if data.ncon == 0:
+        return True
+    contact = data.contact
+    force = data.efc_force
+    floor = wall_stiffness * WALL_RELAX_FLOOR
+    for (first, second), dist, address in zip(
+        contact.geom.tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
+    ):
+        if first in tissue or second in tissue:
+            spring = wall_stiffness * max(-dist, 0.0)
+            if not abs(float(force[address]) - spring) <= WALL_RELAX_TOLERANCE * spring + floor:
+                return False
+    return True
 
 
 class _InlineExecutor:
@@ -188,6 +234,8 @@ class LumenVectorEnv(VectorEnv):
         self._slide_dof = int(self._template.slide_dof)
         self._slide_tolerance = self.settle_tolerance * self._template.link_length
         self._in_batch = np.zeros(self.num_envs, dtype=bool)
+        self._tissue: list[frozenset[int]] = [frozenset()] * self.num_envs  # copy i's wall geoms (walls_at_rest)
+        self._tissue_of: list[LumenPhysics | None] = [None] * self.num_envs  # the physics _tissue[i] is of
 
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._terminations = np.zeros(self.num_envs, dtype=bool)
@@ -205,6 +253,9 @@ class LumenVectorEnv(VectorEnv):
         for i, env in enumerate(self.envs):
             model = env.physics.model
             self._in_batch[i] = _layout(model) == self._layout
+            if self._tissue_of[i] is not env.physics:
+                self._tissue[i] = frozenset(np.flatnonzero(env.physics.geom_tissue).tolist())
+                self._tissue_of[i] = env.physics
             models.append(model if self._in_batch[i] else self._template.model)
         # One model for all when every copy has the same lumen (a fixed setup): the copies' models are then
         # equal field by field, and one model in the cache makes a substep cheaper than N of them.
@@ -456,28 +507,21 @@ class LumenVectorEnv(VectorEnv):
         handed: queue.SimpleQueue[int | None],
     ) -> None:
         """The batched settle loop (worker thread): ``settle_chunks`` and ``is_quasi_static`` of mjlumen.physics
-        for the ``active`` copies, each handed over (its data copied back) once settled or at the cap."""
-        batch, rows, hinges, slide = self.batch, self._rows, self._hinges, self._slide_dof
+        for the ``active`` copies, each handed over (its data copied back) once settled or at the cap.
+
+        After each chunk the speed test runs on every active copy's batch row at once
+        (:func:`speeds_at_rest_rows`); only the copies whose speeds pass are copied back, for the wall test
+        (:func:`walls_at_rest`) on their own data, which is then the data a settled copy is measured on.
+        """
+        batch, envs, warnings = self.batch, self.envs, self.batch.warning
+        hinges, slide = self._hinges, self._slide_dof
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
-        warnings = batch.warning
-        fetched: set[int] = set()
+        fetched = np.full(self.num_envs, -1, dtype=np.int64)  # substep count at which copy i was copied back
 
-        def at_rest(i: int) -> bool:
-            # is_quasi_static of mjlumen.physics on copy i's own data, copied back only once its speeds pass
-            # (the first test is_quasi_static makes): while it still moves the batch row suffices.
-            if not speeds_at_rest(rows[i], hinges, slide, tolerance, slide_tolerance):
-                return False
-            physics = self.envs[i].physics
-            batch.get_data(i, physics.data)
-            fetched.add(i)
-            return is_quasi_static(
-                physics.data, hinges, slide, tolerance, slide_tolerance, physics.geom_tissue, physics.wall_stiffness
-            )
-
-        def hand_over(i: int) -> None:
+        def hand_over(i: int, total: int) -> None:
             unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
-            if i not in fetched:
-                batch.get_data(i, self.envs[i].physics.data)
+            if fetched[i] != total:
+                batch.get_data(i, envs[i].physics.data)
             handed.put(i)
 
         qpos_rows, hinge_qpos, slide_qpos = self._qpos_rows, self._hinge_qpos, self._slide_qpos
@@ -494,26 +538,31 @@ class LumenVectorEnv(VectorEnv):
             total = 0  # every active copy has run the same substeps of this step
             progress_at = progress_marks(self.max_substeps)
             for chunk in settle_chunks(self.max_substeps):
-                if not active:
+                if not ids.size:
                     break
                 batch.step(ids, chunk)
                 substeps[ids] += chunk
                 total += chunk
-                fetched.clear()
-                still = [i for i in active if not at_rest(i)]
-                stalled = {i for i in still if not moving(i)} if total in progress_at else set()
-                if len(still) != len(active) or stalled:
-                    unsettled = set(still)
-                    for i in active:
-                        if i not in unsettled:
-                            settled[i] = True
-                            hand_over(i)
-                        elif i in stalled:  # unsettled, ends as LumenPhysics.settle ends it
-                            hand_over(i)
-                    active = [i for i in still if i not in stalled]
-                    ids = np.asarray(active, dtype=np.int32)
-            for i in active:  # at the cap
-                hand_over(i)
+                rest = speeds_at_rest_rows(self._qvel[ids], hinges, slide, tolerance, slide_tolerance)
+                done = np.zeros(ids.size, dtype=bool)
+                for k in np.flatnonzero(rest).tolist():
+                    i = int(ids[k])
+                    physics = envs[i].physics
+                    batch.get_data(i, physics.data)
+                    fetched[i] = total
+                    if walls_at_rest(physics.data, self._tissue[i], physics.wall_stiffness):
+                        settled[i] = done[k] = True
+                        hand_over(i, total)
+                if total in progress_at:
+                    for k in np.flatnonzero(~done).tolist():
+                        i = int(ids[k])
+                        if not moving(i):  # unsettled, ends as LumenPhysics.settle ends it
+                            done[k] = True
+                            hand_over(i, total)
+                if done.any():
+                    ids = ids[~done]
+            for i in ids.tolist():  # at the cap
+                hand_over(i, total)
         finally:
             handed.put(None)
 
