@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import data_equivalence
@@ -305,3 +306,41 @@ def test_steps_past_200_substeps_end_as_the_single_envs_do(episode, steps):
         got_obs, got_reward, _, _, infos = batched.step(np.array([action, action]))
         _assert_same(got_obs[0], obs, f"step {t} obs")
         assert (got_reward[0], infos["substeps"][0], infos["settled"][0]) == (reward, substeps, settled), t
+
+
+def test_the_batched_settle_criterion_equals_is_quasi_static():
+    """speeds_at_rest_rows and walls_at_rest (the batch's split of physics.is_quasi_static) give its answers on
+    every check of random steps in setup C (walls relaxing, contacts on and off), on rows at the tolerance and
+    on NaN rows."""
+    from mjlumen.physics import is_quasi_static, settle_chunks, speeds_at_rest
+    from mjlumen.vector import NORM_MARGIN, speeds_at_rest_rows, walls_at_rest
+
+    env = gym.make("mjlumen/Bifurcation-C-v0").unwrapped
+    env.reset(seed=3)
+    physics, task = env.physics, env.task
+    hinges, slide, k2 = physics._hinge_slice, int(physics.slide_dof), physics.wall_stiffness
+    tolerance, slide_tolerance = env.settle_tolerance, env.settle_tolerance * physics.link_length
+    tissue = frozenset(np.flatnonzero(physics.geom_tissue).tolist())
+    rng = np.random.default_rng(0)
+    rows, walls = [], {True: 0, False: 0}
+    for _ in range(40):
+        task.before_step(int(rng.integers(0, 3)), physics)
+        for chunk in settle_chunks(60):
+            mujoco.mj_step(physics.model, physics.data, chunk)
+            rows.append(physics.data.qvel.copy())
+            relaxed = walls_at_rest(physics.data, tissue, k2)
+            inf = float("inf")  # is_quasi_static with its speed test always passed: its wall part alone
+            assert relaxed == is_quasi_static(physics.data, hinges, slide, inf, inf, physics.geom_tissue, k2)
+            walls[relaxed] += physics.data.ncon > 0
+    assert walls[True] > 20 and walls[False] > 20, walls
+    qvel = np.array(rows)
+    # rows whose hinge-speed norm lies at the tolerance, within and beyond the margin, and a NaN row
+    for scale in (1.0, 1.0 - NORM_MARGIN / 4, 1.0 + NORM_MARGIN / 4, 1.0 - 4 * NORM_MARGIN, 1.0 + 4 * NORM_MARGIN):
+        row = qvel[-1].copy()
+        row[hinges] *= scale * tolerance / mujoco.mju_norm(row[hinges])
+        row[slide] = 0.0
+        qvel = np.vstack([qvel, row])
+    qvel = np.vstack([qvel, np.full(qvel.shape[1], np.nan)])
+    expected = [speeds_at_rest(row, hinges, slide, tolerance, slide_tolerance) for row in qvel]
+    assert speeds_at_rest_rows(qvel, hinges, slide, tolerance, slide_tolerance).tolist() == expected
+    assert 0 < sum(expected) < len(expected)
