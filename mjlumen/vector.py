@@ -234,6 +234,7 @@ class LumenVectorEnv(VectorEnv):
         self._slide_dof = int(self._template.slide_dof)
         self._slide_tolerance = self.settle_tolerance * self._template.link_length
         self._in_batch = np.zeros(self.num_envs, dtype=bool)
+        self._scratch = mujoco.MjData(self._template.model)  # see _settle_batch
         self._tissue: list[frozenset[int]] = [frozenset()] * self.num_envs  # copy i's wall geoms (walls_at_rest)
         self._tissue_of: list[LumenPhysics | None] = [None] * self.num_envs  # the physics _tissue[i] is of
 
@@ -516,11 +517,14 @@ class LumenVectorEnv(VectorEnv):
         batch, envs, warnings = self.batch, self.envs, self.batch.warning
         hinges, slide = self._hinges, self._slide_dof
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
-        fetched = np.full(self.num_envs, -1, dtype=np.int64)  # substep count at which copy i was copied back
+        # A copy whose speeds pass is copied back into this MjData (warm in the cache) for the wall test; if it
+        # passes, it becomes the copy's data (LumenPhysics.swap_data) and the copy's old data the scratch.
+        scratch = self._scratch
 
-        def hand_over(i: int, total: int) -> None:
+        def hand_over(i: int, fetched: bool = False) -> None:
+            substeps[i] = total
             unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
-            if fetched[i] != total:
+            if not fetched:
                 batch.get_data(i, envs[i].physics.data)
             handed.put(i)
 
@@ -533,37 +537,38 @@ class LumenVectorEnv(VectorEnv):
             marks[i] = qpos_rows[i].copy()
             return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)
 
+        qvel = self._qvel
+        total = 0  # every active copy has run the same substeps of this step
         try:
             ids = np.asarray(active, dtype=np.int32)
-            total = 0  # every active copy has run the same substeps of this step
             progress_at = progress_marks(self.max_substeps)
             for chunk in settle_chunks(self.max_substeps):
                 if not ids.size:
                     break
                 batch.step(ids, chunk)
-                substeps[ids] += chunk
                 total += chunk
-                rest = speeds_at_rest_rows(self._qvel[ids], hinges, slide, tolerance, slide_tolerance)
+                # every copy's row (cheaper than picking the active ones first)
+                rest = speeds_at_rest_rows(qvel, hinges, slide, tolerance, slide_tolerance)[ids]
                 done = np.zeros(ids.size, dtype=bool)
-                for k in np.flatnonzero(rest).tolist():
+                for k in rest.nonzero()[0].tolist():
                     i = int(ids[k])
-                    physics = envs[i].physics
-                    batch.get_data(i, physics.data)
-                    fetched[i] = total
-                    if walls_at_rest(physics.data, self._tissue[i], physics.wall_stiffness):
+                    batch.get_data(i, scratch)
+                    if walls_at_rest(scratch, self._tissue[i], envs[i].physics.wall_stiffness):
+                        scratch = envs[i].physics.swap_data(scratch)
                         settled[i] = done[k] = True
-                        hand_over(i, total)
+                        hand_over(i, fetched=True)
                 if total in progress_at:
-                    for k in np.flatnonzero(~done).tolist():
+                    for k in (~done).nonzero()[0].tolist():
                         i = int(ids[k])
                         if not moving(i):  # unsettled, ends as LumenPhysics.settle ends it
                             done[k] = True
-                            hand_over(i, total)
+                            hand_over(i)
                 if done.any():
                     ids = ids[~done]
             for i in ids.tolist():  # at the cap
-                hand_over(i, total)
+                hand_over(i)
         finally:
+            self._scratch = scratch
             handed.put(None)
 
     def _measure(self, i: int, substeps: int, settled: bool) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
