@@ -344,16 +344,6 @@ class LumenPhysics:
         self._bend_angles = data.qpos[self.bend_qpos[0] : self.bend_qpos[-1] + 1]
         self._warnings = [data.warning[w] for w in UNSTABLE_WARNINGS]
 
-    def swap_data(self, data: mujoco.MjData) -> mujoco.MjData:
-        """Make ``data`` (an MjData of this model's layout) the physics' data; return the one it replaces.
-
-        For :mod:`mjlumen.vector`: it copies a batch copy's MjData into a scratch MjData to test it, and once
-        the copy has settled swaps the scratch in rather than copying it again. The cached views are rebound.
-        """
-        previous, self.data = self.data, data
-        self._bind()
-        return previous
-
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         for name in _BOUND:
@@ -586,7 +576,7 @@ class LumenPhysics:
     def render(
         self,
         renderer: mujoco.Renderer,
-        camera: str | int = -1,
+        camera: str | int | mujoco.MjvCamera = -1,
         scene_option: mujoco.MjvOption | None = None,
         scene_callback: SceneCallback | None = None,
     ) -> np.ndarray:

@@ -234,7 +234,6 @@ class LumenVectorEnv(VectorEnv):
         self._slide_dof = int(self._template.slide_dof)
         self._slide_tolerance = self.settle_tolerance * self._template.link_length
         self._in_batch = np.zeros(self.num_envs, dtype=bool)
-        self._scratch = mujoco.MjData(self._template.model)  # see _settle_batch
         self._tissue: list[frozenset[int]] = [frozenset()] * self.num_envs  # copy i's wall geoms (walls_at_rest)
         self._tissue_of: list[LumenPhysics | None] = [None] * self.num_envs  # the physics _tissue[i] is of
 
@@ -517,10 +516,6 @@ class LumenVectorEnv(VectorEnv):
         batch, envs, warnings = self.batch, self.envs, self.batch.warning
         hinges, slide = self._hinges, self._slide_dof
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
-        # A copy whose speeds pass is copied back into this MjData (warm in the cache) for the wall test; if it
-        # passes, it becomes the copy's data (LumenPhysics.swap_data) and the copy's old data the scratch.
-        scratch = self._scratch
-
         def hand_over(i: int, fetched: bool = False) -> None:
             substeps[i] = total
             unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
@@ -552,9 +547,9 @@ class LumenVectorEnv(VectorEnv):
                 done = np.zeros(ids.size, dtype=bool)
                 for k in rest.nonzero()[0].tolist():
                     i = int(ids[k])
-                    batch.get_data(i, scratch)
-                    if walls_at_rest(scratch, self._tissue[i], envs[i].physics.wall_stiffness):
-                        scratch = envs[i].physics.swap_data(scratch)
+                    data = envs[i].physics.data
+                    batch.get_data(i, data)
+                    if walls_at_rest(data, self._tissue[i], envs[i].physics.wall_stiffness):
                         settled[i] = done[k] = True
                         hand_over(i, fetched=True)
                 if total in progress_at:
@@ -568,7 +563,6 @@ class LumenVectorEnv(VectorEnv):
             for i in ids.tolist():  # at the cap
                 hand_over(i)
         finally:
-            self._scratch = scratch
             handed.put(None)
 
     def _measure(self, i: int, substeps: int, settled: bool) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
