@@ -9,17 +9,27 @@
    on setup A: DummyVecEnv (one process) with 1, 4 and 8 envs, SubprocVecEnv with 2 (this machine has 2
    cores) and the batched env (``--vec batched`` of ``train.dqn`` / ``train.ppo``) with 4, 8 and 32 copies
    on 2 threads.
+3. Where a step's time goes (``--phase-steps``, 0 skips): the CPU time per 1,000 env steps of each phase of
+   the single env and of the batched env at 32 copies on one thread (all its work then runs in this thread,
+   so process CPU time is the work done, and it is comparable on a loaded machine), the same actions as in 1.
+   Each phase is timed by wrapping its function (``time.process_time``, about 1 µs per call); "the rest"
+   is the step's remaining Python (loops, argument checks, infos of the single env, resets).
 
-    python -m train.bench_vec [--timesteps 8192] [--repeats 3] [--raw-steps 4096] [--out results/bench_vec.md]
+    python -m train.bench_vec [--timesteps 8192] [--repeats 3] [--raw-steps 4096] [--phase-steps 4096]
+        [--out results/bench_vec.md]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import statistics
 import time
+from collections import Counter
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -153,11 +163,147 @@ def _sb3(args: argparse.Namespace) -> None:
             print(f"| {algo.upper()} | {name} | {n_envs} | {statistics.median(rates):.0f} |")
 
 
+PHASE_COPIES = 32
+
+SINGLE_PHASES = (
+    ("physics", "mj_step"),
+    ("settle checks", "is_quasi_static"),
+    ("measurement", "finish_step + task.after_step"),
+)
+BATCHED_PHASES = (
+    ("physics", "batch.step"),
+    ("copy back", "batch.get_data"),
+    ("settle checks, speeds", "speeds_at_rest_rows"),
+    ("settle checks, walls", "walls_at_rest"),
+    ("measurement", "finish_step + task.after_step"),
+    ("infos", "_batch_infos"),
+)
+
+
+@contextlib.contextmanager
+def _patched(patches: list[tuple[Any, str, str]]) -> Iterator[Counter[str]]:
+    """Wrap each ``(owner, attribute, phase)`` with a CPU timer for the duration; yields the seconds per phase."""
+    seconds: Counter[str] = Counter()
+    originals = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
+    clock = time.process_time
+
+    def wrap(function: Callable[..., Any], phase: str) -> Callable[..., Any]:
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            start = clock()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                seconds[phase] += clock() - start
+
+        return timed
+
+    try:
+        for (owner, name, phase), (_, _, original) in zip(patches, originals, strict=True):
+            setattr(owner, name, wrap(original, phase))
+        yield seconds
+    finally:
+        for owner, name, original in originals:
+            setattr(owner, name, original)
+
+
+def _single_phases(env_id: str, actions: np.ndarray, seed: int) -> tuple[float, Counter[str]]:
+    """CPU seconds of the single env doing the batched copies' work (as ``_single_rate``), and per phase."""
+    import gymnasium as gym
+    import mujoco
+
+    import mjlumen.physics
+    from mjlumen.physics import LumenPhysics
+    from mjlumen.task import LumenTask
+
+    env = gym.make(env_id)
+    patches = [
+        (mujoco, "mj_step", "physics"),
+        (mjlumen.physics, "is_quasi_static", "settle checks"),
+        (LumenPhysics, "finish_step", "measurement"),
+        (LumenTask, "after_step", "measurement"),
+    ]
+    total = 0.0
+    with _patched(patches) as seconds:
+        for i, column in enumerate(actions.T.tolist()):
+            env.reset(seed=seed + i)
+            ended = False
+            start = time.process_time()
+            for action in column:
+                if ended:
+                    env.reset()
+                    ended = False
+                else:
+                    _, _, terminated, truncated, _ = env.step(action)
+                    ended = terminated or truncated
+            total += time.process_time() - start
+    env.close()
+    return total, seconds
+
+
+def _batched_phases(env_id: str, actions: np.ndarray, seed: int) -> tuple[float, Counter[str]]:
+    """CPU seconds of the batched env on one thread over ``actions``, and per phase."""
+    import gymnasium as gym
+
+    import mjlumen.vector
+    from mjlumen.vector import LumenVectorEnv
+
+    venv = gym.make_vec(env_id, num_envs=actions.shape[1], vectorization_mode="vector_entry_point", nthread=1)
+    venv.reset(seed=seed)
+    patches = [
+        (venv.batch, "step", "physics"),
+        (venv.batch, "get_data", "copy back"),
+        (mjlumen.vector, "speeds_at_rest_rows", "settle checks, speeds"),
+        (mjlumen.vector, "walls_at_rest", "settle checks, walls"),
+        (LumenVectorEnv, "_measure", "measurement"),
+        (LumenVectorEnv, "_batch_infos", "infos"),
+    ]
+    with _patched(patches) as seconds:
+        start = time.process_time()
+        for row in actions:
+            venv.step(row)
+        total = time.process_time() - start
+    venv.close()
+    return total, seconds
+
+
+def _phases(args: argparse.Namespace) -> None:
+    print(
+        f"CPU ms per 1,000 env steps by phase, uniformly random actions, {args.phase_steps} env steps, "
+        f"{PHASE_COPIES} copies, median of {args.repeats} repeats; batched on 1 thread (process CPU time, "
+        "comparable under load; the timers add about 1 µs per timed call). single: one env doing the copies' "
+        "work copy after copy, as in the table above.\n"
+    )
+    print("| env | front end | phase | function | CPU ms / 1000 steps | share |")
+    print("|---|---|---|---|---:|---:|")
+    for env_id in RAW_ENV_IDS:
+        runs: dict[str, list[tuple[float, Counter[str]]]] = {"single": [], "batched": []}
+        for repeat in range(args.repeats):
+            actions = _actions(PHASE_COPIES, args.phase_steps, 3, repeat)
+            runs["single"].append(_single_phases(env_id, actions, repeat))
+            runs["batched"].append(_batched_phases(env_id, actions, repeat))
+        per_step = 1000.0 / (max(1, args.phase_steps // PHASE_COPIES) * PHASE_COPIES)
+        for front, phases in (("single", SINGLE_PHASES), ("batched", BATCHED_PHASES)):
+            totals = [total for total, _ in runs[front]]
+            rows = [(phase, function, [seconds[phase] for _, seconds in runs[front]]) for phase, function in phases]
+            rest = [total - sum(seconds.values()) for total, seconds in runs[front]]
+            rows.append(("the rest", "", rest))
+            total_ms = statistics.median(totals) * 1e3 * per_step
+            name = env_id.split("/")[1]
+            for phase, function, values in rows:
+                ms = statistics.median(values) * 1e3 * per_step
+                fn = f"`{function}`" if function else ""
+                print(f"| {name} | {front} | {phase} | {fn} | {ms:.0f} | {ms / total_ms:.0%} |")
+            print(f"| {name} | {front} | **total** | | **{total_ms:.0f}** | |")
+    print()
+
+
 def _run(args: argparse.Namespace) -> None:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"{os.cpu_count()} CPUs, 1-minute load average at the start: {load:.1f}\n")
     if args.raw_steps:
         _raw(args)
+    if args.phase_steps:
+        _phases(args)
     if args.timesteps:
         _sb3(args)
 
@@ -168,6 +314,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--repeats", type=int_in(1, 100), default=3)
     parser.add_argument(
         "--raw-steps", type=int_in(0, 10**7), default=4096, help="env steps per raw measurement (0: skip)"
+    )
+    parser.add_argument(
+        "--phase-steps", type=int_in(0, 10**7), default=4096, help="env steps per phase breakdown (0: skip)"
     )
     parser.add_argument("--sizes", type=int_in(1, 4096), nargs="+", default=list(SIZES), help="batched copies")
     parser.add_argument("--out", type=Path)
