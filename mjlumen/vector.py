@@ -8,8 +8,10 @@ episodes reset by exactly the single env's code. A step runs the task's stages o
 settle stage batched:
 
     task.before_step(action, physics)                  # per copy: action -> actuator targets
-    batch.step(unsettled copies, chunk) ...            # settle_chunks / is_quasi_static of mjlumen.physics
-    batch.get_data(copy, physics.data)                 # the copy's whole MjData, as after its own mj_step
+    batch.step(unsettled copies, chunk)                # settle_chunks of mjlumen.physics, then after each chunk:
+    speeds_at_rest_rows(batch qvel rows)               #   the speed test of every copy at once (numpy)
+    batch.get_data(copy, physics.data)                 #   only a copy whose speeds pass: its whole MjData,
+    walls_at_rest(physics.data)                        #   and the wall test on it (is_quasi_static's two parts)
     task.after_step(physics, substeps, settled)        # per copy: observation, reward, termination, info
 
 The batch is persistent (one MjData per copy), so that ``get_data`` gives the contacts and the derived
