@@ -14,17 +14,23 @@
    so process CPU time is the work done, and it is comparable on a loaded machine), the same actions as in 1.
    Each phase is timed by wrapping its function (``time.process_time``, about 1 µs per call); "the rest"
    is the step's remaining Python (loops, argument checks, infos of the single env, resets).
+4. With ``--baseline DIR`` (a checkout of older code, e.g. ``git archive main | tar -x -C DIR``): the batched
+   env's CPU steps/s at 32 copies on one thread, and the single env's, for this code and that code, each in
+   a subprocess with ``PYTHONPATH`` on its code, alternating ``--repeats`` times over the same actions.
 
     python -m train.bench_vec [--timesteps 8192] [--repeats 3] [--raw-steps 4096] [--phase-steps 4096]
-        [--out results/bench_vec.md]
+        [--baseline DIR] [--out results/bench_vec.md]
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import statistics
+import subprocess
+import sys
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator
@@ -297,6 +303,70 @@ def _phases(args: argparse.Namespace) -> None:
     print()
 
 
+def _cpu_rates(env_id: str, steps: int, repeat: int) -> tuple[float, float]:
+    """(single, batched on one thread) env steps per CPU second at ``PHASE_COPIES`` copies, untimed phases."""
+    import gymnasium as gym
+
+    actions = _actions(PHASE_COPIES, steps, 3, repeat)
+    env = gym.make(env_id)
+    single = 0.0
+    for i, column in enumerate(actions.T.tolist()):
+        env.reset(seed=repeat + i)
+        ended = False
+        start = time.process_time()
+        for action in column:
+            if ended:
+                env.reset()
+                ended = False
+            else:
+                _, _, terminated, truncated, _ = env.step(action)
+                ended = terminated or truncated
+        single += time.process_time() - start
+    venv = gym.make_vec(env_id, num_envs=PHASE_COPIES, vectorization_mode="vector_entry_point", nthread=1)
+    venv.reset(seed=repeat)
+    start = time.process_time()
+    for row in actions:
+        venv.step(row)
+    batched = time.process_time() - start
+    venv.close()
+    return actions.size / single, actions.size / batched
+
+
+def _cpu_rates_of(code: Path, env_id: str, steps: int, repeat: int) -> tuple[float, float]:
+    """:func:`_cpu_rates` in a fresh interpreter whose ``mjlumen`` is the one under ``code``."""
+    here = Path(__file__).resolve().parent
+    script = (
+        f"import json, sys; sys.path.insert(0, {str(code.resolve())!r}); sys.path.insert(1, {str(here)!r}); "
+        "import bench_vec, mjlumen; assert mjlumen.__file__.startswith(sys.path[0]), mjlumen.__file__; "
+        f"print(json.dumps(bench_vec._cpu_rates({env_id!r}, {steps}, {repeat})))"
+    )
+    env = dict(os.environ, PYTHONPATH=str(code.resolve()))
+    out = subprocess.run([sys.executable, "-c", script], env=env, check=True, capture_output=True, text=True)
+    return tuple(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def _baseline(args: argparse.Namespace) -> None:
+    here = Path(__file__).resolve().parent.parent
+    print(
+        f"Before / after: env steps per CPU second at {PHASE_COPIES} copies, batched on 1 thread, "
+        f"{args.phase_steps} env steps, median of {args.repeats} alternations (before: the code in "
+        f"`{args.baseline}`, each run in a subprocess on its own code).\n"
+    )
+    print("| env | code | single env steps/CPU s | batched steps/CPU s | ratio |")
+    print("|---|---|---:|---:|---:|")
+    for env_id in RAW_ENV_IDS:
+        runs: dict[str, list[tuple[float, float]]] = {"before": [], "after": []}
+        for repeat in range(args.repeats):
+            runs["before"].append(_cpu_rates_of(args.baseline, env_id, args.phase_steps, repeat))
+            runs["after"].append(_cpu_rates_of(here, env_id, args.phase_steps, repeat))
+        for code, rates in runs.items():
+            single = statistics.median(s for s, _ in rates)
+            batched = statistics.median(b for _, b in rates)
+            ratio = statistics.median(b / s for s, b in rates)
+            print(f"| {env_id.split('/')[1]} | {code} | {single:.0f} | {batched:.0f} | {ratio:.2f} |")
+    print()
+
+
 def _run(args: argparse.Namespace) -> None:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"{os.cpu_count()} CPUs, 1-minute load average at the start: {load:.1f}\n")
@@ -304,6 +374,8 @@ def _run(args: argparse.Namespace) -> None:
         _raw(args)
     if args.phase_steps:
         _phases(args)
+    if args.baseline is not None:
+        _baseline(args)
     if args.timesteps:
         _sb3(args)
 
@@ -319,8 +391,13 @@ def main(argv: list[str] | None = None) -> None:
         "--phase-steps", type=int_in(0, 10**7), default=4096, help="env steps per phase breakdown (0: skip)"
     )
     parser.add_argument("--sizes", type=int_in(1, 4096), nargs="+", default=list(SIZES), help="batched copies")
+    parser.add_argument("--baseline", type=Path, help="a checkout of older code, measured beside this one")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
+    if args.baseline is not None and not (args.baseline / "mjlumen" / "__init__.py").is_file():
+        parser.error(f"--baseline={args.baseline}: no mjlumen package there")
+    if args.baseline is not None and not args.phase_steps:
+        parser.error("--baseline: needs --phase-steps > 0 (the env steps of each measurement)")
     if args.out is not None:
         try:
             check_output_dir(args.out.parent, "--out")
