@@ -576,7 +576,7 @@ class LumenPhysics:
     def render(
         self,
         renderer: mujoco.Renderer,
-        camera: str | int | mujoco.MjvCamera = -1,
+        camera: str | int = -1,
         scene_option: mujoco.MjvOption | None = None,
         scene_callback: SceneCallback | None = None,
     ) -> np.ndarray:
