@@ -94,8 +94,9 @@ def _add_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     )
     parent = carriage
     first_bend = robot.n_links - robot.bend_joints
+    lengths = robot.link_lengths
     for i in range(robot.n_links):
-        link = parent.add_body(name=f"link_{i}", pos=[0.0 if i == 0 else robot.link_length, 0.0, 0.0])
+        link = parent.add_body(name=f"link_{i}", pos=[0.0 if i == 0 else lengths[i - 1], 0.0, 0.0])
         link.add_joint(
             name=f"hinge_{i}",
             default=spec.find_default("robot"),
@@ -108,12 +109,12 @@ def _add_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
         link.add_geom(
             name=f"link_{i}_geom",
             default=spec.find_default("robot"),
-            fromto=[0.0, 0.0, 0.0, robot.link_length, 0.0, 0.0],
+            fromto=[0.0, 0.0, 0.0, lengths[i], 0.0, 0.0],
             size=[robot.link_radius, 0.0, 0.0],
             material="robot_tip" if tip else "robot",
         )
         if tip:
-            link.add_site(name="tip", default=spec.find_default("robot"), pos=[robot.link_length, 0.0, 0.0])
+            link.add_site(name="tip", default=spec.find_default("robot"), pos=[lengths[i], 0.0, 0.0])
         parent = link
 
     tendon = spec.add_tendon(name="bend")
@@ -202,10 +203,13 @@ def _entry_faces(half_width: float, link_radius: float) -> list[tuple[str, np.nd
     ]
 
 
-def _camera_frames(lumen: Lumen, link_length: float) -> tuple[list[float], float, list[float]]:
+def _camera_frames(
+    bounds: tuple[float, float, float, float], link_length: float
+) -> tuple[list[float], float, list[float]]:
     """Position [m] and orthographic extent [m] of the camera ``top``, and position [m] of ``oblique``,
-    framing the lumen and the chain's exit from the sheath (three links of ``link_length`` [m])."""
-    xmin, ymin, xmax, ymax = lumen.bounds()
+    framing the lumen's ``bounds`` (xmin, ymin, xmax, ymax) [m] and the chain's exit from the sheath (three
+    links of ``link_length`` [m])."""
+    xmin, ymin, xmax, ymax = bounds
     xmin = min(xmin, -3 * link_length)
     margin = 0.06 * max(xmax - xmin, ymax - ymin)
     center = [(xmin + xmax) / 2, (ymin + ymax) / 2]
@@ -215,7 +219,7 @@ def _camera_frames(lumen: Lumen, link_length: float) -> tuple[list[float], float
 
 
 def _frame_cameras(spec: mujoco.MjSpec, lumen: Lumen, robot: RobotParams) -> None:
-    top_pos, top_fovy, oblique_pos = _camera_frames(lumen, robot.link_length)
+    top_pos, top_fovy, oblique_pos = _camera_frames(lumen.bounds(), robot.link_length)
     top = spec.camera("top")
     top.pos = top_pos
     top.fovy = top_fovy  # orthographic: fovy is the vertical extent [m]
@@ -487,11 +491,13 @@ def compile_model(
 class _Layout:
     """Where write_lumen writes in one model: geom, body, node ids and the lumen-independent parts."""
 
-    slots: np.ndarray  # (S,) geom ids of the wall slots, POOL_WALLS order, slot k of a wall at first[w] + k
+    walls: tuple[str, ...]  # the pool's wall bodies in body order (POOL_WALLS for a lumen's pool)
+    tips: tuple[str, ...]  # those of them holding one carina tip sphere
+    slots: np.ndarray  # (S,) geom ids of the wall slots, walls order, slot k of a wall at first[w] + k
     first: dict[str, int]  # index into slots of each wall's slot 0
     capacity: dict[str, int]
-    slot_wall: np.ndarray  # (S,) row in POOL_WALLS of each slot
-    tip: int  # index into slots of the carina tip sphere
+    slot_wall: np.ndarray  # (S,) row in walls of each slot
+    tip: np.ndarray  # (T,) index into slots of each carina tip sphere, in tips order
     enabled: dict[str, np.ndarray]  # the slots' compiled (enabled) contype, conaffinity, group, matid, rgba
     entry: np.ndarray  # (2,) geom ids of entry_left, entry_right
     written: np.ndarray  # (S + 2,) slots then entry faces
@@ -575,12 +581,31 @@ def _geom_id(model: mujoco.MjModel, name: str) -> int:
     return index
 
 
+def _pool_walls(model: mujoco.MjModel) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(wall bodies, carina tip bodies) of a pool: the bodies named ``wall_*`` in body order; a tip body holds
+    one sphere named as the body, a wall body the capsule slots ``<body>_<k>``. For a lumen's pool this is
+    :data:`POOL_WALLS` and (``CARINA_TIP``,) (also without such bodies: the slots are then found by name); for
+    a tree's (:mod:`mjlumen.tree_model`) its segments' walls and one tip per junction."""
+    walls, tips = [], []
+    for body in range(model.nbody):
+        name = model.body(body).name
+        if not name.startswith("wall_"):
+            continue
+        walls.append(name)
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) >= 0:
+            tips.append(name)
+    if not walls:  # the pool's slots in other bodies (e.g. all in the world body): a lumen's pool by geom names
+        return POOL_WALLS, (CARINA_TIP,)
+    return tuple(walls), tuple(tips)
+
+
 def _make_layout(model: mujoco.MjModel) -> _Layout:
     name2id, obj = mujoco.mj_name2id, mujoco.mjtObj
+    walls, tips = _pool_walls(model)
     slots, first, capacity, slot_wall = [], {}, {}, []
-    for row, wall in enumerate(POOL_WALLS):
+    for row, wall in enumerate(walls):
         first[wall] = len(slots)
-        if wall == CARINA_TIP:
+        if wall in tips:
             ids = [_geom_id(model, wall)]
         else:
             ids, k = [], 0
@@ -661,7 +686,7 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
     fixed_low, fixed_high = _boxes(model.geom_pos[fixed], model.geom_quat[fixed], model.geom_aabb[fixed])
     rows = [row_of[g] if g in row_of else len(written) + fixed.index(g) for g in leaves]
     leaf_rows = np.array([*rows, rows[0] if rows else 0], dtype=int)  # reduceat's last range ends at L
-    tip = first[CARINA_TIP]
+    tip = np.array([first[name] for name in tips], dtype=int)
     link = _geom_id(model, "link_0_geom")
     fixed = [
         [g for g in range(a, a + n) if not is_written[g]] for a, n in zip(adr, model.body_geomnum[bodies], strict=True)
@@ -675,6 +700,8 @@ def _make_layout(model: mujoco.MjModel) -> _Layout:
     level = np.array([int(count).bit_length() - 1 for count in node_hi - node_lo], dtype=int)
     leaf_count = len(leaf_rows) - 1
     return _Layout(
+        walls=walls,
+        tips=tips,
         slots=slots,
         first=first,
         capacity=capacity,
@@ -887,39 +914,73 @@ def write_lumen(
     """
     layout = _layout(model)
     lumen.params.validate(robot_diameter=layout.robot_diameter)
-    runs = {run.wall: run for run in (wall_runs(lumen) if runs is None else runs)}
+    runs = wall_runs(lumen) if runs is None else runs
+    marker, marker_radius = _goal_marker(lumen, goal)
+    write_runs(
+        model, runs, 0.5 * lumen.params.diameter, marker, marker_radius, lumen.bounds(), f"params: {lumen.params}"
+    )
+
+
+def write_runs(
+    model: mujoco.MjModel,
+    runs: list[WallRun],
+    entry_half_width: float,
+    marker: list[float],
+    marker_radius: float,
+    bounds: tuple[float, float, float, float],
+    source: str = "",
+) -> None:
+    """Write wall capsule runs into a pool model's slots (the general part of :func:`write_lumen`), in place.
+
+    Every run names a wall body of the pool (a carina tip run, one sphere, names a tip body); the pool's walls
+    without a run keep every slot disabled and out of their body's range, as a wall with an empty run does.
+    The entry faces close the gap from the sheath to ±(``entry_half_width`` + wall radius) [m], the goal
+    marker goes to ``marker`` [m] with radius ``marker_radius`` [m], the cameras frame ``bounds`` (xmin, ymin,
+    xmax, ymax) [m] and the chain's exit from the sheath.
+
+    Raises:
+        PoolCapacityError: a run has more capsules than its wall's slots (``source`` names the lumen).
+        ValueError: a run names no wall body of the pool.
+    """
+    layout = _layout(model)
+    runs = {run.wall: run for run in runs}
+    unknown = sorted(set(runs) - set(layout.walls))
+    if unknown:
+        raise ValueError(f"the model's pool has no wall bodies {unknown} (it holds {list(layout.walls)})")
     used, starts, ends, radii = [], [], [], []
-    for wall in POOL_WALLS[:-1]:
-        run = runs[wall]
-        if not run.index.size:  # e.g. a daughter's end cap dropped where it would reach into the lumen
-            continue  # all its slots stay disabled, out of the body's range: as build_model, which adds none
+    for wall in layout.walls:
+        run = runs.get(wall)
+        if wall in layout.tips or run is None or not run.index.size:
+            # e.g. a daughter's end cap dropped where it would reach into the lumen: all its slots stay disabled,
+            # out of the body's range, as build_model, which adds none
+            continue
         if run.index[-1] >= layout.capacity[wall]:
             raise PoolCapacityError(
                 f"{wall}: the lumen needs {int(run.index[-1]) + 1} wall slots, the model holds "
-                f"{layout.capacity[wall]}; compile the model with capacity=pool_capacity(lumen, ...) "
-                f"(params: {lumen.params})"
+                f"{layout.capacity[wall]}; compile the model with a larger capacity ({source})"
             )
         used.append(layout.first[wall] + run.index)
         starts.append(run.start)
         ends.append(run.end)
         radii.append(run.radius)
-    used = np.concatenate([*used, [layout.tip]])
-    faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
-    (_, face_a0, face_b0), (_, face_a1, face_b1) = faces
-    tip = runs[CARINA_TIP]
-    center = tip.start[0]
-    tip_radius = float(tip.radius[0])
-    # Rows of the inputs: the walls' capsules, the entry faces, the tip (its dummy axis is overwritten below).
-    # A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the entry
-    # faces follow the slots.
-    starts = np.concatenate([*starts, [face_a0, face_a1, center]])
-    dummy = center + np.array([1.0, 0.0])  # the tip's axis: any, not of zero length
-    ends = np.concatenate([*ends, [face_b0, face_b1, dummy]])
-    radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS, tip_radius]])
-    walls = len(used) - 1
-    rows = np.arange(walls + 1)
-    rows[-1] = walls + len(faces)
-    last = np.zeros(len(POOL_WALLS), dtype=int)
+    tip_rows = [k for k, name in enumerate(layout.tips) if name in runs]
+    tips = layout.tip[tip_rows]
+    used = np.concatenate([*used, tips]).astype(int)
+    faces = _entry_faces(entry_half_width, 0.5 * layout.robot_diameter)
+    (_, left_start, left_end), (_, right_start, right_end) = faces
+    centers = np.array([runs[layout.tips[k]].start[0] for k in tip_rows]).reshape(-1, 2)
+    tip_radii = np.array([float(runs[layout.tips[k]].radius[0]) for k in tip_rows])
+    # Rows of the inputs: the walls' capsules, the entry faces, the tips (their dummy axes are overwritten
+    # below). A used slot takes its capsule's row, an unused one that of the last used slot of its wall; the
+    # entry faces follow the slots.
+    starts = np.concatenate([*starts, [left_start, right_start], centers])
+    dummy = centers + np.array([1.0, 0.0])  # a tip's axis: any, not of zero length
+    ends = np.concatenate([*ends, [left_end, right_end], dummy])
+    radii = np.concatenate([*radii, [WALL_RADIUS, WALL_RADIUS], tip_radii])
+    walls = len(used) - len(tips)
+    rows = np.arange(len(used))
+    rows[walls:] += len(faces)
+    last = np.zeros(len(layout.walls), dtype=int)
     last[layout.slot_wall[used]] = rows  # the last write per wall wins: used is in slot order
     slots = layout.slots
     row = np.empty(len(layout.written), dtype=int)
@@ -927,18 +988,18 @@ def write_lumen(
     row[used] = rows
     row[len(slots) :] = (walls, walls + 1)
     # Every written geom is computed from its row (the same arithmetic as computing each row once, then
-    # copying it), in written order: slots, then faces. The tip slot is the sphere.
+    # copying it), in written order: slots, then faces. The tip slots are spheres.
     pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])  # transposed
-    t = layout.tip
-    pos[:, t] = (center[0], center[1], 0.0)
-    quat[:, t] = (1.0, 0.0, 0.0, 0.0)
-    size[:, t] = (tip_radius, 0.0, 0.0)
-    rbound[t] = tip_radius
-    aabb[:, t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
     frame = layout.written_sameframe.copy()
-    # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
-    at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
-    frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
+    for t, center, tip_radius in zip(tips, centers, tip_radii, strict=True):
+        pos[:, t] = (center[0], center[1], 0.0)
+        quat[:, t] = (1.0, 0.0, 0.0, 0.0)
+        size[:, t] = (tip_radius, 0.0, 0.0)
+        rbound[t] = tip_radius
+        aabb[:, t] = (0.0, 0.0, 0.0, tip_radius, tip_radius, tip_radius)
+        # The tip's quat is the identity: its frame is its body's rotation, and its body's frame at the origin.
+        at_origin = abs(center[0]) < _SAMEFRAME_EPS and abs(center[1]) < _SAMEFRAME_EPS
+        frame[t] = mujoco.mjtSameFrame.mjSAMEFRAME_BODY if at_origin else mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT
     n_slots, index, entry = len(slots), layout.slot_index, layout.entry
     for name, values in zip(_GEOM_FIELDS, (pos.T, quat.T, size.T, rbound, aabb.T), strict=True):
         field = getattr(model, name)
@@ -974,10 +1035,9 @@ def write_lumen(
     if len(layout.nodes):
         _refit(model, layout, pos, quat, aabb)
 
-    marker, marker_radius = _goal_marker(lumen, goal)
     model.site_pos[layout.goal] = marker
     model.site_size[layout.goal, 0] = marker_radius
-    top_pos, top_fovy, oblique_pos = _camera_frames(lumen, layout.link_length)
+    top_pos, top_fovy, oblique_pos = _camera_frames(bounds, layout.link_length)
     for camera, camera_pos in zip(layout.cameras, (top_pos, oblique_pos), strict=True):
         model.cam_pos[camera] = camera_pos
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body

@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from mjlumen.validation import Range
 
@@ -47,7 +48,11 @@ ROBOT_RANGES: dict[str, Range] = {
 }
 """Allowed range of every numeric :class:`RobotParams` field except the two bounded by other fields (the
 first four verified, the others wide bounds of what builds at all):
-``bend_joints`` in [1, n_links − 1] and ``bend_limit`` in (0, bend_joints·joint_range]."""
+``bend_joints`` in [1, n_links − 1] and ``bend_limit`` in (0, bend_joints·joint_range]; ``tip_links`` in
+[0, n_links − 1] and, with tip links, ``tip_link_length`` in ``TIP_LINK_LENGTH_RANGE`` (0 without)."""
+
+TIP_LINK_LENGTH_RANGE = Range(1e-3, 0.005, "m")
+"""Length [m] of the distal links of a graded chain (:attr:`RobotParams.tip_links`)."""
 
 
 @dataclass(frozen=True)
@@ -107,14 +112,31 @@ class RobotParams:
     insertion_force_limit: float = 0.1
     insertion_damping: float = 0.5
     insertion_armature: float = 1e-3
+    tip_links: int = 0
+    tip_link_length: float = 0.0
+
+    RANGES: ClassVar[dict[str, Range]] = ROBOT_RANGES
+    """The ranges :meth:`validate` checks (a subclass for another use may verify others)."""
 
     def __post_init__(self) -> None:
         self.validate()
 
     @property
+    def link_lengths(self) -> tuple[float, ...]:
+        """Length [m] of every link, proximal first: ``link_length``, the last ``tip_links`` ``tip_link_length``."""
+        return (self.link_length,) * (self.n_links - self.tip_links) + (self.tip_link_length,) * self.tip_links
+
+    @property
+    def tip_section_length(self) -> float:
+        """Length [m] of one link of the bending section (the distal links)."""
+        return self.tip_link_length if self.tip_links else self.link_length
+
+    @property
     def length(self) -> float:
         """Total chain length [m]."""
-        return self.n_links * self.link_length
+        if not self.tip_links:
+            return self.n_links * self.link_length
+        return (self.n_links - self.tip_links) * self.link_length + self.tip_links * self.tip_link_length
 
     @property
     def max_bend(self) -> float:
@@ -134,8 +156,16 @@ class RobotParams:
             ValueError: a field is not finite or outside its range (:data:`ROBOT_RANGES`, and the relations
                 between fields checked below).
         """
-        for name, allowed in ROBOT_RANGES.items():
+        for name, allowed in type(self).RANGES.items():
             object.__setattr__(self, name, allowed.check(name, getattr(self, name)))
+        tip_links = Range(0, self.n_links - 1, integer=True).check("tip_links", self.tip_links)
+        object.__setattr__(self, "tip_links", tip_links)
+        if tip_links:
+            object.__setattr__(
+                self, "tip_link_length", TIP_LINK_LENGTH_RANGE.check("tip_link_length", self.tip_link_length)
+            )
+        elif self.tip_link_length != 0.0:
+            raise ValueError(f"tip_link_length={self.tip_link_length!r}: must be 0 without tip_links (tip_links=0)")
         object.__setattr__(
             self, "bend_joints", Range(1, self.n_links - 1, integer=True).check("bend_joints", self.bend_joints)
         )
@@ -145,11 +175,60 @@ class RobotParams:
         except ValueError as error:
             product = f"{self.bend_joints}*{self.joint_range:.6g}"
             raise ValueError(f"{error} (max_bend = bend_joints*joint_range = {product})") from None
-        if not 2 * self.link_radius < self.link_length:
+        shortest = min(self.link_lengths)
+        if not 2 * self.link_radius < shortest:
             raise ValueError(
-                f"link_radius={self.link_radius!r} m: must be below link_length/2={self.link_length / 2:g} m"
+                f"link_radius={self.link_radius!r} m: must be below half the shortest link, {shortest / 2:g} m"
             )
 
     def replace(self, **changes: float | int) -> RobotParams:
         """A copy with some fields changed (validated)."""
         return dataclasses.replace(self, **changes)
+
+
+TREE_ROBOT_RANGES: dict[str, Range] = {
+    **ROBOT_RANGES,
+    "n_links": Range(15, 80, integer=True),
+    "link_length": Range(1.5e-3, 0.005, "m"),
+    "link_radius": Range(4e-4, 1e-3, "m"),
+    "joint_stiffness": Range(1e-3, 0.025, "N·m/rad"),
+}
+"""The ranges of :class:`TreeRobotParams`: thinner, shorter and softer links than the lumen's verified chain
+(:data:`ROBOT_RANGES`), and up to 80 links, for airway trees of up to generation 10."""
+
+
+@dataclass(frozen=True)
+class TreeRobotParams(RobotParams):
+    """The default robot of the airway-tree envs: a thin steerable catheter that reaches generation-10 targets.
+
+    A 1.0 mm wide chain: in the planar tree the narrowest airway on a depth-8 path (generation 10, Weibel's
+    1.30 mm, 1.17 mm at the draws' low end) must be wider than ``TREE_CLEARANCE_FACTOR`` = 1.15 × the robot.
+    No commercial bronchoscope is that thin: ultrathin bronchoscopes are 2.8-3.0 mm wide (Olympus BF-MP190F,
+    3.0 mm, 1.7 mm channel) and robotic bronchoscopy catheters 3.5-4.2 mm (Intuitive Ion, 3.5 mm with a 2.0 mm
+    working channel; Auris Monarch, 4.2 mm scope in a 6 mm sheath), and they reach about generations 5-8
+    (Oki et al., "Ultrathin bronchoscopy...", Am J Respir Crit Care Med 192:468, 2015). What goes deeper is an
+    instrument passed through such a working channel: this chain models a steerable microcatheter of about
+    3 Fr (1.0 mm; vascular microcatheters are 1.7-3 Fr) extended from the channel, whose bending section is a
+    few links at the tip. Its geometry follows issue 12's prototype, which reached the generation-8 target in
+    20 of 20 trees with a pursuit controller:
+
+    - 60 links × 2.2 mm (132 mm, longer than every depth-8 path the generator draws, 73-97 mm), the last
+      3 of 2.0 mm (the 3-hinge bending section, 6 mm: a longer one misses turns into short distal segments);
+    - k1 = 2.8e-3 N·m/rad: the lumen chain's bending stiffness EI = k1·l scaled by diameter⁴ (0.02 N·m/rad ×
+      (1/2)⁴ × 5/2.2 mm);
+    - armature 7e-7 kg·m² and damping 1.4e-4 N·m·s/rad: the lumen chain's √(k1/armature) = 63 rad/s and
+      1.6× critical damping; the bend servo's gain is k1;
+    - timestep 2.5 ms (the tree envs' default; at 5 ms thin tips wedge at the sheath exit and chatter).
+    """
+
+    n_links: int = 60
+    link_length: float = 0.0022
+    link_radius: float = 0.0005
+    joint_stiffness: float = 2.8e-3
+    joint_damping: float = 1.4e-4
+    joint_armature: float = 7e-7
+    bend_gain: float = 2.8e-3
+    tip_links: int = 3
+    tip_link_length: float = 0.002
+
+    RANGES: ClassVar[dict[str, Range]] = TREE_ROBOT_RANGES
