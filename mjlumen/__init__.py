@@ -34,6 +34,12 @@ only then, so that importing mjlumen stays light)."""
 
 ENV_IDS = ("mjlumen/Bifurcation-v0", *(f"mjlumen/Bifurcation-{name}-v0" for name in sorted(SETUPS)))
 
+TREE_DEPTHS = (2, 4, 6, 8)
+"""Depths of the fixed trees, each with its id ``mjlumen/Tree-Depth<d>-v0`` (:data:`mjlumen.tree_env.FIXED_TREES`)."""
+
+TREE_ENV_IDS = ("mjlumen/Tree-v0", *(f"mjlumen/Tree-Depth{depth}-v0" for depth in TREE_DEPTHS))
+"""The airway-tree envs (:class:`mjlumen.tree_env.TreeEnv`): a new random tree every reset, and the fixed trees."""
+
 
 def _register() -> None:
     gymnasium.register(
@@ -51,6 +57,16 @@ def _register() -> None:
             max_episode_steps=MAX_EPISODE_STEPS,
             kwargs={"lumen": name},
         )
+    # The tree envs truncate themselves (the limit scales with the path length): no max_episode_steps.
+    gymnasium.register(id="mjlumen/Tree-v0", entry_point="mjlumen.tree_env:TreeEnv", kwargs={"tree": None})
+    from mjlumen.tree_env import FIXED_TREES
+
+    for depth in TREE_DEPTHS:
+        gymnasium.register(
+            id=f"mjlumen/Tree-Depth{depth}-v0",
+            entry_point="mjlumen.tree_env:TreeEnv",
+            kwargs={"tree": FIXED_TREES[depth]},
+        )
 
 
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
@@ -65,4 +81,14 @@ def __getattr__(name: str) -> object:
         return importlib.import_module("mjlumen.suite")
     raise AttributeError(f"module 'mjlumen' has no attribute {name!r}")
 
-__all__ = ["ENV_IDS", "SETUPS", "Lumen", "LumenEnv", "LumenParams", "RobotParams", "__version__", "build_model"]
+__all__ = [
+    "ENV_IDS",
+    "SETUPS",
+    "TREE_ENV_IDS",
+    "Lumen",
+    "LumenEnv",
+    "LumenParams",
+    "RobotParams",
+    "__version__",
+    "build_model",
+]

@@ -84,7 +84,30 @@ class Heuristic:
         self.lookahead = lookahead
         self.gain = gain
         self.hysteresis = hysteresis
+        self._path_tree = None
         self.reset()
+
+    def _tree_point(self, x: float, y: float) -> np.ndarray:
+        """The look-ahead point [m] of a tree task: ``lookahead`` local diameters ahead of the tip's projection
+        along the planned path (on an off-path stub, from the stub's junction)."""
+        task = self.task
+        tree, path = task.tree, task.path
+        if self._path_tree is not tree:  # the path's start arc lengths, once per tree
+            self._path_tree = tree
+            self._path_start = {seg: tree.path_length(seg) - tree.segments[seg].length for seg in path}
+        proj = tree.project((x, y))
+        segment = tree.segments[proj.segment]
+        if proj.segment in self._path_start:
+            s = self._path_start[proj.segment] + proj.arclength
+        else:
+            s = tree.path_length(segment.parent)
+        ahead = s + self.lookahead * segment.diameter
+        for seg in path:
+            start, length = self._path_start[seg], tree.segments[seg].length
+            if ahead <= start + length or seg == path[-1]:
+                point, _ = tree.point_at(seg, min(max(ahead - start, 0.0), length))
+                return point
+        raise AssertionError("unreachable: the loop returns at the path's last segment")
 
     def reset(self) -> None:
         """Forget the previous step (call at every episode start)."""
@@ -94,7 +117,7 @@ class Heuristic:
 
     def __call__(self, observation: np.ndarray) -> int:
         task = self.task
-        robot, lumen, target = task.robot, task.lumen, task.target
+        robot, lumen, target = task.robot, getattr(task, "lumen", None), task.target
         x, y, cos_h, sin_h, bend = (float(v) for v in observation[:5])
         if self._previous_tip is None or is_start(observation):
             self.reset()  # first call, or a new episode began
@@ -106,23 +129,29 @@ class Heuristic:
                 self._bend_cap = min(robot.bend_limit, self._bend_cap + task.bend_step)
         self._previous_tip = (x, y)
 
-        # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
-        # other daughter counts as the trunk's end).
-        proj = lumen.project(np.array([x, y]))
-        trunk = lumen.segment_length("trunk")
-        s = proj.arclength if proj.segment == "trunk" else trunk + (proj.arclength if proj.segment == target else 0.0)
-        ahead = s + self.lookahead * 2.0 * lumen.half_width(target)
-        if ahead <= trunk:
-            point, _ = lumen.point_at("trunk", ahead)
+        if lumen is None:  # a tree task: positions in path lengths, the look-ahead along the planned path
+            x, y = x * task.path_length, y * task.path_length
+            point = self._tree_point(x, y)
         else:
-            point, _ = lumen.point_at(target, min(ahead - trunk, lumen.segment_length(target)))
+            # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
+            # other daughter counts as the trunk's end).
+            proj = lumen.project(np.array([x, y]))
+            trunk = lumen.segment_length("trunk")
+            on_target = proj.segment == target
+            s = proj.arclength if proj.segment == "trunk" else trunk + (proj.arclength if on_target else 0.0)
+            ahead = s + self.lookahead * 2.0 * lumen.half_width(target)
+            if ahead <= trunk:
+                point, _ = lumen.point_at("trunk", ahead)
+            else:
+                point, _ = lumen.point_at(target, min(ahead - trunk, lumen.segment_length(target)))
         # Aim from the base of the bending section, which bending does not move (aiming from the tip,
         # every bend would swing the tip and the angle to the look-ahead point, and the bend would chatter).
         base_heading = math.atan2(sin_h, cos_h) - bend
+        section = robot.tip_section_length
         for j in range(robot.bend_joints, 0, -1):
             link_heading = base_heading + bend * j / robot.bend_joints
-            x -= robot.link_length * math.cos(link_heading)
-            y -= robot.link_length * math.sin(link_heading)
+            x -= section * math.cos(link_heading)
+            y -= section * math.sin(link_heading)
         alpha = math.atan2(point[1] - y, point[0] - x) - base_heading
         alpha = wrap_angle(alpha)
         cap = self._bend_cap

@@ -1,0 +1,318 @@
+"""The Gymnasium front end of the airway-tree task: a thin adapter over :class:`~mjlumen.tree_task.TreeTask`
+and :class:`~mjlumen.physics.LumenPhysics`, as :class:`mjlumen.env.LumenEnv` is for the Bifurcation task."""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from mjlumen.env import _TASK_NUMBERS, ENV_RANGES, PhysicsSettings, action_index, diverged_message
+from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
+from mjlumen.render import LumenScene
+from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, TreeRobotParams
+from mjlumen.task import ACTIONS
+from mjlumen.tree import TreeParams
+from mjlumen.tree.params import TREE_RANGES
+from mjlumen.tree_task import TreeTask
+
+TREE_TIMESTEP = 0.0025
+"""Default integration timestep [s] of the tree envs (at 5 ms the thin tip wedges at the sheath exit)."""
+
+TREE_ENV_RANGES = {
+    **ENV_RANGES,
+    "n_links": TREE_ROBOT_RANGES["n_links"],
+    "joint_stiffness": TREE_ROBOT_RANGES["joint_stiffness"],
+    "depth": TREE_RANGES["depth"],
+    "start_generation": TREE_RANGES["start_generation"],
+    "pool_depth": TREE_RANGES["depth"],
+}
+"""Allowed range of every numeric :class:`TreeEnv` argument (the rest as :data:`mjlumen.env.ENV_RANGES`)."""
+
+FIXED_TREES: dict[int, TreeParams] = {depth: TreeParams(depth=depth, seed=0) for depth in (2, 4, 6, 8)}
+"""The trees of ``mjlumen/Tree-Depth<d>-v0``: ``TreeParams`` defaults (start generation 2) with seed 0."""
+
+RESET_OPTIONS = ("tree",)
+"""Keys that ``reset(options=...)`` understands."""
+
+
+class TreeEnv(gym.Env):
+    """Steer a thin hinged chain along the planned path of a planar airway tree to a target up to 8
+    bifurcations deep.
+
+    The tree (:mod:`mjlumen.tree`) is the planned path from the root airway (Weibel's diameter of
+    ``start_generation``) through ``depth`` bifurcations to a target leaf, every off-path daughter a closed
+    stub; its walls are written into one compiled model whose wall pool holds trees up to ``pool_depth``
+    (:mod:`mjlumen.tree_model`), with the Bifurcation envs' calibrated wall compliance k2 [N/m]. The robot is
+    :class:`~mjlumen.robot.TreeRobotParams` (a 1.0 mm steerable microcatheter of 60 links) at a 2.5 ms
+    timestep. Physics, actions and reward terms are the Bifurcation envs' (:class:`mjlumen.env.LumenEnv`).
+
+    ## Action space
+    ``Discrete(3)`` (``actions="paper"``) or ``Discrete(4)`` (``"extended"``): 0 bend CW (tip bend −=
+    ``bend_step``), 1 bend CCW, 2 advance (insertion = min(target, reached) + ``advance_step``), 3 retract.
+
+    ## Observation space
+    ``Box(27,)`` float32, one layout for every depth (:data:`mjlumen.tree_observation.TREE_OBSERVATION`, a test
+    holds this table to it). Lengths are dimensionless: ``L`` is the path length (the centerline distance from
+    the entrance to the goal), ``d`` the local diameter (of the airway the tip's projection lies in); their SI
+    values, and every length below in metres, are in ``info``.
+
+    | idx | name | meaning | unit | range |
+    |---|---|---|---|---|
+    | 0–1 | tip_x, tip_y | tip position, entry frame | L | ±2 |
+    | 2–3 | tip_heading_cos, tip_heading_sin | tip heading (entry frame) | – | ±1 |
+    | 4 | bend | commanded tip bend | rad | ±bend_limit |
+    | 5 | insertion | commanded insertion depth | L | [0, 4] |
+    | 6 | bend_measured | actual tip bend (sum of the bending-section hinges) | rad | ±bend_joints·joint_range |
+    | 7 | insertion_measured | actual insertion depth (carriage position) | L | [0, 4] |
+    | 8–9 | goal_forward, goal_left | goal relative to the tip, tip frame | L | ±2 |
+    | 10–14 | ray_0 … ray_4 | wall distance from the tip at −90°, −45°, 0°, 45°, 90° of the heading | d | [0, 5] |
+    | 15 | goal_distance | distance along the centerlines from the tip to the goal | L | [0, 2] |
+    | 16 | lateral_offset | tip offset from the centerline / half the airway width (+ = left) | – | ±2 |
+    | 17 | heading_error | tip heading − centerline tangent | rad | ±π |
+    | 18 | carina_distance | distance along the path to its next carina (stub, target: own; + = before) | d | ±20 |
+    | 19 | next_turn | side of the path's next turn: +1 left, −1 right, 0 none left | – | ±1 |
+    | 20 | next_diameter | diameter of the path's next daughter (0 when none is left) | d | [0, 2] |
+    | 21 | bifurcations_left | bifurcations left on the path ahead of the tip | – | [0, 8] |
+    | 22 | next_bifurcation_distance | distance along the path to its next bifurcation (0: none left) | d | [0, 30] |
+    | 23 | clearance | local diameter / robot diameter | – | [0, 20] |
+    | 24–26 | on_path, on_target, off_path | tip's segment: path / target / off-path stub (one-hot) | – | {0, 1} |
+
+    ## Rewards
+    The sum of ``reward_progress`` (``progress_weight`` × decrease of the centerline distance to the goal
+    along the path [1/m × m]), ``reward_step`` (−``step_cost``), ``reward_goal`` (+``goal_bonus``),
+    ``reward_wrong_branch`` (−``wrong_branch_penalty`` when the tip commits to any off-path daughter),
+    ``reward_escape`` (−``escape_penalty``) and ``reward_wall_force`` (−``wall_force_weight`` × max(0, peak
+    wall force − ``safe_wall_force``)); each is in ``info`` under its name.
+
+    ## Starting state
+    A straight chain in the sheath with its tip just inside the root airway: insertion ``advance_step`` ×
+    (1 + ``reset_noise_scale`` × U(−0.5, 0.5)). With ``tree=None`` every reset draws a new tree of ``depth``
+    from ``start_generation`` (its seed from ``np_random``); ``reset(options={"tree": TreeParams(...)})``
+    overrides the tree for that episode.
+
+    ## Episode end
+    - Success: the tip's projection lies on the target at or past the goal, ``goal_past_carina`` target
+      diameters past the target's carina (the green marker; ``info["is_success"]``).
+    - Failure: the tip commits to an off-path daughter (its projection lies ``commit_past_carina`` × that
+      daughter's diameter past its carina; ``info["wrong_branch"]``) or leaves the lumen (its centre half a
+      local diameter outside every airway; ``info["escaped"]``).
+    - Truncation: after :func:`mjlumen.tree_task.step_limit` steps, 3 × the path length / ``advance_step`` +
+      20 (``info["max_steps"]``): the env truncates itself, so the registered ids have no ``TimeLimit``.
+
+    ## Arguments
+    - ``tree``: ``TreeParams`` (a fixed tree) or ``None`` (a new tree every reset).
+    - ``depth`` (1-8, default 4), ``start_generation`` (0-8, default 2): the new trees' parameters (ignored
+      with a fixed tree, which has its own).
+    - ``pool_depth`` (1-8, default 8): the deepest tree the model's pool holds; trees deeper are refused.
+    - ``robot``: ``RobotParams`` (default ``TreeRobotParams()``); ``n_links`` (15-80) and ``joint_stiffness``
+      (1e-3-0.025 N·m/rad) override its fields.
+    - ``timestep`` [s] (default 2.5 ms), ``wall_stiffness`` k2 [N/m], ``settle_tolerance``, ``max_substeps``,
+      ``actions``, ``bend_step`` [rad] (default 15°), ``advance_step`` [m] (default 1 mm), the reward weights,
+      ``goal_past_carina``, ``commit_past_carina``, ``reset_noise_scale``, ``render_mode``, ``width``,
+      ``height``: as :class:`mjlumen.env.LumenEnv`.
+
+    Numeric arguments outside :data:`TREE_ENV_RANGES` raise ValueError (TypeError for non-numbers), naming the
+    argument, its value and the range.
+
+    ## Version history
+    - v0: first release (issue 12).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        tree: TreeParams | None = None,
+        depth: int = 4,
+        start_generation: int = 2,
+        pool_depth: int = 8,
+        robot: RobotParams | None = None,
+        n_links: int | None = None,
+        joint_stiffness: float | None = None,
+        wall_stiffness: float = 1000.0,
+        actions: str = "paper",
+        bend_step: float = math.radians(15.0),
+        advance_step: float = 0.001,
+        progress_weight: float = 100.0,
+        step_cost: float = 0.05,
+        goal_bonus: float = 10.0,
+        wrong_branch_penalty: float = 10.0,
+        escape_penalty: float = 10.0,
+        wall_force_weight: float = 10.0,
+        safe_wall_force: float = 0.05,
+        goal_past_carina: float = 1.0,
+        commit_past_carina: float = 0.5,
+        reset_noise_scale: float = 0.5,
+        timestep: float | None = TREE_TIMESTEP,
+        settle_tolerance: float = SETTLE_TOLERANCE,
+        max_substeps: int = MAX_SUBSTEPS,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+    ) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
+        if tree is not None and not isinstance(tree, TreeParams):
+            raise ValueError(f"tree={tree!r}: must be a TreeParams or None, not {type(tree).__name__}")
+        if actions not in ACTIONS:
+            raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
+        if robot is not None and not isinstance(robot, RobotParams):
+            raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
+        robot = robot or TreeRobotParams()
+        ranges = TREE_ENV_RANGES
+        overrides = {
+            name: ranges[name].check(name, value)
+            for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
+            if value is not None
+        }
+        robot = robot.replace(**overrides) if overrides else robot
+        numbers = {
+            "depth": depth,
+            "start_generation": start_generation,
+            "pool_depth": pool_depth,
+            "wall_stiffness": wall_stiffness,
+            "bend_step": bend_step,
+            "advance_step": advance_step,
+            "progress_weight": progress_weight,
+            "step_cost": step_cost,
+            "goal_bonus": goal_bonus,
+            "wrong_branch_penalty": wrong_branch_penalty,
+            "escape_penalty": escape_penalty,
+            "wall_force_weight": wall_force_weight,
+            "safe_wall_force": safe_wall_force,
+            "goal_past_carina": goal_past_carina,
+            "commit_past_carina": commit_past_carina,
+            "reset_noise_scale": reset_noise_scale,
+            "settle_tolerance": settle_tolerance,
+            "max_substeps": max_substeps,
+            "width": width,
+            "height": height,
+        }
+        if timestep is not None:
+            numbers["timestep"] = timestep
+        checked = {name: ranges[name].check(name, value, robot) for name, value in numbers.items()}
+        if tree is None and checked["depth"] > checked["pool_depth"]:
+            raise ValueError(f"depth={depth!r}: must be at most pool_depth={pool_depth!r}")
+        if tree is not None and tree.depth > checked["pool_depth"]:
+            raise ValueError(f"tree: depth={tree.depth} must be at most pool_depth={pool_depth!r}")
+        self.task = TreeTask(
+            robot,
+            tree,
+            depth=checked["depth"],
+            start_generation=checked["start_generation"],
+            pool_depth=checked["pool_depth"],
+            actions=actions,
+            **{name: checked[name] for name in _TASK_NUMBERS},
+        )
+        self.settings = PhysicsSettings(
+            checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
+        )
+        self.render_mode = render_mode
+        self.width: int = checked["width"]
+        self.height: int = checked["height"]
+        self.action_space = spaces.Discrete(self.task.n_actions)
+        low, high = self.task.observation_low, self.task.observation_high
+        self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
+        self.physics: LumenPhysics | None = None
+        self.scene_callback = LumenScene() if render_mode is not None else None
+        self._renderer: mujoco.Renderer | None = None
+        self.episode_step = 0
+        self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
+
+    @property
+    def robot(self) -> RobotParams:
+        return self.task.robot
+
+    @property
+    def tree(self):
+        """The current tree's geometry (:class:`mjlumen.tree.Tree`; None before the first reset)."""
+        return self.task.tree
+
+    @property
+    def model(self) -> mujoco.MjModel | None:
+        return None if self.physics is None else self.physics.model
+
+    @property
+    def data(self) -> mujoco.MjData | None:
+        return None if self.physics is None else self.physics.data
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        for name in ("_renderer", "_scene_option"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._renderer = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options={options!r}: must be a dict (keys {list(RESET_OPTIONS)}) or None")
+        unknown = sorted(set(options or ()) - set(RESET_OPTIONS), key=str)
+        if unknown:
+            raise ValueError(f"options: unknown key(s) {unknown}; reset understands {list(RESET_OPTIONS)}")
+        super().reset(seed=seed)
+        params = self.task.choose_tree(self.np_random, options)
+        physics = self.task.load_tree(self.physics, params, self.settings)
+        if self.physics is not None and physics is not self.physics:
+            self.close()  # the renderer was made for the previous model
+        self.physics = physics
+        state = self.task.initialize_episode(self.physics, self.np_random)
+        self.episode_step = 0
+        if self.scene_callback is not None:
+            self.scene_callback.reset(self.physics)
+        self._refusal = None
+        info = self.task.info(self.physics, state)
+        info["max_steps"] = self.task.max_steps
+        return self.task.observation(state), info
+
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._refusal is not None:
+            kind, message = self._refusal
+            raise kind(message)
+        self.task.before_step(action_index(action, self.action_space), self.physics)
+        self.episode_step += 1
+        try:
+            substeps, settled = self.physics.settle(self.settings.max_substeps, self.settings.settle_tolerance)
+        except SimulationUnstableError as error:
+            self._refusal = (SimulationUnstableError, diverged_message(self.episode_step, error))
+            raise
+        obs, reward, terminated, info = self.task.after_step(self.physics, substeps, settled)
+        info["max_steps"] = self.task.max_steps
+        truncated = not terminated and self.episode_step >= self.task.max_steps
+        if self.scene_callback is not None:
+            self.scene_callback.record(self.physics)
+        return obs, reward, terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to the env")
+            return None
+        if self.physics is None:
+            raise RuntimeError("call reset() before render()")
+        if self._renderer is None:
+            try:
+                self._renderer = mujoco.Renderer(self.physics.model, self.height, self.width)
+            except mujoco.FatalError as error:
+                raise RuntimeError(
+                    f"cannot create a headless OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r})"
+                ) from error
+            self._scene_option = mujoco.MjvOption()
+            self._scene_option.geomgroup[3] = 1
+        return self.physics.render(
+            self._renderer, camera="top", scene_option=self._scene_option, scene_callback=self.scene_callback
+        )
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
