@@ -12,12 +12,12 @@ PACKAGE = Path(__file__).resolve().parent.parent / "mjlumen"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("validation", "_gl"),
     ("lumen", "walls", "tree"),  # geometry (tree: the airway-tree package)
-    ("robot", "contact", "model"),
+    ("robot", "contact", "model", "tree_model"),
     ("physics", "calibration"),
-    ("observation", "task"),
+    ("observation", "task", "tree_observation", "tree_task"),
     ("rollout",),  # the one episode loop: duck typing only, it imports nothing of mjlumen (tests/test_imports.py)
     ("render",),  # its scene callback is imported by the front ends; its recorders run the rollout
-    ("env", "suite", "vector", "sb3"),  # front ends: Gymnasium, dm_control, the batched vector env, its SB3 adapter
+    ("env", "suite", "vector", "sb3", "tree_env"),  # front ends: Gymnasium, dm_control, batched vector env, SB3, trees
     ("policies",),
     ("verification", "equilibrium"),
     ("agents",),
@@ -29,6 +29,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 LEVEL = {name: level for level, names in enumerate(LAYERS) for name in names}
 
 FORBIDDEN = {
+    "tree_observation": {"gymnasium", "mujoco"},
+    "tree_task": {"gymnasium"},
     "physics": {"gymnasium"},
     "task": {"gymnasium"},
     "observation": {"gymnasium", "mujoco"},

@@ -1,0 +1,97 @@
+"""The heuristic through airway trees: its success per depth, on seeded random trees.
+
+For every depth, the heuristic (:class:`mjlumen.policies.Heuristic`, pure pursuit along the planned path) runs one
+episode in each tree ``TreeParams(depth=d, seed=s)``, s = 0 … trees − 1 (the ``mjlumen/Tree-v0`` env, default
+robot and arguments), and the table gives how the episodes ended, their length and cost, and the failed seeds.
+
+    python -m train.tree_heuristic --out results/tree_heuristic.md            # depths 1-8, 100 trees each
+    python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import gymnasium as gym
+
+import mjlumen  # noqa: F401 (registers the envs)
+from mjlumen.policies import Heuristic
+from mjlumen.tree import TreeParams
+
+
+def run(depth: int, seed: int) -> dict:
+    """One heuristic episode in the tree of ``depth`` and ``seed``."""
+    env = gym.make("mjlumen/Tree-v0", pool_depth=max(depth, 1), depth=depth)
+    policy = Heuristic(env)
+    obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
+    steps = substeps = 0
+    peak = 0.0
+    start = time.perf_counter()
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        steps += 1
+        substeps += info["substeps"]
+        peak = max(peak, info["peak_wall_force"])
+        if terminated or truncated:
+            break
+    seconds = time.perf_counter() - start
+    end = "success" if info["is_success"] else "wrong branch" if info["wrong_branch"] else "escaped"
+    if truncated:
+        end = "truncated"
+    return {
+        "end": end,
+        "steps": steps,
+        "substeps": substeps,
+        "seconds": seconds,
+        "peak": peak,
+        "path_length": info["path_length"],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
+    parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
+    parser.add_argument("--out", type=Path, help="write the markdown table here")
+    args = parser.parse_args()
+    rows = [
+        "| depth | success | wrong branch | escaped | truncated | steps (median) | path [mm] (median) "
+        "| substeps/step | env steps/s | peak wall force [N] (median) | failed seeds |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for depth in args.depths:
+        results = [run(depth, seed) for seed in range(args.trees)]
+        ends = [r["end"] for r in results]
+        n = len(results)
+        failed = [str(seed) for seed, r in enumerate(results) if r["end"] != "success"]
+        steps = sum(r["steps"] for r in results)
+        row = (
+            f"| {depth} | {ends.count('success') / n:.0%} | {ends.count('wrong branch')} | {ends.count('escaped')} "
+            f"| {ends.count('truncated')} | {statistics.median(r['steps'] for r in results):.0f} "
+            f"| {1e3 * statistics.median(r['path_length'] for r in results):.1f} "
+            f"| {sum(r['substeps'] for r in results) / steps:.1f} | {steps / sum(r['seconds'] for r in results):.0f} "
+            f"| {statistics.median(r['peak'] for r in results):.3f} | {', '.join(failed) or '–'} |"
+        )
+        rows.append(row)
+        print(row, flush=True)
+    header = [
+        f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
+        f" --depths {' '.join(map(str, args.depths))} --out {args.out}` -->",
+        "",
+        f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed), seeds 0-"
+        f"{args.trees - 1})",
+        "",
+        "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide), 2.5 ms timestep, 1 mm advances, 15° bends. "
+        "Env steps/s: the episodes' steps over their wall-clock time (machine shared, loaded: compare only "
+        "within a run).",
+        "",
+    ]
+    if args.out:
+        args.out.write_text("\n".join(header + rows) + "\n")
+
+
+if __name__ == "__main__":
+    main()
