@@ -75,21 +75,34 @@ class Heuristic:
         env: the environment (wrapped or not) whose ``unwrapped.task`` it reads, or a
             :class:`~mjlumen.task.LumenTask` (anything with the attributes of ``POLICY_VIEW``).
         lookahead: look-ahead distance along the path, in target diameters.
+        tree_lookahead: in a tree task (:class:`~mjlumen.tree_task.TreeTask`, whose policy view
+            :data:`~mjlumen.tree_task.TREE_POLICY_VIEW` it reads instead of the lumen), the look-ahead distance
+            along the planned path, in local diameters (of the airway the tip's projection lies in: a target
+            diameter is too short in the root and too long near the target; 2 local diameters cut the corner
+            of turns into 4.5-5.6 mm daughters and took 4 of 8 depth-2 trees into a stub that 1 solved).
         gain: steering gain on α.
         hysteresis: dead band in bend steps.
     """
 
-    def __init__(self, env: gym.Env, lookahead: float = 2.0, gain: float = 1.5, hysteresis: float = 0.75) -> None:
+    def __init__(
+        self,
+        env: gym.Env,
+        lookahead: float = 2.0,
+        gain: float = 1.5,
+        hysteresis: float = 0.75,
+        tree_lookahead: float = 1.0,
+    ) -> None:
         self.task: LumenTask = env.unwrapped.task if hasattr(env, "unwrapped") else env
         self.lookahead = lookahead
+        self.tree_lookahead = tree_lookahead
         self.gain = gain
         self.hysteresis = hysteresis
         self._path_tree = None
         self.reset()
 
     def _tree_point(self, x: float, y: float) -> np.ndarray:
-        """The look-ahead point [m] of a tree task: ``lookahead`` local diameters ahead of the tip's projection
-        along the planned path (on an off-path stub, from the stub's junction)."""
+        """The look-ahead point [m] of a tree task: ``tree_lookahead`` local diameters ahead of the tip's
+        projection along the planned path (on an off-path stub, from the stub's junction)."""
         task = self.task
         tree, path = task.tree, task.path
         if self._path_tree is not tree:  # the path's start arc lengths, once per tree
@@ -101,7 +114,7 @@ class Heuristic:
             s = self._path_start[proj.segment] + proj.arclength
         else:
             s = tree.path_length(segment.parent)
-        ahead = s + self.lookahead * segment.diameter
+        ahead = s + self.tree_lookahead * segment.diameter
         for seg in path:
             start, length = self._path_start[seg], tree.segments[seg].length
             if ahead <= start + length or seg == path[-1]:

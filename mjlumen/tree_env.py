@@ -35,7 +35,8 @@ TREE_ENV_RANGES = {
 """Allowed range of every numeric :class:`TreeEnv` argument (the rest as :data:`mjlumen.env.ENV_RANGES`)."""
 
 FIXED_TREES: dict[int, TreeParams] = {depth: TreeParams(depth=depth, seed=0) for depth in (2, 4, 6, 8)}
-"""The trees of ``mjlumen/Tree-Depth<d>-v0``: ``TreeParams`` defaults (start generation 2) with seed 0."""
+"""The trees of ``mjlumen/Tree-Depth<d>-v0``: ``TreeParams`` defaults (start generation 2) with seed 0 (each
+:func:`~mjlumen.tree_task.reachable`, a test holds it)."""
 
 RESET_OPTIONS = ("tree",)
 """Keys that ``reset(options=...)`` understands."""
@@ -93,8 +94,9 @@ class TreeEnv(gym.Env):
     ## Starting state
     A straight chain in the sheath with its tip just inside the root airway: insertion ``advance_step`` ×
     (1 + ``reset_noise_scale`` × U(−0.5, 0.5)). With ``tree=None`` every reset draws a new tree of ``depth``
-    from ``start_generation`` (its seed from ``np_random``); ``reset(options={"tree": TreeParams(...)})``
-    overrides the tree for that episode.
+    from ``start_generation`` (its seed from ``np_random``, drawn again until the robot can reach into the
+    first daughter: :func:`mjlumen.tree_task.reachable`, about 1 tree in 12 is redrawn);
+    ``reset(options={"tree": TreeParams(...)})`` overrides the tree for that episode (taken as it is).
 
     ## Episode end
     - Success: the tip's projection lies on the target at or past the goal, ``goal_past_carina`` target

@@ -42,6 +42,35 @@ TRUNCATION_SLACK = 20
 ESCAPE_DIAMETERS = 0.5
 """The tip has left the lumen when its centre lies this many local diameters outside every airway."""
 
+REACH_FRACTION = 0.85
+"""A random tree is drawn again when its first carina lies farther from the entry axis than this fraction of the
+robot's lateral reach (:func:`lateral_reach`): see :func:`reachable`."""
+
+
+def lateral_reach(robot: RobotParams) -> float:
+    """How far [m] the tip of a free, straight chain reaches sideways from its axis at the full bend: the bending
+    section's links (headings k·bend_limit/bend_joints, k = 1 … bend_joints) projected across the axis
+    (4.73 mm for :class:`~mjlumen.robot.TreeRobotParams`: three 2 mm links, 90°)."""
+    n = robot.bend_joints
+    return sum(robot.tip_section_length * math.sin(min(math.pi / 2, k * robot.bend_limit / n)) for k in range(1, n + 1))
+
+
+def reachable(generated: GeneratedTree, robot: RobotParams) -> bool:
+    """Whether the robot can turn into the path's first daughter: its carina lies within ``REACH_FRACTION`` ×
+    :func:`lateral_reach` of the entry axis.
+
+    The thin chain lies free along the entry axis in the wide root (8.3 mm at generation 2, the robot 1.0 mm)
+    and touches no wall there, so its tip reaches only the bending section's lateral reach from that axis; a
+    minor daughter leaving at Murray's 55-60° from a root that curves away has its mouth beyond it, and the tip
+    slides past over the carina into the stub. Measured on 60 depth-1 trees (seeds 0-59, TreeParams
+    defaults): every one of the 5 trees whose first carina lay 4.38 mm or more from the axis failed, with a
+    wrong branch; every one of the 53 below 4.0 mm was solved (``python -m train.tree_heuristic --all``
+    reports the unfiltered trees). Deeper airways are narrower than the reach, so the chain rides their walls
+    and the rule is needed at the root only."""
+    carina = generated.tree.junctions[0].carina
+    return abs(carina[1]) <= REACH_FRACTION * lateral_reach(robot)
+
+
 TREE_POLICY_VIEW = ("tree", "path", "target", "path_length", "robot", "bend_step", "advance_step")
 """What a tree task exposes to a scripted policy besides the observation: the tree's geometry, the planned
 path (segment indices from the root), the target segment, the path length L [m] (the observation's unit of
@@ -89,15 +118,18 @@ class TreeTask(LumenTask):
 
     # -- the tree of an episode ------------------------------------------------------------------------
     def choose_tree(self, rng: np.random.Generator, options: dict[str, Any] | None = None) -> TreeParams:
-        """The tree of the next episode: ``options["tree"]``, else the fixed one, else a new draw from ``rng``.
+        """The tree of the next episode: ``options["tree"]``, else the fixed one, else a new draw from ``rng``
+        (seeds drawn until the tree is :func:`reachable`).
 
         Raises:
             ValueError: ``options["tree"]`` is not a TreeParams, or deeper than the pool.
         """
         params = (options or {}).get("tree", self.fixed_tree)
-        if params is None:
+        while params is None:  # a new tree, drawn again (a new seed from rng) until the robot can reach into it
             seed = int(rng.integers(2**63 - 1))
             params = TreeParams(start_generation=self.start_generation, depth=self.depth, seed=seed)
+            if not reachable(generate(params), self.robot):
+                params = None
         if not isinstance(params, TreeParams):
             raise ValueError(f"options['tree']={params!r}: must be a TreeParams or None")
         if params.depth > self.pool_depth:

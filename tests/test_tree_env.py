@@ -23,7 +23,7 @@ from mjlumen.tree.capsules import wall_runs
 from mjlumen.tree_env import FIXED_TREES, TreeEnv
 from mjlumen.tree_model import WALL_SLOTS, compile_tree_model, slots_needed, write_tree
 from mjlumen.tree_observation import TREE_INDEX, TREE_OBSERVATION, markdown_table
-from mjlumen.tree_task import step_limit
+from mjlumen.tree_task import lateral_reach, reachable, step_limit
 
 
 def _episode(env: gym.Env, policy, seed: int, options: dict | None = None, limit: int = 10_000):
@@ -297,3 +297,16 @@ def test_heuristic_on_100_random_depth4_trees():
         for s in range(100)
     ]
     assert sum(ends) >= 90
+
+
+def test_random_trees_are_reachable_and_fixed_ones_too():
+    """The envs draw again a tree whose first carina lies beyond the robot's reach (9 of 100 seeds at every depth
+    with TreeParams defaults); the fixed trees are reachable."""
+    robot = TreeRobotParams()
+    assert lateral_reach(robot) == pytest.approx(0.002 * (math.sin(math.pi / 6) + math.sin(math.pi / 3) + 1.0))
+    assert all(reachable(generate(p), robot) for p in FIXED_TREES.values())
+    assert sum(not reachable(generate(TreeParams(depth=1, seed=s)), robot) for s in range(100)) == 9
+    env = TreeEnv(depth=1)
+    for seed in range(12):
+        env.reset(seed=seed)
+        assert reachable(env.task.generated, robot)

@@ -1,10 +1,12 @@
 """The heuristic through airway trees: its success per depth, on seeded random trees.
 
 For every depth, the heuristic (:class:`mjlumen.policies.Heuristic`, pure pursuit along the planned path) runs one
-episode in each tree ``TreeParams(depth=d, seed=s)``, s = 0 … trees − 1 (the ``mjlumen/Tree-v0`` env, default
-robot and arguments), and the table gives how the episodes ended, their length and cost, and the failed seeds.
+episode in each tree ``TreeParams(depth=d, seed=s)`` (the ``mjlumen/Tree-v0`` env, default robot and
+arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func:`mjlumen.tree_task.reachable`;
+``--all``: every seed), and the table gives how the episodes ended, their length and cost, and the failed seeds.
 
     python -m train.tree_heuristic --out results/tree_heuristic.md            # depths 1-8, 100 trees each
+    python -m train.tree_heuristic --all --out results/tree_heuristic_all.md   # without the reach rule
     python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
 """
 
@@ -19,12 +21,14 @@ import gymnasium as gym
 
 import mjlumen  # noqa: F401 (registers the envs)
 from mjlumen.policies import Heuristic
-from mjlumen.tree import TreeParams
+from mjlumen.robot import TreeRobotParams
+from mjlumen.tree import TreeParams, generate
+from mjlumen.tree_task import reachable
 
 
 def run(depth: int, seed: int) -> dict:
-    """One heuristic episode in the tree of ``depth`` and ``seed``."""
-    env = gym.make("mjlumen/Tree-v0", pool_depth=max(depth, 1), depth=depth)
+    """One heuristic episode in the tree ``TreeParams(depth=depth, seed=seed)``."""
+    env = gym.make("mjlumen/Tree-v0", depth=depth)
     policy = Heuristic(env)
     obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
     steps = substeps = 0
@@ -55,21 +59,30 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
+    parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     args = parser.parse_args()
     rows = [
-        "| depth | success | wrong branch | escaped | truncated | steps (median) | path [mm] (median) "
-        "| substeps/step | env steps/s | peak wall force [N] (median) | failed seeds |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "| depth | seeds | redrawn | success | wrong branch | escaped | truncated | steps (median) "
+        "| path [mm] (median) | substeps/step | env steps/s | peak wall force [N] (median) | failed seeds |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for depth in args.depths:
-        results = [run(depth, seed) for seed in range(args.trees)]
+        seeds, skipped, seed = [], 0, 0
+        while len(seeds) < args.trees:
+            if args.all or reachable(generate(TreeParams(depth=depth, seed=seed)), TreeRobotParams()):
+                seeds.append(seed)
+            else:
+                skipped += 1
+            seed += 1
+        results = [run(depth, seed) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
-        failed = [str(seed) for seed, r in enumerate(results) if r["end"] != "success"]
+        failed = [str(seed) for seed, r in zip(seeds, results, strict=True) if r["end"] != "success"]
         steps = sum(r["steps"] for r in results)
         row = (
-            f"| {depth} | {ends.count('success') / n:.0%} | {ends.count('wrong branch')} | {ends.count('escaped')} "
+            f"| {depth} | {seeds[0]}-{seeds[-1]} | {skipped} | {ends.count('success') / n:.0%} "
+            f"| {ends.count('wrong branch')} | {ends.count('escaped')} "
             f"| {ends.count('truncated')} | {statistics.median(r['steps'] for r in results):.0f} "
             f"| {1e3 * statistics.median(r['path_length'] for r in results):.1f} "
             f"| {sum(r['substeps'] for r in results) / steps:.1f} | {steps / sum(r['seconds'] for r in results):.0f} "
@@ -79,10 +92,17 @@ def main() -> None:
         print(row, flush=True)
     header = [
         f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
-        f" --depths {' '.join(map(str, args.depths))} --out {args.out}` -->",
+        f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''} --out {args.out}` -->",
         "",
-        f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed), seeds 0-"
-        f"{args.trees - 1})",
+        f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed))",
+        "",
+        "Every seed from 0 on"
+        + (
+            " (--all: also the trees the envs draw again)."
+            if args.all
+            else ", skipping ('redrawn') the trees whose first carina lies beyond the robot's reach, which the "
+            "envs draw again (`mjlumen.tree_task.reachable`)."
+        ),
         "",
         "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide), 2.5 ms timestep, 1 mm advances, 15° bends. "
         "Env steps/s: the episodes' steps over their wall-clock time (machine shared, loaded: compare only "
