@@ -112,6 +112,7 @@ class TreeTask(LumenTask):
         self.pool_depth = pool_depth
         self.observation_low, self.observation_high = tree_observation.bounds(robot)
         self.generated: GeneratedTree | None = None
+        self._drawn: GeneratedTree | None = None  # the tree choose_tree drew last
         self.tree = None
         self.path: tuple[int, ...] = ()
         self.target = -1
@@ -128,7 +129,8 @@ class TreeTask(LumenTask):
         while params is None:  # a new tree, drawn again (a new seed from rng) until the robot can reach into it
             seed = int(rng.integers(2**63 - 1))
             params = TreeParams(start_generation=self.start_generation, depth=self.depth, seed=seed)
-            if not reachable(generate(params), self.robot):
+            self._drawn = generate(params)  # kept for load_tree
+            if not reachable(self._drawn, self.robot):
                 params = None
         if not isinstance(params, TreeParams):
             raise ValueError(f"options['tree']={params!r}: must be a TreeParams or None")
@@ -141,7 +143,9 @@ class TreeTask(LumenTask):
         ``physics`` is None or the tree needs more wall slots than its pool); returns the physics."""
         if self.generated is not None and self.generated.params == params and physics is not None:
             return physics
-        generated = generate(params)
+        drawn = self._drawn
+        generated = drawn if drawn is not None and drawn.params == params else generate(params)
+        self._drawn = None
         tree, target = generated.tree, generated.target
         _, goal = tree.goal(target, self.goal_past_carina)
         goal = (float(goal[0]), float(goal[1]))

@@ -290,12 +290,10 @@ def test_heuristic_on_random_depth4_trees_sample():
 
 @pytest.mark.slow
 def test_heuristic_on_100_random_depth4_trees():
+    """100 random depth-4 trees as the env draws them (reset seeds 0-99): at least 90 reached."""
     env = gym.make("mjlumen/Tree-v0", depth=4)
     policy = Heuristic(env)
-    ends = [
-        _episode(env, policy, seed=0, options={"tree": TreeParams(depth=4, seed=s)})[-1][4]["is_success"]
-        for s in range(100)
-    ]
+    ends = [_episode(env, policy, seed=s)[-1][4]["is_success"] for s in range(100)]
     assert sum(ends) >= 90
 
 

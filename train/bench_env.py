@@ -9,6 +9,14 @@ the physics the env needed, from the same state, interleaved so that the shared 
 rangefinders, reward, checks). Each row is the median over ``--repeats`` runs.
 
     python -m train.bench_env [--steps 2000] [--repeats 5] [--setups ABCD]
+
+``--trees`` measures the airway-tree envs instead (issue 12), side by side with ``Bifurcation-v0`` in the same
+run (rounds interleaved, medians): ``Tree-v0`` at depths 2, 4 and 8 with the default robot
+(``TreeRobotParams``, 60 links) and, at depth 8, the graded chain (31 links: 16 × 5 mm, then 15 × 2 mm), each
+with the heuristic (20% random actions) and uniformly random actions, and the cost of a new tree at reset
+(draw + walls + write into the compiled pool) against compiling a model.
+
+    python -m train.bench_env --trees --steps 300 --repeats 3 --out results/bench_env_trees.md
 """
 
 from __future__ import annotations
@@ -24,6 +32,11 @@ import numpy as np
 import mjlumen
 from mjlumen.env import LumenEnv
 from mjlumen.policies import Heuristic, RandomPolicy
+from mjlumen.robot import TreeRobotParams
+from mjlumen.tree import TreeParams, generate
+from mjlumen.tree.capsules import wall_runs
+from mjlumen.tree_env import TreeEnv
+from mjlumen.tree_model import tree_pool_spec, write_tree
 from train._report import run_with_report
 
 
@@ -72,9 +85,78 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--steps", type=int, default=2000, help="env steps per run")
     parser.add_argument("--repeats", type=int, default=5, help="runs per row; the median is reported")
     parser.add_argument("--setups", default="ABCD", help="fixed setups to measure (then Bifurcation-v0)")
+    parser.add_argument("--trees", action="store_true", help="the tree envs beside Bifurcation-v0 instead")
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
-    run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
+    run_with_report(lambda: _run_trees(args) if args.trees else _run(args), args.out, __spec__.name, argv)
+
+
+GRADED = TreeRobotParams(n_links=31, link_length=0.005, tip_links=15)
+"""The graded chain of the tree comparison: 16 proximal links of 5 mm, 15 distal ones of 2 mm (110 mm)."""
+
+
+def _run_trees(args: argparse.Namespace) -> None:
+    print(
+        f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.steps} steps x {args.repeats} rounds "
+        "(every env once per round, interleaved), medians; ratio = env steps/s / Bifurcation-v0's of the same policy"
+    )
+    configs = {
+        "Bifurcation-v0": lambda: LumenEnv(lumen=None),
+        "Tree-v0 depth 2": lambda: TreeEnv(depth=2),
+        "Tree-v0 depth 4": lambda: TreeEnv(depth=4),
+        "Tree-v0 depth 8": lambda: TreeEnv(depth=8),
+        "Tree-v0 depth 8, graded chain": lambda: TreeEnv(depth=8, robot=GRADED),
+    }
+    envs = {name: make() for name, make in configs.items()}
+    runs = {(name, policy): [] for name in envs for policy in ("heuristic", "random")}
+    for round_ in range(args.repeats):
+        for (name, policy), results in runs.items():
+            results.append(measure(envs[name], args.steps, round_, policy))
+    print(
+        "| env | links | policy | env steps/s | ratio | substeps median | substeps p95 | bare mj_step/s | env/bare "
+        "| settled % |"
+    )
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    med = {key: {k: statistics.median(r[k] for r in results) for k in results[0]} for key, results in runs.items()}
+    for (name, policy), m in med.items():
+        base = med[("Bifurcation-v0", policy)]["env_rate"]
+        print(
+            f"| {name} | {envs[name].robot.n_links} | {policy} | {m['env_rate']:.0f} | {m['env_rate'] / base:.2f} "
+            f"| {m['substeps_median']:.0f} | {m['substeps_p95']:.0f} | {m['bare_rate']:.0f} | {m['ratio']:.2f} "
+            f"| {100 * m['settled']:.1f} |"
+        )
+
+    # A new tree at reset: draw, walls, write into the compiled pool; against one compile of the model.
+    print("\n| cost of a new tree at reset | median [ms] |\n|---|---:|")
+    for depth in (2, 4, 8):
+        env = envs[f"Tree-v0 depth {depth}"]
+        env.reset(seed=0)
+        resets, draws, capsules, writes = [], [], [], []
+        for seed in range(1, 41):
+            t0 = time.perf_counter()
+            env.reset(seed=seed)
+            resets.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            g = generate(TreeParams(depth=depth, seed=seed))
+            t1 = time.perf_counter()
+            runs_ = wall_runs(g.tree)
+            t2 = time.perf_counter()
+            write_tree(env.model, g.tree, g.path, None, runs_)
+            t3 = time.perf_counter()
+            draws.append(t1 - t0)
+            capsules.append(t2 - t1)
+            writes.append(t3 - t2)
+        for label, times in (
+            ("env.reset (all of it)", resets),
+            ("draw the tree", draws),
+            ("its wall capsules", capsules),
+            ("write them into the pool", writes),
+        ):
+            print(f"| depth {depth}: {label} | {1e3 * float(np.median(times)):.2f} |")
+    t0 = time.perf_counter()
+    tree_pool_spec(TreeRobotParams(), 1000.0, 0.0025).compile()
+    compile_ms = 1e3 * (time.perf_counter() - t0)
+    print(f"| compiling the model (robot and pool: once per robot and settings, cached) | {compile_ms:.0f} |")
 
 
 def _run(args: argparse.Namespace) -> None:
@@ -111,6 +193,7 @@ def _run(args: argparse.Namespace) -> None:
         f"\nBifurcation-v0 reset with a new lumen (draw + geometry + write into the compiled model, no recompile): "
         f"median {1e3 * float(np.median(times)):.2f} ms over {len(times)} resets"
     )
+
 
 if __name__ == "__main__":
     main()
