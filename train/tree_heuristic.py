@@ -8,6 +8,7 @@ arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func
     python -m train.tree_heuristic --out results/tree_heuristic.md            # depths 1-8, 100 trees each
     python -m train.tree_heuristic --all --out results/tree_heuristic_all.md   # without the reach rule
     python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
+    python -m train.tree_heuristic --trees 0 --figure docs/tree_envs.png        # the fixed trees, reached
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-import mjlumen  # noqa: F401 (registers the envs)
+import mjlumen
 from mjlumen.policies import Heuristic
 from mjlumen.robot import TreeRobotParams
 from mjlumen.tree import TreeParams, generate
@@ -55,19 +56,49 @@ def run(depth: int, seed: int) -> dict:
     }
 
 
+def figure(path: Path) -> None:
+    """The last frame of the heuristic's episode in each fixed tree (``mjlumen/Tree-Depth<d>-v0``), side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(mjlumen.TREE_DEPTHS), figsize=(4 * len(mjlumen.TREE_DEPTHS), 4.2))
+    for ax, depth in zip(axes, mjlumen.TREE_DEPTHS, strict=True):
+        env = gym.make(f"mjlumen/Tree-Depth{depth}-v0", render_mode="rgb_array")
+        policy = Heuristic(env)
+        obs, _ = env.reset(seed=0)
+        steps = 0
+        while True:
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            steps += 1
+            if terminated or truncated:
+                break
+        ax.imshow(env.render())
+        ax.set_title(f"Tree-Depth{depth}-v0: {'reached' if info['is_success'] else 'failed'} in {steps} steps")
+        ax.axis("off")
+        env.close()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=80)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
     parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
+    parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
     args = parser.parse_args()
     rows = [
         "| depth | seeds | redrawn | success | wrong branch | escaped | truncated | steps (median) "
         "| path [mm] (median) | substeps/step | env steps/s | peak wall force [N] (median) | failed seeds |",
         "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
-    for depth in args.depths:
+    if args.figure:
+        figure(args.figure)
+    for depth in args.depths if args.trees else ():
         seeds, skipped, seed = [], 0, 0
         while len(seeds) < args.trees:
             if args.all or reachable(generate(TreeParams(depth=depth, seed=seed)), TreeRobotParams()):
