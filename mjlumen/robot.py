@@ -205,17 +205,17 @@ class TreeRobotParams(RobotParams):
     1.30 mm, 1.17 mm at the draws' low end) must be wider than ``TREE_CLEARANCE_FACTOR`` = 1.15 × the robot.
     No commercial bronchoscope is that thin: ultrathin bronchoscopes are 2.8-3.0 mm wide (Olympus BF-MP190F,
     3.0 mm, 1.7 mm channel) and robotic bronchoscopy catheters 3.5-4.2 mm (Intuitive Ion, 3.5 mm with a 2.0 mm
-    working channel; Auris Monarch, 4.2 mm scope in a 6 mm sheath), and they reach about generations 5-8
-    (Oki et al., "Ultrathin bronchoscopy...", Am J Respir Crit Care Med 192:468, 2015). What goes deeper is an
-    instrument passed through such a working channel: this chain models a steerable microcatheter of about
-    3 Fr (1.0 mm; vascular microcatheters are 1.7-3 Fr) extended from the channel, whose bending section is a
-    few links at the tip. Its geometry follows issue 12's prototype, which reached the generation-8 target in
-    20 of 20 trees with a pursuit controller:
+    working channel; Auris Monarch, 4.2 mm scope in a 6 mm sheath): wider than the airways of generation 7
+    and beyond (2.3 mm and less in Weibel's model). What goes deeper is an instrument passed through such a
+    working channel: this chain models a steerable microcatheter of about 3 Fr (1.0 mm; vascular
+    microcatheters are 1.7-3 Fr) extended from the channel, whose bending section is a few links at the tip.
+    Its geometry follows issue 12's prototype, which reached the generation-8 target in 20 of 20 trees with a
+    pursuit controller:
 
-    - 60 links × 2.2 mm (132 mm, longer than every depth-8 path the generator draws, 73-97 mm), the last
-      3 of 2.0 mm (the 3-hinge bending section, 6 mm: a longer one misses turns into short distal segments);
-    - k1 = 2.8e-3 N·m/rad: the lumen chain's bending stiffness EI = k1·l scaled by diameter⁴ (0.02 N·m/rad ×
-      (1/2)⁴ × 5/2.2 mm);
+    - 60 links (131 mm, longer than every depth-8 path the generator draws, 73-97 mm): 57 × 2.2 mm, the last 3
+      of 2.0 mm (the 3-hinge bending section, 6 mm: a longer one misses turns into short distal segments);
+    - k1 = 2.8e-3 N·m/rad on every hinge: the lumen chain's bending stiffness EI = k1·l scaled by diameter⁴
+      (0.02 N·m/rad × (1/2)⁴ × 5/2.2 mm);
     - armature 7e-7 kg·m² and damping 1.4e-4 N·m·s/rad: the lumen chain's √(k1/armature) = 63 rad/s and
       1.6× critical damping; the bend servo's gain is k1;
     - timestep 2.5 ms (the tree envs' default; at 5 ms thin tips wedge at the sheath exit and chatter).
