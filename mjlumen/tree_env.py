@@ -18,7 +18,9 @@ from mjlumen.render import LumenScene
 from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, TreeRobotParams
 from mjlumen.task import ACTIONS
 from mjlumen.tree import TreeParams
+from mjlumen.tree.morphometry import WEIBEL_DIAMETER
 from mjlumen.tree.params import TREE_RANGES
+from mjlumen.tree_model import TREE_CLEARANCE_FACTOR
 from mjlumen.tree_task import TreeTask
 
 TREE_TIMESTEP = 0.0025
@@ -201,6 +203,16 @@ class TreeEnv(gym.Env):
         checked = {name: ranges[name].check(name, value, robot) for name, value in numbers.items()}
         if tree is None and checked["depth"] > checked["pool_depth"]:
             raise ValueError(f"depth={depth!r}: must be at most pool_depth={pool_depth!r}")
+        if tree is None:
+            target = checked["start_generation"] + checked["depth"]
+            narrowest = WEIBEL_DIAMETER[target] * (1.0 - TreeParams().diameter_jitter)
+            if not narrowest > TREE_CLEARANCE_FACTOR * robot.diameter:
+                raise ValueError(
+                    f"start_generation={start_generation!r}, depth={depth!r}: the target's generation {target} "
+                    f"airways (Weibel's {1e3 * WEIBEL_DIAMETER[target]:.3g} mm, from {1e3 * narrowest:.3g} mm) must "
+                    f"be wider than {TREE_CLEARANCE_FACTOR:g} x robot_diameter = "
+                    f"{1e3 * TREE_CLEARANCE_FACTOR * robot.diameter:.3g} mm"
+                )
         if tree is not None and tree.depth > checked["pool_depth"]:
             raise ValueError(f"tree: depth={tree.depth} must be at most pool_depth={pool_depth!r}")
         self.task = TreeTask(

@@ -30,7 +30,7 @@ from mjlumen.robot import RobotParams
 from mjlumen.task import LumenTask
 from mjlumen.tree import GeneratedTree, TreeParams, generate
 from mjlumen.tree.capsules import wall_runs
-from mjlumen.tree_model import PoolCapacityError, compile_tree_model, slots_needed, write_tree
+from mjlumen.tree_model import PoolCapacityError, check_fits, compile_tree_model, slots_needed, write_tree
 from mjlumen.tree_observation import TreeStepState
 
 TRUNCATION_ADVANCES = 3.0
@@ -120,7 +120,7 @@ class TreeTask(LumenTask):
     # -- the tree of an episode ------------------------------------------------------------------------
     def choose_tree(self, rng: np.random.Generator, options: dict[str, Any] | None = None) -> TreeParams:
         """The tree of the next episode: ``options["tree"]``, else the fixed one, else a new draw from ``rng``
-        (seeds drawn until the tree is :func:`reachable`).
+        (seeds drawn until the robot fits the path's airways and the tree is :func:`reachable`).
 
         Raises:
             ValueError: ``options["tree"]`` is not a TreeParams, or deeper than the pool.
@@ -130,6 +130,11 @@ class TreeTask(LumenTask):
             seed = int(rng.integers(2**63 - 1))
             params = TreeParams(start_generation=self.start_generation, depth=self.depth, seed=seed)
             self._drawn = generate(params)  # kept for load_tree
+            try:
+                check_fits(self._drawn.tree, self._drawn.path, self.robot.diameter)
+            except ValueError:  # a path airway narrowed below the clearance by the asymmetry bound (rare)
+                params = None
+                continue
             if not reachable(self._drawn, self.robot):
                 params = None
         if not isinstance(params, TreeParams):

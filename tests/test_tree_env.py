@@ -134,6 +134,7 @@ def test_docstring_table_is_the_observation():
         ({"depth": 2.5}, r"depth=2.5: must be an integer"),
         ({"start_generation": 9}, r"start_generation=9: must be an integer in \[0, 8\]"),
         ({"depth": 6, "pool_depth": 4}, r"depth=6: must be at most pool_depth=4"),
+        ({"depth": 8, "start_generation": 3}, r"generation 11 airways .* must be wider than 1.15 x robot_diameter"),
         ({"tree": FIXED_TREES[8], "pool_depth": 4}, r"tree: depth=8 must be at most pool_depth=4"),
         ({"tree": "deep"}, r"tree='deep': must be a TreeParams or None"),
         ({"n_links": 90}, r"n_links=90: must be an integer in \[15, 80\]"),

@@ -99,9 +99,11 @@ def main() -> None:
     if args.figure:
         figure(args.figure)
     for depth in args.depths if args.trees else ():
-        seeds, skipped, seed = [], 0, 0
+        seeds, skipped, seed, unreachable = [], 0, 0, set()
         while len(seeds) < args.trees:
-            if args.all or reachable(generate(TreeParams(depth=depth, seed=seed)), TreeRobotParams()):
+            if not reachable(generate(TreeParams(depth=depth, seed=seed)), TreeRobotParams()):
+                unreachable.add(seed)
+            if args.all or seed not in unreachable:
                 seeds.append(seed)
             else:
                 skipped += 1
@@ -109,7 +111,11 @@ def main() -> None:
         results = [run(depth, seed) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
-        failed = [str(seed) for seed, r in zip(seeds, results, strict=True) if r["end"] != "success"]
+        failed = [
+            f"{seed}{'*' if seed in unreachable else ''}"
+            for seed, r in zip(seeds, results, strict=True)
+            if r["end"] != "success"
+        ]
         steps = sum(r["steps"] for r in results)
         row = (
             f"| {depth} | {seeds[0]}-{seeds[-1]} | {skipped} | {ends.count('success') / n:.0%} "
@@ -129,7 +135,7 @@ def main() -> None:
         "",
         "Every seed from 0 on"
         + (
-            " (--all: also the trees the envs draw again)."
+            " (--all: also the trees the envs draw again, marked * among the failed seeds)."
             if args.all
             else ", skipping ('redrawn') the trees whose first carina lies beyond the robot's reach, which the "
             "envs draw again (`mjlumen.tree_task.reachable`)."
