@@ -9,6 +9,7 @@ arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func
     python -m train.tree_heuristic --all --out results/tree_heuristic_all.md   # without the reach rule
     python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
     python -m train.tree_heuristic --trees 0 --figure docs/tree_envs.png        # the fixed trees, reached
+    python -m train.tree_heuristic --graded --depths 8 --trees 12 --out results/tree_heuristic_graded.md
 """
 
 from __future__ import annotations
@@ -26,10 +27,13 @@ from mjlumen.robot import TreeRobotParams
 from mjlumen.tree import TreeParams, generate
 from mjlumen.tree_task import reachable
 
+GRADED = TreeRobotParams(n_links=31, link_length=0.005, tip_links=15)
+"""``--graded``: 16 proximal links of 5 mm, then 15 of 2 mm (110 mm), as in ``python -m train.bench_env --trees``."""
 
-def run(depth: int, seed: int) -> dict:
+
+def run(depth: int, seed: int, robot: TreeRobotParams, timestep: float) -> dict:
     """One heuristic episode in the tree ``TreeParams(depth=depth, seed=seed)``."""
-    env = gym.make("mjlumen/Tree-v0", depth=depth)
+    env = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep)
     policy = Heuristic(env)
     obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
     steps = substeps = 0
@@ -88,6 +92,8 @@ def main() -> None:
     parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
     parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
+    parser.add_argument("--graded", action="store_true", help="the graded 31-link chain instead of the default")
+    parser.add_argument("--timestep", type=float, default=0.0025, help="integration timestep [s]")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
     args = parser.parse_args()
@@ -99,16 +105,17 @@ def main() -> None:
     if args.figure:
         figure(args.figure)
     for depth in args.depths if args.trees else ():
+        robot = GRADED if args.graded else TreeRobotParams()
         seeds, skipped, seed, unreachable = [], 0, 0, set()
         while len(seeds) < args.trees:
-            if not reachable(generate(TreeParams(depth=depth, seed=seed)), TreeRobotParams()):
+            if not reachable(generate(TreeParams(depth=depth, seed=seed)), robot):
                 unreachable.add(seed)
             if args.all or seed not in unreachable:
                 seeds.append(seed)
             else:
                 skipped += 1
             seed += 1
-        results = [run(depth, seed) for seed in seeds]
+        results = [run(depth, seed, robot, args.timestep) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
         failed = [
@@ -129,7 +136,8 @@ def main() -> None:
         print(row, flush=True)
     header = [
         f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
-        f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''} --out {args.out}` -->",
+        f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''}"
+        f"{' --graded' if args.graded else ''} --timestep {args.timestep:g} --out {args.out}` -->",
         "",
         f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed))",
         "",
@@ -141,7 +149,12 @@ def main() -> None:
             "envs draw again (`mjlumen.tree_task.reachable`)."
         ),
         "",
-        "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide), 2.5 ms timestep, 1 mm advances, 15° bends. "
+        (
+            "Graded chain (16 × 5 mm, then 15 × 2 mm links, 1.0 mm wide)"
+            if args.graded
+            else "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide)"
+        )
+        + f", {1e3 * args.timestep:g} ms timestep, 1 mm advances, 15° bends. "
         "Env steps/s: the episodes' steps over their wall-clock time (machine shared, loaded: compare only "
         "within a run).",
         "",
