@@ -31,9 +31,9 @@ GRADED = TreeRobotParams(n_links=31, link_length=0.005, tip_links=15)
 """``--graded``: 16 proximal links of 5 mm, then 15 of 2 mm (110 mm), as in ``python -m train.bench_env --trees``."""
 
 
-def run(depth: int, seed: int, robot: TreeRobotParams, timestep: float) -> dict:
+def run(depth: int, seed: int, robot: TreeRobotParams, timestep: float, goal_past_carina: float = 1.0) -> dict:
     """One heuristic episode in the tree ``TreeParams(depth=depth, seed=seed)``."""
-    env = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep)
+    env = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep, goal_past_carina=goal_past_carina)
     policy = Heuristic(env)
     obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
     steps = substeps = 0
@@ -94,6 +94,7 @@ def main() -> None:
     parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
     parser.add_argument("--graded", action="store_true", help="the graded 31-link chain instead of the default")
     parser.add_argument("--timestep", type=float, default=0.0025, help="integration timestep [s]")
+    parser.add_argument("--goal-past-carina", type=float, default=1.0, help="the goal, in target diameters")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
     args = parser.parse_args()
@@ -115,7 +116,7 @@ def main() -> None:
             else:
                 skipped += 1
             seed += 1
-        results = [run(depth, seed, robot, args.timestep) for seed in seeds]
+        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
         failed = [
@@ -137,7 +138,8 @@ def main() -> None:
     header = [
         f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
         f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''}"
-        f"{' --graded' if args.graded else ''} --timestep {args.timestep:g} --out {args.out}` -->",
+        f"{' --graded' if args.graded else ''} --timestep {args.timestep:g} --goal-past-carina "
+        f"{args.goal_past_carina:g} --out {args.out}` -->",
         "",
         f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed))",
         "",
@@ -154,7 +156,8 @@ def main() -> None:
             if args.graded
             else "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide)"
         )
-        + f", {1e3 * args.timestep:g} ms timestep, 1 mm advances, 15° bends. "
+        + f", {1e3 * args.timestep:g} ms timestep, 1 mm advances, 15° bends, the goal {args.goal_past_carina:g} "
+        "target diameters past the target's carina. "
         "Env steps/s: the episodes' steps over their wall-clock time (machine shared, loaded: compare only "
         "within a run).",
         "",
