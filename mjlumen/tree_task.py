@@ -62,11 +62,10 @@ def reachable(generated: GeneratedTree, robot: RobotParams) -> bool:
     The thin chain lies free along the entry axis in the wide root (8.3 mm at generation 2, the robot 1.0 mm)
     and touches no wall there, so its tip reaches only the bending section's lateral reach from that axis; a
     minor daughter leaving at Murray's 55-60° from a root that curves away has its mouth beyond it, and the tip
-    slides past over the carina into the stub. Measured on 60 depth-1 trees (seeds 0-59, TreeParams
-    defaults): every one of the 5 trees whose first carina lay 4.38 mm or more from the axis failed, with a
-    wrong branch; every one of the 53 below 4.0 mm was solved (``python -m train.tree_heuristic --all``
-    reports the unfiltered trees). Deeper airways are narrower than the reach, so the chain rides their walls
-    and the rule is needed at the root only."""
+    slides past over the carina into the stub. Without the rule the heuristic fails 6 of 100 depth-1 trees and
+    7 of 100 depth-2 trees (seeds 0-99), 5 and 6 of them among the 9 the rule redraws (``python -m
+    train.tree_heuristic --all --depths 1 2``, results/tree_heuristic_all.md). Deeper airways are narrower
+    than the reach, so the chain rides their walls    and the rule is needed at the root only."""
     carina = generated.tree.junctions[0].carina
     return abs(carina[1]) <= REACH_FRACTION * lateral_reach(robot)
 
