@@ -65,7 +65,7 @@ def reachable(generated: GeneratedTree, robot: RobotParams) -> bool:
     slides past over the carina into the stub. Without the rule the heuristic fails 6 of 100 depth-1 trees and
     7 of 100 depth-2 trees (seeds 0-99), 5 and 6 of them among the 9 the rule redraws (``python -m
     train.tree_heuristic --all --depths 1 2``, results/tree_heuristic_all.md). Deeper airways are narrower
-    than the reach, so the chain rides their walls    and the rule is needed at the root only."""
+    than the reach, so the chain rides their walls and the rule is needed at the root only."""
     carina = generated.tree.junctions[0].carina
     return abs(carina[1]) <= REACH_FRACTION * lateral_reach(robot)
 
