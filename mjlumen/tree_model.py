@@ -45,10 +45,10 @@ from mjlumen.validation import Range
 from mjlumen.walls import WALL_RADIUS, WallRun
 
 WALL_SLOTS = 16
-"""Capsule slots of each left or right wall in the pool: the most any wall needed over 480 drawn trees (60 per
-depth 1-8, ``TreeParams`` defaults) was 10 (``tests/test_tree_env.py::test_pool_holds_drawn_trees`` checks a
-sample); a tree that needs more raises :class:`~mjlumen.model.PoolCapacityError` and the env compiles a pool
-of its own for it (``slots=``)."""
+"""Capsule slots of each left or right wall in the pool: the most any wall of 160 drawn trees needs is 10 (20 per
+depth 1-8, ``TreeParams`` defaults; ``tests/test_tree_env.py::test_pool_holds_drawn_trees``); a tree that needs
+more raises :class:`~mjlumen.model.PoolCapacityError` and the env compiles a pool of its own for it
+(``slots=``)."""
 
 TREE_CLEARANCE_FACTOR = 1.15
 """Every airway on the planned path must be wider than this × the robot diameter (the robot fits the narrowest

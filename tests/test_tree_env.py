@@ -63,11 +63,12 @@ def test_tree_robot_defaults_and_graded_chain():
 
 
 def test_pool_holds_drawn_trees():
-    """Every wall of trees drawn at every depth fits the pool's slots (the most seen: 10 of 16)."""
+    """Every wall of 160 trees drawn at every depth (20 per depth) fits the pool's slots: the most needed is 10
+    of 16 (:data:`mjlumen.tree_model.WALL_SLOTS`)."""
     most = max(
-        slots_needed(wall_runs(generate(TreeParams(depth=d, seed=s)).tree)) for d in range(1, 9) for s in (0, 1, 2)
+        slots_needed(wall_runs(generate(TreeParams(depth=d, seed=s)).tree)) for d in range(1, 9) for s in range(20)
     )
-    assert 0 < most <= WALL_SLOTS
+    assert most == 10 and most <= WALL_SLOTS
 
 
 def test_trees_written_into_one_model_without_recompile():
