@@ -78,8 +78,8 @@ class Heuristic:
         tree_lookahead: in a tree task (:class:`~mjlumen.tree_task.TreeTask`, whose policy view
             :data:`~mjlumen.tree_task.TREE_POLICY_VIEW` it reads instead of the lumen), the look-ahead distance
             along the planned path, in local diameters (of the airway the tip's projection lies in: a target
-            diameter is too short in the root and too long near the target; 2 local diameters cut the corner of
-            turns out of the wide root and steered some depth-2 episodes into a stub that 1 solves).
+            diameter is too short in the root and too long near the target); results/tree_heuristic.md is
+            measured with 1.
         gain: steering gain on α.
         hysteresis: dead band in bend steps.
     """

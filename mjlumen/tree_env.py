@@ -97,7 +97,7 @@ class TreeEnv(gym.Env):
     A straight chain in the sheath with its tip just inside the root airway: insertion ``advance_step`` ×
     (1 + ``reset_noise_scale`` × U(−0.5, 0.5)). With ``tree=None`` every reset draws a new tree of ``depth``
     from ``start_generation`` (its seed from ``np_random``, drawn again until the robot can reach into the
-    first daughter: :func:`mjlumen.tree_task.reachable`, about 1 tree in 12 is redrawn);
+    first daughter: :func:`mjlumen.tree_task.reachable`, 9 of 100 seeds are redrawn);
     ``reset(options={"tree": TreeParams(...)})`` overrides the tree for that episode (taken as it is).
 
     ## Episode end

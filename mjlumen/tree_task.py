@@ -78,7 +78,8 @@ positions), the robot and the action increments."""
 
 def step_limit(path_length: float, advance_step: float) -> int:
     """Steps before truncation: ``TRUNCATION_ADVANCES`` × path length [m] / advance step [m] + ``TRUNCATION_SLACK``
-    (depth 4, 61 mm and 1 mm advances: 204 steps; the Bifurcation envs allow 150 for about 35 advances)."""
+    (depth 4, the median path of 56 mm and 1 mm advances: 187 steps; the Bifurcation envs allow 150 steps for
+    about 35 advances)."""
     return math.ceil(TRUNCATION_ADVANCES * path_length / advance_step) + TRUNCATION_SLACK
 
 
