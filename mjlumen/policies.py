@@ -132,6 +132,8 @@ class Heuristic:
         task = self.task
         robot, lumen, target = task.robot, getattr(task, "lumen", None), task.target
         x, y, cos_h, sin_h, bend = (float(v) for v in observation[:5])
+        if lumen is None:  # a tree task: the observation's positions are in path lengths
+            x, y = x * task.path_length, y * task.path_length
         if self._previous_tip is None or is_start(observation):
             self.reset()  # first call, or a new episode began
         if self._advanced:
@@ -142,8 +144,7 @@ class Heuristic:
                 self._bend_cap = min(robot.bend_limit, self._bend_cap + task.bend_step)
         self._previous_tip = (x, y)
 
-        if lumen is None:  # a tree task: positions in path lengths, the look-ahead along the planned path
-            x, y = x * task.path_length, y * task.path_length
+        if lumen is None:  # a tree task: the look-ahead along the planned path
             point = self._tree_point(x, y)
         else:
             # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
