@@ -268,7 +268,7 @@ def _write_lumen_before(
         starts.append(run.start)
         ends.append(run.end)
         radii.append(run.radius)
-    used = np.concatenate([*used, [layout.tip]])
+    used = np.concatenate([*used, layout.tip])  # the lumen pool's one carina tip
     faces = _entry_faces(0.5 * lumen.params.diameter, 0.5 * layout.robot_diameter)
     (_, face_a0, face_b0), (_, face_a1, face_b1) = faces
     tip = runs[CARINA_TIP]
@@ -294,7 +294,7 @@ def _write_lumen_before(
     # Every written geom is computed from its row (the same arithmetic as computing each row once, then
     # copying it), in written order: slots, then faces. The tip slot is the sphere.
     pos, quat, size, rbound, aabb = _capsule_fields(starts[row], ends[row], radii[row])  # transposed
-    t = layout.tip
+    t = int(layout.tip[0])
     pos[:, t] = (center[0], center[1], 0.0)
     quat[:, t] = (1.0, 0.0, 0.0, 0.0)
     size[:, t] = (tip_radius, 0.0, 0.0)
@@ -342,7 +342,7 @@ def _write_lumen_before(
     marker, marker_radius = _goal_marker(lumen, goal)
     model.site_pos[layout.goal] = marker
     model.site_size[layout.goal, 0] = marker_radius
-    top_pos, top_fovy, oblique_pos = _camera_frames(lumen, layout.link_length)
+    top_pos, top_fovy, oblique_pos = _camera_frames(lumen.bounds(), layout.link_length)
     for camera, camera_pos in zip(layout.cameras, (top_pos, oblique_pos), strict=True):
         model.cam_pos[camera] = camera_pos
         model.cam_pos0[camera] = camera_pos  # mj_setConst: relative to the (world) body

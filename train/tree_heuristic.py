@@ -1,0 +1,170 @@
+"""The heuristic through airway trees: its success per depth, on seeded random trees.
+
+For every depth, the heuristic (:class:`mjlumen.policies.Heuristic`, pure pursuit along the planned path) runs one
+episode in each tree ``TreeParams(depth=d, seed=s)`` (the ``mjlumen/Tree-v0`` env, default robot and
+arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func:`mjlumen.tree_task.reachable`;
+``--all``: every seed), and the table gives how the episodes ended, their length and cost, and the failed seeds.
+
+    python -m train.tree_heuristic --out results/tree_heuristic.md            # depths 1-8, 100 trees each
+    python -m train.tree_heuristic --all --out results/tree_heuristic_all.md   # without the reach rule
+    python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
+    python -m train.tree_heuristic --trees 0 --figure docs/tree_envs.png        # the fixed trees, reached
+    python -m train.tree_heuristic --graded --depths 8 --trees 12 --out results/tree_heuristic_graded.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import gymnasium as gym
+
+import mjlumen
+from mjlumen.policies import Heuristic
+from mjlumen.robot import TreeRobotParams
+from mjlumen.tree import TreeParams, generate
+from mjlumen.tree_task import reachable
+
+GRADED = TreeRobotParams(n_links=31, link_length=0.005, tip_links=15)
+"""``--graded``: 16 proximal links of 5 mm, then 15 of 2 mm (110 mm), as in ``python -m train.bench_env --trees``."""
+
+
+def run(depth: int, seed: int, robot: TreeRobotParams, timestep: float, goal_past_carina: float = 1.0) -> dict:
+    """One heuristic episode in the tree ``TreeParams(depth=depth, seed=seed)``."""
+    env = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep, goal_past_carina=goal_past_carina)
+    policy = Heuristic(env)
+    obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
+    steps = substeps = 0
+    peak = 0.0
+    start = time.perf_counter()
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        steps += 1
+        substeps += info["substeps"]
+        peak = max(peak, info["peak_wall_force"])
+        if terminated or truncated:
+            break
+    seconds = time.perf_counter() - start
+    end = "success" if info["is_success"] else "wrong branch" if info["wrong_branch"] else "escaped"
+    if truncated:
+        end = "truncated"
+    return {
+        "end": end,
+        "steps": steps,
+        "substeps": substeps,
+        "seconds": seconds,
+        "peak": peak,
+        "path_length": info["path_length"],
+    }
+
+
+def figure(path: Path) -> None:
+    """The last frame of the heuristic's episode in each fixed tree (``mjlumen/Tree-Depth<d>-v0``), side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(mjlumen.TREE_DEPTHS), figsize=(4 * len(mjlumen.TREE_DEPTHS), 4.2))
+    for ax, depth in zip(axes, mjlumen.TREE_DEPTHS, strict=True):
+        env = gym.make(f"mjlumen/Tree-Depth{depth}-v0", render_mode="rgb_array")
+        policy = Heuristic(env)
+        obs, _ = env.reset(seed=0)
+        steps = 0
+        while True:
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            steps += 1
+            if terminated or truncated:
+                break
+        ax.imshow(env.render())
+        ax.set_title(f"Tree-Depth{depth}-v0: {'reached' if info['is_success'] else 'failed'} in {steps} steps")
+        ax.axis("off")
+        env.close()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=80)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
+    parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
+    parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
+    parser.add_argument("--graded", action="store_true", help="the graded 31-link chain instead of the default")
+    parser.add_argument("--timestep", type=float, default=0.0025, help="integration timestep [s]")
+    parser.add_argument("--goal-past-carina", type=float, default=1.0, help="the goal, in target diameters")
+    parser.add_argument("--out", type=Path, help="write the markdown table here")
+    parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
+    args = parser.parse_args()
+    rows = [
+        "| depth | seeds | redrawn | success | wrong branch | escaped | truncated | steps (median) "
+        "| path [mm] (median) | substeps/step | env steps/s | peak wall force [N] (median) | failed seeds |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    if args.figure:
+        figure(args.figure)
+    for depth in args.depths if args.trees else ():
+        robot = GRADED if args.graded else TreeRobotParams()
+        seeds, skipped, seed, unreachable = [], 0, 0, set()
+        while len(seeds) < args.trees:
+            if not reachable(generate(TreeParams(depth=depth, seed=seed)), robot):
+                unreachable.add(seed)
+            if args.all or seed not in unreachable:
+                seeds.append(seed)
+            else:
+                skipped += 1
+            seed += 1
+        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina) for seed in seeds]
+        ends = [r["end"] for r in results]
+        n = len(results)
+        failed = [
+            f"{seed}{'*' if seed in unreachable else ''}"
+            for seed, r in zip(seeds, results, strict=True)
+            if r["end"] != "success"
+        ]
+        steps = sum(r["steps"] for r in results)
+        row = (
+            f"| {depth} | {seeds[0]}-{seeds[-1]} | {skipped} | {ends.count('success') / n:.0%} "
+            f"| {ends.count('wrong branch')} | {ends.count('escaped')} "
+            f"| {ends.count('truncated')} | {statistics.median(r['steps'] for r in results):.0f} "
+            f"| {1e3 * statistics.median(r['path_length'] for r in results):.1f} "
+            f"| {sum(r['substeps'] for r in results) / steps:.1f} | {steps / sum(r['seconds'] for r in results):.0f} "
+            f"| {statistics.median(r['peak'] for r in results):.3f} | {', '.join(failed) or '–'} |"
+        )
+        rows.append(row)
+        print(row, flush=True)
+    header = [
+        f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
+        f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''}"
+        f"{' --graded' if args.graded else ''} --timestep {args.timestep:g} --goal-past-carina "
+        f"{args.goal_past_carina:g} --out {args.out}` -->",
+        "",
+        f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed))",
+        "",
+        "Every seed from 0 on"
+        + (
+            " (--all: also the trees the envs draw again, marked * among the failed seeds)."
+            if args.all
+            else ", skipping ('redrawn') the trees whose first carina lies beyond the robot's reach, which the "
+            "envs draw again (`mjlumen.tree_task.reachable`)."
+        ),
+        "",
+        (
+            "Graded chain (16 × 5 mm, then 15 × 2 mm links, 1.0 mm wide)"
+            if args.graded
+            else "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide)"
+        )
+        + f", {1e3 * args.timestep:g} ms timestep, 1 mm advances, 15° bends, the goal {args.goal_past_carina:g} "
+        "target diameters past the target's carina. "
+        "Env steps/s: the episodes' steps over their wall-clock time (machine shared, loaded: compare only "
+        "within a run).",
+        "",
+    ]
+    if args.out:
+        args.out.write_text("\n".join(header + rows) + "\n")
+
+
+if __name__ == "__main__":
+    main()
