@@ -116,14 +116,19 @@ def is_quasi_static(
         return False
     if data.ncon == 0:
         return True
+    # A Python loop over the few contacts: half the time of the numpy expression (each small numpy call
+    # costs about a µs), with the same float arithmetic, so the same decisions.
     contact = data.contact
-    geom = contact.geom
-    wall = tissue[geom[:, 0]] | tissue[geom[:, 1]]
-    if not wall.any():
-        return True
-    spring = wall_stiffness * np.maximum(-contact.dist[wall], 0.0)
-    mismatch = np.abs(data.efc_force[contact.efc_address[wall]] - spring)
-    return bool((mismatch <= WALL_RELAX_TOLERANCE * spring + wall_stiffness * WALL_RELAX_FLOOR).all())
+    force = data.efc_force
+    floor = wall_stiffness * WALL_RELAX_FLOOR
+    for (first, second), dist, address in zip(
+        contact.geom.tolist(), contact.dist.tolist(), contact.efc_address.tolist(), strict=True
+    ):
+        if tissue[first] or tissue[second]:
+            spring = wall_stiffness * max(-dist, 0.0)
+            if not abs(force[address] - spring) <= WALL_RELAX_TOLERANCE * spring + floor:
+                return False
+    return True
 
 
 # -- the settle schedule and warnings, shared by LumenPhysics.settle and the batched env (mjlumen.vector) ------
