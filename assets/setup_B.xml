@@ -2,7 +2,7 @@
   <compiler angle="radian"/>
 
   <option timestep="0.005" gravity="0 0 0" integrator="implicitfast" jacobian="dense">
-    <flag midphase="disable"/>
+    <flag midphase="disable" island="disable"/>
   </option>
 
   <visual>
