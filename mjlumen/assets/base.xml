@@ -12,8 +12,8 @@
   <!-- Timestep, joint damping and armature set the quasi-static settling speed: see mjlumen/robot.py.
        Midphase off: every body holds one link or one wall's few capsules, and testing those pairs directly
        is cheaper than walking a bounding-volume tree (5-20% of a substep, python -m train.bench_collision).
-       Islands off: the chain is one kinematic tree, so constraint islands never split the solve; their
-       discovery cost ~3% of a substep for the same trajectories, bit for bit (python -m train.traj_digest). -->
+       Islands off: the chain is one kinematic tree, so constraint islands never split its solve and their
+       discovery is work for nothing; the trajectories are the same bit for bit (python -m train.traj_digest). -->
   <option timestep="0.005" integrator="implicitfast" gravity="0 0 0" cone="pyramidal" jacobian="dense">
     <flag energy="disable" warmstart="enable" midphase="disable" island="disable"/>
   </option>
