@@ -8,7 +8,7 @@ the physics the env needed, from the same state, interleaved so that the shared 
 ``env/bare`` is the ratio of the two times: what the env adds on top of the physics (observation,
 rangefinders, reward, checks). Each row is the median over ``--repeats`` runs.
 
-    python -m train.bench_env [--steps 2000] [--repeats 5] [--setups ABCD]
+    python -m train.bench_env [--steps 2000] [--repeats 5] [--setups ABCD] [--clock wall|cpu]
 
 ``--trees`` measures the airway-tree envs instead (issue 12), side by side with ``Bifurcation-v0`` in the same
 run (rounds interleaved, medians): ``Tree-v0`` at depths 2, 4 and 8 with the default robot
@@ -22,8 +22,10 @@ with the heuristic (20% random actions) and uniformly random actions, and the co
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -39,8 +41,14 @@ from mjlumen.tree_env import TreeEnv
 from mjlumen.tree_model import tree_pool_spec, write_tree
 from train._report import run_with_report
 
+CLOCKS = {"wall": time.perf_counter, "cpu": time.thread_time}
+"""``--clock``: wall-clock time, or this thread's CPU time (MuJoCo steps in the calling thread here), which a
+loaded machine inflates far less: other processes' time slices are not counted, their cache pressure is."""
 
-def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str, float]:
+
+def measure(
+    env: LumenEnv, steps: int, seed: int, policy_name: str, clock: Callable[[], float] = time.perf_counter
+) -> dict[str, float]:
     """One run; returns env steps/s, bare mj_step/s, their time ratio and the substep statistics."""
     rng = np.random.default_rng(seed)
     obs, _ = env.reset(seed=seed)
@@ -52,14 +60,14 @@ def measure(env: LumenEnv, steps: int, seed: int, policy_name: str) -> dict[str,
         explore = policy_name == "random" or rng.random() < 0.2
         action = random_policy(obs) if explore else heuristic(obs)
         mujoco.mj_copyData(scratch, env.model, env.data)
-        t0 = time.perf_counter()
+        t0 = clock()
         obs, _, terminated, truncated, info = env.step(action)
-        env_time += time.perf_counter() - t0
+        env_time += clock() - t0
         n = info["substeps"]
         scratch.ctrl[:] = env.data.ctrl
-        t0 = time.perf_counter()
+        t0 = clock()
         mujoco.mj_step(env.model, scratch, n)  # the least the physics costs: all n substeps in one C call
-        bare_time += time.perf_counter() - t0
+        bare_time += clock() - t0
         substeps.append(n)
         settled += info["settled"]
         contact.append(info["peak_wall_force"] > 0.0)
@@ -86,6 +94,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--repeats", type=int, default=5, help="runs per row; the median is reported")
     parser.add_argument("--setups", default="ABCD", help="fixed setups to measure (then Bifurcation-v0)")
     parser.add_argument("--trees", action="store_true", help="the tree envs beside Bifurcation-v0 instead")
+    parser.add_argument("--clock", choices=list(CLOCKS), default="wall", help="wall-clock or this thread's CPU time")
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
     args = parser.parse_args(argv)
     run_with_report(lambda: _run_trees(args) if args.trees else _run(args), args.out, __spec__.name, argv)
@@ -111,7 +120,7 @@ def _run_trees(args: argparse.Namespace) -> None:
     runs = {(name, policy): [] for name in envs for policy in ("heuristic", "random")}
     for round_ in range(args.repeats):
         for (name, policy), results in runs.items():
-            results.append(measure(envs[name], args.steps, round_, policy))
+            results.append(measure(envs[name], args.steps, round_, policy, CLOCKS[args.clock]))
     print(
         "| env | links | policy | env steps/s | ratio | substeps median | substeps p95 | bare mj_step/s | env/bare "
         "| settled % |"
@@ -161,7 +170,8 @@ def _run_trees(args: argparse.Namespace) -> None:
 
 def _run(args: argparse.Namespace) -> None:
     print(
-        f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.steps} steps x {args.repeats} runs, medians"
+        f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.steps} steps x {args.repeats} runs, "
+        f"medians, {args.clock} clock; load average {os.getloadavg()[0]:.1f} at the start"
     )
     print(
         "| setup | policy | env steps/s | substeps median | substeps p95 | bare mj_step/s | env/bare | settled % "
@@ -171,7 +181,7 @@ def _run(args: argparse.Namespace) -> None:
     for name in [*args.setups, "random"]:
         env = LumenEnv(lumen=None if name == "random" else name)
         for policy in ("heuristic", "random"):
-            runs = [measure(env, args.steps, seed, policy) for seed in range(args.repeats)]
+            runs = [measure(env, args.steps, seed, policy, CLOCKS[args.clock]) for seed in range(args.repeats)]
             med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
             print(
                 f"| {name} | {policy} | {med['env_rate']:.0f} | {med['substeps_median']:.0f} | "
@@ -186,9 +196,9 @@ def _run(args: argparse.Namespace) -> None:
     env.reset(seed=0)
     times = []
     for seed in range(1, 201):
-        t0 = time.perf_counter()
+        t0 = CLOCKS[args.clock]()
         env.reset(seed=seed)
-        times.append(time.perf_counter() - t0)
+        times.append(CLOCKS[args.clock]() - t0)
     print(
         f"\nBifurcation-v0 reset with a new lumen (draw + geometry + write into the compiled model, no recompile): "
         f"median {1e3 * float(np.median(times)):.2f} ms over {len(times)} resets"
