@@ -70,6 +70,17 @@ def reachable(generated: GeneratedTree, robot: RobotParams) -> bool:
     return abs(carina[1]) <= REACH_FRACTION * lateral_reach(robot)
 
 
+def drawable(generated: GeneratedTree, robot: RobotParams) -> bool:
+    """Whether the random-tree envs keep a drawn tree: the robot fits every path airway (the asymmetry bound
+    rarely narrows one below the clearance) and it is :func:`reachable`. Held-out trees (the benchmark's) are
+    chosen by the same rule, so that they are trees the env could have drawn."""
+    try:
+        check_fits(generated.tree, generated.path, robot.diameter)
+    except ValueError:
+        return False
+    return reachable(generated, robot)
+
+
 TREE_POLICY_VIEW = ("tree", "path", "target", "path_length", "robot", "bend_step", "advance_step")
 """What a tree task exposes to a scripted policy besides the observation: the tree's geometry, the planned
 path (segment indices from the root), the target segment, the path length L [m] (the observation's unit of
@@ -130,12 +141,7 @@ class TreeTask(LumenTask):
             seed = int(rng.integers(2**63 - 1))
             params = TreeParams(start_generation=self.start_generation, depth=self.depth, seed=seed)
             self._drawn = generate(params)  # kept for load_tree
-            try:
-                check_fits(self._drawn.tree, self._drawn.path, self.robot.diameter)
-            except ValueError:  # a path airway narrowed below the clearance by the asymmetry bound (rare)
-                params = None
-                continue
-            if not reachable(self._drawn, self.robot):
+            if not drawable(self._drawn, self.robot):
                 params = None
         if not isinstance(params, TreeParams):
             raise ValueError(f"options['tree']={params!r}: must be a TreeParams or None")

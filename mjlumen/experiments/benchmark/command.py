@@ -19,7 +19,16 @@ from mjlumen.experiments.backend import (
     make_executor,
     ray_options,
 )
-from mjlumen.experiments.benchmark.config import AGENTS, FULL_OUT, MAX_SEEDS, QUICK_OUT, TASKS, BenchmarkConfig
+from mjlumen.experiments.benchmark.config import (
+    AGENTS,
+    BIFURCATION_TASKS,
+    FULL_OUT,
+    MAX_SEEDS,
+    QUICK_OUT,
+    TASKS,
+    TREE_TASKS,
+    BenchmarkConfig,
+)
 from mjlumen.experiments.benchmark.report import write_report
 from mjlumen.experiments.benchmark.results import cell_of, load
 from mjlumen.experiments.benchmark.runner import run_cells
@@ -45,7 +54,12 @@ def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
         "--seeds", type=int_in(1, MAX_SEEDS), help=f"seeds per agent and task, 1 to {MAX_SEEDS} (default 5; quick 2)"
     )
     parser.add_argument("--agents", type=choice_list(AGENTS), default=AGENTS, help=f"from {','.join(AGENTS)}")
-    parser.add_argument("--tasks", type=choice_list(TASKS), default=TASKS, help=f"from {','.join(TASKS)}")
+    parser.add_argument(
+        "--tasks",
+        type=choice_list(TASKS),
+        default=BIFURCATION_TASKS,
+        help=f"from {','.join(TASKS)} (default: the Bifurcation tasks; the tree tasks: {','.join(TREE_TASKS)})",
+    )
     parser.add_argument(
         "--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes, or a local Ray's CPUs (>= 1)"
     )

@@ -11,9 +11,23 @@ import numpy as np
 from mjlumen.lumen import LumenParams
 
 AGENTS = ("tabular", "dqn", "ppo", "heuristic", "random")
-TASKS = ("setup_A", "setup_B", "setup_C", "setup_D", "generalisation")
+BIFURCATION_TASKS = ("setup_A", "setup_B", "setup_C", "setup_D", "generalisation")
+"""The founding paper's tasks (the default ``--tasks``): setups A-D, and held-out lumens."""
+TREE_DEPTHS = (2, 4, 6, 8)
+TREE_TASKS = (*(f"tree_depth{depth}" for depth in TREE_DEPTHS), "tree_generalisation")
+"""The airway-tree tasks (issue 12): the fixed trees ``mjlumen/Tree-Depth<d>-v0``, and training on random
+depth-4 trees (``mjlumen/Tree-v0``) scored on held-out trees of depths 4, 6 and 8."""
+TREE_TRANSFER = {"tree_heldout6": 6, "tree_heldout8": 8}
+"""Rows that a ``tree_generalisation`` cell writes beside its own: the same policy scored on held-out trees
+of depth 6 and 8 (not tasks of their own: never trained, never submitted)."""
+TASKS = (*BIFURCATION_TASKS, *TREE_TASKS)
+ROW_TASKS = (*TASKS, *TREE_TRANSFER)
+"""Every task a row of benchmark.csv may name."""
 HELDOUT_SEED = 50_000_000
 """Held-out lumen i of the generalisation task: LumenParams.sample(default_rng(HELDOUT_SEED + i))."""
+HELDOUT_TREE_SEED = 70_000_000
+"""Held-out trees: TreeParams(depth=d, seed=HELDOUT_TREE_SEED + i) for i = 0, 1, …, the first ``heldout_trees``
+of those the tree env would draw (:func:`heldout_trees`); training draws its seeds from the env's generator."""
 EVAL_SEED = 60_000_000
 """Evaluation episode k of every cell resets with EVAL_SEED + k; training resets use the cell's seed."""
 FULL_OUT = Path("results")
@@ -36,6 +50,8 @@ class BenchmarkConfig:
     heldout_lumens: int = 100
     checkpoints: int = 8
     checkpoint_episodes: int = 10
+    tree_steps: int = 100_000
+    heldout_trees: int = 100
 
     @classmethod
     def quick(cls) -> BenchmarkConfig:
@@ -47,18 +63,51 @@ class BenchmarkConfig:
             heldout_lumens=3,
             checkpoints=2,
             checkpoint_episodes=2,
+            tree_steps=300,
+            heldout_trees=3,
         )
 
     def budget(self, task: str) -> int:
+        if task in TREE_TASKS:
+            return self.tree_steps
         return self.generalisation_steps if task == "generalisation" else self.setup_steps
+
+    def final_episodes(self, task: str) -> int:
+        """Evaluation episodes of a cell's final score: every held-out lumen or tree, else ``eval_episodes``."""
+        if task == "generalisation":
+            return self.heldout_lumens
+        return self.heldout_trees if task == "tree_generalisation" else self.eval_episodes
 
 
 def task_env_id(task: str) -> str:
-    """The registered env a task trains on."""
+    """The registered env a task trains on (and evaluates on; held-out lumens and trees come as reset options)."""
+    if task in TREE_TASKS or task in TREE_TRANSFER:
+        return "mjlumen/Tree-v0" if not task.startswith("tree_depth") else f"mjlumen/Tree-Depth{task[10:]}-v0"
     return "mjlumen/Bifurcation-v0" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-v0"
+
+
+def heldout_depth(task: str) -> int | None:
+    """Depth of a tree task's held-out trees (4 for tree_generalisation), None for the other tasks."""
+    return 4 if task == "tree_generalisation" else TREE_TRANSFER.get(task)
 
 
 @lru_cache(maxsize=4)
 def heldout_lumens(n: int) -> tuple[LumenParams, ...]:
     """The generalisation task's held-out lumens (drawn once per process, not at every evaluation)."""
     return tuple(LumenParams.sample(np.random.default_rng(HELDOUT_SEED + i)) for i in range(n))
+
+
+@lru_cache(maxsize=8)
+def heldout_trees(n: int, depth: int, start_generation: int, robot) -> tuple:
+    """The first ``n`` held-out trees of ``depth`` from ``start_generation`` that a tree env with ``robot``
+    would draw (:func:`mjlumen.tree_task.drawable`; seeds from :data:`HELDOUT_TREE_SEED` on)."""
+    from mjlumen.tree import TreeParams, generate
+    from mjlumen.tree_task import drawable
+
+    trees, seed = [], HELDOUT_TREE_SEED
+    while len(trees) < n:
+        params = TreeParams(start_generation=start_generation, depth=depth, seed=seed)
+        if drawable(generate(params), robot):
+            trees.append(params)
+        seed += 1
+    return tuple(trees)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjlumen.experiments.benchmark.config import AGENTS
+from mjlumen.experiments.benchmark.config import AGENTS, TREE_TRANSFER
 from mjlumen.experiments.benchmark.summary import groups
 from mjlumen.experiments.statistics import stratified_ci
 
@@ -26,8 +26,14 @@ def _pyplot():
 def plot_curves(rows: list[dict], path: Path) -> None:
     """Checkpoint success against env steps per task group: mean over cells, stratified 95% bootstrap band."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), dpi=110)
-    for ax, (group, tasks) in zip(axes, groups(), strict=True):
+    panels = [(group, tasks) for group, tasks in groups(rows) if not set(tasks) & set(TREE_TRANSFER)]  # no curves
+    columns = min(len(panels), 3) or 1
+    lines = -(-len(panels) // columns) or 1
+    fig, axes = plt.subplots(lines, columns, figsize=(5 * columns, 3.8 * lines), dpi=110, squeeze=False)
+    axes = axes.ravel()
+    for ax in axes[len(panels) :]:
+        ax.axis("off")
+    for ax, (group, tasks) in zip(axes, panels, strict=False):
         for agent in AGENTS:
             cells = [r for r in rows if r["agent"] == agent and r["task"] in tasks]
             if not cells:
@@ -61,13 +67,13 @@ def plot_safety(summary: list[dict], path: Path) -> None:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4), dpi=110)
     for s in summary:
-        marker = "o" if s["group"].startswith("per-setup") else "s"
+        marker = "o" if s["group"].startswith("per-setup") else "^" if "tree" in s["group"] else "s"
         ax.scatter(
             1e3 * s["mean_force"],
             100 * s["mean"],
             color=COLORS[s["agent"]],
             marker=marker,
-            label=f"{s['agent']}, {s['group'].split(' ')[0]}",
+            label=f"{s['agent']}, {s['group'].split(':')[0]}",
         )
     ax.set_xscale("log")  # random presses the walls ten times harder than any learned policy
     ax.set_xlabel("mean per-step peak wall force [mN]")

@@ -8,7 +8,7 @@ import math
 from dataclasses import asdict
 from pathlib import Path
 
-from mjlumen.experiments.benchmark.config import BenchmarkConfig
+from mjlumen.experiments.benchmark.config import TREE_TRANSFER, BenchmarkConfig
 from mjlumen.experiments.benchmark.plots import plot_curves, plot_safety
 from mjlumen.experiments.benchmark.results import unique_cells
 from mjlumen.experiments.benchmark.summary import groups, summarise
@@ -59,8 +59,9 @@ def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: 
         "# Benchmark: tabular Q-learning, DQN, PPO, heuristic, random",
         "",
         f"Budgets: {config.setup_steps} env steps per setup task, {config.generalisation_steps} for "
-        f"generalisation; {config.seeds} seeds per agent and task; {config.eval_episodes} evaluation "
-        f"episodes per cell ({config.heldout_lumens} held-out lumens for generalisation). Success: mean "
+        f"generalisation, {config.tree_steps} per tree task; {config.seeds} seeds per agent and task; "
+        f"{config.eval_episodes} evaluation episodes per cell ({config.heldout_lumens} held-out lumens for "
+        f"generalisation, {config.heldout_trees} held-out trees per depth for tree generalisation). Success: mean "
         "over seeds (and setups), interquartile mean, 95% percentile bootstrap interval of the mean "
         "(stratified by setup). Wall force: the per-step peak force on one link [mN]. Env steps to 80% and "
         f"the curves come from {config.checkpoints} checkpoint evaluations per cell of "
@@ -68,7 +69,7 @@ def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: 
         "held-out lumens), so they are coarser and noisier than the final evaluation in the tables.",
         "",
     ]
-    for group, _ in groups():
+    for group, tasks in groups(rows):
         part = [s for s in summary if s["group"] == group]
         if not part:
             continue
@@ -79,12 +80,14 @@ def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: 
             "| wall force mean / p95 [mN] | env steps to 80% (median) | wall-clock per cell [s] |",
             "|---|---:|---|---:|---:|---:|---:|---:|",
         ]
+        transfer = bool(set(tasks) & set(TREE_TRANSFER))  # scored once after training: no curve, no own clock
         for s in part:
-            to80 = "never" if math.isinf(s["steps_to_80"]) else f"{s['steps_to_80']:.0f}"
+            to80 = "–" if transfer else "never" if math.isinf(s["steps_to_80"]) else f"{s['steps_to_80']:.0f}"
+            clock = "–" if transfer else f"{s['wall_clock']:.1f}"
             lines.append(
                 f"| {s['agent']} | {s['cells']} | {s['mean']:.1%} ({s['ci_low']:.1%}–{s['ci_high']:.1%}) | "
                 f"{s['iqm']:.1%} | {s['steps_to_goal']:.1f} | {1e3 * s['mean_force']:.1f} / "
-                f"{1e3 * s['p95_force']:.1f} | {to80} | {s['wall_clock']:.1f} |"
+                f"{1e3 * s['p95_force']:.1f} | {to80} | {clock} |"
             )
         lines.append("")
     if reading:

@@ -9,7 +9,7 @@ import os
 from dataclasses import asdict
 from pathlib import Path
 
-from mjlumen.experiments.benchmark.config import AGENTS, CONFIG_FILE, QUICK_OUT, TASKS, BenchmarkConfig
+from mjlumen.experiments.benchmark.config import AGENTS, CONFIG_FILE, QUICK_OUT, ROW_TASKS, BenchmarkConfig
 from mjlumen.experiments.store import ResultsError, append_line, repair_torn_tail, warn
 
 FIELDS = (
@@ -38,8 +38,8 @@ def _parse_row(values: list[str]) -> dict:
     row: dict = dict(zip(FIELDS, values, strict=True))
     if row["agent"] not in AGENTS:
         raise ValueError(f"agent={row['agent']!r} is not one of {AGENTS}")
-    if row["task"] not in TASKS:
-        raise ValueError(f"task={row['task']!r} is not one of {TASKS}")
+    if row["task"] not in ROW_TASKS:
+        raise ValueError(f"task={row['task']!r} is not one of {ROW_TASKS}")
     for key in ("seed", "budget_steps"):
         row[key] = int(row[key])
     for key in _FLOAT_FIELDS:
@@ -153,6 +153,11 @@ def csv_line(row: dict) -> str:
     return buffer.getvalue()
 
 
+SAVED_BEFORE = {"tree_steps": 100_000, "heldout_trees": 100}
+"""Settings added after earlier configuration files were written, at their defaults there: they set only tree
+rows, which no earlier run wrote, so an earlier folder takes new rows under the default tree settings."""
+
+
 def _comparable_config(config: BenchmarkConfig) -> dict:
     """What makes two rows comparable: every setting but the number of seeds (more seeds extend a run)."""
     return {k: v for k, v in asdict(config).items() if k != "seeds"}
@@ -169,6 +174,7 @@ def _config_differences(csv_path: Path, rows: list[dict], config: BenchmarkConfi
                 f"{csv_path.name}: restore it, or delete it to compare the rows' budgets instead"
             ) from None
         wanted = _comparable_config(config)
+        saved = {**SAVED_BEFORE, **saved}
         return [f"{k}={saved.get(k)!r} there, {v!r} here" for k, v in wanted.items() if saved.get(k) != v]
     # results from before the configuration was saved beside them: their budgets are all the rows record
     budgets = sorted({(r["task"], r["budget_steps"]) for r in rows})

@@ -13,7 +13,16 @@ import gymnasium as gym
 import numpy as np
 
 from mjlumen.experiments.backend import as_finished
-from mjlumen.experiments.benchmark.config import AGENTS, EVAL_SEED, BenchmarkConfig, heldout_lumens, task_env_id
+from mjlumen.experiments.benchmark.config import (
+    AGENTS,
+    EVAL_SEED,
+    TREE_TRANSFER,
+    BenchmarkConfig,
+    heldout_depth,
+    heldout_lumens,
+    heldout_trees,
+    task_env_id,
+)
 from mjlumen.experiments.benchmark.results import cell_of, check_config, csv_line, open_results
 from mjlumen.experiments.policy_spec import make_policy
 from mjlumen.experiments.store import append_line
@@ -21,21 +30,25 @@ from mjlumen.rollout import rollout
 
 
 def evaluate(task: str, policy, episodes: int, config: BenchmarkConfig, seed: int = 0) -> dict[str, float]:
-    """A policy on the task's evaluation episodes (the held-out lumens, for generalisation).
+    """A policy on the task's evaluation episodes (the held-out lumens or trees, for the generalisation tasks).
 
     ``policy`` is anything :func:`~mjlumen.experiments.policy_spec.make_policy` takes ("heuristic" and
-    "random" are built on the evaluation env, the random one seeded with ``seed``). For generalisation,
-    ``episodes`` is the number of held-out lumens used (at most ``heldout_lumens``).
+    "random" are built on the evaluation env, the random one seeded with ``seed``). For the generalisation
+    tasks (and the held-out depths of ``tree_generalisation``, :data:`~.config.TREE_TRANSFER`), ``episodes``
+    is the number of held-out lumens or trees used (at most ``heldout_lumens`` / ``heldout_trees``).
     """
     env = gym.make(task_env_id(task))
-    lumens = heldout_lumens(config.heldout_lumens)[:episodes] if task == "generalisation" else None
-    episodes = len(lumens) if lumens else episodes
-    records = rollout(
-        env,
-        make_policy(policy, env, seed=seed),
-        [EVAL_SEED + k for k in range(episodes)],
-        options=[{"lumen": lumen} for lumen in lumens] if lumens else None,
-    )
+    if task == "generalisation":
+        options = [{"lumen": lumen} for lumen in heldout_lumens(config.heldout_lumens)[:episodes]]
+    elif (depth := heldout_depth(task)) is not None:
+        tree_task = env.unwrapped.task
+        trees = heldout_trees(config.heldout_trees, depth, tree_task.start_generation, tree_task.robot)
+        options = [{"tree": tree} for tree in trees[:episodes]]
+    else:
+        options = None
+    episodes = len(options) if options else episodes
+    seeds = [EVAL_SEED + k for k in range(episodes)]
+    records = rollout(env, make_policy(policy, env, seed=seed), seeds, options=options)
     steps = [r.steps for r in records if r.success]
     forces = np.concatenate([r.wall_forces for r in records])
     return {
@@ -99,12 +112,11 @@ def run_cell(agent: str, task: str, seed: int, config: BenchmarkConfig) -> dict:
         policy = agent  # built on the evaluation env; random seeded with the cell's seed
     else:
         raise ValueError(f"agent={agent!r}: must be one of {AGENTS}")
-    final_episodes = config.heldout_lumens if task == "generalisation" else config.eval_episodes
-    result = evaluate(task, policy, final_episodes, config, seed=seed)
+    result = evaluate(task, policy, config.final_episodes(task), config, seed=seed)
     if not curve:  # no training: the same success at every budget
         curve = [(0, result["success_rate"]), (budget, result["success_rate"])]
     reached = [s for s, rate in curve if rate >= 0.8]
-    return {
+    row = {
         "agent": agent,
         "task": task,
         "seed": seed,
@@ -114,10 +126,28 @@ def run_cell(agent: str, task: str, seed: int, config: BenchmarkConfig) -> dict:
         "wall_clock_s": time.perf_counter() - start,
         "curve": json.dumps(curve),
     }
+    if task == "tree_generalisation":  # the same policy on deeper held-out trees: rows of their own
+        row["transfer_rows"] = []
+        for name in TREE_TRANSFER:
+            transfer = evaluate(name, policy, config.heldout_trees, config, seed=seed)
+            rate = transfer["success_rate"]
+            row["transfer_rows"].append(
+                {
+                    **row,
+                    "task": name,
+                    **transfer,
+                    "steps_to_80pct": "",  # scored once, at the end of training: no curve of its own
+                    "curve": json.dumps([[budget, rate]]),
+                }
+            )
+            row["transfer_rows"][-1].pop("transfer_rows")
+    return row
 
 
-def _job(args: tuple[str, str, int, BenchmarkConfig]) -> dict:
-    return run_cell(*args)
+def _job(args: tuple[str, str, int, BenchmarkConfig]) -> list[dict]:
+    """A cell's rows: its own last (so that a kill between the writes leaves the cell to be run again)."""
+    row = run_cell(*args)
+    return [*row.pop("transfer_rows", []), row]
 
 
 def run_cells(
@@ -148,10 +178,11 @@ def run_cells(
             iterator = tqdm(iterator, total=len(todo), desc="benchmark cells", unit="cell")
         for job, future in iterator:
             try:
-                row = future.result()
+                cell_rows = future.result()
             except Exception as error:  # reported below, and retried by the next run
                 failures.append((job[:3], f"{type(error).__name__}: {error}"))
                 print(f"cell {job[:3]} failed: {type(error).__name__}: {error}", file=sys.stderr)
                 continue
-            append_line(file, csv_line(row))
+            for row in cell_rows:  # a re-run cell's transfer rows are duplicates, which load() leaves out
+                append_line(file, csv_line(row))
     return failures

@@ -6,19 +6,32 @@ import math
 
 import numpy as np
 
-from mjlumen.experiments.benchmark.config import AGENTS, TASKS
+from mjlumen.experiments.benchmark.config import AGENTS, BIFURCATION_TASKS, TREE_DEPTHS, TREE_TRANSFER
 from mjlumen.experiments.statistics import censored_median, iqm, stratified_ci
 
+GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("per-setup (A-D)", BIFURCATION_TASKS[:4]),
+    ("generalisation (held-out lumens)", ("generalisation",)),
+    *((f"fixed tree, depth {depth}", (f"tree_depth{depth}",)) for depth in TREE_DEPTHS),
+    ("tree generalisation: random depth-4 trees, held-out depth-4 trees", ("tree_generalisation",)),
+    *(
+        (f"tree generalisation: the same policies on held-out depth-{depth} trees", (name,))
+        for name, depth in TREE_TRANSFER.items()
+    ),
+)
+"""(name, tasks) of each table: the per-setup tasks together, every other task apart."""
 
-def groups() -> list[tuple[str, tuple[str, ...]]]:
-    """(name, tasks) of each table: the per-setup tasks together, generalisation apart."""
-    return [("per-setup (A-D)", TASKS[:4]), ("generalisation (held-out lumens)", ("generalisation",))]
+
+def groups(rows: list[dict] | None = None) -> list[tuple[str, tuple[str, ...]]]:
+    """The groups of :data:`GROUPS` with a row among ``rows`` (all of them when None)."""
+    present = None if rows is None else {r["task"] for r in rows}
+    return [(name, tasks) for name, tasks in GROUPS if present is None or present & set(tasks)]
 
 
 def summarise(rows: list[dict]) -> list[dict]:
     """Per task group and agent: seeds, mean, IQM and stratified 95% CI of success; forces; steps to 80%."""
     table = []
-    for group, tasks in groups():
+    for group, tasks in groups(rows):
         for agent in AGENTS:
             cells = [r for r in rows if r["agent"] == agent and r["task"] in tasks]
             if not cells:
