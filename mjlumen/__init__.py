@@ -1,7 +1,8 @@
 """mjlumen: autonomous navigation through endoluminal channels as a MuJoCo benchmark.
 
 Importing mjlumen registers the Gymnasium environments ``mjlumen/Bifurcation-v0`` (a new random lumen
-every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`). The same
+every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`), and the
+same five as ``-v1`` (``observation_units="diameters"``: lengths observed in target diameters). The same
 tasks for dm_control are :mod:`mjlumen.suite` (``mjlumen.suite.load("bifurcation", "setup_a")``), imported on
 first use.
 """
@@ -21,6 +22,7 @@ import gymnasium  # noqa: E402 (after the backend check)
 from mjlumen.env import LumenEnv  # noqa: E402 (after the backend check)
 from mjlumen.lumen import SETUPS, Lumen, LumenParams  # noqa: E402 (after the backend check)
 from mjlumen.model import build_model  # noqa: E402 (after the backend check)
+from mjlumen.observation import VERSION_UNITS  # noqa: E402 (after the backend check)
 from mjlumen.robot import RobotParams  # noqa: E402 (after the backend check)
 
 __version__ = "0.1.0"
@@ -32,25 +34,31 @@ VECTOR_ENTRY_POINT = "mjlumen.vector:LumenVectorEnv"
 """``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``: the batched env (imported
 only then, so that importing mjlumen stays light)."""
 
-ENV_IDS = ("mjlumen/Bifurcation-v0", *(f"mjlumen/Bifurcation-{name}-v0" for name in sorted(SETUPS)))
+# VERSION_UNITS: the ``observation_units`` of each version of the Bifurcation ids (v0: SI; v1: lengths in target
+# diameters; the same physics, rewards, terminations and SI ``info``).
+
+def env_ids(version: str) -> tuple[str, ...]:
+    """The Bifurcation ids of ``version`` (a key of :data:`VERSION_UNITS`): the random lumen, then setups A–D."""
+    if version not in VERSION_UNITS:
+        raise ValueError(f"version={version!r}: must be one of {list(VERSION_UNITS)}")
+    return (f"mjlumen/Bifurcation-{version}", *(f"mjlumen/Bifurcation-{name}-{version}" for name in sorted(SETUPS)))
+
+
+ENV_IDS = tuple(env_id for version in VERSION_UNITS for env_id in env_ids(version))
+"""Every registered id: the v0 ids, then the v1 ids."""
 
 
 def _register() -> None:
-    gymnasium.register(
-        id="mjlumen/Bifurcation-v0",
-        entry_point="mjlumen.env:LumenEnv",
-        vector_entry_point=VECTOR_ENTRY_POINT,
-        max_episode_steps=MAX_EPISODE_STEPS,
-        kwargs={"lumen": None},
-    )
-    for name in sorted(SETUPS):
-        gymnasium.register(
-            id=f"mjlumen/Bifurcation-{name}-v0",
-            entry_point="mjlumen.env:LumenEnv",
-            vector_entry_point=VECTOR_ENTRY_POINT,
-            max_episode_steps=MAX_EPISODE_STEPS,
-            kwargs={"lumen": name},
-        )
+    for version, units in VERSION_UNITS.items():
+        for env_id, lumen in zip(env_ids(version), (None, *sorted(SETUPS)), strict=True):
+            kwargs = {"lumen": lumen} if version == "v0" else {"lumen": lumen, "observation_units": units}
+            gymnasium.register(
+                id=env_id,
+                entry_point="mjlumen.env:LumenEnv",
+                vector_entry_point=VECTOR_ENTRY_POINT,
+                max_episode_steps=MAX_EPISODE_STEPS,
+                kwargs=kwargs,
+            )
 
 
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
@@ -65,4 +73,15 @@ def __getattr__(name: str) -> object:
         return importlib.import_module("mjlumen.suite")
     raise AttributeError(f"module 'mjlumen' has no attribute {name!r}")
 
-__all__ = ["ENV_IDS", "SETUPS", "Lumen", "LumenEnv", "LumenParams", "RobotParams", "__version__", "build_model"]
+__all__ = [
+    "ENV_IDS",
+    "SETUPS",
+    "VERSION_UNITS",
+    "Lumen",
+    "LumenEnv",
+    "LumenParams",
+    "RobotParams",
+    "__version__",
+    "build_model",
+    "env_ids",
+]

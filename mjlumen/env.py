@@ -20,6 +20,7 @@ from gymnasium import spaces
 
 from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE, PoolCapacityError
+from mjlumen.observation import UNITS
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import LumenScene
 from mjlumen.robot import ROBOT_RANGES, RobotParams
@@ -138,6 +139,7 @@ def make_task(
     timestep: float | None = None,
     settle_tolerance: float = SETTLE_TOLERANCE,
     max_substeps: int = MAX_SUBSTEPS,
+    observation_units: str = "si",
 ) -> tuple[LumenTask, PhysicsSettings]:
     """The task and physics settings of the :class:`LumenEnv` arguments of these names, every one checked.
 
@@ -158,6 +160,8 @@ def make_task(
         raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
     if actions not in ACTIONS:
         raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
+    if observation_units not in UNITS:
+        raise ValueError(f"observation_units={observation_units!r}: must be one of {list(UNITS)}")
     if robot is not None and not isinstance(robot, RobotParams):
         raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
     robot = robot or RobotParams()
@@ -187,7 +191,14 @@ def make_task(
     if timestep is not None:
         numbers["timestep"] = timestep
     checked = {name: ENV_RANGES[name].check(name, value, robot) for name, value in numbers.items()}
-    task = LumenTask(robot, lumen, target=target, actions=actions, **{name: checked[name] for name in _TASK_NUMBERS})
+    task = LumenTask(
+        robot,
+        lumen,
+        target=target,
+        actions=actions,
+        observation_units=observation_units,
+        **{name: checked[name] for name in _TASK_NUMBERS},
+    )
     settings = PhysicsSettings(
         checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
     )
@@ -380,6 +391,7 @@ class LumenEnv(gym.Env):
         timestep: float | None = None,
         settle_tolerance: float = SETTLE_TOLERANCE,
         max_substeps: int = MAX_SUBSTEPS,
+        observation_units: str = "si",
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -409,6 +421,7 @@ class LumenEnv(gym.Env):
             timestep=timestep,
             settle_tolerance=settle_tolerance,
             max_substeps=max_substeps,
+            observation_units=observation_units,
         )
         size = {name: ENV_RANGES[name].check(name, value) for name, value in (("width", width), ("height", height))}
         self.wall_stiffness: float = self.settings.wall_stiffness
@@ -451,6 +464,7 @@ class LumenEnv(gym.Env):
     goal_past_carina = _from_task("goal_past_carina")
     commit_past_carina = _from_task("commit_past_carina")
     reset_noise_scale = _from_task("reset_noise_scale")
+    observation_units = _from_task("observation_units")
 
     @property
     def lumen(self) -> Lumen | None:

@@ -4,6 +4,16 @@
 vector from it, the front ends take their spaces' bounds from it, :func:`named` reads a vector by name and
 :func:`markdown_table` writes the table of the ``LumenEnv`` docstring (a test holds that they agree).
 No MuJoCo and no Gymnasium here, so that agents can read observations by name.
+
+Units (:data:`UNITS`, the env argument ``observation_units``): ``"si"`` (the ``-v0`` ids) observes every
+entry in its SI unit, so lengths in metres: over random rollouts they spread by 0.005–0.02 m beside angles and
+one-hots of spread 0.4–0.8, a 100× difference that a network without input normalisation sees raw.
+``"diameters"`` (the ``-v1`` ids) observes every length in **target diameters D** (the diameter of the
+episode's target daughter, ``StepState.target_diameter``), and the target diameter itself in robot diameters
+(the lumen's scale against the chain's), so that every entry is dimensionless with a spread of order 1
+(``python -m train.obs_scale``). Each entry declares how it is made dimensionless (:attr:`Entry.scale`); the
+value is clamped to its SI bounds first and then divided, so a ``"diameters"`` observation is the ``"si"``
+one divided entry by entry (and ``info`` stays SI in both).
 """
 
 from __future__ import annotations
@@ -15,7 +25,7 @@ from itertools import groupby
 
 import numpy as np
 
-from mjlumen.lumen import MAX_DIAMETER, wrap_angle
+from mjlumen.lumen import MAX_DIAMETER, MIN_DIAMETER, wrap_angle
 from mjlumen.robot import RobotParams
 
 RAY_ANGLES = (-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2)
@@ -26,6 +36,19 @@ RAY_RANGE = 0.03
 
 POSITION_BOUND = 0.25
 """Bound of positions in the observation [m]."""
+
+UNITS = ("si", "diameters")
+"""The observation's unit systems (``observation_units``): SI (``-v0``), or lengths in target diameters (``-v1``)."""
+
+VERSION_UNITS = {"v0": "si", "v1": "diameters"}
+"""The ``observation_units`` of each version of the registered Bifurcation ids."""
+
+SCALES = ("none", "diameter", "robot")
+"""How an entry is made dimensionless in ``"diameters"`` units: ``none`` (it already is: rad or –),
+``diameter`` (a length: divided by the target diameter D), ``robot`` (divided by the robot's diameter)."""
+
+UNIT_TEXT = {"diameter": "D", "robot": "robot diameters"}
+"""The unit column of an entry of each scale in ``"diameters"`` units (``none`` keeps its SI unit)."""
 
 
 @dataclass(slots=True)
@@ -85,8 +108,11 @@ class Entry:
         doc: what it means (the docstring table's "meaning").
         unit: its unit (``–`` for none).
         bounds: its range as the docstring shows it.
-        low, high: its bounds; the value is clamped to them.
-        value: how it is computed from a :class:`StepState`.
+        low, high: its bounds [SI]; the value is clamped to them.
+        value: how it is computed from a :class:`StepState` [SI].
+        scale: how it is made dimensionless in ``"diameters"`` units (one of :data:`SCALES`); its bounds
+            there are the SI ones divided by the smallest lumen diameter (``diameter``) or the robot's
+            diameter (``robot``).
     """
 
     name: str
@@ -96,6 +122,17 @@ class Entry:
     low: Bound
     high: Bound
     value: Callable[[StepState], float]
+    scale: str = "none"
+
+    def __post_init__(self) -> None:
+        if self.scale not in SCALES:
+            raise ValueError(f"Entry {self.name}: scale={self.scale!r}, must be one of {SCALES}")
+        if (self.scale == "none") != (self.unit != "m"):
+            raise ValueError(f"Entry {self.name}: unit {self.unit!r} with scale {self.scale!r} (lengths need one)")
+
+    def unit_in(self, units: str) -> str:
+        """The entry's unit in ``units`` (one of :data:`UNITS`)."""
+        return self.unit if units == "si" or self.scale == "none" else UNIT_TEXT[self.scale]
 
 
 def _goal_forward(s: StepState) -> float:
@@ -115,38 +152,40 @@ def _length(robot: RobotParams) -> float:
 
 
 P = POSITION_BOUND
+L = "diameter"  # a length: in target diameters in "diameters" units
 _RAY_DOC = ", ".join(f"{math.degrees(a):g}°".replace("-", "−") for a in RAY_ANGLES)
 
 # One entry per row (a table, kept out of the formatter's reach).
 # fmt: off
 OBSERVATION: tuple[Entry, ...] = (
-    Entry("tip_x", "tip position, entry frame", "m", "±0.25", -P, P, lambda s: s.tip_x),
-    Entry("tip_y", "tip position, entry frame", "m", "±0.25", -P, P, lambda s: s.tip_y),
+    Entry("tip_x", "tip position, entry frame", "m", "±0.25", -P, P, lambda s: s.tip_x, L),
+    Entry("tip_y", "tip position, entry frame", "m", "±0.25", -P, P, lambda s: s.tip_y, L),
     Entry("tip_heading_cos", "tip heading (entry frame)", "–", "±1", -1.0, 1.0, lambda s: s.cos_h),
     Entry("tip_heading_sin", "tip heading (entry frame)", "–", "±1", -1.0, 1.0, lambda s: s.sin_h),
     Entry("bend", "commanded tip bend", "rad", "±bend_limit",
           lambda r: -r.bend_limit, lambda r: r.bend_limit, lambda s: s.bend),
-    Entry("insertion", "commanded insertion depth", "m", "[0, chain length]", 0.0, _length, lambda s: s.insertion),
+    Entry("insertion", "commanded insertion depth", "m", "[0, chain length]", 0.0, _length, lambda s: s.insertion,
+          L),
     Entry("bend_measured", "actual tip bend (sum of the bending-section hinges)", "rad", "±bend_joints·joint_range",
           lambda r: -r.max_bend, lambda r: r.max_bend, lambda s: s.bend_measured),
     Entry("insertion_measured", "actual insertion depth (carriage position)", "m", "[0, chain length]",
-          0.0, _length, lambda s: s.insertion_measured),
-    Entry("goal_forward", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_forward),
-    Entry("goal_left", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_left),
+          0.0, _length, lambda s: s.insertion_measured, L),
+    Entry("goal_forward", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_forward, L),
+    Entry("goal_left", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_left, L),
     *(Entry(f"ray_{k}", f"wall distance from the tip at {_RAY_DOC} of the heading", "m", "[0, 0.03]",
-            0.0, RAY_RANGE, _ray(k)) for k in range(len(RAY_ANGLES))),
+            0.0, RAY_RANGE, _ray(k), L) for k in range(len(RAY_ANGLES))),
     Entry("goal_distance", "distance along the centerlines from the tip to the goal", "m", "[0, 0.5]",
-          0.0, 2 * P, lambda s: s.goal_distance),
+          0.0, 2 * P, lambda s: s.goal_distance, L),
     Entry("lateral_offset", "tip offset from the centerline / half the lumen width (+ = left)", "–", "±2",
           -2.0, 2.0, lambda s: s.lateral / s.half_width),
     Entry("heading_error", "tip heading − centerline tangent", "rad", "±π",
           -math.pi, math.pi, lambda s: wrap_angle(s.heading - s.tangent_angle)),
     Entry("carina_distance", "centerline distance to the carina (target side from the trunk; + = before)", "m",
-          "±0.25", -P, P, lambda s: s.carina_distance),
+          "±0.25", -P, P, lambda s: s.carina_distance, L),
     Entry("target_side", "+1 if the target daughter lies left (CCW) of the other one, −1 if right", "–", "±1",
           -1.0, 1.0, lambda s: s.target_side),
     Entry("target_diameter", "diameter of the target daughter (the lumen's scale)", "m", "[0, 0.05]",
-          0.0, MAX_DIAMETER, lambda s: s.target_diameter),
+          0.0, MAX_DIAMETER, lambda s: s.target_diameter, "robot"),
     Entry("in_trunk", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
           lambda s: s.segment == "trunk"),
     Entry("in_target", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
@@ -164,21 +203,58 @@ INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 """Observation entry index by name."""
 
 
-def bounds(robot: RobotParams) -> tuple[list[float], list[float]]:
-    """(low, high) of every entry for ``robot`` [SI], as floats (a front end casts them to its dtype)."""
+def check_units(units: str) -> str:
+    """``units`` if it is one of :data:`UNITS`, else ValueError naming it."""
+    if units not in UNITS:
+        raise ValueError(f"observation_units={units!r}: must be one of {list(UNITS)}")
+    return units
+
+
+def bounds(robot: RobotParams, units: str = "si") -> tuple[list[float], list[float]]:
+    """(low, high) of every entry for ``robot`` in ``units`` (SI, or the SI bounds divided as :attr:`Entry.scale`
+    says: a length by :data:`~mjlumen.lumen.MIN_DIAMETER`, the smallest D), as floats (a front end casts them)."""
 
     def resolve(bound: Bound) -> float:
         return float(bound(robot)) if callable(bound) else float(bound)
 
-    return [resolve(e.low) for e in OBSERVATION], [resolve(e.high) for e in OBSERVATION]
+    divisor = {"none": 1.0, "diameter": MIN_DIAMETER, "robot": robot.diameter}
+    if check_units(units) == "si":
+        return [resolve(e.low) for e in OBSERVATION], [resolve(e.high) for e in OBSERVATION]
+    return (
+        [resolve(e.low) / divisor[e.scale] for e in OBSERVATION],
+        [resolve(e.high) / divisor[e.scale] for e in OBSERVATION],
+    )
 
 
-def observe(state: StepState, low: list[float], high: list[float]) -> np.ndarray:
-    """The flat float32 observation of ``state``: every entry's value, clamped to its bounds ``low``/``high``."""
+def divisors(units: str, target_diameter: float, robot: RobotParams) -> list[float]:
+    """What each entry's SI value is divided by in ``units`` [its SI unit]: all 1 in SI; in ``"diameters"`` the
+    target diameter D [m] for lengths, the robot's diameter [m] for the target diameter, 1 for the rest."""
+    if check_units(units) == "si":
+        return [1.0] * len(OBSERVATION)
+    divisor = {"none": 1.0, "diameter": target_diameter, "robot": robot.diameter}
+    return [divisor[e.scale] for e in OBSERVATION]
+
+
+def observe(state: StepState, low: list[float], high: list[float], divisor: list[float] | None = None) -> np.ndarray:
+    """The flat float32 observation of ``state``: every entry's value, clamped to its SI bounds ``low``/``high``,
+    then divided by ``divisor`` (:func:`divisors`; None: SI)."""
+    if divisor is None:
+        return np.array(
+            [min(max(e.value(state), lo), hi) for e, lo, hi in zip(OBSERVATION, low, high, strict=True)],
+            dtype=np.float32,
+        )
     return np.array(
-        [min(max(e.value(state), lo), hi) for e, lo, hi in zip(OBSERVATION, low, high, strict=True)],
+        [
+            min(max(e.value(state), lo), hi) / d
+            for e, lo, hi, d in zip(OBSERVATION, low, high, divisor, strict=True)
+        ],
         dtype=np.float32,
     )
+
+
+def length_unit(units: str, target_diameter: float) -> float:
+    """The length [m] of one observation unit of a length entry: 1 m in SI, the target diameter [m] in diameters."""
+    return 1.0 if check_units(units) == "si" else target_diameter
 
 
 def named(observation: np.ndarray) -> dict[str, float]:
@@ -186,10 +262,13 @@ def named(observation: np.ndarray) -> dict[str, float]:
     return dict(zip(OBSERVATION_NAMES, np.asarray(observation).tolist(), strict=True))
 
 
-def markdown_table() -> str:
-    """The observation table of the ``LumenEnv`` docstring: consecutive entries alike in meaning share a row."""
+def markdown_table(units: str = "si") -> str:
+    """The observation table of the ``LumenEnv`` docstring in ``units``: consecutive entries alike in meaning
+    share a row (in ``"diameters"`` units the range column gives the SI range and the divisor)."""
+    check_units(units)
     rows, first = ["| idx | name | meaning | unit | range |", "|---|---|---|---|---|"], 0
-    for (doc, unit, bounds_text), group in groupby(OBSERVATION, key=lambda e: (e.doc, e.unit, e.bounds)):
+    key = lambda e: (e.doc, e.unit_in(units), _range_text(e, units))  # noqa: E731
+    for (doc, unit, bounds_text), group in groupby(OBSERVATION, key=key):
         names = [e.name for e in group]
         last = first + len(names) - 1
         idx = str(first) if first == last else f"{first}–{last}"
@@ -197,3 +276,11 @@ def markdown_table() -> str:
         rows.append(f"| {idx} | {name} | {doc} | {unit} | {bounds_text} |")
         first = last + 1
     return "\n".join(rows)
+
+
+def _range_text(entry: Entry, units: str) -> str:
+    if units == "si" or entry.scale == "none":
+        return entry.bounds
+    if entry.scale == "robot":
+        return f"{entry.bounds} m ÷ robot diameter"
+    return f"{entry.bounds} m ÷ D (space bounds ÷ 1 mm)"

@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 
 from mjlumen.lumen import wrap_angle
-from mjlumen.observation import INDEX
+from mjlumen.observation import INDEX, length_unit
 from mjlumen.task import LumenTask
 
 _BEND, _INSERTION = INDEX["bend"], INDEX["insertion"]
@@ -66,8 +66,8 @@ class Heuristic:
     every advance that makes progress raises it again by one step.
 
     It reads what the task exposes to a policy (:data:`~mjlumen.task.POLICY_VIEW`: the lumen geometry,
-    which a learning agent does not see, the target, the robot and the action increments) and the
-    observation; nothing of the front end.
+    which a learning agent does not see, the target, the robot, the action increments and the observation's
+    units, to read the tip position in metres in either) and the observation; nothing of the front end.
     It keeps the previous tip position: call :meth:`reset` at every episode start, or let it notice a
     new episode by its start-state observation (:func:`is_start`).
 
@@ -96,6 +96,9 @@ class Heuristic:
         task = self.task
         robot, lumen, target = task.robot, task.lumen, task.target
         x, y, cos_h, sin_h, bend = (float(v) for v in observation[:5])
+        if task.observation_units != "si":  # lengths in target diameters: the tip in metres
+            unit = length_unit(task.observation_units, 2.0 * lumen.half_width(target))
+            x, y = x * unit, y * unit
         if self._previous_tip is None or is_start(observation):
             self.reset()  # first call, or a new episode began
         if self._advanced:

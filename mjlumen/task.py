@@ -47,9 +47,9 @@ REWARD_TERMS = (
 )
 """The reward terms, each reported in ``info`` under its name; they sum to the reward."""
 
-POLICY_VIEW = ("lumen", "target", "robot", "bend_step", "advance_step")
+POLICY_VIEW = ("lumen", "target", "robot", "bend_step", "advance_step", "observation_units")
 """What a task exposes to a scripted policy besides the observation (the heuristic reads only these): the
-current lumen's geometry, the target daughter, the robot and the action increments."""
+current lumen's geometry, the target daughter, the robot, the action increments and the observation's units."""
 
 
 class LumenTask:
@@ -68,6 +68,7 @@ class LumenTask:
         wall_force_weight [1/N], safe_wall_force [N]: the reward terms.
         goal_past_carina, commit_past_carina: goal and commitment distances past the carina [diameters].
         reset_noise_scale: spread of the starting insertion (fraction of ``advance_step``).
+        observation_units: ``"si"`` or ``"diameters"`` (:data:`mjlumen.observation.UNITS`).
     """
 
     def __init__(
@@ -88,6 +89,7 @@ class LumenTask:
         goal_past_carina: float = 1.0,
         commit_past_carina: float = 0.5,
         reset_noise_scale: float = 0.5,
+        observation_units: str = "si",
     ) -> None:
         self.robot = robot
         self.fixed_lumen = lumen
@@ -107,7 +109,11 @@ class LumenTask:
         self.goal_past_carina = goal_past_carina
         self.commit_past_carina = commit_past_carina
         self.reset_noise_scale = reset_noise_scale
-        self.observation_low, self.observation_high = observation.bounds(robot)
+        self.observation_units = observation.check_units(observation_units)
+        # The space's bounds, and the SI bounds every value is clamped to before it is divided (the same in SI).
+        self.observation_low, self.observation_high = observation.bounds(robot, observation_units)
+        self._clamp_low, self._clamp_high = observation.bounds(robot)
+        self._divisors: list[float] | None = None  # None: SI; else per entry, set with the lumen
         self.lumen: Lumen | None = None
         # The commands, and the goal distance of the last observation (for the progress reward).
         self.bend = 0.0
@@ -151,6 +157,8 @@ class LumenTask:
         self.target_side = turn if self.target == "branch" else -turn
         self._half_widths = {s: lumen.half_width(s) for s in lumen.segments}
         self.target_diameter = 2.0 * lumen.half_width(self.target)
+        if self.observation_units != "si":
+            self._divisors = observation.divisors(self.observation_units, self.target_diameter, self.robot)
         self.lumen = lumen
 
     # -- the episode ---------------------------------------------------------------------------------
@@ -240,8 +248,9 @@ class LumenTask:
         )
 
     def observation(self, state: StepState) -> np.ndarray:
-        """The flat float32 observation (:data:`mjlumen.observation.OBSERVATION`, clamped to its bounds)."""
-        return observation.observe(state, self.observation_low, self.observation_high)
+        """The flat float32 observation (:data:`mjlumen.observation.OBSERVATION`, clamped to its SI bounds, in
+        ``observation_units``)."""
+        return observation.observe(state, self._clamp_low, self._clamp_high, self._divisors)
 
     def termination(self, state: StepState) -> tuple[bool, bool, bool]:
         """(success, wrong branch, escaped) of a state; any of them ends the episode."""

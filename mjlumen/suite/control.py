@@ -218,6 +218,7 @@ class LumenControlTask(control.Task):
     robot = property(lambda self: self.lumen_task.robot, doc="The chain.")
     bend_step = property(lambda self: self.lumen_task.bend_step, doc="Tip bend increment [rad].")
     advance_step = property(lambda self: self.lumen_task.advance_step, doc="Insertion increment [m].")
+    observation_units = property(lambda self: self.lumen_task.observation_units, doc="The observation's units.")
 
     @property
     def random(self) -> np.random.Generator:

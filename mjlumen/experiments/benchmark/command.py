@@ -19,7 +19,15 @@ from mjlumen.experiments.backend import (
     make_executor,
     ray_options,
 )
-from mjlumen.experiments.benchmark.config import AGENTS, FULL_OUT, MAX_SEEDS, QUICK_OUT, TASKS, BenchmarkConfig
+from mjlumen.experiments.benchmark.config import (
+    AGENTS,
+    ENV_VERSIONS,
+    FULL_OUT,
+    MAX_SEEDS,
+    QUICK_OUT,
+    TASKS,
+    BenchmarkConfig,
+)
 from mjlumen.experiments.benchmark.report import write_report
 from mjlumen.experiments.benchmark.results import cell_of, load
 from mjlumen.experiments.benchmark.runner import run_cells
@@ -46,6 +54,13 @@ def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
     )
     parser.add_argument("--agents", type=choice_list(AGENTS), default=AGENTS, help=f"from {','.join(AGENTS)}")
     parser.add_argument("--tasks", type=choice_list(TASKS), default=TASKS, help=f"from {','.join(TASKS)}")
+    parser.add_argument(
+        "--env-version",
+        choices=ENV_VERSIONS,
+        default="v0",
+        help="version of the Bifurcation envs: v0 observes SI units, v1 lengths in target diameters (default v0; "
+        "recorded in benchmark_config.json, so v0 and v1 rows never share an output folder)",
+    )
     parser.add_argument(
         "--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes, or a local Ray's CPUs (>= 1)"
     )
@@ -80,6 +95,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark")
     config = BenchmarkConfig.quick() if args.quick else BenchmarkConfig()
     if args.seeds is not None:
         config = replace(config, seeds=args.seeds)
+    config = replace(config, env_version=args.env_version)
     out = args.out if args.out is not None else QUICK_OUT if args.quick else FULL_OUT
     try:
         check_output_dir(out, "--out")

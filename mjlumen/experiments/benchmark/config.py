@@ -21,6 +21,9 @@ QUICK_OUT = Path("runs/benchmark-quick")
 """--quick's own default folder: a smoke test never touches the full results."""
 CONFIG_FILE = "benchmark_config.json"
 """Beside benchmark.csv: the configuration of its rows (all but the seeds), checked before adding rows."""
+ENV_VERSIONS = ("v0", "v1")
+"""Versions of the Bifurcation envs a benchmark can run on (``--env-version``): v0 observes SI, v1 lengths in
+target diameters (:data:`mjlumen.observation.VERSION_UNITS`); the default is v0."""
 MAX_SEEDS = 100
 """Training resets use seed·100,003 + episode: 100 seeds keep them far below HELDOUT_SEED and EVAL_SEED."""
 
@@ -36,6 +39,11 @@ class BenchmarkConfig:
     heldout_lumens: int = 100
     checkpoints: int = 8
     checkpoint_episodes: int = 10
+    env_version: str = "v0"
+
+    def __post_init__(self) -> None:
+        if self.env_version not in ENV_VERSIONS:
+            raise ValueError(f"env_version={self.env_version!r}: must be one of {list(ENV_VERSIONS)}")
 
     @classmethod
     def quick(cls) -> BenchmarkConfig:
@@ -53,9 +61,11 @@ class BenchmarkConfig:
         return self.generalisation_steps if task == "generalisation" else self.setup_steps
 
 
-def task_env_id(task: str) -> str:
-    """The registered env a task trains on."""
-    return "mjlumen/Bifurcation-v0" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-v0"
+def task_env_id(task: str, version: str = "v0") -> str:
+    """The registered env a task trains on, in the env ``version`` (one of :data:`ENV_VERSIONS`)."""
+    if version not in ENV_VERSIONS:
+        raise ValueError(f"version={version!r}: must be one of {list(ENV_VERSIONS)}")
+    return f"mjlumen/Bifurcation-{version}" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-{version}"
 
 
 @lru_cache(maxsize=4)

@@ -153,6 +153,10 @@ def csv_line(row: dict) -> str:
     return buffer.getvalue()
 
 
+SAVED_BEFORE = {"env_version": "v0"}
+"""Settings that configuration files written before they existed hold implicitly (every earlier run was v0)."""
+
+
 def _comparable_config(config: BenchmarkConfig) -> dict:
     """What makes two rows comparable: every setting but the number of seeds (more seeds extend a run)."""
     return {k: v for k, v in asdict(config).items() if k != "seeds"}
@@ -169,6 +173,7 @@ def _config_differences(csv_path: Path, rows: list[dict], config: BenchmarkConfi
                 f"{csv_path.name}: restore it, or delete it to compare the rows' budgets instead"
             ) from None
         wanted = _comparable_config(config)
+        saved = {**SAVED_BEFORE, **saved}
         return [f"{k}={saved.get(k)!r} there, {v!r} here" for k, v in wanted.items() if saved.get(k) != v]
     # results from before the configuration was saved beside them: their budgets are all the rows record
     budgets = sorted({(r["task"], r["budget_steps"]) for r in rows})

@@ -27,7 +27,7 @@ def evaluate(task: str, policy, episodes: int, config: BenchmarkConfig, seed: in
     "random" are built on the evaluation env, the random one seeded with ``seed``). For generalisation,
     ``episodes`` is the number of held-out lumens used (at most ``heldout_lumens``).
     """
-    env = gym.make(task_env_id(task))
+    env = gym.make(task_env_id(task, config.env_version))
     lumens = heldout_lumens(config.heldout_lumens)[:episodes] if task == "generalisation" else None
     episodes = len(lumens) if lumens else episodes
     records = rollout(
@@ -49,8 +49,9 @@ def evaluate(task: str, policy, episodes: int, config: BenchmarkConfig, seed: in
 def _train_tabular(task: str, seed: int, budget: int, checkpoint, config: BenchmarkConfig):
     from mjlumen.experiments.tabular import TabularConfig, make_agent, run_episode
 
-    env = gym.make(task_env_id(task))
-    agent = make_agent(env, TabularConfig(env_id=task_env_id(task), episodes=1, seed=seed, eval_episodes=0))
+    env_id = task_env_id(task, config.env_version)
+    env = gym.make(env_id)
+    agent = make_agent(env, TabularConfig(env_id=env_id, episodes=1, seed=seed, eval_episodes=0))
     # ε decays over 80% of the budget: episodes are counted as the steps fill it (about 40 steps each).
     agent.config = replace(agent.config, decay_episodes=max(1, int(0.8 * budget / 40)))
     steps, episode, next_checkpoint = 0, 0, budget / config.checkpoints
@@ -71,7 +72,8 @@ def _train_deep(algo: str, task: str, seed: int, budget: int, checkpoint, config
     from mjlumen.experiments.deep import load_hyperparams, make_model
 
     torch.set_num_threads(1)  # one core per cell: the pool runs cells side by side
-    model = make_model(algo, task_env_id(task), seed, load_hyperparams(algo, task_env_id(task)), None)
+    env_id = task_env_id(task, config.env_version)
+    model = make_model(algo, env_id, seed, load_hyperparams(algo, env_id), None)
     chunk, done = max(1, budget // config.checkpoints), 0
     while done < budget:
         step = min(chunk, budget - done)

@@ -17,3 +17,5 @@ default:
   policy_kwargs: "dict(net_arch=[128, 128])"
 mjlumen/Bifurcation-v0:
   total_timesteps: 150000
+mjlumen/Bifurcation-v1:
+  total_timesteps: 150000
