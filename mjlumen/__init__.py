@@ -8,6 +8,7 @@ first use.
 """
 
 import os
+import warnings
 
 # Headless rendering by default; MuJoCo reads MUJOCO_GL when it is first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -63,6 +64,12 @@ def _register() -> None:
 
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
     _register()
+
+# Gymnasium calls every id with a higher version registered "out of date". The v0 ids are not: they are the
+# benchmark's default and keep their behaviour; v1 differs only in the observation's units.
+warnings.filterwarnings(
+    "ignore", message=r".*environment mjlumen/Bifurcation-\S*v0 is out of date", category=DeprecationWarning
+)
 
 
 def __getattr__(name: str) -> object:

@@ -1,10 +1,11 @@
 """Behaviour digest: one sha256 over seeded rollouts of every registered env, to show a change kept them.
 
-Every registered env, 6 seeded episodes each (the heuristic on even seeds, a seeded random policy on odd
-ones); the digest covers the observations, rewards, termination flags and every numeric info. ``exact`` is
-bit for bit; ``rounded`` rounds to 1e-9 first (for changes that only reorder contacts). Run it before and
-after a refactor that must not change behaviour; on 2026-12-15 (issues 9 and 10) it printed
-exact c26e53b4968860bd55afda24097ca45b4b57b35db79f05254f4fb4dd474b2404.
+One digest per version of the Bifurcation ids: ``exact``/``rounded`` over the v0 ids (the pinned digest, the
+same ids as before v1 existed), ``v1 exact``/``v1 rounded`` over the v1 ids. Every env, 6 seeded episodes each
+(the heuristic on even seeds, a seeded random policy on odd ones); the digest covers the observations, rewards,
+termination flags and every numeric info. ``exact`` is bit for bit; ``rounded`` rounds to 1e-9 first (for
+changes that only reorder contacts). Run it before and after a refactor that must not change behaviour; on
+2026-12-15 (issues 9 and 10) it printed exact c26e53b4968860bd55afda24097ca45b4b57b35db79f05254f4fb4dd474b2404.
 
     python -m train.traj_digest
 """
@@ -20,7 +21,8 @@ import mjlumen
 from mjlumen.policies import Heuristic, RandomPolicy
 
 
-def main() -> None:
+def digest(env_ids: tuple[str, ...]) -> tuple[str, str]:
+    """(exact, rounded) sha256 hex digests of the seeded rollouts of ``env_ids``."""
     exact, rounded = hashlib.sha256(), hashlib.sha256()
 
     def feed(*values) -> None:
@@ -29,7 +31,7 @@ def main() -> None:
             exact.update(array.tobytes())
             rounded.update(np.round(array, 9).tobytes())
 
-    for env_id in mjlumen.ENV_IDS:
+    for env_id in env_ids:
         for seed in range(6):
             env = gym.make(env_id)
             policy = Heuristic(env) if seed % 2 == 0 else RandomPolicy(env, seed=seed)
@@ -41,8 +43,15 @@ def main() -> None:
                 feed(obs, reward, terminated, truncated, *numbers)
                 if terminated or truncated:
                     break
-    print("exact", exact.hexdigest())
-    print("rounded", rounded.hexdigest())
+    return exact.hexdigest(), rounded.hexdigest()
+
+
+def main() -> None:
+    for version in mjlumen.VERSION_UNITS:
+        exact, rounded = digest(mjlumen.env_ids(version))
+        prefix = "" if version == "v0" else f"{version} "
+        print(f"{prefix}exact", exact)
+        print(f"{prefix}rounded", rounded)
 
 
 if __name__ == "__main__":

@@ -14,6 +14,8 @@ target diameter, its half-width), so that a state means the same thing in every 
 | target side | target_side | 2 | branch to the left or right |
 
 The carina distance is what tells the agent to bend "well before the bifurcation", as the paper puts it.
+In ``observation_units="diameters"`` (the ``-v1`` ids) carina_distance is already in target diameters and is
+binned as it is; the discretiser records its units, and a saved table is refused by an env of other units.
 21,450 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
 
 Learning. ``Q(s,a) ← Q(s,a) + α[r + γ·max Q(s',·) − Q(s,a)]``; no bootstrap when the episode terminated
@@ -36,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from mjlumen.observation import INDEX, OBSERVATION_NAMES
+from mjlumen.observation import INDEX, OBSERVATION_NAMES, check_units
 
 FORMAT_VERSION = 1
 """Version of the saved-table format; files of another version are refused."""
@@ -56,6 +58,8 @@ class Discretiser:
         heading_edges: bin edges of heading_error [rad].
         bend_step: the env's bend increment [rad]; bend levels are multiples of it.
         bend_limit: the robot's bend limit [rad].
+        observation_units: the units of the observations it reads (:data:`mjlumen.observation.UNITS`); files
+            saved before it existed were all ``"si"``.
     """
 
     carina_edges: tuple[float, ...] = field(default_factory=_default_carina_edges)
@@ -63,8 +67,10 @@ class Discretiser:
     heading_edges: tuple[float, ...] = tuple(math.radians(a) for a in (-30.0, -10.0, 10.0, 30.0))
     bend_step: float = math.radians(15.0)
     bend_limit: float = math.radians(90.0)
+    observation_units: str = "si"
 
     def __post_init__(self) -> None:
+        check_units(self.observation_units)
         for name in ("carina_edges", "lateral_edges", "heading_edges"):
             edges = np.asarray(getattr(self, name), dtype=float)
             if edges.ndim != 1 or edges.size == 0 or not np.all(np.diff(edges) > 0) or not np.isfinite(edges).all():
@@ -98,7 +104,10 @@ class Discretiser:
         """The bin of every state variable."""
         o = observation
         segment = int(np.argmax(o[[INDEX["in_trunk"], INDEX["in_target"], INDEX["in_other"]]]))
-        scaled = o[INDEX["carina_distance"]] / max(float(o[INDEX["target_diameter"]]), 1e-6)
+        if self.observation_units == "si":
+            scaled = o[INDEX["carina_distance"]] / max(float(o[INDEX["target_diameter"]]), 1e-6)
+        else:  # already in target diameters
+            scaled = o[INDEX["carina_distance"]]
         carina = int(np.searchsorted(self.carina_edges, scaled, side="right"))
         lateral = int(np.searchsorted(self.lateral_edges, o[INDEX["lateral_offset"]], side="right"))
         heading = int(np.searchsorted(self.heading_edges, o[INDEX["heading_error"]], side="right"))
@@ -113,6 +122,16 @@ class Discretiser:
 
     def to_dict(self) -> dict[str, Any]:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def for_env(cls, env: Any) -> Discretiser:
+        """The default discretiser of ``env`` (wrapped or not): its bend levels and its observation's units."""
+        unwrapped = env.unwrapped
+        return cls(
+            bend_step=unwrapped.bend_step,
+            bend_limit=unwrapped.robot.bend_limit,
+            observation_units=unwrapped.observation_units,
+        )
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Discretiser:
@@ -346,6 +365,13 @@ def _check_fits(path: Path, meta: dict[str, Any], env: Any) -> None:
     if saved_lumen is not None and fixed is not None and saved_lumen != fixed.to_dict():
         raise ValueError(f"Q-table {path}: trained on lumen {saved_lumen}, the env has {fixed.to_dict()}")
     discretiser = meta["discretiser"]
+    units = discretiser.get("observation_units", "si")
+    env_units = getattr(unwrapped, "observation_units", "si")
+    if units != env_units:
+        raise ValueError(
+            f"Q-table {path}: trained on observations in {units!r} units, the env observes {env_units!r} "
+            "(another version of the env: -v0 is 'si', -v1 'diameters')"
+        )
     for name, value in (("bend_step", unwrapped.bend_step), ("bend_limit", unwrapped.robot.bend_limit)):
         if not math.isclose(value, discretiser[name]):
             raise ValueError(f"Q-table {path}: {name} {discretiser[name]} rad, the env uses {value} rad")

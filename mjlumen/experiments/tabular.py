@@ -92,7 +92,7 @@ class TabularConfig:
 def make_agent(env: gym.Env, config: TabularConfig) -> QLearningAgent:
     """A fresh agent whose discretiser matches the env's bend levels."""
     unwrapped = env.unwrapped
-    discretiser = Discretiser(bend_step=unwrapped.bend_step, bend_limit=unwrapped.robot.bend_limit)
+    discretiser = Discretiser.for_env(env)
     agent = QLearningAgent(discretiser, int(env.action_space.n), config.agent, seed=config.seed)
     lumen = unwrapped.fixed_lumen
     agent.metadata = {
