@@ -284,6 +284,33 @@ class LumenEnv(gym.Env):
     | 20 | target_diameter | diameter of the target daughter (the lumen's scale) | m | [0, 0.05] |
     | 21–23 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
 
+    **Units.** ``observation_units="si"`` (the ``-v0`` ids, the default) observes the table above, lengths in
+    metres. ``observation_units="diameters"`` (the ``-v1`` ids) observes every length in target diameters D
+    (the episode's target-daughter diameter, 2 × its half-width), and the target diameter itself in robot
+    diameters d (``robot.diameter``), so that every entry is dimensionless with a spread of order 1 over random
+    rollouts (in SI the lengths spread by 0.0005–0.02 m beside angles and one-hots of 0.2–1;
+    ``python -m train.obs_scale``). Each value is clamped to its SI range [m], then divided (the range column:
+    the SI range over D or d); the space's bounds are the SI ones over the smallest lumen diameter (1 mm) or d.
+    Physics, actions, rewards, termination and ``info`` (SI) are the same in both:
+
+    | idx | name | meaning | unit | range |
+    |---|---|---|---|---|
+    | 0–1 | tip_x, tip_y | tip position, entry frame | D | ±0.25/D |
+    | 2–3 | tip_heading_cos, tip_heading_sin | tip heading (entry frame) | – | ±1 |
+    | 4 | bend | commanded tip bend | rad | ±bend_limit |
+    | 5 | insertion | commanded insertion depth | D | [0, chain length]/D |
+    | 6 | bend_measured | actual tip bend (sum of the bending-section hinges) | rad | ±bend_joints·joint_range |
+    | 7 | insertion_measured | actual insertion depth (carriage position) | D | [0, chain length]/D |
+    | 8–9 | goal_forward, goal_left | goal relative to the tip, tip frame | D | ±0.25/D |
+    | 10–14 | ray_0 … ray_4 | wall distance from the tip at −90°, −45°, 0°, 45°, 90° of the heading | D | [0, 0.03]/D |
+    | 15 | goal_distance | distance along the centerlines from the tip to the goal | D | [0, 0.5]/D |
+    | 16 | lateral_offset | tip offset from the centerline / half the lumen width (+ = left) | – | ±2 |
+    | 17 | heading_error | tip heading − centerline tangent | rad | ±π |
+    | 18 | carina_distance | centerline distance to the carina (target side from the trunk; + = before) | D | ±0.25/D |
+    | 19 | target_side | +1 if the target daughter lies left (CCW) of the other one, −1 if right | – | ±1 |
+    | 20 | target_diameter | diameter of the target daughter (the lumen's scale) | d | [0, 0.05]/d |
+    | 21–23 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
+
     ## Rewards
     The reward is the sum of these terms, each reported in ``info`` under its name:
 
@@ -344,6 +371,8 @@ class LumenEnv(gym.Env):
       episodes in every env, 78 end unsettled, 76 of them within 1% of the diameter of their equilibrium
       (worst 3.7%; ``python -m train.scan_limit_cycles``). The cap is at most 5000, which bounds one step
       to under a second of wall-clock even for 60 links pressed on walls.
+    - ``observation_units``: ``"si"`` (default, the ``-v0`` ids) or ``"diameters"`` (the ``-v1`` ids: lengths
+      in target diameters; see *Units* above).
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px].
 
     Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges
@@ -363,6 +392,11 @@ class LumenEnv(gym.Env):
       termination, start state) and :class:`~mjlumen.physics.LumenPhysics` (settling and measurements); the
       trail and wall shading are the scene callback :class:`mjlumen.render.LumenScene`; ``mjlumen.mechanics``
       is now ``mjlumen.physics``.
+    - v1 (issue 12, observation scale for neural networks): the same envs with ``observation_units="diameters"``:
+      lengths observed in target diameters, the target diameter in robot diameters (every entry of order-1
+      spread instead of 0.0005–0.02 m beside angles of 0.2–1 rad); physics, actions, rewards, termination and
+      the SI ``info`` unchanged, v0 unchanged. Q-tables record their observation units and refuse the other
+      version.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

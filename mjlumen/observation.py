@@ -47,8 +47,9 @@ SCALES = ("none", "diameter", "robot")
 """How an entry is made dimensionless in ``"diameters"`` units: ``none`` (it already is: rad or –),
 ``diameter`` (a length: divided by the target diameter D), ``robot`` (divided by the robot's diameter)."""
 
-UNIT_TEXT = {"diameter": "D", "robot": "robot diameters"}
-"""The unit column of an entry of each scale in ``"diameters"`` units (``none`` keeps its SI unit)."""
+UNIT_TEXT = {"diameter": "D", "robot": "d"}
+"""The unit column of an entry of each scale in ``"diameters"`` units (``none`` keeps its SI unit): D the target
+diameter, d the robot's diameter."""
 
 
 @dataclass(slots=True)
@@ -264,7 +265,8 @@ def named(observation: np.ndarray) -> dict[str, float]:
 
 def markdown_table(units: str = "si") -> str:
     """The observation table of the ``LumenEnv`` docstring in ``units``: consecutive entries alike in meaning
-    share a row (in ``"diameters"`` units the range column gives the SI range and the divisor)."""
+    share a row (in ``"diameters"`` units the range column gives the SI range over the divisor; the space's
+    bounds are wider, see :func:`bounds`)."""
     check_units(units)
     rows, first = ["| idx | name | meaning | unit | range |", "|---|---|---|---|---|"], 0
     key = lambda e: (e.doc, e.unit_in(units), _range_text(e, units))  # noqa: E731
@@ -281,6 +283,4 @@ def markdown_table(units: str = "si") -> str:
 def _range_text(entry: Entry, units: str) -> str:
     if units == "si" or entry.scale == "none":
         return entry.bounds
-    if entry.scale == "robot":
-        return f"{entry.bounds} m ÷ robot diameter"
-    return f"{entry.bounds} m ÷ D (space bounds ÷ 1 mm)"
+    return f"{entry.bounds}/{UNIT_TEXT[entry.scale]}"  # the SI range [m] over the unit

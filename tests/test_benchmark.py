@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import hashlib
+import json
 import re
 import subprocess
 import sys
@@ -397,3 +399,46 @@ def test_out_under_a_file_fails_in_a_subprocess_without_a_traceback(tmp_path):
             timeout=120,
         )
         assert result.returncode == 2 and "is a file" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_env_version_picks_the_envs_and_never_mixes_with_the_other(tmp_path, monkeypatch, capsys):
+    assert benchmark.task_env_id("generalisation") == "mjlumen/Bifurcation-v0"
+    assert benchmark.task_env_id("generalisation", "v1") == "mjlumen/Bifurcation-v1"
+    assert benchmark.task_env_id("setup_C", "v1") == "mjlumen/Bifurcation-C-v1"
+    with pytest.raises(ValueError, match="version='v2'"):
+        benchmark.task_env_id("setup_A", "v2")
+    with pytest.raises(ValueError, match="env_version='v9'"):
+        benchmark.BenchmarkConfig(env_version="v9")
+    assert benchmark.BenchmarkConfig().env_version == "v0"  # the default stays v0
+
+    # a v1 cell evaluates on the v1 env: the heuristic still succeeds, and the folder records v1
+    tiny = ["--quick", "--agents", "heuristic,dqn", "--tasks", "setup_A", "--seeds", "1", "--workers", "1"]
+    out = tmp_path / "v1"
+    assert benchmark.main([*tiny, "--env-version", "v1", "--out", str(out), "--no-progress"]) == 0
+    assert json.loads((out / "benchmark_config.json").read_text())["env_version"] == "v1"
+    rows = {r["agent"]: r for r in benchmark.read_rows(out / "benchmark.csv")}
+    assert rows["heuristic"]["success_rate"] == 1.0 and set(rows) == {"heuristic", "dqn"}
+    assert '"env_version": "v1"' in (out / "benchmark.md").read_text()
+    monkeypatch.setattr(benchmark.WorkerPool, "submit", _no_work)
+    with pytest.raises(SystemExit):
+        benchmark.main([*tiny, "--out", str(out), "--no-progress"])  # v0 onto v1 rows
+    assert "env_version='v1' there, 'v0' here" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        benchmark.main([*tiny, "--env-version", "v2", "--out", str(out)])
+    assert "--env-version: invalid choice: 'v2'" in capsys.readouterr().err
+
+    # a configuration file from before env_version existed holds v0 rows: v0 may extend them, v1 may not
+    old = tmp_path / "old"
+    old.mkdir()
+    _write_csv(old / "benchmark.csv", [_row("heuristic", "setup_A", 0, budget_steps=300)])
+    saved = {k: v for k, v in dataclasses.asdict(benchmark.BenchmarkConfig.quick()).items() if k != "seeds"}
+    del saved["env_version"]
+    (old / "benchmark_config.json").write_text(json.dumps(saved))
+    old_rows = benchmark.read_rows(old / "benchmark.csv")
+    benchmark.check_config(old / "benchmark.csv", old_rows, benchmark.BenchmarkConfig.quick())
+    with pytest.raises(benchmark.ResultsError, match="env_version='v0' there, 'v1' here"):
+        benchmark.check_config(
+            old / "benchmark.csv",
+            old_rows,
+            dataclasses.replace(benchmark.BenchmarkConfig.quick(), env_version="v1"),
+        )

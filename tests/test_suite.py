@@ -42,7 +42,7 @@ def test_the_tasks_are_the_registered_envs():
     assert expected == suite.ALL_TASKS
     assert set(suite.BENCHMARKING) == set(suite.ALL_TASKS) and suite.EXTRA == ()
     assert suite.TASKS_BY_DOMAIN["bifurcation"] == tuple(GYMNASIUM_IDS) and len(suite.TASKS_BY_DOMAIN) == 1
-    assert set(GYMNASIUM_IDS.values()) == set(__import__("mjlumen").ENV_IDS)
+    assert set(GYMNASIUM_IDS.values()) == set(__import__("mjlumen").env_ids("v0"))  # v1: observation_units
 
 
 @pytest.mark.parametrize("task", TASKS)

@@ -184,6 +184,7 @@ def test_the_env_and_the_task_share_their_defaults():
     task = inspect.signature(LumenTask).parameters
     env = inspect.signature(LumenEnv).parameters
     shared = [name for name in task if name in env and name not in ("robot", "lumen")]
-    assert len(shared) == 14  # target, actions, 2 action steps, 7 reward weights, 2 carina distances, reset noise
+    # target, actions, 2 action steps, 7 reward weights, 2 carina distances, reset noise, observation units
+    assert len(shared) == 15
     for name in shared:
         assert env[name].default == task[name].default, name

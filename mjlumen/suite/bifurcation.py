@@ -108,4 +108,5 @@ GYMNASIUM_IDS = {
     "setup_d": "mjlumen/Bifurcation-D-v0",
     "random": "mjlumen/Bifurcation-v0",
 }
-"""The Gymnasium env id of each task (the same episodes for the same seed)."""
+"""The Gymnasium env id of each task (the same episodes for the same seed); with
+``task_kwargs={"observation_units": "diameters"}`` the same id in ``-v1`` (its observations too)."""
