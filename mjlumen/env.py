@@ -288,7 +288,7 @@ class LumenEnv(gym.Env):
     metres. ``observation_units="diameters"`` (the ``-v1`` ids) observes every length in target diameters D
     (the episode's target-daughter diameter, 2 × its half-width), and the target diameter itself in robot
     diameters d (``robot.diameter``), so that every entry is dimensionless with a spread of order 1 over random
-    rollouts (in SI the lengths spread by 0.0005–0.02 m beside angles and one-hots of 0.2–1;
+    rollouts (std 0.24–2.1; in SI the lengths' std is 0.0012–0.019 m beside angles and one-hots of 0.24–0.99;
     ``python -m train.obs_scale``). Each value is clamped to its SI range [m], then divided (the range column:
     the SI range over D or d); the space's bounds are the SI ones over the smallest lumen diameter (1 mm) or d.
     Physics, actions, rewards, termination and ``info`` (SI) are the same in both:
@@ -393,8 +393,8 @@ class LumenEnv(gym.Env):
       trail and wall shading are the scene callback :class:`mjlumen.render.LumenScene`; ``mjlumen.mechanics``
       is now ``mjlumen.physics``.
     - v1 (issue 12, observation scale for neural networks): the same envs with ``observation_units="diameters"``:
-      lengths observed in target diameters, the target diameter in robot diameters (every entry of order-1
-      spread instead of 0.0005–0.02 m beside angles of 0.2–1 rad); physics, actions, rewards, termination and
+      lengths observed in target diameters, the target diameter in robot diameters (entries' std 0.24–2.1
+      instead of 0.0012–0.019 m beside angles and one-hots of 0.24–0.99); physics, actions, rewards, termination and
       the SI ``info`` unchanged, v0 unchanged. Q-tables record their observation units and refuse the other
       version.
     """

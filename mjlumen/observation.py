@@ -6,8 +6,8 @@ vector from it, the front ends take their spaces' bounds from it, :func:`named` 
 No MuJoCo and no Gymnasium here, so that agents can read observations by name.
 
 Units (:data:`UNITS`, the env argument ``observation_units``): ``"si"`` (the ``-v0`` ids) observes every
-entry in its SI unit, so lengths in metres: over random rollouts they spread by 0.005–0.02 m beside angles and
-one-hots of spread 0.4–0.8, a 100× difference that a network without input normalisation sees raw.
+entry in its SI unit, so lengths in metres: over random rollouts their std is 0.0012–0.019 m beside angles and
+one-hots of 0.24–0.99, an 840× difference that a network without input normalisation sees raw.
 ``"diameters"`` (the ``-v1`` ids) observes every length in **target diameters D** (the diameter of the
 episode's target daughter, ``StepState.target_diameter``), and the target diameter itself in robot diameters
 (the lumen's scale against the chain's), so that every entry is dimensionless with a spread of order 1
