@@ -137,4 +137,5 @@ def test_equilibrium_refuses_a_bad_diameter():
 )
 def test_full_scan_has_no_unsettled_step_far_from_equilibrium():
     """The issue's scan: 200 seeds × every two-action start and 50 random episodes in every env."""
-    _check(scan.scan(tuple(scan.mjlumen.ENV_IDS), seeds=200, episodes=50, backend="process", workers=2))
+    # the v0 ids: v1 differs only in the observation's units, its steps are the same
+    _check(scan.scan(scan.mjlumen.env_ids("v0"), seeds=200, episodes=50, backend="process", workers=2))

@@ -193,7 +193,12 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=200, help="reset seeds of the two-action starts per env")
     parser.add_argument("--episodes", type=int, default=50, help="random episodes per env")
-    parser.add_argument("--envs", nargs="+", default=list(mjlumen.ENV_IDS), help="registered env ids")
+    parser.add_argument(
+        "--envs",
+        nargs="+",
+        default=list(mjlumen.env_ids("v0")),
+        help="registered env ids (default: the v0 ids; v1 differs only in the observation's units)",
+    )
     parser.add_argument("--backend", choices=BACKENDS, default="process")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
