@@ -8,6 +8,9 @@ and the v1 − v0 difference of the means with a 95% bootstrap interval (seeds r
     python -m train.benchmark --agents dqn,ppo --tasks generalisation --env-version v1 --out results/obs_scale/v1
     python -m train.obs_scale_benchmark --v0 results/benchmark.csv --v1 results/obs_scale/v1/benchmark.csv \
         [--v0-rerun results/obs_scale/v0/benchmark.csv] --out results/obs_scale_benchmark.md
+
+Each option takes one or more CSVs (folders of the same version run side by side, e.g. one per agent); a cell
+(agent, seed) found in two of them is refused.
 """
 
 from __future__ import annotations
@@ -37,9 +40,17 @@ def _version(csv_path: Path) -> str:
     return config["env_version"]
 
 
-def _success(csv_path: Path, agent: str) -> dict[int, float]:
-    rows = [r for r in read_rows(csv_path) if r["agent"] == agent and r["task"] == TASK]
-    return {r["seed"]: r["success_rate"] for r in sorted(rows, key=lambda r: r["seed"])}
+def _success(paths: list[Path], agent: str) -> dict[int, float]:
+    """Success on the held-out lumens by seed, from every CSV of one version; a seed in two of them is refused."""
+    found: dict[int, tuple[float, Path]] = {}
+    for path in paths:
+        for r in read_rows(path):
+            if r["agent"] != agent or r["task"] != TASK:
+                continue
+            if r["seed"] in found:
+                raise ValueError(f"{agent} seed {r['seed']} is in both {found[r['seed']][1]} and {path}")
+            found[r["seed"]] = (r["success_rate"], path)
+    return {seed: found[seed][0] for seed in sorted(found)}
 
 
 def _difference_ci(a: np.ndarray, b: np.ndarray) -> tuple[float, float] | None:
@@ -61,22 +72,21 @@ def _difference_ci(a: np.ndarray, b: np.ndarray) -> tuple[float, float] | None:
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
-def run(sources: dict[str, Path]) -> None:
-    versions = {label: _version(path) for label, path in sources.items()}
+def run(sources: dict[str, list[Path]]) -> None:
     print("# Observation scale on the generalisation task: v0 (SI) beside v1 (lengths in target diameters)\n")
     print(
         "Train 120,000 env steps on a new lumen every episode, score the final policy on the 100 held-out lumens "
         "(the benchmark's generalisation cell, `python -m train.benchmark --tasks generalisation`); one value per "
         "seed. Mean: 95% percentile bootstrap interval (the benchmark's). Sources: "
-        + "; ".join(f"{label} = `{path}` (env version {versions[label]})" for label, path in sources.items())
+        + "; ".join(f"{label} = " + ", ".join(f"`{p}`" for p in paths) for label, paths in sources.items())
         + ".\n"
     )
     print("| agent | version | cells | success per seed | median | mean (95% CI) | IQM |")
     print("|---|---|---:|---|---:|---|---:|")
     means: dict[tuple[str, str], np.ndarray] = {}
     for agent in AGENTS:
-        for label, path in sources.items():
-            success = _success(path, agent)
+        for label, paths in sources.items():
+            success = _success(paths, agent)
             if not success:
                 continue
             values = np.array(list(success.values()))
@@ -98,25 +108,36 @@ def run(sources: dict[str, Path]) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m train.obs_scale_benchmark", description=__doc__.splitlines()[0])
-    parser.add_argument("--v0", type=Path, default=Path("results/benchmark.csv"), help="benchmark CSV of v0 rows")
-    parser.add_argument("--v1", type=Path, default=Path("results/obs_scale/v1/benchmark.csv"), help="v1 rows")
-    parser.add_argument("--v0-rerun", type=Path, help="v0 rows re-run beside the v1 run (another folder)")
+    parser.add_argument(
+        "--v0", type=Path, nargs="+", default=[Path("results/benchmark.csv")], help="benchmark CSVs of v0 rows"
+    )
+    parser.add_argument(
+        "--v1", type=Path, nargs="+", default=[Path("results/obs_scale/v1/benchmark.csv")], help="of v1 rows"
+    )
+    parser.add_argument("--v0-rerun", type=Path, nargs="+", help="of v0 rows re-run beside the v1 run")
     parser.add_argument("--out", type=Path, help="also write the report here (e.g. results/obs_scale_benchmark.md)")
     args = parser.parse_args(argv)
     sources = {"v0": args.v0, "v1": args.v1}
     if args.v0_rerun is not None:
         sources["v0 re-run"] = args.v0_rerun
-    for label, path in sources.items():
-        if not path.is_file():
-            parser.error(f"--{label.replace(' ', '-')}={path}: no such file")
     expected = {"v0": "v0", "v1": "v1", "v0 re-run": "v0"}
-    for label, path in sources.items():
-        try:
-            version = _version(path)
-        except (OSError, ValueError) as error:
-            parser.error(str(error))
-        if version != expected[label]:
-            parser.error(f"--{label.replace(' ', '-')}={path}: holds {version} rows, not {expected[label]}")
+    for label, paths in sources.items():
+        option = f"--{label.replace(' ', '-')}"
+        for path in paths:
+            if not path.is_file():
+                parser.error(f"{option}={path}: no such file")
+            try:
+                version = _version(path)
+            except (OSError, ValueError) as error:
+                parser.error(str(error))
+            if version != expected[label]:
+                parser.error(f"{option}={path}: holds {version} rows, not {expected[label]}")
+    try:  # a cell in two files, before anything is printed
+        for paths in sources.values():
+            for agent in AGENTS:
+                _success(paths, agent)
+    except ValueError as error:
+        parser.error(str(error))
     run_with_report(lambda: run(sources), args.out, "train.obs_scale_benchmark", argv)
 
 
