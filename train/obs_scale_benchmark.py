@@ -9,8 +9,8 @@ and the v1 − v0 difference of the means with a 95% bootstrap interval (seeds r
     python -m train.obs_scale_benchmark --v0 results/benchmark.csv --v1 results/obs_scale/v1/benchmark.csv \
         [--v0-rerun results/obs_scale/v0/benchmark.csv] --out results/obs_scale_benchmark.md
 
-Each option takes one or more CSVs (folders of the same version run side by side, e.g. one per agent); a cell
-(agent, seed) found in two of them is refused.
+Each option takes one or more CSVs (folders of the same version run side by side); a cell (agent, seed) found
+in two of them counts once, from the first file given, and the report lists the other value.
 """
 
 from __future__ import annotations
@@ -40,17 +40,23 @@ def _version(csv_path: Path) -> str:
     return config["env_version"]
 
 
-def _success(paths: list[Path], agent: str) -> dict[int, float]:
-    """Success on the held-out lumens by seed, from every CSV of one version; a seed in two of them is refused."""
+def _success(paths: list[Path], agent: str) -> tuple[dict[int, float], list[str]]:
+    """(success on the held-out lumens by seed, from the CSVs of one version, the first file's where a seed is
+    in several; notes on the repeats left out)."""
     found: dict[int, tuple[float, Path]] = {}
+    repeats = []
     for path in paths:
         for r in read_rows(path):
             if r["agent"] != agent or r["task"] != TASK:
                 continue
             if r["seed"] in found:
-                raise ValueError(f"{agent} seed {r['seed']} is in both {found[r['seed']][1]} and {path}")
+                kept, first = found[r["seed"]]
+                repeats.append(
+                    f"{agent} seed {r['seed']} also in `{path}`: {r['success_rate']:.0%} (kept `{first}`: {kept:.0%})"
+                )
+                continue
             found[r["seed"]] = (r["success_rate"], path)
-    return {seed: found[seed][0] for seed in sorted(found)}
+    return {seed: found[seed][0] for seed in sorted(found)}, repeats
 
 
 def _difference_ci(a: np.ndarray, b: np.ndarray) -> tuple[float, float] | None:
@@ -84,9 +90,11 @@ def run(sources: dict[str, list[Path]]) -> None:
     print("| agent | version | cells | success per seed | median | mean (95% CI) | IQM |")
     print("|---|---|---:|---|---:|---|---:|")
     means: dict[tuple[str, str], np.ndarray] = {}
+    notes: list[str] = []
     for agent in AGENTS:
         for label, paths in sources.items():
-            success = _success(paths, agent)
+            success, repeats = _success(paths, agent)
+            notes += [f"{label}: {note}" for note in repeats]
             if not success:
                 continue
             values = np.array(list(success.values()))
@@ -104,6 +112,8 @@ def run(sources: dict[str, list[Path]]) -> None:
             ci = _difference_ci(a, b)
             interval = "no interval: fewer than 2 seeds" if ci is None else f"95% CI {ci[0]:+.1%} to {ci[1]:+.1%}"
             print(f"- {agent}: v1 − v0 mean success {b.mean() - a.mean():+.1%} ({interval})")
+    for note in notes:
+        print(f"- repeated cell, left out: {note}")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -132,12 +142,6 @@ def main(argv: list[str] | None = None) -> None:
                 parser.error(str(error))
             if version != expected[label]:
                 parser.error(f"{option}={path}: holds {version} rows, not {expected[label]}")
-    try:  # a cell in two files, before anything is printed
-        for paths in sources.values():
-            for agent in AGENTS:
-                _success(paths, agent)
-    except ValueError as error:
-        parser.error(str(error))
     run_with_report(lambda: run(sources), args.out, "train.obs_scale_benchmark", argv)
 
 
