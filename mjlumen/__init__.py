@@ -1,12 +1,14 @@
 """mjlumen: autonomous navigation through endoluminal channels as a MuJoCo benchmark.
 
 Importing mjlumen registers the Gymnasium environments ``mjlumen/Bifurcation-v0`` (a new random lumen
-every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`). The same
+every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`), and the
+same five as ``-v1`` (``observation_units="diameters"``: lengths observed in target diameters). The same
 tasks for dm_control are :mod:`mjlumen.suite` (``mjlumen.suite.load("bifurcation", "setup_a")``), imported on
 first use.
 """
 
 import os
+import warnings
 
 # Headless rendering by default; MuJoCo reads MUJOCO_GL when it is first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -21,6 +23,7 @@ import gymnasium  # noqa: E402 (after the backend check)
 from mjlumen.env import LumenEnv  # noqa: E402 (after the backend check)
 from mjlumen.lumen import SETUPS, Lumen, LumenParams  # noqa: E402 (after the backend check)
 from mjlumen.model import build_model  # noqa: E402 (after the backend check)
+from mjlumen.observation import VERSION_UNITS  # noqa: E402 (after the backend check)
 from mjlumen.robot import RobotParams  # noqa: E402 (after the backend check)
 
 __version__ = "0.1.0"
@@ -32,7 +35,18 @@ VECTOR_ENTRY_POINT = "mjlumen.vector:LumenVectorEnv"
 """``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``: the batched env (imported
 only then, so that importing mjlumen stays light)."""
 
-ENV_IDS = ("mjlumen/Bifurcation-v0", *(f"mjlumen/Bifurcation-{name}-v0" for name in sorted(SETUPS)))
+# VERSION_UNITS: the ``observation_units`` of each version of the Bifurcation ids (v0: SI; v1: lengths in target
+# diameters; the same physics, rewards, terminations and SI ``info``).
+
+def env_ids(version: str) -> tuple[str, ...]:
+    """The Bifurcation ids of ``version`` (a key of :data:`VERSION_UNITS`): the random lumen, then setups A–D."""
+    if version not in VERSION_UNITS:
+        raise ValueError(f"version={version!r}: must be one of {list(VERSION_UNITS)}")
+    return (f"mjlumen/Bifurcation-{version}", *(f"mjlumen/Bifurcation-{name}-{version}" for name in sorted(SETUPS)))
+
+
+ENV_IDS = tuple(env_id for version in VERSION_UNITS for env_id in env_ids(version))
+"""Every registered id: the v0 ids, then the v1 ids."""
 
 TREE_DEPTHS = (2, 4, 6, 8)
 """Depths of the fixed trees, each with its id ``mjlumen/Tree-Depth<d>-v0`` (:data:`mjlumen.tree_env.FIXED_TREES`)."""
@@ -42,21 +56,16 @@ TREE_ENV_IDS = ("mjlumen/Tree-v0", *(f"mjlumen/Tree-Depth{depth}-v0" for depth i
 
 
 def _register() -> None:
-    gymnasium.register(
-        id="mjlumen/Bifurcation-v0",
-        entry_point="mjlumen.env:LumenEnv",
-        vector_entry_point=VECTOR_ENTRY_POINT,
-        max_episode_steps=MAX_EPISODE_STEPS,
-        kwargs={"lumen": None},
-    )
-    for name in sorted(SETUPS):
-        gymnasium.register(
-            id=f"mjlumen/Bifurcation-{name}-v0",
-            entry_point="mjlumen.env:LumenEnv",
-            vector_entry_point=VECTOR_ENTRY_POINT,
-            max_episode_steps=MAX_EPISODE_STEPS,
-            kwargs={"lumen": name},
-        )
+    for version, units in VERSION_UNITS.items():
+        for env_id, lumen in zip(env_ids(version), (None, *sorted(SETUPS)), strict=True):
+            kwargs = {"lumen": lumen} if version == "v0" else {"lumen": lumen, "observation_units": units}
+            gymnasium.register(
+                id=env_id,
+                entry_point="mjlumen.env:LumenEnv",
+                vector_entry_point=VECTOR_ENTRY_POINT,
+                max_episode_steps=MAX_EPISODE_STEPS,
+                kwargs=kwargs,
+            )
     # The tree envs truncate themselves (the limit scales with the path length): no max_episode_steps.
     gymnasium.register(id="mjlumen/Tree-v0", entry_point="mjlumen.tree_env:TreeEnv", kwargs={"tree": None})
     from mjlumen.tree_env import FIXED_TREES
@@ -72,6 +81,12 @@ def _register() -> None:
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
     _register()
 
+# Gymnasium calls every id with a higher version registered "out of date". The v0 ids are not: they are the
+# benchmark's default and keep their behaviour; v1 differs only in the observation's units.
+warnings.filterwarnings(
+    "ignore", message=r".*environment mjlumen/Bifurcation-\S*v0 is out of date", category=DeprecationWarning
+)
+
 
 def __getattr__(name: str) -> object:
     """``mjlumen.suite`` (the dm_control suite) on first use: importing mjlumen does not import dm_control."""
@@ -85,10 +100,12 @@ __all__ = [
     "ENV_IDS",
     "SETUPS",
     "TREE_ENV_IDS",
+    "VERSION_UNITS",
     "Lumen",
     "LumenEnv",
     "LumenParams",
     "RobotParams",
     "__version__",
     "build_model",
+    "env_ids",
 ]

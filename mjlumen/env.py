@@ -20,6 +20,7 @@ from gymnasium import spaces
 
 from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE, PoolCapacityError
+from mjlumen.observation import UNITS
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import CAMERAS, TIP_VIEW_DIAMETERS, LumenScene, tip_camera
 from mjlumen.robot import ROBOT_RANGES, RobotParams
@@ -138,6 +139,7 @@ def make_task(
     timestep: float | None = None,
     settle_tolerance: float = SETTLE_TOLERANCE,
     max_substeps: int = MAX_SUBSTEPS,
+    observation_units: str = "si",
 ) -> tuple[LumenTask, PhysicsSettings]:
     """The task and physics settings of the :class:`LumenEnv` arguments of these names, every one checked.
 
@@ -158,6 +160,8 @@ def make_task(
         raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
     if actions not in ACTIONS:
         raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
+    if observation_units not in UNITS:
+        raise ValueError(f"observation_units={observation_units!r}: must be one of {list(UNITS)}")
     if robot is not None and not isinstance(robot, RobotParams):
         raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
     robot = robot or RobotParams()
@@ -187,7 +191,14 @@ def make_task(
     if timestep is not None:
         numbers["timestep"] = timestep
     checked = {name: ENV_RANGES[name].check(name, value, robot) for name, value in numbers.items()}
-    task = LumenTask(robot, lumen, target=target, actions=actions, **{name: checked[name] for name in _TASK_NUMBERS})
+    task = LumenTask(
+        robot,
+        lumen,
+        target=target,
+        actions=actions,
+        observation_units=observation_units,
+        **{name: checked[name] for name in _TASK_NUMBERS},
+    )
     settings = PhysicsSettings(
         checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
     )
@@ -273,6 +284,33 @@ class LumenEnv(gym.Env):
     | 20 | target_diameter | diameter of the target daughter (the lumen's scale) | m | [0, 0.05] |
     | 21–23 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
 
+    **Units.** ``observation_units="si"`` (the ``-v0`` ids, the default) observes the table above, lengths in
+    metres. ``observation_units="diameters"`` (the ``-v1`` ids) observes every length in target diameters D
+    (the episode's target-daughter diameter, 2 × its half-width), and the target diameter itself in robot
+    diameters d (``robot.diameter``), so that every entry is dimensionless with a spread of order 1 over random
+    rollouts (std 0.24–2.1; in SI the lengths' std is 0.0012–0.019 m beside angles and one-hots of 0.24–0.99;
+    ``python -m train.obs_scale``). Each value is clamped to its SI range [m], then divided (the range column:
+    the SI range over D or d); the space's bounds are the SI ones over the smallest lumen diameter (1 mm) or d.
+    Physics, actions, rewards, termination and ``info`` (SI) are the same in both:
+
+    | idx | name | meaning | unit | range |
+    |---|---|---|---|---|
+    | 0–1 | tip_x, tip_y | tip position, entry frame | D | ±0.25/D |
+    | 2–3 | tip_heading_cos, tip_heading_sin | tip heading (entry frame) | – | ±1 |
+    | 4 | bend | commanded tip bend | rad | ±bend_limit |
+    | 5 | insertion | commanded insertion depth | D | [0, chain length]/D |
+    | 6 | bend_measured | actual tip bend (sum of the bending-section hinges) | rad | ±bend_joints·joint_range |
+    | 7 | insertion_measured | actual insertion depth (carriage position) | D | [0, chain length]/D |
+    | 8–9 | goal_forward, goal_left | goal relative to the tip, tip frame | D | ±0.25/D |
+    | 10–14 | ray_0 … ray_4 | wall distance from the tip at −90°, −45°, 0°, 45°, 90° of the heading | D | [0, 0.03]/D |
+    | 15 | goal_distance | distance along the centerlines from the tip to the goal | D | [0, 0.5]/D |
+    | 16 | lateral_offset | tip offset from the centerline / half the lumen width (+ = left) | – | ±2 |
+    | 17 | heading_error | tip heading − centerline tangent | rad | ±π |
+    | 18 | carina_distance | centerline distance to the carina (target side from the trunk; + = before) | D | ±0.25/D |
+    | 19 | target_side | +1 if the target daughter lies left (CCW) of the other one, −1 if right | – | ±1 |
+    | 20 | target_diameter | diameter of the target daughter (the lumen's scale) | d | [0, 0.05]/d |
+    | 21–23 | in_trunk, in_target, in_other | segment of the tip's projection (one-hot) | – | {0, 1} |
+
     ## Rewards
     The reward is the sum of these terms, each reported in ``info`` under its name:
 
@@ -333,6 +371,8 @@ class LumenEnv(gym.Env):
       episodes in every env, 78 end unsettled, 76 of them within 1% of the diameter of their equilibrium
       (worst 3.7%; ``python -m train.scan_limit_cycles``). The cap is at most 5000, which bounds one step
       to under a second of wall-clock even for 60 links pressed on walls.
+    - ``observation_units``: ``"si"`` (default, the ``-v0`` ids) or ``"diameters"`` (the ``-v1`` ids: lengths
+      in target diameters; see *Units* above).
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px]; ``camera_name``:
       the view (:data:`mjlumen.render.CAMERAS`): ``"top"`` the whole lumen from above (default), ``"oblique"``,
       or ``"tip"``, a top-down view that follows the tip, :data:`~mjlumen.render.TIP_VIEW_DIAMETERS` lumen
@@ -355,6 +395,11 @@ class LumenEnv(gym.Env):
       termination, start state) and :class:`~mjlumen.physics.LumenPhysics` (settling and measurements); the
       trail and wall shading are the scene callback :class:`mjlumen.render.LumenScene`; ``mjlumen.mechanics``
       is now ``mjlumen.physics``.
+    - v1 (issue 12, observation scale for neural networks): the same envs with ``observation_units="diameters"``:
+      lengths observed in target diameters, the target diameter in robot diameters (entries' std 0.24–2.1
+      instead of 0.0012–0.019 m beside angles and one-hots of 0.24–0.99); physics, actions, rewards, termination and
+      the SI ``info`` unchanged, v0 unchanged. Q-tables record their observation units and refuse the other
+      version.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -383,6 +428,7 @@ class LumenEnv(gym.Env):
         timestep: float | None = None,
         settle_tolerance: float = SETTLE_TOLERANCE,
         max_substeps: int = MAX_SUBSTEPS,
+        observation_units: str = "si",
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -415,6 +461,7 @@ class LumenEnv(gym.Env):
             timestep=timestep,
             settle_tolerance=settle_tolerance,
             max_substeps=max_substeps,
+            observation_units=observation_units,
         )
         size = {name: ENV_RANGES[name].check(name, value) for name, value in (("width", width), ("height", height))}
         self.wall_stiffness: float = self.settings.wall_stiffness
@@ -458,6 +505,7 @@ class LumenEnv(gym.Env):
     goal_past_carina = _from_task("goal_past_carina")
     commit_past_carina = _from_task("commit_past_carina")
     reset_noise_scale = _from_task("reset_noise_scale")
+    observation_units = _from_task("observation_units")
 
     @property
     def lumen(self) -> Lumen | None:

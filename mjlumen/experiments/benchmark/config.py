@@ -35,6 +35,9 @@ QUICK_OUT = Path("runs/benchmark-quick")
 """--quick's own default folder: a smoke test never touches the full results."""
 CONFIG_FILE = "benchmark_config.json"
 """Beside benchmark.csv: the configuration of its rows (all but the seeds), checked before adding rows."""
+ENV_VERSIONS = ("v0", "v1")
+"""Versions of the Bifurcation envs a benchmark can run on (``--env-version``): v0 observes SI, v1 lengths in
+target diameters (:data:`mjlumen.observation.VERSION_UNITS`); the default is v0."""
 MAX_SEEDS = 100
 """Training resets use seed·100,003 + episode: 100 seeds keep them far below HELDOUT_SEED and EVAL_SEED."""
 
@@ -52,6 +55,11 @@ class BenchmarkConfig:
     checkpoint_episodes: int = 10
     tree_steps: int = 100_000
     heldout_trees: int = 100
+    env_version: str = "v0"
+
+    def __post_init__(self) -> None:
+        if self.env_version not in ENV_VERSIONS:
+            raise ValueError(f"env_version={self.env_version!r}: must be one of {list(ENV_VERSIONS)}")
 
     @classmethod
     def quick(cls) -> BenchmarkConfig:
@@ -79,11 +87,15 @@ class BenchmarkConfig:
         return self.heldout_trees if task == "tree_generalisation" else self.eval_episodes
 
 
-def task_env_id(task: str) -> str:
-    """The registered env a task trains on (and evaluates on; held-out lumens and trees come as reset options)."""
+def task_env_id(task: str, version: str = "v0") -> str:
+    """The registered env a task trains on (and evaluates on; held-out lumens and trees come as reset options),
+    for the Bifurcation tasks in the env ``version`` (one of :data:`ENV_VERSIONS`; the tree envs have one
+    version, their observation dimensionless already)."""
+    if version not in ENV_VERSIONS:
+        raise ValueError(f"version={version!r}: must be one of {list(ENV_VERSIONS)}")
     if task in TREE_TASKS or task in TREE_TRANSFER:
         return "mjlumen/Tree-v0" if not task.startswith("tree_depth") else f"mjlumen/Tree-Depth{task[10:]}-v0"
-    return "mjlumen/Bifurcation-v0" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-v0"
+    return f"mjlumen/Bifurcation-{version}" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-{version}"
 
 
 def heldout_depth(task: str) -> int | None:

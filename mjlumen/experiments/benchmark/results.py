@@ -153,9 +153,9 @@ def csv_line(row: dict) -> str:
     return buffer.getvalue()
 
 
-SAVED_BEFORE = {"tree_steps": 100_000, "heldout_trees": 100}
-"""Settings added after earlier configuration files were written, at their defaults there: they set only tree
-rows, which no earlier run wrote, so an earlier folder takes new rows under the default tree settings."""
+SAVED_BEFORE = {"env_version": "v0", "tree_steps": 100_000, "heldout_trees": 100}
+"""Settings added after earlier configuration files were written, as those runs had them: every earlier run was
+v0; the tree settings, at their defaults, set only tree rows, which no earlier run wrote."""
 
 
 def _comparable_config(config: BenchmarkConfig) -> dict:
