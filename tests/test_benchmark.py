@@ -73,7 +73,7 @@ def _row(agent: str, task: str, seed: int, **values) -> dict:
 
 
 class _Recorder:
-    """An executor that records the cells it is given and answers with canned results."""
+    """An executor that records the cells it is given and answers with canned results (a cell's rows)."""
 
     def __init__(self) -> None:
         self.cells = []
@@ -82,7 +82,7 @@ class _Recorder:
         agent, task, seed, _ = job
         self.cells.append((agent, task, seed))
         future = Future()
-        future.set_result(_row(agent, task, seed))
+        future.set_result([_row(agent, task, seed)])
         return future
 
 
@@ -442,3 +442,74 @@ def test_env_version_picks_the_envs_and_never_mixes_with_the_other(tmp_path, mon
             old_rows,
             dataclasses.replace(benchmark.BenchmarkConfig.quick(), env_version="v1"),
         )
+
+
+# --- the airway-tree tasks ---------------------------------------------------------------------------------
+
+
+def test_tree_tasks_write_their_cells_and_the_transfer_rows_before_their_cell(tmp_path):
+    path = tmp_path / "benchmark.csv"
+    config = benchmark.BenchmarkConfig.quick()
+    cells = [("heuristic", "tree_depth2", 0), ("random", "tree_generalisation", 0)]
+    assert benchmark.run_cells(cells, config, path, _Serial(), progress=False) == []
+    rows = benchmark.read_rows(path)
+    assert [(r["agent"], r["task"]) for r in rows] == [
+        ("heuristic", "tree_depth2"),
+        ("random", "tree_heldout6"),
+        ("random", "tree_heldout8"),
+        ("random", "tree_generalisation"),  # last: a kill before it leaves the whole cell to run again
+    ]
+    assert all(r["budget_steps"] == config.tree_steps for r in rows)
+    assert rows[0]["success_rate"] == 1.0  # the heuristic reaches the fixed depth-2 tree
+    assert json.loads(rows[1]["curve"]) == [[config.tree_steps, rows[1]["success_rate"]]]
+    again = _Recorder()
+    assert benchmark.run_cells(cells, config, path, again, progress=False) == [] and again.cells == []
+    benchmark.write_report(rows, tmp_path, config, "cmd")
+    text = (tmp_path / "benchmark.md").read_text()
+    assert "## fixed tree, depth 2" in text and "held-out depth-8 trees" in text and "per-setup" not in text
+
+
+class _Serial:
+    """An executor that runs each job here and now."""
+
+    def submit(self, fn, job):
+        future = Future()
+        future.set_result(fn(job))
+        return future
+
+
+def test_held_out_trees_are_trees_the_env_would_draw():
+    from mjlumen.robot import TreeRobotParams
+    from mjlumen.tree import generate
+    from mjlumen.tree_task import drawable
+
+    robot = TreeRobotParams()
+    trees = benchmark.heldout_trees(12, 4, 2, robot)
+    assert len({t.seed for t in trees}) == 12 and min(t.seed for t in trees) >= benchmark.HELDOUT_TREE_SEED
+    assert all(t.depth == 4 and t.start_generation == 2 and drawable(generate(t), robot) for t in trees)
+    skipped = sorted(set(range(trees[0].seed, trees[-1].seed + 1)) - {t.seed for t in trees})
+    assert all(not drawable(generate(dataclasses.replace(trees[0], seed=s)), robot) for s in skipped)
+    assert benchmark.heldout_trees(12, 4, 2, robot) == trees  # the same every time
+
+
+def test_tree_tasks_are_opt_in_and_transfer_rows_are_not_tasks(tmp_path, capsys):
+    assert set(benchmark.TREE_TASKS).isdisjoint(benchmark.BIFURCATION_TASKS)
+    assert benchmark.task_env_id("tree_depth6") == "mjlumen/Tree-Depth6-v0"
+    assert benchmark.task_env_id("tree_generalisation", "v1") == "mjlumen/Tree-v0"  # one tree version
+    with pytest.raises(SystemExit) as exit_info:
+        benchmark.main(["--quick", "--tasks", "tree_heldout6", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2 and "tree_heldout6" in capsys.readouterr().err
+
+
+def test_a_folder_of_earlier_runs_takes_rows_of_the_new_settings(tmp_path):
+    path = tmp_path / "benchmark.csv"
+    config = benchmark.BenchmarkConfig.quick()
+    benchmark.run_cells(_cells(1), config, path, _Recorder(), progress=False)
+    saved = json.loads((tmp_path / "benchmark_config.json").read_text())
+    for key in ("env_version", "tree_steps", "heldout_trees"):  # as written before those settings existed
+        saved.pop(key)
+    (tmp_path / "benchmark_config.json").write_text(json.dumps(saved))
+    defaults = dataclasses.replace(config, tree_steps=100_000, heldout_trees=100)
+    assert benchmark.run_cells(_cells(2), defaults, path, _Recorder(), progress=False) == []
+    with pytest.raises(benchmark.ResultsError, match="tree_steps=100000 there, 300 here"):
+        benchmark.run_cells(_cells(3), config, path, _Recorder(), progress=False)

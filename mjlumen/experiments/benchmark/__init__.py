@@ -31,11 +31,16 @@ from mjlumen.experiments.backend import WorkerPool
 from mjlumen.experiments.benchmark.command import main
 from mjlumen.experiments.benchmark.config import (
     AGENTS,
+    BIFURCATION_TASKS,
     EVAL_SEED,
     HELDOUT_SEED,
+    HELDOUT_TREE_SEED,
     TASKS,
+    TREE_TASKS,
+    TREE_TRANSFER,
     BenchmarkConfig,
     heldout_lumens,
+    heldout_trees,
     task_env_id,
 )
 from mjlumen.experiments.benchmark.report import READING_END, READING_START, write_report
@@ -47,12 +52,16 @@ from mjlumen.experiments.store import ResultsError
 
 __all__ = [
     "AGENTS",
+    "BIFURCATION_TASKS",
     "EVAL_SEED",
     "FIELDS",
     "HELDOUT_SEED",
+    "HELDOUT_TREE_SEED",
     "READING_END",
     "READING_START",
     "TASKS",
+    "TREE_TASKS",
+    "TREE_TRANSFER",
     "BenchmarkConfig",
     "ResultsError",
     "WorkerPool",
@@ -60,6 +69,7 @@ __all__ = [
     "check_config",
     "evaluate",
     "heldout_lumens",
+    "heldout_trees",
     "iqm",
     "main",
     "open_results",
