@@ -9,7 +9,6 @@ chain and walls) with one random generator, ``np_random``.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,7 +20,7 @@ from gymnasium import spaces
 from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE, PoolCapacityError
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
-from mjlumen.render import CAMERAS, TIP_VIEW_DIAMETERS, LumenScene, tip_camera
+from mjlumen.render import CAMERAS, LumenScene, open_renderer, render_view
 from mjlumen.robot import ROBOT_RANGES, RobotParams
 from mjlumen.task import ACTIONS, SEGMENT_OTHER, LumenTask
 from mjlumen.validation import Range
@@ -335,8 +334,8 @@ class LumenEnv(gym.Env):
       to under a second of wall-clock even for 60 links pressed on walls.
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px]; ``camera_name``:
       the view (:data:`mjlumen.render.CAMERAS`): ``"top"`` the whole lumen from above (default), ``"oblique"``,
-      or ``"tip"``, a top-down view that follows the tip, :data:`~mjlumen.render.TIP_VIEW_DIAMETERS` lumen
-      diameters high (of the segment the tip is in).
+      ``"tip"``, a top-down view that follows the tip, :data:`~mjlumen.render.TIP_VIEW_DIAMETERS` lumen
+      diameters high (of the segment the tip is in), or ``"top+tip"``, the two side by side (2 × ``width``).
 
     Numeric arguments take Python or numpy numbers (stored as plain ``float``/``int``). Their allowed ranges
     are :data:`ENV_RANGES`; a value outside, or not finite, raises ValueError, a bool, string or other
@@ -541,22 +540,14 @@ class LumenEnv(gym.Env):
         if self.physics is None:
             raise RuntimeError("call reset() before render()")
         if self._renderer is None:
-            try:
-                self._renderer = mujoco.Renderer(self.physics.model, self.height, self.width)
-            except mujoco.FatalError as error:
-                raise RuntimeError(
-                    f"cannot create a headless OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): set "
-                    "MUJOCO_GL=egl (or osmesa) before mujoco is first imported, e.g. import mjlumen first"
-                ) from error
-            self._scene_option = mujoco.MjvOption()
-            self._scene_option.geomgroup[3] = 1  # the instrument sheath
-        camera: str | mujoco.MjvCamera = self.camera_name
-        if camera == "tip":
-            tip = self.physics.tip_position()
-            view = TIP_VIEW_DIAMETERS * self.task.local_diameter((tip[0], tip[1]))
-            camera = tip_camera(tip, view, self.physics.model.vis.global_.fovy)
-        return self.physics.render(
-            self._renderer, camera=camera, scene_option=self._scene_option, scene_callback=self.scene_callback
+            self._renderer, self._scene_option = open_renderer(self.physics.model, self.height, self.width)
+        return render_view(
+            self.physics,
+            self._renderer,
+            self._scene_option,
+            self.camera_name,
+            self.task.local_diameter,
+            self.scene_callback,
         )
 
     def close(self) -> None:

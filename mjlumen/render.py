@@ -12,6 +12,8 @@ installed); it must be set before MuJoCo is first imported, which importing :mod
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -30,9 +32,10 @@ TRAIL_LENGTH = 80
 PRESSED_FORCE = 0.02
 """Wall force [N] at which a wall capsule is drawn fully in the 'pressed' colour (white)."""
 
-CAMERAS = ("top", "oblique", "tip")
-"""Views a front end renders: the model's cameras ``top`` (the whole lumen, top-down, orthographic) and
-``oblique``, and ``tip``, a top-down view that follows the tip (:func:`tip_camera`)."""
+CAMERAS = ("top", "oblique", "tip", "top+tip")
+"""Views a front end renders: the model's cameras ``top`` (the whole lumen or tree, top-down, orthographic) and
+``oblique``, ``tip``, a top-down view that follows the tip (:func:`tip_camera`), and ``top+tip``, the overview
+and the tip view side by side (a frame twice as wide)."""
 
 TIP_VIEW_DIAMETERS = 4.0
 """Height of the ``tip`` view in lumen diameters at the tip: the tip's neighbourhood, a few diameters each way."""
@@ -76,18 +79,83 @@ class LumenScene:
 
 
 def tip_camera(tip: np.ndarray, view_height: float, fovy: float) -> mujoco.MjvCamera:
-    """A free camera looking straight down on ``tip`` [m] (x right, y up, like ``top``), at the distance where
-    a perspective view of vertical field ``fovy`` [deg] (the model's ``vis.global.fovy``) spans ``view_height``
-    [m] on the lumen's plane."""
+    """A free orthographic camera looking straight down on ``tip`` [m] (x right, y up, like ``top``), at the
+    distance where a perspective view of vertical field ``fovy`` [deg] (the model's ``vis.global.fovy``) would
+    span ``view_height`` [m] on the lumen's plane.
+
+    MuJoCo sizes a free orthographic view by the model's ``vis.global.fovy`` (a length then): a scene drawn with
+    this camera spans ``view_height`` only after :func:`zoom_scene`, as :func:`render_view` does. Orthographic
+    because at a thin airway's zoom the camera is a few millimetres up, where perspective would shift the trail
+    (drawn above the plane) off the chain and swell the walls.
+    """
     if not (np.isfinite(view_height) and view_height > 0):
         raise ValueError(f"view_height={view_height!r}: must be a finite length > 0 [m]")
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.orthographic = 1
     camera.lookat[:] = (float(tip[0]), float(tip[1]), 0.0)
     camera.distance = view_height / (2.0 * np.tan(np.radians(fovy) / 2.0))
     camera.azimuth = 90.0  # looking along +y before the tilt, so that +y is up in the image
     camera.elevation = -90.0
     return camera
+
+
+def zoom_scene(scene: mujoco.MjvScene, view_height: float) -> None:
+    """Make an orthographic scene's view ``view_height`` [m] high (its frustum, after ``update_scene``)."""
+    for camera in scene.camera:
+        camera.frustum_bottom, camera.frustum_top = -view_height / 2.0, view_height / 2.0
+
+
+def open_renderer(model: mujoco.MjModel, height: int, width: int) -> tuple[mujoco.Renderer, mujoco.MjvOption]:
+    """A headless renderer of ``width`` x ``height`` px for ``model`` and the scene options of an env's frames
+    (the instrument sheath, geom group 3, shown); a clear error when no OpenGL context can be made."""
+    try:
+        renderer = mujoco.Renderer(model, height, width)
+    except mujoco.FatalError as error:
+        raise RuntimeError(
+            f"cannot create a headless OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): set "
+            "MUJOCO_GL=egl (or osmesa) before mujoco is first imported, e.g. import mjlumen first"
+        ) from error
+    option = mujoco.MjvOption()
+    option.geomgroup[3] = 1
+    return renderer, option
+
+
+def render_view(
+    physics: LumenPhysics,
+    renderer: mujoco.Renderer,
+    scene_option: mujoco.MjvOption,
+    camera_name: str,
+    local_diameter: Callable[[tuple[float, float]], float],
+    scene_callback: LumenScene | None = None,
+) -> np.ndarray:
+    """A frame of view ``camera_name`` (one of :data:`CAMERAS`) of every env (Bifurcation and tree).
+
+    ``local_diameter(point)`` is the task's lumen diameter [m] where a point [m] projects: the ``tip`` view
+    spans :data:`TIP_VIEW_DIAMETERS` of it, so that it zooms in as the airways narrow. ``top+tip`` returns the
+    two frames side by side, (H, 2W, 3).
+    """
+    if camera_name not in CAMERAS:
+        raise ValueError(f"camera_name={camera_name!r}: must be one of {CAMERAS}")
+    frames = []
+    for view in camera_name.split("+"):
+        camera: str | mujoco.MjvCamera = view
+        callback = scene_callback
+        if view == "tip":
+            tip = physics.tip_position()
+            height = TIP_VIEW_DIAMETERS * local_diameter((float(tip[0]), float(tip[1])))
+            camera = tip_camera(tip, height, physics.model.vis.global_.fovy)
+            callback = partial(_zoomed, height=height, scene_callback=scene_callback)
+        frames.append(physics.render(renderer, camera=camera, scene_option=scene_option, scene_callback=callback))
+    return frames[0] if len(frames) == 1 else np.concatenate(frames, axis=1)
+
+
+def _zoomed(
+    physics: LumenPhysics, scene: mujoco.MjvScene, height: float, scene_callback: LumenScene | None
+) -> None:
+    zoom_scene(scene, height)
+    if scene_callback is not None:
+        scene_callback(physics, scene)
 
 
 def _shade_pressed_walls(
@@ -236,7 +304,9 @@ def snapshot_strip(
     steps = np.linspace(0, len(frames) - 1, k).round().astype(int)
     height, width = frames[0].shape[:2]
     if mode == "side":
-        fig, axes = plt.subplots(1, k, figsize=(2.4 * k, 2.4 * height / width + 0.5), dpi=120)
+        # Panels 2.4 in wide per frame height's worth of width: a top+tip frame gets a panel twice as wide.
+        panel = 2.4 * max(1.0, width / height)
+        fig, axes = plt.subplots(1, k, figsize=(panel * k, panel * height / width + 0.5), dpi=120)
         for ax, step in zip(axes, steps, strict=True):
             ax.imshow(frames[step])
             ax.set_title(f"step {step}", fontsize=9)

@@ -4,7 +4,6 @@ and :class:`~mjlumen.physics.LumenPhysics`, as :class:`mjlumen.env.LumenEnv` is 
 from __future__ import annotations
 
 import math
-import os
 from typing import Any
 
 import gymnasium as gym
@@ -14,7 +13,7 @@ from gymnasium import spaces
 
 from mjlumen.env import _TASK_NUMBERS, ENV_RANGES, PhysicsSettings, action_index, diverged_message
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
-from mjlumen.render import LumenScene
+from mjlumen.render import CAMERAS, LumenScene, open_renderer, render_view
 from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, TreeRobotParams
 from mjlumen.task import ACTIONS
 from mjlumen.tree import TreeParams
@@ -120,6 +119,10 @@ class TreeEnv(gym.Env):
       ``actions``, ``bend_step`` [rad] (default 15°), ``advance_step`` [m] (default 1 mm), the reward weights,
       ``goal_past_carina``, ``commit_past_carina``, ``reset_noise_scale``, ``render_mode``, ``width``,
       ``height``: as :class:`mjlumen.env.LumenEnv`.
+    - ``camera_name``: the view (:data:`mjlumen.render.CAMERAS`), as :class:`mjlumen.env.LumenEnv`: ``"top"``
+      the whole tree (default; the camera is framed to each tree's bounds), ``"tip"`` a top-down view that
+      follows the tip, :data:`~mjlumen.render.TIP_VIEW_DIAMETERS` diameters high of the airway the tip is in
+      (it zooms in generation by generation), ``"top+tip"`` the two side by side, ``"oblique"``.
 
     Numeric arguments outside :data:`TREE_ENV_RANGES` raise ValueError (TypeError for non-numbers), naming the
     argument, its value and the range.
@@ -159,9 +162,12 @@ class TreeEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
+        camera_name: str = "top",
     ) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
+        if camera_name not in CAMERAS:
+            raise ValueError(f"camera_name={camera_name!r}: must be one of {CAMERAS}")
         if tree is not None and not isinstance(tree, TreeParams):
             raise ValueError(f"tree={tree!r}: must be a TreeParams or None, not {type(tree).__name__}")
         if actions not in ACTIONS:
@@ -230,6 +236,7 @@ class TreeEnv(gym.Env):
         self.render_mode = render_mode
         self.width: int = checked["width"]
         self.height: int = checked["height"]
+        self.camera_name = camera_name
         self.action_space = spaces.Discrete(self.task.n_actions)
         low, high = self.task.observation_low, self.task.observation_high
         self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
@@ -314,16 +321,14 @@ class TreeEnv(gym.Env):
         if self.physics is None:
             raise RuntimeError("call reset() before render()")
         if self._renderer is None:
-            try:
-                self._renderer = mujoco.Renderer(self.physics.model, self.height, self.width)
-            except mujoco.FatalError as error:
-                raise RuntimeError(
-                    f"cannot create a headless OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r})"
-                ) from error
-            self._scene_option = mujoco.MjvOption()
-            self._scene_option.geomgroup[3] = 1
-        return self.physics.render(
-            self._renderer, camera="top", scene_option=self._scene_option, scene_callback=self.scene_callback
+            self._renderer, self._scene_option = open_renderer(self.physics.model, self.height, self.width)
+        return render_view(
+            self.physics,
+            self._renderer,
+            self._scene_option,
+            self.camera_name,
+            self.task.local_diameter,
+            self.scene_callback,
         )
 
     def close(self) -> None:

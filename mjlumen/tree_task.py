@@ -196,6 +196,10 @@ class TreeTask(LumenTask):
         self.target_diameter = tree.segments[target].diameter
         self.max_steps = step_limit(self.path_length, self.advance_step)
 
+    def local_diameter(self, point: tuple[float, float]) -> float:
+        """The airway's diameter [m] where ``point`` [m] projects (what a view of the tip zooms to)."""
+        return 2.0 * self._half_widths[self.tree.project(point).segment]
+
     # -- measurements --------------------------------------------------------------------------------
     def measure(self, physics: LumenPhysics) -> TreeStepState:
         tip_x, tip_y, cos_h, sin_h = physics.tip_pose()

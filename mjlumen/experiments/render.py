@@ -2,10 +2,12 @@
 
     mjlumen render --env mjlumen/Bifurcation-B-v0 --policy heuristic --out rollout.mp4 --snapshots snaps.png
     mjlumen render --env mjlumen/Bifurcation-A-v0 --policy runs/tabular_A/qtable.npz --out a.mp4 --episodes 3
+    mjlumen render --env mjlumen/Tree-Depth4-v0 --policy heuristic --camera top+tip --out tree.mp4
 
 ``--policy`` is ``heuristic``, ``random`` or the path of a saved Q-table (``qtable.npz``, which must fit the
-env: it was trained on it, same actions). The video shows the ``--camera`` view (``top``, the whole lumen;
-``tip``, following the tip; ``oblique``) at ``--size`` pixels.
+env: it was trained on it, same actions). ``--env`` is a Bifurcation or a tree id. The video shows the
+``--camera`` view (``top``, the whole lumen or tree; ``tip``, following the tip, zoomed to the local diameter;
+``top+tip``, the two side by side; ``oblique``) at ``--size`` pixels (``top+tip``: twice as wide).
 """
 
 from __future__ import annotations
@@ -43,7 +45,9 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int_in(0), default=0, help="reset seed of the first episode (>= 0)")
     parser.add_argument("--episodes", type=int_in(1, 1000), default=1)
     parser.add_argument("--size", type=int_in(16, 1280), default=480, help="frame width and height [px]")
-    parser.add_argument("--camera", choices=CAMERAS, default="top", help="view: whole lumen, oblique, or tip-following")
+    parser.add_argument(
+        "--camera", choices=CAMERAS, default="top", help="view: whole lumen/tree, oblique, tip-following, top+tip"
+    )
     parser.add_argument("--fps", type=int_in(1, MAX_FPS), default=10, help="frames per second of the MP4")
     return parser
 
@@ -52,8 +56,9 @@ def main(argv: list[str] | None = None, prog: str = "mjlumen render") -> int:
     """``mjlumen render``: every argument is checked before the env is built."""
     parser = _parser(prog)
     args = parser.parse_args(argv)
-    if args.env not in mjlumen.ENV_IDS:
-        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
+    env_ids = (*mjlumen.ENV_IDS, *mjlumen.TREE_ENV_IDS)
+    if args.env not in env_ids:
+        parser.error(f"--env={args.env!r}: must be one of {', '.join(env_ids)}")
     try:
         check_policy(args.policy)
         check_output_file(args.out, "--out", suffixes=(".mp4",))
