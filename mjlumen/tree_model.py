@@ -58,6 +58,12 @@ airway it must pass with clearance; off-path stubs may be narrower). The lumen's
 POOL_DEPTH_RANGE = Range(1, MAX_DEPTH, integer=True)
 """Depths a pool can be compiled for."""
 
+RENDER_SLICES, RENDER_STACKS = 12, 6
+"""Slices and stacks of the capsule and sphere meshes drawn (``visual/quality``; MuJoCo's defaults 28 and 16):
+a tree's overview draws 140-190 capsules, which headless (software) OpenGL rasterises at about 0.6 ms each with
+the defaults; with these a depth-4 overview at 320 px draws in 26 ms instead of 88 ms, with no difference
+to see in the overview and slightly faceted links in the tip view (measured while building the tree demo)."""
+
 
 def pool_walls(depth: int) -> tuple[str, ...]:
     """The capsule wall bodies of a pool for trees up to ``depth`` bifurcations, in body order."""
@@ -75,6 +81,7 @@ def tree_pool_spec(
     """The spec :func:`compile_tree_model` compiles: the robot, the pool (slots in rows, all enabled), the
     sheath and the goal marker."""
     spec = _settings_spec(robot, wall_stiffness, timestep)
+    spec.visual.quality.numslices, spec.visual.quality.numstacks = RENDER_SLICES, RENDER_STACKS
     wall = spec.find_default("wall")
     names = (*pool_walls(depth), *pool_tips(depth))
     for row, name in enumerate(names):
@@ -174,9 +181,20 @@ def write_tree(
         tree.segments[0].half_width,
         marker,
         GOAL_MARKER_SIZE * 2.0 * target_diameter,
-        tree.bounds(),
+        drawn_bounds(runs),
         f"a tree of depth {depth}",
     )
+
+
+def drawn_bounds(runs: list[WallRun]) -> tuple[float, float, float, float]:
+    """(xmin, ymin, xmax, ymax) [m] of the wall capsules as drawn (axes ± radius), what the ``top`` camera
+    frames: the walls' polylines (``Tree.bounds``) leave the capsules' outer halves and the stubs' caps out,
+    which at depth 8 reached within 1.6 mm (8 of 480 px) of the frame's edge."""
+    runs = [run for run in runs if run.radius.size]
+    ends = np.concatenate([np.concatenate([run.start, run.end]) for run in runs])
+    radii = np.concatenate([np.concatenate([run.radius, run.radius]) for run in runs])[:, None]
+    lo, hi = (ends - radii).min(axis=0), (ends + radii).max(axis=0)
+    return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
 
 __all__ = [
@@ -186,6 +204,7 @@ __all__ = [
     "PoolCapacityError",
     "check_fits",
     "compile_tree_model",
+    "drawn_bounds",
     "pool_tips",
     "pool_walls",
     "slots_needed",
