@@ -312,3 +312,111 @@ def _read_mp4(path: Path) -> np.ndarray:
     reader = imageio_ffmpeg.read_frames(str(path))
     width, height = next(reader)["size"]
     return np.stack([np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader]).astype(int)
+
+
+# -- trees ----------------------------------------------------------------------------------------------
+
+
+def _colour_masks(frame: np.ndarray) -> dict[str, np.ndarray]:
+    """Pixels of the tissue (pink walls), the chain (blue) and the tip links (yellow)."""
+    r, g, b = (frame[..., k].astype(int) for k in range(3))
+    return {
+        "tissue": (r - g > 60) & (r - b > 60),
+        "chain": b - r > 60,
+        "tip": (r > 200) & (g > 150) & (b < 120),
+    }
+
+
+def _heuristic_to_the_end(env: gym.Env, seed: int = 0) -> dict:
+    policy = Heuristic(env)
+    obs, info = env.reset(seed=seed)
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        done = terminated or truncated
+    return info
+
+
+def test_tree_overview_frames_the_whole_tree_and_shows_the_thin_chain():
+    """The top view of a depth-8 tree: no wall touches the frame's edge (none cut off), the tree fills most of
+    the frame, and the 1 mm chain is drawn without a gap from the sheath to its tip in the deepest airways."""
+    size = 240
+    env = gym.make("mjlumen/Tree-Depth8-v0", render_mode="rgb_array", width=size, height=size)
+    info = _heuristic_to_the_end(env)
+    assert info["is_success"]
+    env.unwrapped.scene_callback.trail = []  # the trail is drawn over the chain
+    masks = _colour_masks(env.render())
+    border = np.ones((size, size), bool)
+    border[6:-6, 6:-6] = False
+    assert not (masks["tissue"] & border).any(), "a wall reaches the frame's edge"
+    rows, columns = np.nonzero(masks["tissue"])
+    assert np.ptp(columns) > 0.7 * size and np.ptp(rows) > 0.4 * size, "the tree fills the frame"
+    tip_column = np.nonzero(masks["tip"])[1].mean()
+    chain_columns = np.unique(np.nonzero(masks["chain"])[1])
+    assert chain_columns[0] == 0 and chain_columns[-1] > tip_column - 10, "the chain reaches the tip"
+    assert len(chain_columns) == chain_columns[-1] + 1, "the chain is drawn in every column it crosses"
+    # new random depth-8 trees: each framed whole
+    random_env = gym.make("mjlumen/Tree-v0", depth=8, render_mode="rgb_array", width=96, height=96)
+    for seed in range(4):
+        random_env.reset(seed=seed)
+        tissue = _colour_masks(random_env.render())["tissue"]
+        assert tissue.any() and not tissue[[0, 1, -2, -1]].any() and not tissue[:, [0, 1, -2, -1]].any(), seed
+
+
+def test_tree_tip_view_follows_the_tip_and_zooms_to_the_local_diameter():
+    """In a depth-4 tree the tip view keeps the tip links near the centre at every step, and zooms in as the
+    airways narrow: the tip links, of fixed size, cover more pixels in the target than in the root, as the
+    square of the ratio of the local diameters."""
+    size = 120
+    env = gym.make("mjlumen/Tree-Depth4-v0", render_mode="rgb_array", width=size, height=size, camera_name="tip")
+    policy = Heuristic(env)
+    obs, info = env.reset(seed=0)
+    areas, diameters, done = [], [], False
+    while not done:
+        env.unwrapped.scene_callback.trail = []  # the trail is yellow too
+        tip = _colour_masks(env.render())["tip"]
+        assert np.abs(np.argwhere(tip).mean(axis=0) - size / 2).max() < 0.2 * size
+        areas.append(tip.sum())
+        diameters.append(info["local_diameter"])
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        done = terminated or truncated
+    assert info["is_success"] and diameters[0] > 1.8 * diameters[-1]
+    expected = (diameters[0] / diameters[-1]) ** 2
+    assert 0.6 * expected < areas[-1] / areas[0] < 1.5 * expected, (areas[0], areas[-1], expected)
+    # the views side by side: the overview left, the tip view right
+    both = gym.make("mjlumen/Tree-Depth4-v0", render_mode="rgb_array", width=size, height=size, camera_name="top+tip")
+    both.reset(seed=0)
+    frame = both.render()
+    env.reset(seed=0)
+    assert frame.shape == (size, 2 * size, 3) and np.array_equal(frame[:, size:], env.render())
+    with pytest.raises(ValueError, match="camera_name='side'"):
+        gym.make("mjlumen/Tree-Depth4-v0", camera_name="side")
+
+
+def test_render_cli_on_a_tree(tmp_path, capsys):
+    out, snaps = tmp_path / "tree.mp4", tmp_path / "tree.png"
+    argv = ["--env", "mjlumen/Tree-Depth4-v0", "--policy", "heuristic", "--camera", "tip", "--size", "64"]
+    assert render_cli.main([*argv, "--out", str(out), "--snapshots", str(snaps)]) == 0
+    assert "success" in capsys.readouterr().out and snaps.stat().st_size > 0
+    frames = _read_mp4(out)
+    assert frames.shape[1:] == (64, 64, 3) and len(frames) > 30
+
+
+def test_demo_tree_rollout_writes_the_video_and_the_strip(tmp_path):
+    """What ``make demo`` adds for trees: the heuristic through Tree-Depth4-v0, overview and tip side by side."""
+    from train.demo import TREE_VIEW_SIZE, tree_rollout
+
+    video = tree_rollout("mjlumen/Tree-Depth2-v0", tmp_path, seed=0)
+    assert video["success"] == [True]
+    frames = _read_mp4(tmp_path / "tree_rollout.mp4")
+    assert frames.shape == (video["steps"][0] + 1, TREE_VIEW_SIZE, 2 * TREE_VIEW_SIZE, 3)
+    assert (tmp_path / "tree_snapshots.png").stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_demo_writes_every_output(tmp_path):
+    from train import demo
+
+    assert demo.main(["--out", str(tmp_path)]) == 0
+    for name in ("qtable.npz", "steps.csv", "rollout.mp4", "snapshots.png", "tree_rollout.mp4", "tree_snapshots.png"):
+        assert (tmp_path / name).stat().st_size > 0, name

@@ -6,11 +6,15 @@
    substeps MuJoCo needed to settle, the joint and wall energies [µJ] and the peak wall force [mN];
 2. tabular Q-learning trained for ``--episodes`` episodes (a progress bar), then evaluated greedy and
    epsilon-greedy over 50 episodes with start-state noise;
-3. its greedy rollout rendered headless to ``rollout.mp4`` and ``snapshots.png``.
+3. its greedy rollout rendered headless to ``rollout.mp4`` and ``snapshots.png``;
+4. the heuristic through the fixed depth-4 airway tree (``--tree``), rendered headless with the overview
+   of the whole tree and the view that follows the tip side by side (``camera_name="top+tip"``) to
+   ``tree_rollout.mp4`` and ``tree_snapshots.png``.
 
 Writes to ``--out``: ``steps.csv`` (the table), ``qtable.npz``, ``metrics.csv``, ``learning_curve.png``,
-``eval.json``, ``config.json``, ``rollout.mp4``, ``snapshots.png``. With ``--docs``, also copies the
-learning curve and the snapshots there (the README's figures).
+``eval.json``, ``config.json``, ``rollout.mp4``, ``snapshots.png``, ``tree_rollout.mp4``,
+``tree_snapshots.png``. With ``--docs``, also copies the learning curve and the snapshots there (the
+README's figures).
 """
 
 from __future__ import annotations
@@ -90,6 +94,26 @@ def mechanics_table(env_id: str, out: Path, seed: int) -> None:
     print(f"the heuristic {outcome} in {len(rows)} steps\n")
 
 
+TREE_VIEW_SIZE = 320
+"""Height [px] of the tree rollout's frames (each of its two views is this square: the MP4 is 640 x 320)."""
+
+
+def tree_rollout(env_id: str, out: Path, seed: int) -> dict:
+    """The heuristic through a tree, overview and tip view side by side: tree_rollout.mp4, tree_snapshots.png."""
+    env = gym.make(
+        env_id, render_mode="rgb_array", width=TREE_VIEW_SIZE, height=TREE_VIEW_SIZE, camera_name="top+tip"
+    )
+    video = record_rollout(env, Heuristic(env), out / "tree_rollout.mp4", seed=seed)
+    snapshot_strip(
+        video["first_episode_frames"],
+        out / "tree_snapshots.png",
+        k=4,
+        title=f"the heuristic, {env_id}: the whole tree and the view that follows the tip",
+    )
+    env.close()
+    return video
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--setup", default="A", choices=sorted(mjlumen.SETUPS))
@@ -97,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("runs/demo"))
     parser.add_argument("--docs", type=Path, help="also copy learning_curve.png and snapshots.png here")
+    parser.add_argument(
+        "--tree", default="mjlumen/Tree-Depth4-v0", choices=mjlumen.TREE_ENV_IDS, help="the tree env rendered last"
+    )
     args = parser.parse_args(argv)
     env_id = f"mjlumen/Bifurcation-{args.setup}-v0"
     args.out.mkdir(parents=True, exist_ok=True)
@@ -120,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
         k=5,
         title=f"tabular Q-learning, {env_id}, greedy, an evaluation start",
     )
+    tree_start = time.perf_counter()
+    tree = tree_rollout(args.tree, args.out, args.seed)
+    tree_seconds = time.perf_counter() - tree_start
     if args.docs:
         args.docs.mkdir(parents=True, exist_ok=True)
         shutil.copy(args.out / "snapshots.png", args.docs / "snapshots.png")
@@ -134,10 +164,13 @@ def main(argv: list[str] | None = None) -> int:
         f"  mean steps to goal {greedy['mean_steps_to_goal']:.1f}; peak wall force per step, mean "
         f"{1e3 * greedy['mean_peak_wall_force']:.1f} mN, largest {1e3 * greedy['peak_wall_force']:.0f} mN\n"
         f"  rollout: {'success' if video['success'][0] else 'failure'} in {video['steps'][0]} steps\n"
+        f"the heuristic on {args.tree}: {'success' if tree['success'][0] else 'failure'} in {tree['steps'][0]} "
+        f"steps (rendered in {tree_seconds:.1f} s)\n"
         f"  files in {args.out}/: qtable.npz, metrics.csv, learning_curve.png, eval.json, config.json, "
-        f"steps.csv, rollout.mp4, snapshots.png  ({time.perf_counter() - start:.0f} s in all)"
+        f"steps.csv, rollout.mp4, snapshots.png, tree_rollout.mp4, tree_snapshots.png  "
+        f"({time.perf_counter() - start:.0f} s in all)"
     )
-    return 0 if greedy["success_rate"] > 0.5 else 1
+    return 0 if greedy["success_rate"] > 0.5 and tree["success"][0] else 1
 
 
 if __name__ == "__main__":
