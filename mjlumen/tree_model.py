@@ -60,9 +60,9 @@ POOL_DEPTH_RANGE = Range(1, MAX_DEPTH, integer=True)
 
 RENDER_SLICES, RENDER_STACKS = 12, 6
 """Slices and stacks of the capsule and sphere meshes drawn (``visual/quality``; MuJoCo's defaults 28 and 16):
-a tree's overview draws 140-190 capsules, which headless (software) OpenGL rasterises at about 0.6 ms each with
-the defaults; with these a depth-4 overview at 320 px draws in 26 ms instead of 88 ms, with no difference
-to see in the overview and slightly faceted links in the tip view (measured while building the tree demo)."""
+a tree's overview draws 140-190 capsules, which headless (software) OpenGL rasterises slowly with the
+defaults; with these a frame costs 2.6-3.3x less (``python -m train.bench_render``, results/bench_render.md),
+with no difference to see in the overview and slightly faceted links in the tip view."""
 
 
 def pool_walls(depth: int) -> tuple[str, ...]:

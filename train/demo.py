@@ -13,7 +13,7 @@
 
 Writes to ``--out``: ``steps.csv`` (the table), ``qtable.npz``, ``metrics.csv``, ``learning_curve.png``,
 ``eval.json``, ``config.json``, ``rollout.mp4``, ``snapshots.png``, ``tree_rollout.mp4``,
-``tree_snapshots.png``. With ``--docs``, also copies the learning curve and the snapshots there (the
+``tree_snapshots.png``. With ``--docs``, also copies the learning curve and both snapshot strips there (the
 README's figures).
 """
 
@@ -120,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=400, help="tabular training episodes")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("runs/demo"))
-    parser.add_argument("--docs", type=Path, help="also copy learning_curve.png and snapshots.png here")
+    parser.add_argument("--docs", type=Path, help="also copy learning_curve.png and the snapshot strips here")
     parser.add_argument(
         "--tree", default="mjlumen/Tree-Depth4-v0", choices=mjlumen.TREE_ENV_IDS, help="the tree env rendered last"
     )
@@ -154,6 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         args.docs.mkdir(parents=True, exist_ok=True)
         shutil.copy(args.out / "snapshots.png", args.docs / "snapshots.png")
         shutil.copy(args.out / "learning_curve.png", args.docs / "learning_curve.png")
+        shutil.copy(args.out / "tree_snapshots.png", args.docs / "tree_snapshots.png")
 
     greedy, explore = summary["greedy"], summary["epsilon_greedy"]
     print(
