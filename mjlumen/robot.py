@@ -232,3 +232,49 @@ class TreeRobotParams(RobotParams):
     tip_link_length: float = 0.002
 
     RANGES: ClassVar[dict[str, Range]] = TREE_ROBOT_RANGES
+
+
+CATHETER_TIP_LINKS = 15
+"""Distal links of :func:`sheathed_catheter` (2 mm each, 30 mm: the part that reaches generations 8-10)."""
+
+CATHETER_TIP_LINK_LENGTH = 0.002
+"""Length [m] of a distal link of :func:`sheathed_catheter` (the bending section's links, as TreeRobotParams')."""
+
+CATHETER_LINK_LENGTH = 0.005
+"""Length [m] of a proximal link of :func:`sheathed_catheter` (in the wider airways just past the scope)."""
+
+FREE_LENGTH_RANGE = Range(
+    CATHETER_TIP_LINKS * CATHETER_TIP_LINK_LENGTH + CATHETER_LINK_LENGTH,
+    CATHETER_TIP_LINKS * CATHETER_TIP_LINK_LENGTH + (80 - CATHETER_TIP_LINKS) * CATHETER_LINK_LENGTH,
+    "m",
+)
+"""Accepted free length [m] of :func:`sheathed_catheter` (1 to 65 proximal links: at most 80 links)."""
+
+
+def sheathed_catheter(free_length: float) -> TreeRobotParams:
+    """The tree envs' default robot (the sheath design): the free part of a 1.0 mm catheter extended from a
+    bronchoscope parked in the tree's root airway, at least ``free_length`` [m] long (the longest path it must
+    cover beyond the scope).
+
+    Robotic bronchoscopy drives a 3.5-4.2 mm scope (Intuitive Ion, Auris Monarch) to a generation 3-5 airway and
+    extends only a thin tool through its working channel beyond it; the part of the tool inside the scope is
+    held straight there and costs nothing worth simulating. So only the length that can leave the scope is a
+    chain, graded along its length: ``CATHETER_TIP_LINKS`` = 15 distal links of 2 mm (30 mm, the narrow
+    generations 8-10 of a depth-8 path; the last 3 the bending section, as :class:`TreeRobotParams`), then as
+    many 5 mm links as the rest of ``free_length`` needs (the wider airways just past the scope). The hinges,
+    width, damping and servos are :class:`TreeRobotParams`' (k1 = 2.8e-3 N·m/rad on every hinge, so a 5 mm link's
+    segment is 2.3 × stiffer in bending than the 2.2 mm chain's). A substep costs about links^1.6 (issue 12):
+    25 links for an 80 mm free length against the full-length design's 60.
+
+    Raises:
+        ValueError: ``free_length`` outside :data:`FREE_LENGTH_RANGE` (named with its value and the range).
+    """
+    free_length = FREE_LENGTH_RANGE.check("free_length", free_length)
+    tip = CATHETER_TIP_LINKS * CATHETER_TIP_LINK_LENGTH
+    proximal = max(1, math.ceil((free_length - tip) / CATHETER_LINK_LENGTH - 1e-9))
+    return TreeRobotParams(
+        n_links=proximal + CATHETER_TIP_LINKS,
+        link_length=CATHETER_LINK_LENGTH,
+        tip_links=CATHETER_TIP_LINKS,
+        tip_link_length=CATHETER_TIP_LINK_LENGTH,
+    )

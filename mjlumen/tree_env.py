@@ -15,13 +15,13 @@ from gymnasium import spaces
 from mjlumen.env import _TASK_NUMBERS, ENV_RANGES, PhysicsSettings, action_index, diverged_message
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import LumenScene
-from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, TreeRobotParams
+from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, sheathed_catheter
 from mjlumen.task import ACTIONS
 from mjlumen.tree import TreeParams
 from mjlumen.tree.morphometry import WEIBEL_DIAMETER
 from mjlumen.tree.params import TREE_RANGES
 from mjlumen.tree_model import TREE_CLEARANCE_FACTOR
-from mjlumen.tree_task import TreeTask
+from mjlumen.tree_task import TreeTask, path_bound, sheath_park
 
 TREE_TIMESTEP = 0.0025
 """Default integration timestep [s] of the tree envs (at 5 ms the thin tip wedges at the sheath exit)."""
@@ -33,12 +33,23 @@ TREE_ENV_RANGES = {
     "depth": TREE_RANGES["depth"],
     "start_generation": TREE_RANGES["start_generation"],
     "pool_depth": TREE_RANGES["depth"],
+    "sheath_generation": TREE_RANGES["start_generation"],
 }
 """Allowed range of every numeric :class:`TreeEnv` argument (the rest as :data:`mjlumen.env.ENV_RANGES`)."""
 
-FIXED_TREES: dict[int, TreeParams] = {depth: TreeParams(depth=depth, seed=0) for depth in (2, 4, 6, 8)}
-"""The trees of ``mjlumen/Tree-Depth<d>-v0``: ``TreeParams`` defaults (start generation 2) with seed 0 (each
-:func:`~mjlumen.tree_task.reachable`, a test holds it)."""
+def sheath_tree(depth: int, seed: int, start_generation: int = 2, sheath_generation: int | None = None) -> TreeParams:
+    """The tree a :class:`TreeEnv` simulates for a target ``depth`` bifurcations past ``start_generation``: rooted
+    where the bronchoscope is parked (:func:`~mjlumen.tree_task.sheath_park`), with the rest of the path's
+    bifurcations, ``seed`` and the other ``TreeParams`` defaults."""
+    park = sheath_park(start_generation, depth, sheath_generation)
+    return TreeParams(start_generation=park, depth=start_generation + depth - park, seed=seed)
+
+
+FIXED_TREES: dict[int, TreeParams] = {depth: sheath_tree(depth, seed=0) for depth in (2, 4, 6, 8)}
+"""The trees of ``mjlumen/Tree-Depth<d>-v0``: :func:`sheath_tree` with seed 0: ``TreeParams`` defaults from
+generation 2 at depths 2, 4, 6; at depth 8 the generation-10 target past a bronchoscope parked in generation 4
+(``TreeParams(start_generation=4, depth=6, seed=0)``; until the sheath design it was ``TreeParams(depth=8,
+seed=0)``). Each is :func:`~mjlumen.tree_task.reachable` (a test holds it)."""
 
 RESET_OPTIONS = ("tree",)
 """Keys that ``reset(options=...)`` understands."""
@@ -48,12 +59,27 @@ class TreeEnv(gym.Env):
     """Steer a thin hinged chain along the planned path of a planar airway tree to a target up to 8
     bifurcations deep.
 
-    The tree (:mod:`mjlumen.tree`) is the planned path from the root airway (Weibel's diameter of
-    ``start_generation``) through ``depth`` bifurcations to a target leaf, every off-path daughter a closed
-    stub; its walls are written into one compiled model whose wall pool holds trees up to ``pool_depth``
-    (:mod:`mjlumen.tree_model`), with the Bifurcation envs' calibrated wall compliance k2 [N/m]. The robot is
-    :class:`~mjlumen.robot.TreeRobotParams` (a 1.0 mm steerable microcatheter of 60 links) at a 2.5 ms
-    timestep. Physics, actions and reward terms are the Bifurcation envs' (:class:`mjlumen.env.LumenEnv`).
+    The target lies ``depth`` bifurcations past ``start_generation`` (generation start + depth). The tree
+    (:mod:`mjlumen.tree`) is the planned path to it from the airway where the bronchoscope is parked, every
+    off-path daughter a closed stub; its walls are written into one compiled model whose wall pool holds trees
+    up to ``pool_depth`` (:mod:`mjlumen.tree_model`), with the Bifurcation envs' calibrated wall compliance k2
+    [N/m]. Physics, actions and reward terms are the Bifurcation envs' (:class:`mjlumen.env.LumenEnv`), at a
+    2.5 ms timestep.
+
+    ## The sheath design (the default)
+    As robotic bronchoscopy works (Intuitive Ion, Auris Monarch: a 3.5-4.2 mm scope driven to a generation 3-5
+    airway, a thin tool extended through its working channel beyond it), the robot is the free part of a
+    1.0 mm catheter leaving a bronchoscope parked in the tree's root airway: the root is generation
+    ``sheath_generation`` (default :func:`~mjlumen.tree_task.sheath_park`: the catheter navigates at most
+    ``CATHETER_DEPTH`` = 6 bifurcations, so depths 1-6 start at ``start_generation`` as before, depth 7 at
+    generation 3 and depth 8 at generation 4, a 4.5 mm airway), and the simulated chain
+    (:func:`~mjlumen.robot.sheathed_catheter`) is only as long as the longest path beyond the scope
+    (:func:`~mjlumen.tree_task.path_bound`): 15 distal links of 2 mm, then 5 mm links (depth 2: 20 links,
+    depth 4: 25, depth 6: 29, depth 7 and 8: 25 (80 mm), against the full-length design's 60 links). A substep
+    costs about links^1.6. What it costs: at depths 7-8 the catheter makes only the last 6 turns (the scope's
+    first ones are not the agent's), and the 5 mm links are 2.3x stiffer in bending than 2.2 mm ones. The
+    full-length design (issue 12's prototype: the 60-link :class:`~mjlumen.robot.TreeRobotParams` from
+    generation 2 at every depth) is ``sheath_generation=start_generation, robot=TreeRobotParams()``.
 
     ## Action space
     ``Discrete(3)`` (``actions="paper"``) or ``Discrete(4)`` (``"extended"``): 0 bend CW (tip bend −=
@@ -95,9 +121,10 @@ class TreeEnv(gym.Env):
 
     ## Starting state
     A straight chain in the sheath with its tip just inside the root airway: insertion ``advance_step`` ×
-    (1 + ``reset_noise_scale`` × U(−0.5, 0.5)). With ``tree=None`` every reset draws a new tree of ``depth``
-    from ``start_generation`` (its seed from ``np_random``, drawn again until the robot can reach into the
-    first daughter: :func:`mjlumen.tree_task.reachable`, 9 of 100 seeds are redrawn);
+    (1 + ``reset_noise_scale`` × U(−0.5, 0.5)). With ``tree=None`` every reset draws a new tree from the
+    sheath's generation to the target (:func:`sheath_tree`; its seed from ``np_random``, drawn again until
+    the robot can reach into the first daughter: :func:`mjlumen.tree_task.reachable`: 9 of 100 seeds from
+    generation 2, none from 4);
     ``reset(options={"tree": TreeParams(...)})`` overrides the tree for that episode (taken as it is).
 
     ## Episode end
@@ -111,11 +138,16 @@ class TreeEnv(gym.Env):
 
     ## Arguments
     - ``tree``: ``TreeParams`` (a fixed tree) or ``None`` (a new tree every reset).
-    - ``depth`` (1-8, default 4), ``start_generation`` (0-8, default 2): the new trees' parameters (ignored
-      with a fixed tree, which has its own).
+    - ``depth`` (1-8, default 4), ``start_generation`` (0-8, default 2): the new trees' target, ``depth``
+      bifurcations past ``start_generation`` (ignored with a fixed tree, which has its own).
+    - ``sheath_generation`` (None or ``start_generation`` to start + depth - 1): the generation the bronchoscope
+      is parked in, the new trees' root (``TreeParams(start_generation=sheath_generation, depth=start + depth -
+      sheath_generation)``); None: :func:`~mjlumen.tree_task.sheath_park`.
     - ``pool_depth`` (1-8, default 8): the deepest tree the model's pool holds; trees deeper are refused.
-    - ``robot``: ``RobotParams`` (default ``TreeRobotParams()``); ``n_links`` (15-80) and ``joint_stiffness``
-      (1e-3-0.025 N·m/rad) override its fields.
+    - ``robot``: ``RobotParams`` (default :func:`~mjlumen.robot.sheathed_catheter` of
+      :func:`~mjlumen.tree_task.path_bound` from the root to the target: the fixed tree's or the new trees');
+      ``n_links`` (15-80) and ``joint_stiffness`` (1e-3-0.025 N·m/rad) override its fields. A tree whose path
+      to the goal is longer than the robot is refused at reset.
     - ``timestep`` [s] (default 2.5 ms), ``wall_stiffness`` k2 [N/m], ``settle_tolerance``, ``max_substeps``,
       ``actions``, ``bend_step`` [rad] (default 15°), ``advance_step`` [m] (default 1 mm), the reward weights,
       ``goal_past_carina``, ``commit_past_carina``, ``reset_noise_scale``, ``render_mode``, ``width``,
@@ -125,7 +157,9 @@ class TreeEnv(gym.Env):
     argument, its value and the range.
 
     ## Version history
-    - v0: first release (issue 12).
+    - v0: first release (issue 12); the sheath design became the default in the same release (before it: the
+      60-link robot from generation 2 at every depth, and ``Tree-Depth8-v0``'s tree ``TreeParams(depth=8,
+      seed=0)``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -135,6 +169,7 @@ class TreeEnv(gym.Env):
         tree: TreeParams | None = None,
         depth: int = 4,
         start_generation: int = 2,
+        sheath_generation: int | None = None,
         pool_depth: int = 8,
         robot: RobotParams | None = None,
         n_links: int | None = None,
@@ -168,8 +203,25 @@ class TreeEnv(gym.Env):
             raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
         if robot is not None and not isinstance(robot, RobotParams):
             raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
-        robot = robot or TreeRobotParams()
         ranges = TREE_ENV_RANGES
+        start = ranges["start_generation"].check("start_generation", start_generation)
+        depth_ = ranges["depth"].check("depth", depth)
+        if tree is not None:
+            park, target = tree.start_generation, tree.target_generation
+        else:
+            target = start + depth_
+            if sheath_generation is not None:
+                ranges["sheath_generation"].check("sheath_generation", sheath_generation)
+                if not start <= sheath_generation < target:
+                    raise ValueError(
+                        f"sheath_generation={sheath_generation!r}: must be an integer in [{start}, {target - 1}] "
+                        f"(start_generation to the target's generation {target} - 1: the catheter navigates at "
+                        "least one bifurcation)"
+                    )
+            park = sheath_park(start, depth_, sheath_generation)
+        if robot is None:
+            goal = ranges["goal_past_carina"].check("goal_past_carina", goal_past_carina)
+            robot = sheathed_catheter(path_bound(park, target, goal))
         overrides = {
             name: ranges[name].check(name, value)
             for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
@@ -201,8 +253,11 @@ class TreeEnv(gym.Env):
         if timestep is not None:
             numbers["timestep"] = timestep
         checked = {name: ranges[name].check(name, value, robot) for name, value in numbers.items()}
-        if tree is None and checked["depth"] > checked["pool_depth"]:
-            raise ValueError(f"depth={depth!r}: must be at most pool_depth={pool_depth!r}")
+        if tree is None and target - park > checked["pool_depth"]:
+            raise ValueError(
+                f"depth={depth!r}: must be at most pool_depth={pool_depth!r} (here: the {target - park} bifurcations "
+                f"past the bronchoscope in generation {park})"
+            )
         if tree is None:
             target = checked["start_generation"] + checked["depth"]
             narrowest = WEIBEL_DIAMETER[target] * (1.0 - TreeParams().diameter_jitter)
@@ -215,11 +270,13 @@ class TreeEnv(gym.Env):
                 )
         if tree is not None and tree.depth > checked["pool_depth"]:
             raise ValueError(f"tree: depth={tree.depth} must be at most pool_depth={pool_depth!r}")
+        self.sheath_generation = park
+        """Weibel generation of the airway the bronchoscope is parked in: the simulated tree's root."""
         self.task = TreeTask(
             robot,
             tree,
-            depth=checked["depth"],
-            start_generation=checked["start_generation"],
+            depth=target - park,
+            start_generation=park,
             pool_depth=checked["pool_depth"],
             actions=actions,
             **{name: checked[name] for name in _TASK_NUMBERS},

@@ -30,6 +30,7 @@ from mjlumen.robot import RobotParams
 from mjlumen.task import LumenTask
 from mjlumen.tree import GeneratedTree, TreeParams, generate
 from mjlumen.tree.capsules import wall_runs
+from mjlumen.tree.morphometry import WEIBEL_DIAMETER, length_to_diameter
 from mjlumen.tree_model import PoolCapacityError, check_fits, compile_tree_model, slots_needed, write_tree
 from mjlumen.tree_observation import TreeStepState
 
@@ -68,6 +69,36 @@ def reachable(generated: GeneratedTree, robot: RobotParams) -> bool:
     than the reach, so the chain rides their walls and the rule is needed at the root only."""
     carina = generated.tree.junctions[0].carina
     return abs(carina[1]) <= REACH_FRACTION * lateral_reach(robot)
+
+
+CATHETER_DEPTH = 6
+"""Most bifurcations the catheter navigates beyond the bronchoscope in the sheath design (:func:`sheath_park`)."""
+
+
+def sheath_park(start_generation: int, depth: int, sheath_generation: int | None = None) -> int:
+    """The Weibel generation of the airway the bronchoscope is parked in, the simulated tree's root, for a target
+    ``depth`` bifurcations past ``start_generation``: ``sheath_generation`` if given, else the sheath design's
+    rule ``max(start_generation, start_generation + depth - CATHETER_DEPTH)`` (the catheter navigates at most 6
+    bifurcations: a depth-8 target of generation 10 from a scope parked in generation 4, a 4.5 mm airway that a
+    3.5 mm robotic bronchoscope enters; depths 1-6 from the root as before)."""
+    if sheath_generation is not None:
+        return sheath_generation
+    return max(start_generation, start_generation + depth - CATHETER_DEPTH)
+
+
+def path_bound(root_generation: int, target_generation: int, goal_past_carina: float = 1.0) -> float:
+    """An upper bound [m] of the path length L from the root (of ``root_generation``) to the goal in the target
+    (of ``target_generation``) over the draws of ``TreeParams`` defaults: every path segment at its longest
+    (Weibel's length/diameter ratio x (1 + length_jitter), at least min_length_diameters, times its diameter x
+    (1 + diameter_jitter)), plus ``goal_past_carina`` + 2 target diameters for the target's carina and goal.
+    Over 300 draws per pair the longest path is 79-85% of it (e.g. root 4, target 10: 63.6 of 75.5 mm)."""
+    p = TreeParams()
+    grow = 1.0 + p.diameter_jitter
+    path = sum(
+        max(p.min_length_diameters, length_to_diameter(g) * (1.0 + p.length_jitter)) * WEIBEL_DIAMETER[g] * grow
+        for g in range(root_generation, target_generation)
+    )
+    return path + (goal_past_carina + 2.0) * WEIBEL_DIAMETER[target_generation] * grow
 
 
 TREE_POLICY_VIEW = ("tree", "path", "target", "path_length", "robot", "bend_step", "advance_step")
@@ -152,8 +183,14 @@ class TreeTask(LumenTask):
         generated = drawn if drawn is not None and drawn.params == params else generate(params)
         self._drawn = None
         tree, target = generated.tree, generated.target
-        _, goal = tree.goal(target, self.goal_past_carina)
+        goal_arclength, goal = tree.goal(target, self.goal_past_carina)
         goal = (float(goal[0]), float(goal[1]))
+        path_length = tree.centerline_distance(0, 0.0, target, goal_arclength)
+        if not path_length < self.robot.length:
+            raise ValueError(
+                f"robot: length {1e3 * self.robot.length:.4g} mm (n_links={self.robot.n_links}) must exceed the "
+                f"path to the goal of tree {params!r}, {1e3 * path_length:.4g} mm"
+            )
         runs = wall_runs(tree)
         if physics is None:
             physics = _tree_physics(self.robot, settings, self.pool_depth)

@@ -16,14 +16,14 @@ from gymnasium.utils.env_checker import check_env
 import mjlumen
 from mjlumen.model import PoolCapacityError, _layout
 from mjlumen.policies import Heuristic, RandomPolicy
-from mjlumen.robot import RobotParams, TreeRobotParams
+from mjlumen.robot import RobotParams, TreeRobotParams, sheathed_catheter
 from mjlumen.task import REWARD_TERMS
 from mjlumen.tree import TreeParams, generate
 from mjlumen.tree.capsules import wall_runs
-from mjlumen.tree_env import FIXED_TREES, TreeEnv
+from mjlumen.tree_env import FIXED_TREES, TreeEnv, sheath_tree
 from mjlumen.tree_model import WALL_SLOTS, compile_tree_model, slots_needed, write_tree
 from mjlumen.tree_observation import TREE_INDEX, TREE_OBSERVATION, markdown_table
-from mjlumen.tree_task import lateral_reach, reachable, step_limit
+from mjlumen.tree_task import CATHETER_DEPTH, lateral_reach, path_bound, reachable, sheath_park, step_limit
 
 
 def _episode(env: gym.Env, policy, seed: int, options: dict | None = None, limit: int = 10_000):
@@ -136,10 +136,15 @@ def test_docstring_table_is_the_observation():
         ({"start_generation": 9}, r"start_generation=9: must be an integer in \[0, 8\]"),
         ({"depth": 6, "pool_depth": 4}, r"depth=6: must be at most pool_depth=4"),
         ({"depth": 8, "start_generation": 3}, r"generation 11 airways .* must be wider than 1.15 x robot_diameter"),
-        ({"tree": FIXED_TREES[8], "pool_depth": 4}, r"tree: depth=8 must be at most pool_depth=4"),
+        ({"tree": TreeParams(depth=8, seed=0), "pool_depth": 4}, r"tree: depth=8 must be at most pool_depth=4"),
+        ({"depth": 8, "pool_depth": 4}, r"depth=8: must be at most pool_depth=4 \(here: the 6 bifurcations"),
+        ({"sheath_generation": 1}, r"sheath_generation=1: must be an integer in \[2, 5\]"),
+        ({"sheath_generation": 6}, r"sheath_generation=6: must be an integer in \[2, 5\]"),
+        ({"sheath_generation": 9}, r"sheath_generation=9: must be an integer in \[0, 8\]"),
+        ({"sheath_generation": 3.0}, r"sheath_generation=3.0: must be an integer"),
         ({"tree": "deep"}, r"tree='deep': must be a TreeParams or None"),
         ({"n_links": 90}, r"n_links=90: must be an integer in \[15, 80\]"),
-        ({"advance_step": 0.01}, r"advance_step=0.01: must be a finite number in \[1e-05, robot.link_length=0.0022\]"),
+        ({"advance_step": 0.01}, r"advance_step=0.01: must be a finite number in \[1e-05, robot.link_length=0.005\]"),
         ({"timestep": 0.01}, r"timestep=0.01: must be a finite number in \[0.002, 0.005\] s"),
     ],
 )
@@ -153,7 +158,7 @@ def test_reset_options():
     with pytest.raises(ValueError, match=r"unknown key\(s\) \['lumen'\]"):
         env.reset(seed=0, options={"lumen": "A"})
     with pytest.raises(ValueError, match=r"depth=8 exceeds the model's pool_depth=4"):
-        TreeEnv(pool_depth=4).reset(seed=0, options={"tree": FIXED_TREES[8]})
+        TreeEnv(pool_depth=4).reset(seed=0, options={"tree": TreeParams(depth=8, seed=0)})
     _, info = env.reset(seed=0, options={"tree": FIXED_TREES[2]})
     assert info["depth"] == 2 and env.task.generated.params == FIXED_TREES[2]
 
@@ -234,9 +239,8 @@ def test_observation_entries_order_one():
     spread = values.std(axis=0)
     for name in ("tip_x", "insertion", "goal_distance", "ray_2", "next_bifurcation_distance", "carina_distance"):
         assert 0.05 < spread[TREE_INDEX[name]] < 5.0, (name, spread[TREE_INDEX[name]])
-    assert (
-        values[:, TREE_INDEX["bifurcations_left"]].max() == 8 and values[:, TREE_INDEX["bifurcations_left"]].min() == 0
-    )
+    left = values[:, TREE_INDEX["bifurcations_left"]]  # the catheter's: 6 past the scope in generation 4
+    assert left.max() == FIXED_TREES[8].depth == 6 and left.min() == 0
 
 
 def test_wrong_turn_into_a_stub_ends_the_episode():
@@ -310,3 +314,51 @@ def test_random_trees_are_reachable_and_fixed_ones_too():
     for seed in range(12):
         env.reset(seed=seed)
         assert reachable(env.task.generated, robot)
+
+
+# -- the sheath design ------------------------------------------------------------------------------------
+def test_sheathed_catheter_covers_its_free_length():
+    robot = sheathed_catheter(0.0755)
+    assert robot.n_links == 25 and robot.link_lengths == (0.005,) * 10 + (0.002,) * 15
+    assert robot.length == pytest.approx(0.080) and robot.diameter == pytest.approx(1.0e-3)
+    assert sheathed_catheter(0.080).n_links == 25 and sheathed_catheter(0.0801).n_links == 26
+    with pytest.raises(ValueError, match=r"free_length=0.01: must be a finite number in \[0.035, 0.355\] m"):
+        sheathed_catheter(0.01)
+    with pytest.raises(TypeError, match=r"free_length='long'"):
+        sheathed_catheter("long")
+
+
+def test_sheath_park_rule_and_path_bound():
+    assert CATHETER_DEPTH == 6
+    assert [sheath_park(2, d) for d in range(1, 9)] == [2, 2, 2, 2, 2, 2, 3, 4]
+    assert sheath_park(2, 8, sheath_generation=2) == 2
+    # The bound holds over sampled draws (and is not loose by more than a third).
+    for root, target in ((2, 4), (2, 8), (4, 10)):
+        lengths = []
+        for seed in range(8):
+            g = generate(TreeParams(start_generation=root, depth=target - root, seed=seed))
+            arclength, _ = g.tree.goal(g.target, 1.0)
+            lengths.append(g.tree.centerline_distance(0, 0.0, g.target, arclength))
+        assert max(lengths) < path_bound(root, target) < 1.5 * max(lengths)
+
+
+def test_depth_eight_env_parks_the_scope_in_generation_four():
+    env = TreeEnv(depth=8)
+    assert env.sheath_generation == 4 and env.robot == sheathed_catheter(path_bound(4, 10))
+    assert env.robot.n_links == 25 and env.observation_space.shape == (len(TREE_OBSERVATION),)
+    _, info = env.reset(seed=3)
+    params = env.task.generated.params
+    assert (params.start_generation, params.depth, info["depth"]) == (4, 6, 6)
+    assert params.target_generation == 10 and info["path_length"] < env.robot.length
+    assert sheath_tree(8, params.seed) == params
+    assert FIXED_TREES[8] == TreeParams(start_generation=4, depth=6, seed=0)
+    # The full-length design stays reachable by kwargs.
+    full = TreeEnv(depth=8, sheath_generation=2, robot=TreeRobotParams())
+    _, info = full.reset(seed=3)
+    assert full.robot.n_links == 60 and (full.task.generated.params.start_generation, info["depth"]) == (2, 8)
+
+
+def test_a_robot_shorter_than_the_path_is_refused_at_reset():
+    env = TreeEnv(tree=TreeParams(depth=8, seed=0), robot=sheathed_catheter(0.05))
+    with pytest.raises(ValueError, match=r"robot: length 50 mm \(n_links=19\) must exceed the path to the goal"):
+        env.reset(seed=0)

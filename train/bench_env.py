@@ -11,10 +11,12 @@ rangefinders, reward, checks). Each row is the median over ``--repeats`` runs.
     python -m train.bench_env [--steps 2000] [--repeats 5] [--setups ABCD] [--clock wall|cpu]
 
 ``--trees`` measures the airway-tree envs instead (issue 12), side by side with ``Bifurcation-v0`` in the same
-run (rounds interleaved, medians): ``Tree-v0`` at depths 2, 4 and 8 with the default robot
-(``TreeRobotParams``, 60 links) and, at depth 8, the graded chain (31 links: 16 × 5 mm, then 15 × 2 mm), each
-with the heuristic (20% random actions) and uniformly random actions, and the cost of a new tree at reset
-(draw + walls + write into the compiled pool) against compiling a model.
+run (rounds interleaved, medians): ``Tree-v0`` at depths 2, 4 and 8 in the default sheath design (a bronchoscope
+parked in generation ``sheath_park(2, depth)``, the catheter ``sheathed_catheter``: 20-25 links), at depth 8 also
+at a 5 ms timestep, and the full-length design (``sheath_generation=2``, ``TreeRobotParams``: 60 links) at depths
+4 and 8 and, at depth 8, with the graded chain (31 links: 16 × 5 mm, then 15 × 2 mm), each with the heuristic (20%
+random actions) and uniformly random actions, and the cost of a new tree at reset (draw + walls + write into the
+compiled pool) against compiling a model.
 
     python -m train.bench_env --trees --steps 300 --repeats 3 --out results/bench_env_trees.md
 """
@@ -35,9 +37,9 @@ import mjlumen
 from mjlumen.env import LumenEnv
 from mjlumen.policies import Heuristic, RandomPolicy
 from mjlumen.robot import TreeRobotParams
-from mjlumen.tree import TreeParams, generate
+from mjlumen.tree import generate
 from mjlumen.tree.capsules import wall_runs
-from mjlumen.tree_env import TreeEnv
+from mjlumen.tree_env import TreeEnv, sheath_tree
 from mjlumen.tree_model import tree_pool_spec, write_tree
 from train._report import run_with_report
 
@@ -114,7 +116,10 @@ def _run_trees(args: argparse.Namespace) -> None:
         "Tree-v0 depth 2": lambda: TreeEnv(depth=2),
         "Tree-v0 depth 4": lambda: TreeEnv(depth=4),
         "Tree-v0 depth 8": lambda: TreeEnv(depth=8),
-        "Tree-v0 depth 8, graded chain": lambda: TreeEnv(depth=8, robot=GRADED),
+        "Tree-v0 depth 8, 5 ms timestep": lambda: TreeEnv(depth=8, timestep=0.005),
+        "Tree-v0 depth 4, full-length design": lambda: TreeEnv(depth=4, sheath_generation=2, robot=TreeRobotParams()),
+        "Tree-v0 depth 8, full-length design": lambda: TreeEnv(depth=8, sheath_generation=2, robot=TreeRobotParams()),
+        "Tree-v0 depth 8, full-length graded chain": lambda: TreeEnv(depth=8, sheath_generation=2, robot=GRADED),
     }
     envs = {name: make() for name, make in configs.items()}
     runs = {(name, policy): [] for name in envs for policy in ("heuristic", "random")}
@@ -146,7 +151,7 @@ def _run_trees(args: argparse.Namespace) -> None:
             env.reset(seed=seed)
             resets.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            g = generate(TreeParams(depth=depth, seed=seed))
+            g = generate(sheath_tree(depth, seed))
             t1 = time.perf_counter()
             runs_ = wall_runs(g.tree)
             t2 = time.perf_counter()
@@ -163,9 +168,9 @@ def _run_trees(args: argparse.Namespace) -> None:
         ):
             print(f"| depth {depth}: {label} | {1e3 * float(np.median(times)):.2f} |")
     t0 = time.perf_counter()
-    tree_pool_spec(TreeRobotParams(), 1000.0, 0.0025).compile()
+    tree_pool_spec(envs["Tree-v0 depth 8"].robot, 1000.0, 0.0025).compile()
     compile_ms = 1e3 * (time.perf_counter() - t0)
-    print(f"| compiling the model (robot and pool: once per robot and settings, cached) | {compile_ms:.0f} |")
+    print(f"| compiling the depth-8 model (robot and pool: once per robot and settings, cached) | {compile_ms:.0f} |")
 
 
 def _run(args: argparse.Namespace) -> None:

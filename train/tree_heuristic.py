@@ -1,8 +1,10 @@
 """The heuristic through airway trees: its success per depth, on seeded random trees.
 
 For every depth, the heuristic (:class:`mjlumen.policies.Heuristic`, pure pursuit along the planned path) runs one
-episode in each tree ``TreeParams(depth=d, seed=s)`` (the ``mjlumen/Tree-v0`` env, default robot and
-arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func:`mjlumen.tree_task.reachable`;
+episode in each tree the ``mjlumen/Tree-v0`` env simulates for depth d and seed s (:func:`mjlumen.tree_env.sheath_tree`:
+the sheath design, the default robot and arguments; ``--full-chain``: the full-length design, ``TreeParams(depth=d,
+seed=s)`` from generation 2 with the 60-link ``TreeRobotParams()``; ``--graded``: that with the graded 31-link
+chain) for the first ``trees`` seeds s whose tree the envs would draw (:func:`mjlumen.tree_task.reachable`;
 ``--all``: every seed), and the table gives how the episodes ended, their length and cost, and the failed seeds.
 
     python -m train.tree_heuristic --out results/tree_heuristic.md            # depths 1-8, 100 trees each
@@ -10,6 +12,8 @@ arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func
     python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
     python -m train.tree_heuristic --trees 0 --figure docs/tree_envs.png        # the fixed trees, reached
     python -m train.tree_heuristic --graded --depths 8 --trees 12 --out results/tree_heuristic_graded.md
+    python -m train.tree_heuristic --depths 4 8 --trees 30 --out results/tree_heuristic_sheath.md
+    python -m train.tree_heuristic --full-chain --depths 4 8 --trees 30 --out results/tree_heuristic_full.md
 """
 
 from __future__ import annotations
@@ -25,17 +29,34 @@ import mjlumen
 from mjlumen.policies import Heuristic
 from mjlumen.robot import TreeRobotParams
 from mjlumen.tree import TreeParams, generate
+from mjlumen.tree_env import sheath_tree
 from mjlumen.tree_task import reachable
 
 GRADED = TreeRobotParams(n_links=31, link_length=0.005, tip_links=15)
 """``--graded``: 16 proximal links of 5 mm, then 15 of 2 mm (110 mm), as in ``python -m train.bench_env --trees``."""
 
 
-def run(depth: int, seed: int, robot: TreeRobotParams, timestep: float, goal_past_carina: float = 1.0) -> dict:
-    """One heuristic episode in the tree ``TreeParams(depth=depth, seed=seed)``."""
-    env = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep, goal_past_carina=goal_past_carina)
+def tree_of(depth: int, seed: int, full_chain: bool) -> TreeParams:
+    """The tree of a run: the sheath design's (:func:`~mjlumen.tree_env.sheath_tree`) or, with ``full_chain``,
+    ``TreeParams(depth=depth, seed=seed)`` from generation 2."""
+    return TreeParams(depth=depth, seed=seed) if full_chain else sheath_tree(depth, seed)
+
+
+def run(
+    depth: int,
+    seed: int,
+    robot: TreeRobotParams | None,
+    timestep: float,
+    goal_past_carina: float = 1.0,
+    full_chain: bool = False,
+) -> dict:
+    """One heuristic episode in the tree :func:`tree_of` (``robot`` None: the env's default)."""
+    kwargs = {"sheath_generation": 2} if full_chain else {}
+    env = gym.make(
+        "mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep, goal_past_carina=goal_past_carina, **kwargs
+    )
     policy = Heuristic(env)
-    obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
+    obs, info = env.reset(seed=seed, options={"tree": tree_of(depth, seed, full_chain)})
     steps = substeps = 0
     peak = 0.0
     start = time.perf_counter()
@@ -92,7 +113,10 @@ def main() -> None:
     parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
     parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
-    parser.add_argument("--graded", action="store_true", help="the graded 31-link chain instead of the default")
+    parser.add_argument("--graded", action="store_true", help="the full-length design with the graded 31-link chain")
+    parser.add_argument(
+        "--full-chain", action="store_true", help="the full-length design (60 links from generation 2 at every depth)"
+    )
     parser.add_argument("--timestep", type=float, default=0.0025, help="integration timestep [s]")
     parser.add_argument("--goal-past-carina", type=float, default=1.0, help="the goal, in target diameters")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
@@ -106,17 +130,19 @@ def main() -> None:
     if args.figure:
         figure(args.figure)
     for depth in args.depths if args.trees else ():
-        robot = GRADED if args.graded else TreeRobotParams()
+        full = args.full_chain or args.graded
+        robot = GRADED if args.graded else TreeRobotParams() if full else None
+        env_robot = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot).unwrapped.robot
         seeds, skipped, seed, unreachable = [], 0, 0, set()
         while len(seeds) < args.trees:
-            if not reachable(generate(TreeParams(depth=depth, seed=seed)), robot):
+            if not reachable(generate(tree_of(depth, seed, full)), env_robot):
                 unreachable.add(seed)
             if args.all or seed not in unreachable:
                 seeds.append(seed)
             else:
                 skipped += 1
             seed += 1
-        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina) for seed in seeds]
+        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina, full) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
         failed = [
@@ -138,10 +164,13 @@ def main() -> None:
     header = [
         f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
         f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''}"
-        f"{' --graded' if args.graded else ''} --timestep {args.timestep:g} --goal-past-carina "
+        f"{' --graded' if args.graded else ''}{' --full-chain' if args.full_chain else ''}"
+        f" --timestep {args.timestep:g} --goal-past-carina "
         f"{args.goal_past_carina:g} --out {args.out}` -->",
         "",
-        f"## The heuristic in airway trees, {args.trees} trees per depth (TreeParams(depth, seed))",
+        f"## The heuristic in airway trees, {args.trees} trees per depth ("
+        + ("TreeParams(depth, seed)" if args.full_chain or args.graded else "sheath_tree(depth, seed)")
+        + ")",
         "",
         "Every seed from 0 on"
         + (
@@ -152,9 +181,13 @@ def main() -> None:
         ),
         "",
         (
-            "Graded chain (16 × 5 mm, then 15 × 2 mm links, 1.0 mm wide)"
+            "Full-length design, graded chain (16 × 5 mm, then 15 × 2 mm links, 1.0 mm wide, from generation 2)"
             if args.graded
-            else "Default robot (`TreeRobotParams`: 60 links, 1.0 mm wide)"
+            else "Full-length design (`TreeRobotParams`: 60 links, 1.0 mm wide, from generation 2)"
+            if args.full_chain
+            else "Sheath design, the default (a bronchoscope parked in generation `sheath_park(2, depth)`, 4 at "
+            "depth 8; the catheter `sheathed_catheter(path_bound(...))`: 15 × 2 mm distal links, then 5 mm ones, "
+            "25 links at depths 4 and 8)"
         )
         + f", {1e3 * args.timestep:g} ms timestep, 1 mm advances, 15° bends, the goal {args.goal_past_carina:g} "
         "target diameters past the target's carina. "
