@@ -219,6 +219,12 @@ class TreeRobotParams(RobotParams):
     - armature 7e-7 kg·m² and damping 1.4e-4 N·m·s/rad: the lumen chain's √(k1/armature) = 63 rad/s and
       1.6× critical damping; the bend servo's gain is k1;
     - timestep 2.5 ms (the tree envs' default; at 5 ms thin tips wedge at the sheath exit and chatter).
+
+    These defaults are the full-length design: the whole chain from the generation-2 root at every depth. The
+    tree envs' default is the sheath design (:func:`sheathed_catheter`): the same hinges and width, only the
+    catheter's free length beyond a bronchoscope parked in the tree's root (generation 4 at depth 8), 15 × 2 mm
+    distal links then 5 mm ones, 25 links at depth 8 (a substep costs about links^1.6); this class with the
+    env's ``sheath_generation=2`` is the full-length design.
     """
 
     n_links: int = 60
