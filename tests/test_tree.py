@@ -306,6 +306,23 @@ def test_every_stub_is_a_real_wrong_turn(depth):
                     assert math.sqrt(d2) > tree.segments[other].half_width + 0.25 * seg.diameter
 
 
+@pytest.mark.parametrize("depth", [1, 4, 8])
+def test_scalar_projection_equals_the_vectorised_one(depth):
+    """``project`` (Python floats, the env's per-step query) picks the segment ``project_many`` picks and agrees
+    with it to rounding, on a grid over sampled trees (the depth-1 tree against the Lumen is tested above)."""
+    xs, ys = np.meshgrid(np.linspace(-0.005, 0.11, 47), np.linspace(-0.06, 0.06, 41))
+    points = np.column_stack([xs.ravel(), ys.ravel()])
+    for seed in range(3):
+        tree = TreeParams(depth=depth, seed=seed, start_generation=2 + seed).build().tree
+        segment, arclength, lateral, tangent = tree.project_many(points)
+        for k, point in enumerate(points):
+            p = tree.project(point)
+            assert p.segment == segment[k]
+            assert p.arclength == pytest.approx(arclength[k], abs=1e-12)
+            assert p.lateral == pytest.approx(lateral[k], abs=1e-12)
+            assert math.cos(p.tangent_angle - tangent[k]) == pytest.approx(1.0, abs=1e-12)
+
+
 def test_path_queries():
     g = TreeParams(depth=5, seed=8).build()
     tree, path = g.tree, g.path

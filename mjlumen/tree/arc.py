@@ -75,6 +75,25 @@ class Arc:
         n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
         return np.linspace(s_from, s_to, n + 1)
 
+    def project_one(self, px: float, py: float) -> tuple[float, float, float, float, float]:
+        """:meth:`project_many` of one point with Python floats (the env's per-step query: numpy's per-call cost
+        on (1,) arrays is most of it); the same formulas, equal to it within a few ulp (libm against numpy's
+        transcendental functions)."""
+        if self.straight:
+            dx, dy = px - self.x0, py - self.y0
+            raw = dx * self.c0 + dy * self.s0
+            lat = dy * self.c0 - dx * self.s0
+            s = min(max(raw, 0.0), self.length)
+            return s, raw, lat, (raw - s) ** 2 + lat**2, self.h0
+        vx, vy = px - self.cx, py - self.cy
+        a = math.atan2(vy, vx) + (self.quarter - self.h0 - self.mid)
+        raw = self.radius * ((a + math.pi) % _TWO_PI - math.pi + self.mid)
+        s = min(max(raw, 0.0), self.length)
+        h = self.h0 + s * self.curv
+        sh, ch = math.sin(h), math.cos(h)
+        ex, ey = vx - self.radius * sh, vy + self.radius * ch
+        return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
+
     def project_many(self, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, ...]:
         """Nearest points on the clamped arc: (s, s_unclamped, lateral, distance², heading), each (k,)."""
         if self.straight:

@@ -84,6 +84,11 @@ class TreeQueries:
             self._ancestor[:, s.index] = self._ancestor[:, s.parent]
             self._ancestor[s.parent, s.index] = True
         self._lengths = np.array([s.length for s in self.segments])
+        # Python copies for project()'s scalar path.
+        self._with_children = tuple(s.index for s in self.segments if s.children)
+        self._ancestor_rows = self._ancestor.tolist()
+        self._length_list = self._lengths.tolist()
+        self._hw_list = np.asarray(self._hw, dtype=float).tolist()
         self._leaf_ends = {}
         for s, arc in zip(self.segments, self._arcs, strict=True):
             if not s.children:
@@ -179,9 +184,23 @@ class TreeQueries:
         return best, s[best, col], lat[best, col], (h[best, col] + math.pi) % _TWO_PI - math.pi
 
     def project(self, point: np.ndarray) -> Projection:
-        """Project a point (2,) [m] onto the nearest centerline (a parent keeps its tube up to its end)."""
-        seg, s, lat, h = self.project_many(np.asarray(point, dtype=float).reshape(1, 2))
-        return Projection(int(seg[0]), float(s[0]), float(lat[0]), float(h[0]))
+        """Project a point (2,) [m] onto the nearest centerline (a parent keeps its tube up to its end).
+
+        :meth:`project_many`'s rule for one point in Python floats (:meth:`Arc.project_one`), several times
+        faster for the env's one query per step; a test holds the two equal on sampled trees."""
+        px, py = float(point[0]), float(point[1])
+        res = [arc.project_one(px, py) for arc in self._arcs]
+        best = 0
+        for i in range(1, len(res)):  # nearest clamped centerline, ties (to a relative 1e-9) to the lower index
+            if res[i][3] < res[best][3] * (1.0 - 1e-9) - 1e-24:
+                best = i
+        for a in self._with_children:  # the most senior ancestor whose tube holds the point up to its end
+            r = res[a]
+            if self._ancestor_rows[a][best] and r[1] <= self._length_list[a] + 1e-12 and abs(r[2]) <= self._hw_list[a]:
+                best = a
+                break
+        s, _, lat, _, h = res[best]
+        return Projection(best, float(s), float(lat), (float(h) + math.pi) % _TWO_PI - math.pi)
 
     def contains_many(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Vectorised :meth:`contains` of (k, 2) points: (k,) bool."""
