@@ -91,7 +91,7 @@ def path_bound(root_generation: int, target_generation: int, goal_past_carina: f
     (of ``target_generation``) over the draws of ``TreeParams`` defaults: every path segment at its longest
     (Weibel's length/diameter ratio x (1 + length_jitter), at least min_length_diameters, times its diameter x
     (1 + diameter_jitter)), plus ``goal_past_carina`` + 2 target diameters for the target's carina and goal.
-    Over 300 draws per pair the longest path is 79-85% of it (e.g. root 4, target 10: 63.6 of 75.5 mm)."""
+    ``tests/test_tree_env.py`` holds it above sampled draws and within 1.5 × their longest path."""
     p = TreeParams()
     grow = 1.0 + p.diameter_jitter
     path = sum(
