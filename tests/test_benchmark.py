@@ -478,18 +478,23 @@ class _Serial:
         return future
 
 
-def test_held_out_trees_are_trees_the_env_would_draw():
-    from mjlumen.robot import TreeRobotParams
+@pytest.mark.parametrize("depth", [4, 8])
+def test_held_out_trees_are_trees_the_env_would_draw(depth):
+    import gymnasium as gym
+
     from mjlumen.tree import generate
     from mjlumen.tree_task import drawable
 
-    robot = TreeRobotParams()
-    trees = benchmark.heldout_trees(12, 4, 2, robot)
+    task = gym.make("mjlumen/Tree-v0", depth=depth).unwrapped.task  # depth 8: from the parked scope's airway
+    trees = benchmark.heldout_trees(12, task.depth, task.start_generation, task.robot)
     assert len({t.seed for t in trees}) == 12 and min(t.seed for t in trees) >= benchmark.HELDOUT_TREE_SEED
-    assert all(t.depth == 4 and t.start_generation == 2 and drawable(generate(t), robot) for t in trees)
+    assert all((t.depth, t.start_generation) == (task.depth, task.start_generation) for t in trees)
+    assert all(drawable(generate(t), task.robot) for t in trees)
     skipped = sorted(set(range(trees[0].seed, trees[-1].seed + 1)) - {t.seed for t in trees})
-    assert all(not drawable(generate(dataclasses.replace(trees[0], seed=s)), robot) for s in skipped)
-    assert benchmark.heldout_trees(12, 4, 2, robot) == trees  # the same every time
+    assert all(not drawable(generate(dataclasses.replace(trees[0], seed=s)), task.robot) for s in skipped)
+    assert benchmark.heldout_trees(12, task.depth, task.start_generation, task.robot) == trees  # every time
+    env = gym.make("mjlumen/Tree-v0", depth=depth)
+    env.reset(seed=0, options={"tree": trees[0]})  # the env takes them (its catheter is long enough)
 
 
 def test_tree_tasks_are_opt_in_and_transfer_rows_are_not_tasks(tmp_path, capsys):

@@ -16,12 +16,13 @@ from mjlumen.experiments.backend import as_finished
 from mjlumen.experiments.benchmark.config import (
     AGENTS,
     EVAL_SEED,
+    HELDOUT_TREE_TASKS,
     TREE_TRANSFER,
     BenchmarkConfig,
-    heldout_depth,
     heldout_lumens,
     heldout_trees,
     task_env_id,
+    task_env_kwargs,
 )
 from mjlumen.experiments.benchmark.results import cell_of, check_config, csv_line, open_results
 from mjlumen.experiments.policy_spec import make_policy
@@ -37,12 +38,12 @@ def evaluate(task: str, policy, episodes: int, config: BenchmarkConfig, seed: in
     tasks (and the held-out depths of ``tree_generalisation``, :data:`~.config.TREE_TRANSFER`), ``episodes``
     is the number of held-out lumens or trees used (at most ``heldout_lumens`` / ``heldout_trees``).
     """
-    env = gym.make(task_env_id(task, config.env_version))
+    env = gym.make(task_env_id(task, config.env_version), **task_env_kwargs(task))
     if task == "generalisation":
         options = [{"lumen": lumen} for lumen in heldout_lumens(config.heldout_lumens)[:episodes]]
-    elif (depth := heldout_depth(task)) is not None:
+    elif task in HELDOUT_TREE_TASKS:
         tree_task = env.unwrapped.task
-        trees = heldout_trees(config.heldout_trees, depth, tree_task.start_generation, tree_task.robot)
+        trees = heldout_trees(config.heldout_trees, tree_task.depth, tree_task.start_generation, tree_task.robot)
         options = [{"tree": tree} for tree in trees[:episodes]]
     else:
         options = None
