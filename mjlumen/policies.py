@@ -13,9 +13,17 @@ import numpy as np
 from mjlumen.lumen import wrap_angle
 from mjlumen.observation import INDEX
 from mjlumen.task import LumenTask
+from mjlumen.validation import Range
 
 _BEND, _INSERTION = INDEX["bend"], INDEX["insertion"]
 _BEND_MEASURED, _INSERTION_MEASURED = INDEX["bend_measured"], INDEX["insertion_measured"]
+
+
+TREE_RECOVERIES = ("align", "cap", "cycle")
+"""The heuristic's stall recoveries in a tree task (:class:`Heuristic`'s ``tree_recovery``)."""
+
+TREE_STALL_RANGE = Range(0.0, 1.0)
+"""Allowed ``tree_stall`` (a fraction of an advance step)."""
 
 
 def is_start(observation: np.ndarray) -> bool:
@@ -64,6 +72,14 @@ class Heuristic:
     Stall recovery: when an advance moves the tip less than a fifth of a step (the bent tip is hooked on
     a wall, typically the carina), the largest bend it allows drops by one step;
     every advance that makes progress raises it again by one step.
+    In a tree task (``tree_recovery="align"``, the default) a stall instead turns the tip parallel to the
+    airway at the tip (bend = airway tangent − heading of the chain behind the bending section) before the next
+    advance: in the 1.2-1.4 mm airways of generations 9-10 the 1.0 mm chain jams with its tip tilted across the
+    airway (about 30° in a 1.22 mm airway), where a lower bend cap (``"cap"``, the lumen's rule) only holds the
+    tilt and stops it there. ``python -m train.tree_heuristic --depths 8 --recovery R --stall S``, 100 trees:
+    ``cap`` 60% (S = 0.2), 69% (0.05), 72% (0.02), 29% (0, no recovery); ``align`` 99% (0.2 and 0.02);
+    ``cycle`` (the cap back to the full bend when it reached 0) solved none of the 28 trees ``cap`` at 0.02
+    fails (``--seeds``).
 
     It reads what the task exposes to a policy (:data:`~mjlumen.task.POLICY_VIEW`: the lumen geometry,
     which a learning agent does not see, the target, the robot and the action increments) and the
@@ -82,6 +98,14 @@ class Heuristic:
             measured with 1.
         gain: steering gain on α.
         hysteresis: dead band in bend steps.
+        tree_stall: in a tree task, an advance that moves the tip less than this fraction of an advance step is a
+            stall ([0, 1]; the lumen's rule uses 0.2).
+        tree_recovery: in a tree task, what a stall does (:data:`TREE_RECOVERIES`): ``"align"`` turns the tip
+            parallel to the airway, ``"cap"`` lowers the bend cap as in the lumen, ``"cycle"`` lowers it and
+            restores the full bend once it reached 0.
+
+    Raises:
+        ValueError: ``tree_recovery`` not one of :data:`TREE_RECOVERIES`, or ``tree_stall`` outside [0, 1].
     """
 
     def __init__(
@@ -91,10 +115,16 @@ class Heuristic:
         gain: float = 1.5,
         hysteresis: float = 0.75,
         tree_lookahead: float = 1.0,
+        tree_stall: float = 0.2,
+        tree_recovery: str = "align",
     ) -> None:
+        if tree_recovery not in TREE_RECOVERIES:
+            raise ValueError(f"tree_recovery={tree_recovery!r}: must be one of {', '.join(TREE_RECOVERIES)}")
         self.task: LumenTask = env.unwrapped.task if hasattr(env, "unwrapped") else env
         self.lookahead = lookahead
         self.tree_lookahead = tree_lookahead
+        self.tree_stall = float(TREE_STALL_RANGE.check("tree_stall", tree_stall))
+        self.tree_recovery = tree_recovery
         self.gain = gain
         self.hysteresis = hysteresis
         self._path_tree = None
@@ -136,10 +166,21 @@ class Heuristic:
             x, y = x * task.path_length, y * task.path_length
         if self._previous_tip is None or is_start(observation):
             self.reset()  # first call, or a new episode began
+        align = False
         if self._advanced:
             moved = math.hypot(x - self._previous_tip[0], y - self._previous_tip[1])
-            if moved < 0.2 * task.advance_step:  # stalled: the bent tip is hooked on a wall
-                self._bend_cap = max(0.0, min(self._bend_cap, abs(bend)) - task.bend_step)
+            if lumen is not None:  # the Bifurcation envs' rule
+                if moved < 0.2 * task.advance_step:  # stalled: the bent tip is hooked on a wall
+                    self._bend_cap = max(0.0, min(self._bend_cap, abs(bend)) - task.bend_step)
+                else:
+                    self._bend_cap = min(robot.bend_limit, self._bend_cap + task.bend_step)
+            elif moved < self.tree_stall * task.advance_step:  # a tree task, stalled
+                if self.tree_recovery == "align":
+                    align = True
+                elif self.tree_recovery == "cycle" and self._bend_cap == 0.0:
+                    self._bend_cap = robot.bend_limit
+                else:
+                    self._bend_cap = max(0.0, min(self._bend_cap, abs(bend)) - task.bend_step)
             else:
                 self._bend_cap = min(robot.bend_limit, self._bend_cap + task.bend_step)
         self._previous_tip = (x, y)
@@ -170,6 +211,9 @@ class Heuristic:
         alpha = wrap_angle(alpha)
         cap = self._bend_cap
         error = max(-cap, min(cap, self.gain * alpha)) - bend
+        if align:  # turn the tip parallel to the airway at the tip: tip heading = base heading + bend
+            tangent = task.tree.project(self._previous_tip).tangent_angle
+            error = max(-robot.bend_limit, min(robot.bend_limit, wrap_angle(tangent - base_heading))) - bend
         self._advanced = False
         if error > self.hysteresis * task.bend_step:
             return 1  # bend CCW

@@ -290,6 +290,33 @@ def test_heuristic_on_random_depth4_trees_sample():
     assert sum(ends) >= 7
 
 
+def test_heuristic_tree_stall_recovery_aligns_a_jammed_tip():
+    """Depth-8 tree seed 19 (a 1.22 mm target airway for the 1.0 mm chain): with the lumen's stall rule (lower the bend
+    cap) the tip jams tilted across the target airway until truncation; turning it parallel to the airway on a stall
+    (the default) reaches the goal (results/tree_heuristic.md)."""
+    env = gym.make("mjlumen/Tree-v0", depth=8)
+    options = {"tree": TreeParams(depth=8, seed=19)}
+    ends = {}
+    for recovery in ("cap", "align"):
+        policy = Heuristic(env, tree_recovery=recovery)
+        obs, _ = env.reset(seed=19, options=options)
+        while True:
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            if terminated or truncated:
+                break
+        ends[recovery] = ("success" if info["is_success"] else "truncated" if truncated else "other", info["segment"])
+    assert ends["cap"] == ("truncated", env.unwrapped.task.target)
+    assert ends["align"][0] == "success"
+
+
+def test_heuristic_refuses_bad_tree_arguments():
+    env = gym.make("mjlumen/Tree-Depth2-v0")
+    with pytest.raises(ValueError, match="tree_recovery='wiggle'"):
+        Heuristic(env, tree_recovery="wiggle")
+    with pytest.raises(ValueError, match=r"tree_stall=1.5: .*\[0, 1\]"):
+        Heuristic(env, tree_stall=1.5)
+
+
 @pytest.mark.slow
 def test_heuristic_on_100_random_depth4_trees():
     """100 random depth-4 trees as the env draws them (reset seeds 0-99): at least 90 reached."""

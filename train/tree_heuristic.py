@@ -31,10 +31,12 @@ GRADED = TreeRobotParams(n_links=31, link_length=0.005, tip_links=15)
 """``--graded``: 16 proximal links of 5 mm, then 15 of 2 mm (110 mm), as in ``python -m train.bench_env --trees``."""
 
 
-def run(depth: int, seed: int, robot: TreeRobotParams, timestep: float, goal_past_carina: float = 1.0) -> dict:
+def run(
+    depth: int, seed: int, robot: TreeRobotParams, timestep: float, goal_past_carina: float = 1.0, **policy: float
+) -> dict:
     """One heuristic episode in the tree ``TreeParams(depth=depth, seed=seed)``."""
     env = gym.make("mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep, goal_past_carina=goal_past_carina)
-    policy = Heuristic(env)
+    policy = Heuristic(env, **policy)
     obs, info = env.reset(seed=seed, options={"tree": TreeParams(depth=depth, seed=seed)})
     steps = substeps = 0
     peak = 0.0
@@ -95,6 +97,9 @@ def main() -> None:
     parser.add_argument("--graded", action="store_true", help="the graded 31-link chain instead of the default")
     parser.add_argument("--timestep", type=float, default=0.0025, help="integration timestep [s]")
     parser.add_argument("--goal-past-carina", type=float, default=1.0, help="the goal, in target diameters")
+    parser.add_argument("--stall", type=float, help="the heuristic's tree_stall (default: the Heuristic's)")
+    parser.add_argument("--recovery", help="the heuristic's tree_recovery")
+    parser.add_argument("--seeds", type=int, nargs="+", help="only these seeds (a quick look at chosen trees)")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
     args = parser.parse_args()
@@ -116,7 +121,12 @@ def main() -> None:
             else:
                 skipped += 1
             seed += 1
-        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina) for seed in seeds]
+        if args.seeds:
+            seeds = [s for s in seeds if s in set(args.seeds)]
+        policy = {} if args.stall is None else {"tree_stall": args.stall}
+        if args.recovery:
+            policy["tree_recovery"] = args.recovery
+        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina, **policy) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
         failed = [
