@@ -9,7 +9,8 @@ arguments) for the first ``trees`` seeds s whose tree the envs would draw (:func
     python -m train.tree_heuristic --all --out results/tree_heuristic_all.md   # without the reach rule
     python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
     python -m train.tree_heuristic --trees 0 --figure docs/tree_envs.png        # the fixed trees, reached
-    python -m train.tree_heuristic --graded --depths 8 --trees 12 --out results/tree_heuristic_graded.md
+    python -m train.tree_heuristic --graded --depths 8 --out results/tree_heuristic_graded.md
+    python -m train.tree_heuristic --depths 8 --recovery cap --stall 0.02     # another stall rule (Heuristic)
 """
 
 from __future__ import annotations
