@@ -11,9 +11,10 @@ chain) for the first ``trees`` seeds s whose tree the envs would draw (:func:`mj
     python -m train.tree_heuristic --all --out results/tree_heuristic_all.md   # without the reach rule
     python -m train.tree_heuristic --depths 2 4 --trees 10                      # a quick look
     python -m train.tree_heuristic --trees 0 --figure docs/tree_envs.png        # the fixed trees, reached
-    python -m train.tree_heuristic --graded --depths 8 --trees 12 --out results/tree_heuristic_graded.md
+    python -m train.tree_heuristic --graded --depths 8 --out results/tree_heuristic_graded.md
     python -m train.tree_heuristic --depths 4 8 --trees 30 --out results/tree_heuristic_sheath.md
     python -m train.tree_heuristic --full-chain --depths 4 8 --trees 30 --out results/tree_heuristic_full.md
+    python -m train.tree_heuristic --depths 8 --recovery cap --stall 0.02     # another stall rule (Heuristic)
 """
 
 from __future__ import annotations
@@ -49,13 +50,14 @@ def run(
     timestep: float,
     goal_past_carina: float = 1.0,
     full_chain: bool = False,
+    **policy: float | str,
 ) -> dict:
     """One heuristic episode in the tree :func:`tree_of` (``robot`` None: the env's default)."""
     kwargs = {"sheath_generation": 2} if full_chain else {}
     env = gym.make(
         "mjlumen/Tree-v0", depth=depth, robot=robot, timestep=timestep, goal_past_carina=goal_past_carina, **kwargs
     )
-    policy = Heuristic(env)
+    policy = Heuristic(env, **policy)
     obs, info = env.reset(seed=seed, options={"tree": tree_of(depth, seed, full_chain)})
     steps = substeps = 0
     peak = 0.0
@@ -119,6 +121,9 @@ def main() -> None:
     )
     parser.add_argument("--timestep", type=float, default=0.0025, help="integration timestep [s]")
     parser.add_argument("--goal-past-carina", type=float, default=1.0, help="the goal, in target diameters")
+    parser.add_argument("--stall", type=float, help="the heuristic's tree_stall (default: the Heuristic's)")
+    parser.add_argument("--recovery", help="the heuristic's tree_recovery")
+    parser.add_argument("--seeds", type=int, nargs="+", help="only these seeds (a quick look at chosen trees)")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
     args = parser.parse_args()
@@ -142,7 +147,12 @@ def main() -> None:
             else:
                 skipped += 1
             seed += 1
-        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina, full) for seed in seeds]
+        if args.seeds:
+            seeds = [s for s in seeds if s in set(args.seeds)]
+        policy = {} if args.stall is None else {"tree_stall": args.stall}
+        if args.recovery:
+            policy["tree_recovery"] = args.recovery
+        results = [run(depth, seed, robot, args.timestep, args.goal_past_carina, full, **policy) for seed in seeds]
         ends = [r["end"] for r in results]
         n = len(results)
         failed = [
