@@ -297,8 +297,9 @@ def test_heuristic_on_random_depth4_trees_sample():
 def test_heuristic_tree_stall_recovery_aligns_a_jammed_tip():
     """Depth-8 tree seed 19 (a 1.22 mm target airway for the 1.0 mm chain): with the lumen's stall rule (lower the bend
     cap) the tip jams tilted across the target airway until truncation; turning it parallel to the airway on a stall
-    (the default) reaches the goal (results/tree_heuristic.md)."""
-    env = gym.make("mjlumen/Tree-v0", depth=8)
+    (the default) reaches the goal. Measured on the full-length design (60 links from generation 2), where the jam
+    was found (``python -m train.tree_heuristic --full-chain --depths 8 --recovery cap``)."""
+    env = gym.make("mjlumen/Tree-v0", depth=8, sheath_generation=2, robot=TreeRobotParams())
     options = {"tree": TreeParams(depth=8, seed=19)}
     ends = {}
     for recovery in ("cap", "align"):
