@@ -70,6 +70,9 @@ class LumenTask:
         reset_noise_scale: spread of the starting insertion (fraction of ``advance_step``).
     """
 
+    observation_names = observation.OBSERVATION_NAMES
+    """The names of the observation table it computes (read by agents that bin entries by name)."""
+
     def __init__(
         self,
         robot: RobotParams,

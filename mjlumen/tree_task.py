@@ -96,6 +96,9 @@ class TreeTask(LumenTask):
         pool_depth: the deepest tree the model's pool holds.
     """
 
+    observation_names = tree_observation.TREE_OBSERVATION_NAMES
+    """The names of the tree observation table."""
+
     def __init__(
         self,
         robot: RobotParams,

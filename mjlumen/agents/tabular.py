@@ -14,6 +14,20 @@ target diameter, its half-width), so that a state means the same thing in every 
 | target side | target_side | 2 | branch to the left or right |
 
 The carina distance is what tells the agent to bend "well before the bifurcation", as the paper puts it.
+
+Trees. The same design reads the airway-tree observation (:mod:`mjlumen.tree_observation`), chosen by the env's
+observation table (:data:`LAYOUTS`, ``Discretiser.observation``): the state is relative to the next bifurcation
+on the planned path, so one table learns "turn toward the next turn's side before its carina" at every depth:
+
+| variable | tree observation | as |
+|---|---|---|
+| segment | on_path, on_target, off_path | trunk, target, other |
+| carina distance | carina_distance [local diameters d] (path: the next carina; target, stub: own) | carina distance |
+| lateral offset, heading error, tip bend | the same entries | the same |
+| target side | next_turn (+1 left, −1 right; 0 none left, on the target, binned with right) | target side |
+
+The same default edges: the tree's carina distance is already dimensionless (local diameters), so it is
+binned as it is.
 21,450 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
 
 Learning. ``Q(s,a) ← Q(s,a) + α[r + γ·max Q(s',·) − Q(s,a)]``; no bootstrap when the episode terminated
@@ -36,7 +50,8 @@ from typing import Any
 
 import numpy as np
 
-from mjlumen.observation import INDEX, OBSERVATION_NAMES
+from mjlumen.observation import OBSERVATION_NAMES
+from mjlumen.tree_observation import TREE_OBSERVATION_NAMES
 
 FORMAT_VERSION = 1
 """Version of the saved-table format; files of another version are refused."""
@@ -44,6 +59,57 @@ FORMAT_VERSION = 1
 
 def _default_carina_edges() -> tuple[float, ...]:
     return (-1.0, -0.5, 0.0, 0.3, 0.6, 0.9, 1.2, 1.6, 2.0, 2.8)
+
+
+@dataclass(frozen=True)
+class StateLayout:
+    """Which entries of an observation table the discretiser's state variables read (by name).
+
+    Attributes:
+        names: the table's entry names, in order (a saved table records them).
+        segment: the one-hot of the tip's segment: before the (next) carina, the target, elsewhere.
+        carina: the distance to the next carina (+ = before it).
+        carina_scale: the entry the carina distance is divided by (None: already dimensionless).
+        side: the side of the turn to take (> 0: left).
+        lateral: lateral offset [half-widths]; heading: heading error [rad]; bend: commanded bend [rad].
+    """
+
+    names: tuple[str, ...]
+    segment: tuple[str, str, str]
+    carina: str
+    carina_scale: str | None
+    side: str
+    lateral: str = "lateral_offset"
+    heading: str = "heading_error"
+    bend: str = "bend"
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+
+LAYOUTS: dict[str, StateLayout] = {
+    "bifurcation": StateLayout(
+        OBSERVATION_NAMES, ("in_trunk", "in_target", "in_other"), "carina_distance", "target_diameter", "target_side"
+    ),
+    "tree": StateLayout(
+        TREE_OBSERVATION_NAMES, ("on_path", "on_target", "off_path"), "carina_distance", None, "next_turn"
+    ),
+}
+"""The observation tables a discretiser reads: the Bifurcation envs' and the airway trees'."""
+
+
+def layout_of(env: Any) -> str:
+    """The key of :data:`LAYOUTS` whose table ``env`` (wrapped or not) observes: its task's ``observation_names``.
+
+    Raises:
+        ValueError: the env observes none of them.
+    """
+    names = tuple(getattr(getattr(env.unwrapped, "task", None), "observation_names", ()))
+    for key, layout in LAYOUTS.items():
+        if layout.names == names:
+            return key
+    tables = list(LAYOUTS)
+    raise ValueError(f"env {env.unwrapped!r}: its observation is none of the tables a Discretiser reads {tables}")
 
 
 @dataclass(frozen=True)
@@ -56,6 +122,7 @@ class Discretiser:
         heading_edges: bin edges of heading_error [rad].
         bend_step: the env's bend increment [rad]; bend levels are multiples of it.
         bend_limit: the robot's bend limit [rad].
+        observation: the observation table it reads, a key of :data:`LAYOUTS`.
     """
 
     carina_edges: tuple[float, ...] = field(default_factory=_default_carina_edges)
@@ -63,8 +130,11 @@ class Discretiser:
     heading_edges: tuple[float, ...] = tuple(math.radians(a) for a in (-30.0, -10.0, 10.0, 30.0))
     bend_step: float = math.radians(15.0)
     bend_limit: float = math.radians(90.0)
+    observation: str = "bifurcation"
 
     def __post_init__(self) -> None:
+        if self.observation not in LAYOUTS:
+            raise ValueError(f"observation={self.observation!r}: must be one of {list(LAYOUTS)}")
         for name in ("carina_edges", "lateral_edges", "heading_edges"):
             edges = np.asarray(getattr(self, name), dtype=float)
             if edges.ndim != 1 or edges.size == 0 or not np.all(np.diff(edges) > 0) or not np.isfinite(edges).all():
@@ -73,6 +143,17 @@ class Discretiser:
         if not (0 < self.bend_step <= self.bend_limit):
             raise ValueError(f"bend_step={self.bend_step!r} rad: must be in (0, bend_limit={self.bend_limit!r}]")
         object.__setattr__(self, "_shape", self.shape)
+        layout = self.layout
+        scale = None if layout.carina_scale is None else layout.index(layout.carina_scale)
+        entries = (layout.carina, layout.lateral, layout.heading, layout.bend, layout.side)
+        index = [layout.index(name) for name in entries]
+        object.__setattr__(self, "_segment", [layout.index(name) for name in layout.segment])
+        object.__setattr__(self, "_index", (*index, scale))
+
+    @property
+    def layout(self) -> StateLayout:
+        """The entries it reads."""
+        return LAYOUTS[self.observation]
 
     @property
     def n_bend_levels(self) -> int:
@@ -97,14 +178,15 @@ class Discretiser:
     def indices(self, observation: np.ndarray) -> tuple[int, ...]:
         """The bin of every state variable."""
         o = observation
-        segment = int(np.argmax(o[[INDEX["in_trunk"], INDEX["in_target"], INDEX["in_other"]]]))
-        scaled = o[INDEX["carina_distance"]] / max(float(o[INDEX["target_diameter"]]), 1e-6)
+        carina_i, lateral_i, heading_i, bend_i, side_i, scale_i = self._index
+        segment = int(np.argmax(o[self._segment]))
+        scaled = o[carina_i] if scale_i is None else o[carina_i] / max(float(o[scale_i]), 1e-6)
         carina = int(np.searchsorted(self.carina_edges, scaled, side="right"))
-        lateral = int(np.searchsorted(self.lateral_edges, o[INDEX["lateral_offset"]], side="right"))
-        heading = int(np.searchsorted(self.heading_edges, o[INDEX["heading_error"]], side="right"))
+        lateral = int(np.searchsorted(self.lateral_edges, o[lateral_i], side="right"))
+        heading = int(np.searchsorted(self.heading_edges, o[heading_i], side="right"))
         half = self.n_bend_levels // 2
-        bend = min(max(round(float(o[INDEX["bend"]]) / self.bend_step), -half), half) + half
-        side = int(o[INDEX["target_side"]] > 0)
+        bend = min(max(round(float(o[bend_i]) / self.bend_step), -half), half) + half
+        side = int(o[side_i] > 0)
         return segment, carina, lateral, heading, bend, side
 
     def __call__(self, observation: np.ndarray) -> int:
@@ -113,6 +195,12 @@ class Discretiser:
 
     def to_dict(self) -> dict[str, Any]:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def for_env(cls, env: Any) -> Discretiser:
+        """The default discretiser of ``env`` (wrapped or not): its bend levels and its observation table."""
+        task = env.unwrapped.task
+        return cls(bend_step=task.bend_step, bend_limit=task.robot.bend_limit, observation=layout_of(env))
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Discretiser:
@@ -240,7 +328,7 @@ class QLearningAgent:
         meta = {
             "format_version": FORMAT_VERSION,
             "mjlumen_version": __version__,
-            "observation_names": list(OBSERVATION_NAMES),
+            "observation_names": list(self.discretiser.layout.names),
             "n_actions": self.n_actions,
             "shape": list(self.q.shape),
             "discretiser": self.discretiser.to_dict(),
@@ -311,14 +399,17 @@ class QLearningAgent:
             raise ValueError(
                 f"Q-table {path}: format_version={meta.get('format_version')!r}, this mjlumen reads {FORMAT_VERSION}"
             )
-        if meta.get("observation_names") != list(OBSERVATION_NAMES):
-            raise ValueError(f"Q-table {path}: saved for another observation layout than this mjlumen's")
         try:
             discretiser = Discretiser.from_dict(meta["discretiser"])
             config = QLearningConfig(**meta["config"])
             expected = [discretiser.n_states, int(meta["n_actions"])]
         except (KeyError, TypeError, ValueError) as error:
             raise ValueError(f"Q-table {path}: incomplete or invalid metadata ({error!r})") from error
+        if meta.get("observation_names") != list(discretiser.layout.names):
+            raise ValueError(
+                f"Q-table {path}: saved for another observation layout than this mjlumen's "
+                f"{discretiser.observation!r} observation"
+            )
         if list(q.shape) != expected or meta.get("shape") != expected:
             raise ValueError(f"Q-table {path}: table shape {list(q.shape)} does not match its metadata {expected}")
         env_kwargs = meta.get("env_kwargs")
@@ -328,7 +419,7 @@ class QLearningAgent:
             _check_fits(path, meta, env)
         agent = cls(discretiser, int(meta["n_actions"]), config, seed=seed)
         agent.q = q.astype(np.float64)
-        agent.metadata = {k: v for k, v in meta.items() if k in ("env_id", "lumen", "env_kwargs")}
+        agent.metadata = {k: v for k, v in meta.items() if k in ("env_id", "lumen", "tree", "env_kwargs")}
         return agent
 
 
@@ -341,14 +432,32 @@ def _check_fits(path: Path, meta: dict[str, Any], env: Any) -> None:
     env_id = env.spec.id if env.spec is not None else None
     if saved_id is not None and env_id is not None and saved_id != env_id:
         raise ValueError(f"Q-table {path}: trained on {saved_id}, not {env_id}")
+    discretiser = meta["discretiser"]
+    saved_observation = discretiser.get("observation", "bifurcation")
+    try:
+        observation = layout_of(env)
+    except ValueError:
+        observation = None
+    if observation != saved_observation:
+        raise ValueError(
+            f"Q-table {path}: reads the {saved_observation!r} observation, the env observes {observation!r}"
+        )
     saved_lumen = meta.get("lumen")
     fixed = getattr(unwrapped, "fixed_lumen", None)
     if saved_lumen is not None and fixed is not None and saved_lumen != fixed.to_dict():
         raise ValueError(f"Q-table {path}: trained on lumen {saved_lumen}, the env has {fixed.to_dict()}")
-    discretiser = meta["discretiser"]
-    for name, value in (("bend_step", unwrapped.bend_step), ("bend_limit", unwrapped.robot.bend_limit)):
+    saved_tree = meta.get("tree")
+    fixed_tree = getattr(unwrapped.task, "fixed_tree", None)
+    env_tree = None if fixed_tree is None else json.loads(json.dumps(fixed_tree.to_dict()))  # as saved
+    if saved_tree is not None and saved_tree != env_tree:
+        raise ValueError(f"Q-table {path}: trained on tree {saved_tree}, the env has {env_tree}")
+    task = unwrapped.task
+    for name, value in (("bend_step", task.bend_step), ("bend_limit", task.robot.bend_limit)):
         if not math.isclose(value, discretiser[name]):
             raise ValueError(f"Q-table {path}: {name} {discretiser[name]} rad, the env uses {value} rad")
-    target = (meta.get("env_kwargs") or {}).get("target", "branch")
-    if target != unwrapped.target:
-        raise ValueError(f"Q-table {path}: trained for target={target!r}, the env's target is {unwrapped.target!r}")
+    if observation == "bifurcation":
+        target = (meta.get("env_kwargs") or {}).get("target", "branch")
+        if target != unwrapped.target:
+            raise ValueError(
+                f"Q-table {path}: trained for target={target!r}, the env's target is {unwrapped.target!r}"
+            )

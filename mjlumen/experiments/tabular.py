@@ -39,6 +39,9 @@ EVAL_SEED_OFFSET = 2_000_000_000
 episode k of run seed s with 100,003·s + k (k ≤ 100,000): the two sets never meet for s < 19,000, and
 different runs draw different evaluation starts."""
 
+ENV_IDS = (*mjlumen.ENV_IDS, *mjlumen.TREE_ENV_IDS)
+"""The ids it trains on: the Bifurcation envs and the airway trees (the discretiser reads either observation)."""
+
 BASELINE_SEED_OFFSET = EVAL_SEED_OFFSET + 19_000_000
 """Seeds of baseline evaluations (random, heuristic), disjoint from every run's."""
 
@@ -73,8 +76,8 @@ class TabularConfig:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.env_id not in mjlumen.ENV_IDS:
-            raise ValueError(f"env_id={self.env_id!r}: must be one of {mjlumen.ENV_IDS}")
+        if self.env_id not in ENV_IDS:
+            raise ValueError(f"env_id={self.env_id!r}: must be one of {ENV_IDS}")
         for name, low, high in (("episodes", 1, 100_000), ("eval_episodes", 0, 1000), ("window", 1, 100_000)):
             value = getattr(self, name)
             if not (isinstance(value, int) and low <= value <= high):
@@ -90,16 +93,19 @@ class TabularConfig:
 
 
 def make_agent(env: gym.Env, config: TabularConfig) -> QLearningAgent:
-    """A fresh agent whose discretiser matches the env's bend levels."""
+    """A fresh agent whose discretiser matches the env's bend levels and observation table."""
     unwrapped = env.unwrapped
-    discretiser = Discretiser(bend_step=unwrapped.bend_step, bend_limit=unwrapped.robot.bend_limit)
+    discretiser = Discretiser.for_env(env)
     agent = QLearningAgent(discretiser, int(env.action_space.n), config.agent, seed=config.seed)
-    lumen = unwrapped.fixed_lumen
+    lumen = getattr(unwrapped, "fixed_lumen", None)
+    tree = getattr(unwrapped.task, "fixed_tree", None)
     agent.metadata = {
         "env_id": config.env_id,
         "lumen": lumen.to_dict() if lumen is not None else None,
         "env_kwargs": config.env_kwargs,
     }
+    if discretiser.observation == "tree":
+        agent.metadata["tree"] = tree.to_dict() if tree is not None else None
     return agent
 
 
@@ -319,8 +325,8 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.tabular") -
     """``python -m train.tabular`` / ``mjlumen tabular``: every argument is checked before training starts."""
     parser = _parser(prog)
     args = parser.parse_args(argv)
-    if args.env not in mjlumen.ENV_IDS:
-        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
+    if args.env not in ENV_IDS:
+        parser.error(f"--env={args.env!r}: must be one of {', '.join(ENV_IDS)}")
     if args.evaluate is None and args.out is None:
         parser.error("--out is required to train (or pass --evaluate QTABLE)")
     try:
