@@ -16,6 +16,7 @@ from mjlumen.experiments import tabular
 from mjlumen.observation import INDEX
 from mjlumen.tree import TreeParams
 from mjlumen.tree_observation import TREE_INDEX, TREE_OBSERVATION_NAMES
+from train import tabular_trees
 
 TREE_ID = "mjlumen/Tree-Depth2-v0"
 
@@ -190,3 +191,12 @@ def test_train_tabular_on_a_tree_and_the_refusals(tmp_path):
     evaluation = ["--eval-episodes", "2", "--evaluate", str(path)]
     assert tabular.main(["--env", TREE_ID, *evaluation]) == 0
     assert tabular.main(["--env", "mjlumen/Tree-Depth4-v0", *evaluation]) == 2
+    # The results file of train.tabular_trees: one row of the run, its numbers and its command.
+    results = tmp_path / "tabular_trees.md"
+    assert tabular_trees.main([str(out), "--out", str(results)]) == 0
+    text = results.read_text()
+    row = next(line for line in text.splitlines() if line.startswith(f"| {TREE_ID} |"))
+    assert row.split(" | ")[1:3] == ["3", f"{report['train_seconds']:.0f}"]
+    assert f"| 2 | {report['greedy']['success_rate']:.0%} |" in row and "--episodes 3" in text
+    with pytest.raises(SystemExit):
+        tabular_trees.main([str(tmp_path), "--out", str(results)])  # not a run folder
