@@ -14,6 +14,8 @@ target diameter, its half-width), so that a state means the same thing in every 
 | target side | target_side | 2 | branch to the left or right |
 
 The carina distance is what tells the agent to bend "well before the bifurcation", as the paper puts it.
+In ``observation_units="diameters"`` (the ``-v1`` ids) carina_distance is already in target diameters and is
+binned as it is; the discretiser records its units, and a saved table is refused by an env of other units.
 
 Trees. The same design reads the airway-tree observation (:mod:`mjlumen.tree_observation`), chosen by the env's
 observation table (:data:`LAYOUTS`, ``Discretiser.observation``): the state is relative to the next bifurcation
@@ -27,7 +29,8 @@ on the planned path, so one table learns "turn toward the next turn's side befor
 | target side | next_turn (+1 left, −1 right; 0 none left, on the target, binned with right) | target side |
 
 The same default edges: the tree's carina distance is already dimensionless (local diameters), so it is
-binned as it is.
+binned as it is (the tree observation has its own fixed units, L and d; ``observation_units`` stays ``"si"``,
+the tree task's, and means nothing there).
 21,450 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
 
 Learning. ``Q(s,a) ← Q(s,a) + α[r + γ·max Q(s',·) − Q(s,a)]``; no bootstrap when the episode terminated
@@ -50,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from mjlumen.observation import OBSERVATION_NAMES
+from mjlumen.observation import OBSERVATION_NAMES, check_units
 from mjlumen.tree_observation import TREE_OBSERVATION_NAMES
 
 FORMAT_VERSION = 1
@@ -122,7 +125,10 @@ class Discretiser:
         heading_edges: bin edges of heading_error [rad].
         bend_step: the env's bend increment [rad]; bend levels are multiples of it.
         bend_limit: the robot's bend limit [rad].
-        observation: the observation table it reads, a key of :data:`LAYOUTS`.
+        observation_units: the units of the observations it reads (:data:`mjlumen.observation.UNITS`); files
+            saved before it existed were all ``"si"``.
+        observation: the observation table it reads, a key of :data:`LAYOUTS`; files saved before it existed
+            were all ``"bifurcation"``.
     """
 
     carina_edges: tuple[float, ...] = field(default_factory=_default_carina_edges)
@@ -130,9 +136,11 @@ class Discretiser:
     heading_edges: tuple[float, ...] = tuple(math.radians(a) for a in (-30.0, -10.0, 10.0, 30.0))
     bend_step: float = math.radians(15.0)
     bend_limit: float = math.radians(90.0)
+    observation_units: str = "si"
     observation: str = "bifurcation"
 
     def __post_init__(self) -> None:
+        check_units(self.observation_units)
         if self.observation not in LAYOUTS:
             raise ValueError(f"observation={self.observation!r}: must be one of {list(LAYOUTS)}")
         for name in ("carina_edges", "lateral_edges", "heading_edges"):
@@ -144,7 +152,8 @@ class Discretiser:
             raise ValueError(f"bend_step={self.bend_step!r} rad: must be in (0, bend_limit={self.bend_limit!r}]")
         object.__setattr__(self, "_shape", self.shape)
         layout = self.layout
-        scale = None if layout.carina_scale is None else layout.index(layout.carina_scale)
+        divide = layout.carina_scale is not None and self.observation_units == "si"
+        scale = layout.index(layout.carina_scale) if divide else None
         entries = (layout.carina, layout.lateral, layout.heading, layout.bend, layout.side)
         index = [layout.index(name) for name in entries]
         object.__setattr__(self, "_segment", [layout.index(name) for name in layout.segment])
@@ -180,6 +189,7 @@ class Discretiser:
         o = observation
         carina_i, lateral_i, heading_i, bend_i, side_i, scale_i = self._index
         segment = int(np.argmax(o[self._segment]))
+        # SI: divided by the target diameter; "diameters" units (-v1) and the tree: dimensionless already.
         scaled = o[carina_i] if scale_i is None else o[carina_i] / max(float(o[scale_i]), 1e-6)
         carina = int(np.searchsorted(self.carina_edges, scaled, side="right"))
         lateral = int(np.searchsorted(self.lateral_edges, o[lateral_i], side="right"))
@@ -198,9 +208,15 @@ class Discretiser:
 
     @classmethod
     def for_env(cls, env: Any) -> Discretiser:
-        """The default discretiser of ``env`` (wrapped or not): its bend levels and its observation table."""
+        """The default discretiser of ``env`` (wrapped or not): its bend levels, its observation table and the
+        observation's units."""
         task = env.unwrapped.task
-        return cls(bend_step=task.bend_step, bend_limit=task.robot.bend_limit, observation=layout_of(env))
+        return cls(
+            bend_step=task.bend_step,
+            bend_limit=task.robot.bend_limit,
+            observation_units=task.observation_units,
+            observation=layout_of(env),
+        )
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Discretiser:
@@ -452,6 +468,12 @@ def _check_fits(path: Path, meta: dict[str, Any], env: Any) -> None:
     if saved_tree is not None and saved_tree != env_tree:
         raise ValueError(f"Q-table {path}: trained on tree {saved_tree}, the env has {env_tree}")
     task = unwrapped.task
+    units, env_units = discretiser.get("observation_units", "si"), task.observation_units
+    if units != env_units:
+        raise ValueError(
+            f"Q-table {path}: trained on observations in {units!r} units, the env observes {env_units!r} "
+            "(another version of the env: -v0 is 'si', -v1 'diameters')"
+        )
     for name, value in (("bend_step", task.bend_step), ("bend_limit", task.robot.bend_limit)):
         if not math.isclose(value, discretiser[name]):
             raise ValueError(f"Q-table {path}: {name} {discretiser[name]} rad, the env uses {value} rad")
