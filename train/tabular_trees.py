@@ -4,7 +4,8 @@
         --out runs/tabular_tree_d2 --no-progress
     python -m train.tabular_trees runs/tabular_tree_d2 runs/tabular_tree_d4 --out results/tabular_trees.md
 
-Per run: the env, training episodes and time, the first training success, the final rolling success rate, the
+Per run: the env, training episodes and time, the first training success, the episodes to a 90% rolling success
+rate, the final rolling success rate, the
 greedy and epsilon-greedy success rates on the evaluation episodes (seeds disjoint from training), the mean
 steps to the goal, the largest wall force and the states the table visited; and each run's command line
 (its config.json).
@@ -37,6 +38,7 @@ def summarise(run: Path) -> dict:
         "episodes": report["episodes"],
         "train_s": report["train_seconds"],
         "first": report["episodes_to_first_success"],
+        "to90": next(v for k, v in report.items() if k.startswith("episodes_to_90pct_rolling_")),
         "rolling": report["final_rolling_success"],
         "eval_episodes": greedy["episodes"],
         "greedy": greedy["success_rate"],
@@ -61,14 +63,15 @@ def markdown(rows: list[dict], command: str) -> str:
         "local diameters, lateral offset, heading error, bend, side of the next turn: `mjlumen/agents/tabular.py`).",
         "Success rates are over the evaluation episodes (seeds disjoint from training); greedy and epsilon-greedy.",
         "",
-        "| env | training episodes | training time [s] | first success [episode] | final rolling success (50) "
+        "| env | training episodes | training time [s] | first success [episode] | 90% rolling success (50) [episode] "
+        "| final rolling success (50) "
         "| eval episodes | greedy success | ε-greedy success (ε) | mean steps to goal | peak wall force [mN] "
         "| states visited |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['env']} | {r['episodes']} | {r['train_s']:.0f} | {r['first']} | {r['rolling']:.0%} "
+            f"| {r['env']} | {r['episodes']} | {r['train_s']:.0f} | {r['first']} | {r['to90']} | {r['rolling']:.0%} "
             f"| {r['eval_episodes']} | {r['greedy']:.0%} | {r['explore']:.0%} ({r['epsilon']:g}) | {r['steps']:.1f} "
             f"| {r['force_mN']:.0f} | {r['visited']:,} of {r['states']:,} |"
         )
