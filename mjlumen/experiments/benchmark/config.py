@@ -98,9 +98,15 @@ def task_env_id(task: str, version: str = "v0") -> str:
     return f"mjlumen/Bifurcation-{version}" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-{version}"
 
 
-def heldout_depth(task: str) -> int | None:
-    """Depth of a tree task's held-out trees (4 for tree_generalisation), None for the other tasks."""
-    return 4 if task == "tree_generalisation" else TREE_TRANSFER.get(task)
+HELDOUT_TREE_TASKS = ("tree_generalisation", *TREE_TRANSFER)
+"""The tasks scored on held-out trees (:func:`heldout_trees`)."""
+
+
+def task_env_kwargs(task: str) -> dict[str, int]:
+    """Keyword arguments of the task's env beside its id: the target depth of a transfer row's env (the
+    catheter of the sheath design is as long as that depth's paths need; the observation layout is that of
+    every depth, so the policy trained at depth 4 runs there)."""
+    return {"depth": TREE_TRANSFER[task]} if task in TREE_TRANSFER else {}
 
 
 @lru_cache(maxsize=4)
@@ -111,8 +117,9 @@ def heldout_lumens(n: int) -> tuple[LumenParams, ...]:
 
 @lru_cache(maxsize=8)
 def heldout_trees(n: int, depth: int, start_generation: int, robot) -> tuple:
-    """The first ``n`` held-out trees of ``depth`` from ``start_generation`` that a tree env with ``robot``
-    would draw (:func:`mjlumen.tree_task.drawable`; seeds from :data:`HELDOUT_TREE_SEED` on)."""
+    """The first ``n`` held-out trees that a tree env simulating ``depth`` bifurcations from ``start_generation``
+    (its task's, after the sheath design's parking) with ``robot`` would draw (:func:`mjlumen.tree_task.drawable`;
+    seeds from :data:`HELDOUT_TREE_SEED` on)."""
     from mjlumen.tree import TreeParams, generate
     from mjlumen.tree_task import drawable
 
