@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -52,10 +53,11 @@ def summarise(run: Path) -> dict:
     }
 
 
-def markdown(rows: list[dict], command: str) -> str:
+def markdown(rows: list[dict], command: str, note: str | None = None) -> str:
     lines = [
         "# Tabular Q-learning on the fixed airway trees",
         "",
+        *([note, ""] if note else []),
         f"Written by `{command}` from the run folders below (load average at writing: "
         f"{os.getloadavg()[0]:.1f} on a shared 2-core machine, so training times are loaded wall-clock times).",
         "",
@@ -84,13 +86,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m train.tabular_trees", description=__doc__.splitlines()[0])
     parser.add_argument("runs", type=Path, nargs="+", help="folders written by python -m train.tabular --out")
     parser.add_argument("--out", type=Path, default=Path("results/tabular_trees.md"))
+    parser.add_argument("--note", help="a paragraph under the title (e.g. which robot the runs used)")
     args = parser.parse_args(argv)
     try:
         rows = [summarise(run) for run in args.runs]
     except ValueError as error:
         parser.error(str(error))
-    command = "python -m train.tabular_trees " + " ".join(sys.argv[1:] if argv is None else argv)
-    text = markdown(rows, command)
+    command = "python -m train.tabular_trees " + shlex.join(sys.argv[1:] if argv is None else argv)
+    text = markdown(rows, command, args.note)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     print(text)
