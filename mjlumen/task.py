@@ -71,6 +71,9 @@ class LumenTask:
         observation_units: ``"si"`` or ``"diameters"`` (:data:`mjlumen.observation.UNITS`).
     """
 
+    observation_names = observation.OBSERVATION_NAMES
+    """The names of the observation table it computes (read by agents that bin entries by name)."""
+
     def __init__(
         self,
         robot: RobotParams,
