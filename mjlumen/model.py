@@ -925,12 +925,19 @@ def write_lumen(
     """
     layout = _layout(model)
     lumen.params.validate(robot_diameter=layout.robot_diameter)
-    layout = _layout(model)
-    lumen.params.validate(robot_diameter=layout.robot_diameter)
     table = capsule_table(lumen) if runs is None else _runs_table(runs, layout)
     marker, marker_radius = _goal_marker(lumen, goal)
-    half_width, source = 0.5 * lumen.params.diameter, f"params: {lumen.params}"
-    _write_table(model, layout, table, half_width, marker, marker_radius, lumen.bounds(), source)
+    source = _LumenSource(lumen.params)  # formatted only for an error: a dataclass repr costs µs per reset
+    _write_table(model, layout, table, 0.5 * lumen.params.diameter, marker, marker_radius, lumen.bounds(), source)
+
+
+class _LumenSource(NamedTuple):
+    """What an error of :func:`_write_table` names: the lumen's parameters."""
+
+    params: object
+
+    def __str__(self) -> str:
+        return f"params: {self.params}"
 
 
 def write_runs(
