@@ -316,21 +316,11 @@ class TreeTask(LumenTask):
         substeps: int = 0,
         settled: bool = True,
     ) -> dict[str, Any]:
-        """The info of a step (or the start state): the reward terms, mechanics, and the path's SI values."""
-        joint = physics.joint_energy()
-        wall = state.energy_wall
+        """The info of a step (or the start state): :meth:`LumenTask.info`'s, and the path's SI values."""
+        info = super().info(physics, state, terms, substeps, settled)
+        success = info.pop("is_success")  # kept last, after the path's values
         return {
-            **(terms or {}),
-            "substeps": substeps,
-            "settled": settled,
-            "energy_joint": joint,
-            "energy_wall": wall,
-            "energy": joint + wall,
-            "peak_wall_force": state.peak_wall_force,
-            "tip_position": state.tip,
-            "tip_heading": state.heading,
-            "segment": state.segment,
-            "goal_distance": state.goal_distance,
+            **info,
             "path_length": self.path_length,
             "local_diameter": state.diameter,
             "next_bifurcation_distance": state.next_distance,
@@ -338,7 +328,7 @@ class TreeTask(LumenTask):
             "bifurcations_left": state.bifurcations_left,
             "depth": len(self.path) - 1,
             "target": self.target,
-            "is_success": False,
+            "is_success": success,
         }
 
 
