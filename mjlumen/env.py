@@ -115,6 +115,28 @@ class PhysicsSettings:
     max_substeps: int
 
 
+def overridden_robot(
+    robot: RobotParams, ranges: dict[str, Range], n_links: int | None, joint_stiffness: float | None
+) -> RobotParams:
+    """``robot`` with the ``n_links`` and ``joint_stiffness`` arguments that are not None, checked in ``ranges``."""
+    overrides = {
+        name: ranges[name].check(name, value)
+        for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
+        if value is not None
+    }
+    return robot.replace(**overrides) if overrides else robot
+
+
+def check_numbers(
+    ranges: dict[str, Range], robot: RobotParams, numbers: dict[str, Any], timestep: float | None
+) -> dict[str, Any]:
+    """Every numeric argument of ``numbers`` (and ``timestep`` unless None) checked in ``ranges`` for ``robot``:
+    the front ends' one numeric check (:func:`make_task`, :class:`mjlumen.tree_env.TreeEnv`)."""
+    if timestep is not None:
+        numbers = {**numbers, "timestep": timestep}
+    return {name: ranges[name].check(name, value, robot) for name, value in numbers.items()}
+
+
 def make_task(
     lumen: LumenParams | str | None = None,
     robot: RobotParams | None = None,
@@ -163,13 +185,7 @@ def make_task(
         raise ValueError(f"observation_units={observation_units!r}: must be one of {list(UNITS)}")
     if robot is not None and not isinstance(robot, RobotParams):
         raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
-    robot = robot or RobotParams()
-    overrides = {
-        name: ENV_RANGES[name].check(name, value)
-        for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
-        if value is not None
-    }
-    robot = robot.replace(**overrides) if overrides else robot
+    robot = overridden_robot(robot or RobotParams(), ENV_RANGES, n_links, joint_stiffness)
     numbers = {
         "wall_stiffness": wall_stiffness,
         "bend_step": bend_step,
@@ -187,9 +203,7 @@ def make_task(
         "settle_tolerance": settle_tolerance,
         "max_substeps": max_substeps,
     }
-    if timestep is not None:
-        numbers["timestep"] = timestep
-    checked = {name: ENV_RANGES[name].check(name, value, robot) for name, value in numbers.items()}
+    checked = check_numbers(ENV_RANGES, robot, numbers, timestep)
     task = LumenTask(
         robot,
         lumen,

@@ -11,7 +11,15 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mjlumen.env import _TASK_NUMBERS, ENV_RANGES, PhysicsSettings, action_index, diverged_message
+from mjlumen.env import (
+    _TASK_NUMBERS,
+    ENV_RANGES,
+    PhysicsSettings,
+    action_index,
+    check_numbers,
+    diverged_message,
+    overridden_robot,
+)
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import CAMERAS, LumenScene, open_renderer, render_view
 from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, sheathed_catheter
@@ -228,12 +236,7 @@ class TreeEnv(gym.Env):
         if robot is None:
             goal = ranges["goal_past_carina"].check("goal_past_carina", goal_past_carina)
             robot = sheathed_catheter(path_bound(park, target, goal))
-        overrides = {
-            name: ranges[name].check(name, value)
-            for name, value in (("n_links", n_links), ("joint_stiffness", joint_stiffness))
-            if value is not None
-        }
-        robot = robot.replace(**overrides) if overrides else robot
+        robot = overridden_robot(robot, ranges, n_links, joint_stiffness)
         numbers = {
             "depth": depth,
             "start_generation": start_generation,
@@ -256,9 +259,7 @@ class TreeEnv(gym.Env):
             "width": width,
             "height": height,
         }
-        if timestep is not None:
-            numbers["timestep"] = timestep
-        checked = {name: ranges[name].check(name, value, robot) for name, value in numbers.items()}
+        checked = check_numbers(ranges, robot, numbers, timestep)
         if tree is None and target - park > checked["pool_depth"]:
             raise ValueError(
                 f"depth={depth!r}: must be at most pool_depth={pool_depth!r} (here: the {target - park} bifurcations "
