@@ -54,6 +54,9 @@ TREE_DEPTHS = (2, 4, 6, 8)
 TREE_ENV_IDS = ("mjlumen/Tree-v0", *(f"mjlumen/Tree-Depth{depth}-v0" for depth in TREE_DEPTHS))
 """The airway-tree envs (:class:`mjlumen.tree_env.TreeEnv`): a new random tree every reset, and the fixed trees."""
 
+ALL_ENV_IDS = (*ENV_IDS, *TREE_ENV_IDS)
+"""Every registered id: the Bifurcation ids, then the tree ids."""
+
 
 def _register() -> None:
     for version, units in VERSION_UNITS.items():
@@ -97,6 +100,7 @@ def __getattr__(name: str) -> object:
     raise AttributeError(f"module 'mjlumen' has no attribute {name!r}")
 
 __all__ = [
+    "ALL_ENV_IDS",
     "ENV_IDS",
     "SETUPS",
     "TREE_ENV_IDS",

@@ -64,3 +64,20 @@ def test_tiny_training_writes_model_config_logs_and_reloads(algo, tmp_path):
     assert first == [int(again.predict(o, deterministic=True)[0]) for o in observations]
     assert all(0 <= a < 3 for a in first)
     assert np.isfinite(np.load(out / "evaluations.npz")["results"]).all()
+
+
+def test_the_tree_envs_train_and_unknown_ids_are_refused(tmp_path):
+    # The CLI, train() and the tuner take every registered id (mjlumen.ALL_ENV_IDS), the tree ids included.
+    summary = deep.train(
+        "dqn",
+        "mjlumen/Tree-Depth2-v0",
+        0,
+        tmp_path / "tree",
+        timesteps=300,
+        progress=False,
+        eval_freq=300,
+        eval_episodes=1,
+    )
+    assert summary["timesteps"] == 300 and (tmp_path / "tree" / "model.zip").is_file()
+    with pytest.raises(ValueError, match=r"env_id='mjlumen/Tree-v9'.*mjlumen/Tree-v0"):
+        deep.train("dqn", "mjlumen/Tree-v9", 0, tmp_path / "x", timesteps=300, progress=False)

@@ -4,7 +4,9 @@ One digest per version of the Bifurcation ids: ``exact``/``rounded`` over the v0
 same ids as before v1 existed), ``v1 exact``/``v1 rounded`` over the v1 ids. Every env, 6 seeded episodes each
 (the heuristic on even seeds, a seeded random policy on odd ones); the digest covers the observations, rewards,
 termination flags and every numeric info. ``exact`` is bit for bit; ``rounded`` rounds to 1e-9 first (for
-changes that only reorder contacts). Run it before and after a refactor that must not change behaviour; on
+changes that only reorder contacts). ``tree exact``/``tree rounded`` cover the tree ids
+(:data:`mjlumen.TREE_ENV_IDS`) with ``TREE_SEEDS`` episodes each, so that a refactor of the geometry shared by
+lumens and trees shows it kept both. Run it before and after a refactor that must not change behaviour; on
 2026-12-15 (issues 9 and 10) it printed exact c26e53b4968860bd55afda24097ca45b4b57b35db79f05254f4fb4dd474b2404.
 
     python -m train.traj_digest
@@ -20,9 +22,12 @@ import numpy as np
 import mjlumen
 from mjlumen.policies import Heuristic, RandomPolicy
 
+TREE_SEEDS = 4
+"""Episodes per tree id (the deep trees' episodes are several times the Bifurcation ones)."""
 
-def digest(env_ids: tuple[str, ...]) -> tuple[str, str]:
-    """(exact, rounded) sha256 hex digests of the seeded rollouts of ``env_ids``."""
+
+def digest(env_ids: tuple[str, ...], seeds: int = 6) -> tuple[str, str]:
+    """(exact, rounded) sha256 hex digests of ``seeds`` seeded rollouts of each of ``env_ids``."""
     exact, rounded = hashlib.sha256(), hashlib.sha256()
 
     def feed(*values) -> None:
@@ -32,7 +37,7 @@ def digest(env_ids: tuple[str, ...]) -> tuple[str, str]:
             rounded.update(np.round(array, 9).tobytes())
 
     for env_id in env_ids:
-        for seed in range(6):
+        for seed in range(seeds):
             env = gym.make(env_id)
             policy = Heuristic(env) if seed % 2 == 0 else RandomPolicy(env, seed=seed)
             obs, _ = env.reset(seed=seed)
@@ -52,6 +57,9 @@ def main() -> None:
         prefix = "" if version == "v0" else f"{version} "
         print(f"{prefix}exact", exact)
         print(f"{prefix}rounded", rounded)
+    exact, rounded = digest(mjlumen.TREE_ENV_IDS, TREE_SEEDS)
+    print("tree exact", exact)
+    print("tree rounded", rounded)
 
 
 if __name__ == "__main__":

@@ -141,8 +141,8 @@ def train(
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.monitor import Monitor
 
-    if env_id not in mjlumen.ENV_IDS:
-        raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ENV_IDS}")
+    if env_id not in mjlumen.ALL_ENV_IDS:
+        raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ALL_ENV_IDS}")
     params = load_hyperparams(algo, env_id, hyperparams)
     if vec not in VEC_KINDS:
         raise ValueError(f"vec={vec!r}: must be one of {VEC_KINDS}")
@@ -247,8 +247,8 @@ def main(algo: str, argv: list[str] | None = None, prog: str | None = None) -> i
     parser.add_argument("--nthread", type=int_in(0, 256), default=0, help="batch threads, --vec batched (0: all CPUs)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    if args.env not in mjlumen.ENV_IDS:
-        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
+    if args.env not in mjlumen.ALL_ENV_IDS:
+        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ALL_ENV_IDS)}")
     if missing := _missing_train_extra():
         parser.error(f"needs the train extra, missing {', '.join(missing)}: pip install 'mjlumen[train]'")
     try:

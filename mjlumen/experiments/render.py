@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None, prog: str = "mjlumen render") -> int:
     """``mjlumen render``: every argument is checked before the env is built."""
     parser = _parser(prog)
     args = parser.parse_args(argv)
-    env_ids = (*mjlumen.ENV_IDS, *mjlumen.TREE_ENV_IDS)
+    env_ids = mjlumen.ALL_ENV_IDS
     if args.env not in env_ids:
         parser.error(f"--env={args.env!r}: must be one of {', '.join(env_ids)}")
     try:

@@ -39,7 +39,7 @@ EVAL_SEED_OFFSET = 2_000_000_000
 episode k of run seed s with 100,003·s + k (k ≤ 100,000): the two sets never meet for s < 19,000, and
 different runs draw different evaluation starts."""
 
-ENV_IDS = (*mjlumen.ENV_IDS, *mjlumen.TREE_ENV_IDS)
+ENV_IDS = mjlumen.ALL_ENV_IDS
 """The ids it trains on: the Bifurcation envs and the airway trees (the discretiser reads either observation)."""
 
 BASELINE_SEED_OFFSET = EVAL_SEED_OFFSET + 19_000_000

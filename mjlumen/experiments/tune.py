@@ -203,8 +203,8 @@ def tune(
 
     if algo not in ALGOS:
         raise ValueError(f"algo={algo!r}: must be one of {ALGOS}")
-    if env_id not in mjlumen.ENV_IDS:
-        raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ENV_IDS}")
+    if env_id not in mjlumen.ALL_ENV_IDS:
+        raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ALL_ENV_IDS}")
     if eval_freq > timesteps:
         raise ValueError(f"eval_freq={eval_freq}: must be <= timesteps={timesteps} (trials are scored by evaluations)")
     out.mkdir(parents=True, exist_ok=True)
@@ -281,8 +281,8 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.tune") -> i
     parser.add_argument("--write-hyperparams", type=Path, metavar="YML", help="replace the env's block in this file")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    if args.env not in mjlumen.ENV_IDS:
-        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ENV_IDS)}")
+    if args.env not in mjlumen.ALL_ENV_IDS:
+        parser.error(f"--env={args.env!r}: must be one of {', '.join(mjlumen.ALL_ENV_IDS)}")
     from mjlumen.experiments.deep import _missing_train_extra
 
     missing = [*_missing_train_extra(), *(["optuna"] if find_spec("optuna") is None else [])]
