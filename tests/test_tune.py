@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
+from pathlib import Path
 
 import pytest
 
@@ -67,3 +69,33 @@ def test_cli_refuses_bad_arguments(capsys, tmp_path):
         with pytest.raises(SystemExit) as exit_info:
             tune.main(argv)
         assert exit_info.value.code == 2 and needle in capsys.readouterr().err
+
+
+def test_a_search_killed_mid_trial_resumes_and_reruns_that_trial(tmp_path):
+    # A real process killed by a signal in its first trial leaves that trial RUNNING in the SQLite study; the
+    # next run marks it failed ("INTERRUPTED" in trials.csv), does not count it, and runs the asked total.
+    import signal
+    import sqlite3
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "search"
+    command = [sys.executable, "-m", "train.tune", "--algo", "dqn", "--env", ENV, "--out", str(out), "--trials", "1"]
+    command += ["--timesteps", "3000", "--eval-freq", "1500", "--eval-episodes", "2", "--no-progress"]
+    process = subprocess.Popen(command, cwd=Path(__file__).parents[1])
+    deadline = time.monotonic() + 120
+    running = 0
+    while time.monotonic() < deadline and process.poll() is None and not running:
+        time.sleep(0.5)
+        if (out / "study.db").is_file():
+            # the tables may still be being created
+            with sqlite3.connect(out / "study.db") as db, contextlib.suppress(sqlite3.OperationalError):
+                running = db.execute("select count(*) from trials where state = 'RUNNING'").fetchone()[0]
+    assert running == 1 and process.poll() is None, "the search never started a trial"
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert subprocess.run(command, cwd=Path(__file__).parents[1]).returncode == 0
+    with (out / "trials.csv").open() as handle:
+        states = [row["state"] for row in csv.DictReader(handle)]
+    assert states[0] == "INTERRUPTED" and len(states) == 2 and states[1] in {"COMPLETE", "PRUNED"}

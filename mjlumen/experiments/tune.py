@@ -10,7 +10,8 @@ episodes of an env seeded apart from training (:data:`mjlumen.experiments.deep.E
 trees for the random-geometry envs); the objective is the last evaluation's success rate (the mean episode
 reward breaks no ties; it is kept as a trial attribute); a median pruner stops trials whose success trails
 the median of earlier trials at the same evaluation. The study lives in an SQLite file in ``--out``, so an
-interrupted search resumes where it stopped when run again with the same arguments (``--trials`` is the total).
+interrupted search resumes where it stopped when run again with the same arguments (``--trials`` is the total of
+the trials that ended; the one an interrupt cut off is kept as failed, marked ``interrupted``, and run anew).
 
 Writes ``trials.csv`` (every trial: number, state, objective, mean reward, parameters), ``best.yml`` (the
 packaged ``<algo>.yml`` with the env id's block replaced by the best trial's, under a comment saying how it
@@ -177,7 +178,7 @@ def _write_trials(study, path: Path) -> None:
             writer.writerow(
                 [
                     trial.number,
-                    trial.state.name,
+                    "INTERRUPTED" if trial.user_attrs.get("interrupted") else trial.state.name,
                     "" if trial.value is None else f"{trial.value:.4f}",
                     f"{trial.user_attrs['mean_reward']:.4f}" if "mean_reward" in trial.user_attrs else "",
                     *(trial.params.get(name, "") for name in names),
@@ -233,9 +234,17 @@ def tune(
     )
     command = command or shlex.join(sys.argv)
     config_path.write_text(json.dumps({**settings, "trials": trials, "command": command}, indent=2) + "\n")
+    for trial in study.trials:  # a search is one process: a trial still RUNNING was cut off by an interrupt
+        if trial.state == optuna.trial.TrialState.RUNNING:
+            optuna.Trial(study, trial._trial_id).set_user_attr("interrupted", True)
+            study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
     finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED, optuna.trial.TrialState.FAIL)
-    remaining = trials - sum(trial.state in finished for trial in study.trials)
+    ended = [t for t in study.trials if t.state in finished and not t.user_attrs.get("interrupted")]
+    remaining = trials - len(ended)
     if remaining > 0:
+        import torch
+
+        torch.set_num_threads(1)  # small MLPs gain nothing from more, and searches run side by side on the cores
         objective = _objective(algo, env_id, timesteps, eval_freq, eval_episodes, seed, None)
         study.optimize(objective, n_trials=remaining, show_progress_bar=progress, gc_after_trial=True)
     _write_trials(study, out / "trials.csv")
@@ -259,7 +268,8 @@ def tune(
     return {
         "algo": algo,
         "env_id": env_id,
-        "trials": len(study.trials),
+        "trials": sum(not trial.user_attrs.get("interrupted") for trial in study.trials),
+        "interrupted": sum(bool(trial.user_attrs.get("interrupted")) for trial in study.trials),
         "completed": len(complete),
         "best_trial": best.number,
         "best_success_rate": best.value,
