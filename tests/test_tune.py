@@ -97,5 +97,8 @@ def test_a_search_killed_mid_trial_resumes_and_reruns_that_trial(tmp_path):
     process.wait()
     assert subprocess.run(command, cwd=Path(__file__).parents[1]).returncode == 0
     with (out / "trials.csv").open() as handle:
-        states = [row["state"] for row in csv.DictReader(handle)]
+        rows = list(csv.DictReader(handle))
+    states = [row["state"] for row in rows]
     assert states[0] == "INTERRUPTED" and len(states) == 2 and states[1] in {"COMPLETE", "PRUNED"}
+    # the resumed sampler is seeded anew, so the rerun trial is not the interrupted one's parameters again
+    assert rows[0]["learning_rate"] != rows[1]["learning_rate"]

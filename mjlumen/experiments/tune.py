@@ -234,6 +234,8 @@ def tune(
     )
     command = command or shlex.join(sys.argv)
     config_path.write_text(json.dumps({**settings, "trials": trials, "command": command}, indent=2) + "\n")
+    if study.trials:  # resumed: a sampler seeded as at the start would propose the start's parameters again
+        study.sampler = optuna.samplers.TPESampler(seed=seed + len(study.trials), n_startup_trials=min(5, trials))
     for trial in study.trials:  # a search is one process: a trial still RUNNING was cut off by an interrupt
         if trial.state == optuna.trial.TrialState.RUNNING:
             optuna.Trial(study, trial._trial_id).set_user_attr("interrupted", True)
