@@ -41,7 +41,10 @@ def test_a_real_search_writes_resumes_and_refuses_another(tmp_path):
     yml = tmp_path / "dqn.yml"
     yml.write_text((HYPERPARAMS / "dqn.yml").read_text())
     args = dict(timesteps=600, eval_freq=300, eval_episodes=2, seed=3, progress=False)
-    summary = tune.tune("dqn", ENV, out, trials=2, write_hyperparams=yml, **args)
+    with pytest.raises(ValueError, match=r"apply_to=\['mjlumen/Nope-v0'\]"):
+        tune.tune("dqn", ENV, out, trials=2, apply_to=("mjlumen/Nope-v0",), **args)
+    other = "mjlumen/Bifurcation-B-v0"
+    summary = tune.tune("dqn", ENV, out, trials=2, write_hyperparams=yml, apply_to=(other,), **args)
     assert summary["trials"] == 2
     with (out / "trials.csv").open() as handle:
         rows = list(csv.DictReader(handle))
@@ -52,6 +55,7 @@ def test_a_real_search_writes_resumes_and_refuses_another(tmp_path):
     assert tuned["policy_kwargs"] == f"dict(net_arch={tune.NET_ARCHS[best['net_arch']]})"
     assert "# tuned by" in yml.read_text() and "default:" in yml.read_text()
     assert load_hyperparams("dqn", ENV, out / "best.yml") == tuned  # best.yml is a whole file for --hyperparams
+    assert load_hyperparams("dqn", other, yml) == tuned and f"used as is for {other}" in yml.read_text()
     # run again with one more trial: the stored two are kept, one is added
     assert tune.tune("dqn", ENV, out, trials=3, **args)["trials"] == 3
     assert json.loads((out / "config.json").read_text())["trials"] == 3

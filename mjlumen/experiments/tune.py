@@ -198,14 +198,19 @@ def tune(
     progress: bool = True,
     command: str | None = None,
     write_hyperparams: Path | None = None,
+    apply_to: tuple[str, ...] = (),
 ) -> dict[str, Any]:
-    """Run (or resume) the search in ``out`` until ``trials`` trials have ended; write its outputs; the summary."""
+    """Run (or resume) the search in ``out`` until ``trials`` trials have ended; write its outputs; the summary.
+
+    ``apply_to``: other env ids whose blocks get the same values (e.g. the fixed trees, tuned on random trees)."""
     import optuna
 
     if algo not in ALGOS:
         raise ValueError(f"algo={algo!r}: must be one of {ALGOS}")
     if env_id not in mjlumen.ALL_ENV_IDS:
         raise ValueError(f"env_id={env_id!r}: must be one of {mjlumen.ALL_ENV_IDS}")
+    if unknown := [other for other in apply_to if other not in mjlumen.ALL_ENV_IDS or other == env_id]:
+        raise ValueError(f"apply_to={unknown}: must be other registered ids than env_id={env_id!r}")
     if eval_freq > timesteps:
         raise ValueError(f"eval_freq={eval_freq}: must be <= timesteps={timesteps} (trials are scored by evaluations)")
     out.mkdir(parents=True, exist_ok=True)
@@ -262,11 +267,18 @@ def tune(
         f"tuned best of {len(complete)} completed trials ({len(study.trials)} run, TPE seed {seed}, median pruner),",
         f"tuned trial {best.number}: success {best.value:.2f} on {eval_episodes} held-out episodes, {timesteps} steps",
     ]
-    block = hyperparams_block(env_id, params, comment)
-    packaged = (HYPERPARAMS / f"{algo}.yml").read_text()
-    (out / "best.yml").write_text(replace_block(packaged, env_id, block))
+    blocks = {env_id: hyperparams_block(env_id, params, comment)}
+    for other in apply_to:
+        blocks[other] = hyperparams_block(other, params, [*comment, f"tuned on {env_id}, used as is for {other}"])
+
+    def replace_all(text: str) -> str:
+        for block_id, block in blocks.items():
+            text = replace_block(text, block_id, block)
+        return text
+
+    (out / "best.yml").write_text(replace_all((HYPERPARAMS / f"{algo}.yml").read_text()))
     if write_hyperparams is not None:
-        write_hyperparams.write_text(replace_block(write_hyperparams.read_text(), env_id, block))
+        write_hyperparams.write_text(replace_all(write_hyperparams.read_text()))
     return {
         "algo": algo,
         "env_id": env_id,
@@ -291,6 +303,13 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.tune") -> i
     parser.add_argument("--eval-episodes", type=int_in(1, 10_000), default=50, help="episodes per evaluation")
     parser.add_argument("--seed", type=int_in(0, MAX_SEED), default=0, help="sampler and training seed")
     parser.add_argument("--write-hyperparams", type=Path, metavar="YML", help="replace the env's block in this file")
+    parser.add_argument(
+        "--apply-to",
+        type=lambda text: tuple(filter(None, text.split(","))),
+        default=(),
+        metavar="IDS",
+        help="comma-separated other env ids given the same tuned values (e.g. the fixed trees)",
+    )
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     if args.env not in mjlumen.ALL_ENV_IDS:
@@ -318,6 +337,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.tune") -> i
             not args.no_progress,
             command,
             args.write_hyperparams,
+            args.apply_to,
         )
     except ValueError as error:
         parser.error(str(error))
