@@ -518,3 +518,20 @@ def test_a_folder_of_earlier_runs_takes_rows_of_the_new_settings(tmp_path):
     assert benchmark.run_cells(_cells(2), defaults, path, _Recorder(), progress=False) == []
     with pytest.raises(benchmark.ResultsError, match="tree_steps=100000 there, 300 here"):
         benchmark.run_cells(_cells(3), config, path, _Recorder(), progress=False)
+
+
+def test_report_only_runs_nothing_and_lists_the_cells_not_run(tmp_path, monkeypatch, capsys):
+    tiny = ["--quick", "--agents", "heuristic", "--tasks", "setup_A", "--seeds", "1", "--workers", "1"]
+    assert benchmark.main([*tiny, "--out", str(tmp_path), "--no-progress"]) == 0
+    monkeypatch.setattr(benchmark.WorkerPool, "submit", _no_work)  # a cell run would fail the test
+    (tmp_path / "benchmark.md").unlink()
+    more = ["--quick", "--agents", "heuristic,random", "--tasks", "setup_A", "--seeds", "2", "--out", str(tmp_path)]
+    assert benchmark.main([*more, "--report-only"]) == 0
+    report = (tmp_path / "benchmark.md").read_text()
+    assert "--report-only" in report.splitlines()[0] and "| heuristic | 1 |" in report
+    assert "**Not run yet: 3 of the asked cells**" in report
+    assert "- heuristic, setup_A: seeds 1" in report and "- random, setup_A: seeds 0, 1" in report
+    assert _data_rows(tmp_path / "benchmark.csv") == 1
+    with pytest.raises(SystemExit) as exit_info:  # nothing to report
+        benchmark.main([*more, "--out", str(tmp_path / "empty"), "--report-only"])
+    assert exit_info.value.code == 2 and "no rows to report" in capsys.readouterr().err

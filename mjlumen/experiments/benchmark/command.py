@@ -31,7 +31,7 @@ from mjlumen.experiments.benchmark.config import (
     BenchmarkConfig,
 )
 from mjlumen.experiments.benchmark.report import write_report
-from mjlumen.experiments.benchmark.results import cell_of, load
+from mjlumen.experiments.benchmark.results import cell_of, check_config, load
 from mjlumen.experiments.benchmark.runner import run_cells
 from mjlumen.experiments.store import ResultsError, locked_folder
 
@@ -85,7 +85,31 @@ def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
         help=f"output folder (default {FULL_OUT}; with --quick {QUICK_OUT}, apart from the full results)",
     )
     parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="run no cell: write benchmark.md and the figures from the CSV as it is, listing the asked cells it lacks",
+    )
     return parser
+
+
+def _report_only(parser, cells: list[tuple[str, str, int]], config, out: Path, command: str) -> int:
+    """``--report-only``: the report of the CSV's rows (checked as a run checks them), no cell run."""
+    csv_path = out / "benchmark.csv"
+    try:
+        rows = load(csv_path)[0]
+        if not rows:
+            raise ResultsError(f"{csv_path}: no rows to report")
+        check_config(csv_path, rows, config)
+    except ResultsError as error:
+        parser.error(str(error))
+    done = {cell_of(row) for row in rows}
+    missing = [cell for cell in cells if cell not in done]
+    with locked_folder(out, "benchmark"):
+        write_report(rows, out, config, command, missing)
+    report = out / "benchmark.md"
+    print(f"{len(rows)} rows in {csv_path}, {len(missing)} of {len(cells)} asked cells not run; wrote {report}")
+    return 0
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark") -> int:
@@ -112,6 +136,8 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark")
     csv_path = out / "benchmark.csv"
     command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
+    if args.report_only:
+        return _report_only(parser, cells, config, out, command)
     try:
         ray = ray_options(args, resources=cell_resources(gpus))
         executor = make_executor(args.backend, min(args.workers, len(cells)), ray=ray)

@@ -42,11 +42,27 @@ def _kept_reading(report: Path, digest: str) -> list[str]:
     return [header, *body, READING_END]
 
 
-def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: str) -> None:
+def _missing_lines(missing: list[tuple[str, str, int]]) -> list[str]:
+    """The asked cells not in the CSV, one line per (agent, task) with its seeds."""
+    seeds: dict[tuple[str, str], list[int]] = {}
+    for agent, task, seed in missing:
+        seeds.setdefault((agent, task), []).append(seed)
+    return [
+        f"**Not run yet: {len(missing)} of the asked cells** (the same command without `--report-only` runs them):",
+        "",
+        *(f"- {agent}, {task}: seeds {', '.join(map(str, sorted(s)))}" for (agent, task), s in seeds.items()),
+        "",
+    ]
+
+
+def write_report(
+    rows: list[dict], out: Path, config: BenchmarkConfig, command: str, missing: list[tuple[str, str, int]] = ()
+) -> None:
     """benchmark.md (one table per task group, the kept hand-written reading) and the two figures.
 
     A cell given more than once counts once (its first row; a ResultsWarning names the others): a
-    duplicate would narrow the intervals as if it were another seed.
+    duplicate would narrow the intervals as if it were another seed. ``missing``: asked cells that are not in
+    the rows (``--report-only`` on an unfinished run), listed under the tables.
     """
     rows = unique_cells(rows)
     summary = summarise(rows)
@@ -90,6 +106,8 @@ def write_report(rows: list[dict], out: Path, config: BenchmarkConfig, command: 
                 f"{1e3 * s['p95_force']:.1f} | {to80} | {clock} |"
             )
         lines.append("")
+    if missing:
+        lines += _missing_lines(list(missing))
     if reading:
         lines += [*reading, ""]
     else:
