@@ -29,7 +29,9 @@ def test_hyperparameters_are_package_data_with_one_copy():
 
     folder = Path(str(deep.HYPERPARAMS))
     assert folder.is_relative_to(PACKAGE) and {"dqn.yml", "ppo.yml"} <= {p.name for p in folder.iterdir()}
-    assert not (ROOT / "train" / "hyperparams").exists(), "a second copy would drift from the packaged one"
+    # train/hyperparams (the path issue 12 names) is a link to the packaged folder: a second copy would drift
+    link = ROOT / "train" / "hyperparams"
+    assert link.is_symlink() and link.resolve() == folder.resolve(), "train/hyperparams must link, not copy"
     # Every data file inside the package is matched by a package-data glob, so the wheel carries it.
     globs = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["mjlumen"]
     data = [p.relative_to(PACKAGE) for p in PACKAGE.rglob("*") if p.is_file() and p.suffix not in (".py", ".pyc")]
