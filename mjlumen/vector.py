@@ -64,6 +64,9 @@ NTHREAD_RANGE = Range(0, 256, integer=True)
 """Allowed batch thread count (0: every CPU, as ``mujoco.batch.Batch``)."""
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+_NUMBER = 1
+"""Index of a warning's count in ``Batch.warning`` (an mjWarningStat: lastinfo, then number); lastinfo is the
+warning's argument (for a NaN speed its dof, 0 for the carriage), not whether it fired."""
 
 
 def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
@@ -484,7 +487,7 @@ class LumenVectorEnv(VectorEnv):
                 measured[i] = self._measure(i, int(substeps[i]), bool(settled[i]))
             while (i := handed.get()) is not None:
                 if unstable[i]:
-                    counts = self.batch.warning[i, :, 0].tolist()
+                    counts = self.batch.warning[i, :, _NUMBER].tolist()
                     fired = [f"{mujoco.mjtWarning(w).name} (x{n})" for w, n in enumerate(counts) if n]
                     failures[i] = f"MuJoCo warning at t={self.envs[i].physics.data.time:.3f} s: {', '.join(fired)}"
                     continue
@@ -520,7 +523,7 @@ class LumenVectorEnv(VectorEnv):
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
         def hand_over(i: int, fetched: bool = False) -> None:
             substeps[i] = total
-            unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
+            unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, _NUMBER].any())
             if not fetched:
                 batch.get_data(i, envs[i].physics.data)
             handed.put(i)

@@ -171,6 +171,11 @@ def test_a_diverging_copy_raises_naming_it_and_refuses_until_reset():
     obs, _ = venv.reset(seed=0)
     assert np.isfinite(obs).all()
     venv.step(np.full(3, 2))
+    # a NaN speed of dof 0 (the carriage): MuJoCo's warning then carries the argument 0, its count 1
+    assert venv.envs[2].physics.slide_dof == 0
+    venv.envs[2].physics.data.qvel[0] = np.nan
+    with pytest.raises(SimulationUnstableError, match=r"copy 2: .*BADQVEL \(x1\)"):
+        venv.step(np.full(3, 2))
 
 
 def test_render_gives_each_copys_frame():
