@@ -401,29 +401,45 @@ class LumenPhysics:
         Raises:
             SimulationUnstableError: MuJoCo warned during these substeps (see :meth:`check_stable`).
         """
+        warnings_before = self._warnings_seen
+        substeps, settled = self.settle_from(0, None, max_substeps, tolerance, relax_walls)
+        self.check_stable(warnings_before)
+        self.finish_step()
+        return substeps, settled
+
+    def settle_from(
+        self,
+        substeps: int,
+        mark: np.ndarray | None,
+        max_substeps: int = MAX_SUBSTEPS,
+        tolerance: float = SETTLE_TOLERANCE,
+        relax_walls: bool = True,
+    ) -> tuple[int, bool]:
+        """The loop of :meth:`settle` from a step that has run ``substeps`` substeps (a count after one of its
+        checks, which found it unsettled) and took its last progress mark ``mark`` (qpos, or None): returns
+        (substeps run in all, settled). The batched env continues a copy here once its speeds have passed.
+        Neither checks the warnings nor calls :meth:`finish_step` (:meth:`settle` does both).
+        """
         m, d = self.model, self.data
         hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
         tissue = self.geom_tissue if relax_walls else self._no_tissue
         slide_tolerance = tolerance * self.link_length
-        warnings_before = self._warnings_seen
-        substeps = 0
-        settled = False
-        marks, mark = progress_marks(max_substeps), None
+        marks = progress_marks(max_substeps)
         hinge_qpos, slide_qpos = self.hinge_qpos_slice, int(self.slide_qpos)
         progress_slide = PROGRESS_SLIDE * self.link_length
+        done = 0
         for chunk in settle_chunks(max_substeps):
+            done += chunk
+            if done <= substeps:  # run before
+                continue
             mujoco.mj_step(m, d, chunk)
-            substeps += chunk
             if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue, k2):
-                settled = True
-                break
-            if substeps in marks:
+                return done, True
+            if done in marks:
                 if mark is not None and not making_progress(mark, d.qpos, hinge_qpos, slide_qpos, progress_slide):
-                    break
+                    return done, False
                 mark = d.qpos.copy()
-        self.check_stable(warnings_before)
-        self.finish_step()
-        return substeps, settled
+        return done, False
 
     def finish_step(self) -> None:
         """Positions, frames and geom poses of the returned state (``mj_kinematics``).
@@ -436,6 +452,14 @@ class LumenPhysics:
 
     def _warning_count(self) -> int:
         return sum(map(_NUMBER, self._warnings))
+
+    def has_warned(self) -> bool:
+        """Whether one of the warnings :meth:`check_stable` raises on has fired (counted in the data since its
+        reset, or since the batched env zeroed its batch's counters at a step's start).
+
+        The counts, not ``lastinfo``: that is the warning's argument (the dof of a NaN speed, 0 for the carriage).
+        """
+        return self._warning_count() > 0
 
     def check_stable(self, warnings_before: int = 0) -> None:
         """Raise SimulationUnstableError on MuJoCo warnings raised since ``warnings_before``.

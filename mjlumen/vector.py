@@ -45,7 +45,6 @@ from mujoco import batch as mjbatch
 from mjlumen.env import LumenEnv, action_index
 from mjlumen.physics import (
     PROGRESS_SLIDE,
-    UNSTABLE_WARNINGS,
     WALL_RELAX_FLOOR,
     WALL_RELAX_TOLERANCE,
     LumenPhysics,
@@ -64,9 +63,6 @@ NTHREAD_RANGE = Range(0, 256, integer=True)
 """Allowed batch thread count (0: every CPU, as ``mujoco.batch.Batch``)."""
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
-_NUMBER = 1
-"""Index of a warning's count in ``Batch.warning`` (an mjWarningStat: lastinfo, then number); lastinfo is the
-warning's argument (for a NaN speed its dof, 0 for the carriage), not whether it fired."""
 
 
 def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
@@ -486,8 +482,8 @@ class LumenVectorEnv(VectorEnv):
                     continue
                 measured[i] = self._measure(i, int(substeps[i]), bool(settled[i]))
             while (i := handed.get()) is not None:
-                if unstable[i]:
-                    counts = self.batch.warning[i, :, _NUMBER].tolist()
+                if unstable[i]:  # its data holds the counters (copied from the batch, then its own substeps)
+                    counts = [warning.number for warning in self.envs[i].physics.data.warning]
                     fired = [f"{mujoco.mjtWarning(w).name} (x{n})" for w, n in enumerate(counts) if n]
                     failures[i] = f"MuJoCo warning at t={self.envs[i].physics.data.time:.3f} s: {', '.join(fired)}"
                     continue
@@ -515,17 +511,21 @@ class LumenVectorEnv(VectorEnv):
         for the ``active`` copies, each handed over (its data copied back) once settled or at the cap.
 
         After each chunk the speed test runs on every active copy's batch row at once
-        (:func:`speeds_at_rest_rows`); only the copies whose speeds pass are copied back, for the wall test
-        (:func:`walls_at_rest`) on their own data, which is then the data a settled copy is measured on.
+        (:func:`speeds_at_rest_rows`); a copy whose speeds pass is copied back for the wall test
+        (:func:`walls_at_rest`) on its own data. Settled, it is handed over; if not (its walls still relax,
+        mostly for a few more checks), it leaves the batch and settles on on its own data
+        (``LumenPhysics.settle_from``, the single env's loop), each further check then without a copy.
         """
-        batch, envs, warnings = self.batch, self.envs, self.batch.warning
+        batch, envs = self.batch, self.envs
         hinges, slide = self._hinges, self._slide_dof
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
-        def hand_over(i: int, fetched: bool = False) -> None:
-            substeps[i] = total
-            unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, _NUMBER].any())
+
+        def hand_over(i: int, run: int, fetched: bool = False) -> None:
+            substeps[i] = run
+            physics = envs[i].physics
             if not fetched:
-                batch.get_data(i, envs[i].physics.data)
+                batch.get_data(i, physics.data)
+            unstable[i] = physics.has_warned()  # the batch's counters of this step came with the data
             handed.put(i)
 
         qpos_rows, hinge_qpos, slide_qpos = self._qpos_rows, self._hinge_qpos, self._slide_qpos
@@ -549,24 +549,39 @@ class LumenVectorEnv(VectorEnv):
                 total += chunk
                 # every copy's row (cheaper than picking the active ones first)
                 rest = speeds_at_rest_rows(qvel, hinges, slide, tolerance, slide_tolerance)[ids]
-                done = np.zeros(ids.size, dtype=bool)
+                done = rest.copy()  # a copy whose speeds pass leaves the batch, settled or not
+                relaxing = []
                 for k in rest.nonzero()[0].tolist():
                     i = int(ids[k])
-                    data = envs[i].physics.data
-                    batch.get_data(i, data)
-                    if walls_at_rest(data, self._tissue[i], envs[i].physics.wall_stiffness):
-                        settled[i] = done[k] = True
-                        hand_over(i, fetched=True)
+                    physics = envs[i].physics
+                    batch.get_data(i, physics.data)
+                    if walls_at_rest(physics.data, self._tissue[i], physics.wall_stiffness):
+                        settled[i] = True
+                        hand_over(i, total, fetched=True)
+                    else:
+                        relaxing.append(i)
                 if total in progress_at:
-                    for k in (~done).nonzero()[0].tolist():
+                    for k in (~rest).nonzero()[0].tolist():
                         i = int(ids[k])
                         if not moving(i):  # unsettled, ends as LumenPhysics.settle ends it
                             done[k] = True
-                            hand_over(i)
+                            hand_over(i, total)
+                    still = []
+                    for i in relaxing:
+                        if moving(i):
+                            still.append(i)
+                        else:
+                            hand_over(i, total, fetched=True)
+                    relaxing = still
+                for i in relaxing:
+                    run, settled[i] = envs[i].physics.settle_from(
+                        total, marks.get(i), self.max_substeps, tolerance
+                    )
+                    hand_over(i, run, fetched=True)
                 if done.any():
                     ids = ids[~done]
             for i in ids.tolist():  # at the cap
-                hand_over(i)
+                hand_over(i, total)
         finally:
             handed.put(None)
 

@@ -178,9 +178,11 @@ SINGLE_PHASES = (
 )
 BATCHED_PHASES = (
     ("physics", "batch.step"),
+    ("physics, walls relaxing", "mj_step"),
     ("copy back", "batch.get_data"),
     ("settle checks, speeds", "speeds_at_rest_rows"),
     ("settle checks, walls", "walls_at_rest"),
+    ("settle checks, walls relaxing", "is_quasi_static"),
     ("measurement", "finish_step + task.after_step"),
     ("infos", "_batch_infos"),
 )
@@ -249,7 +251,9 @@ def _single_phases(env_id: str, actions: np.ndarray, seed: int) -> tuple[float, 
 def _batched_phases(env_id: str, actions: np.ndarray, seed: int) -> tuple[float, Counter[str]]:
     """CPU seconds of the batched env on one thread over ``actions``, and per phase."""
     import gymnasium as gym
+    import mujoco
 
+    import mjlumen.physics
     import mjlumen.vector
     from mjlumen.vector import LumenVectorEnv
 
@@ -257,6 +261,8 @@ def _batched_phases(env_id: str, actions: np.ndarray, seed: int) -> tuple[float,
     venv.reset(seed=seed)
     patches = [
         (venv.batch, "step", "physics"),
+        (mujoco, "mj_step", "physics, walls relaxing"),  # a copy settling on its own data (settle_from)
+        (mjlumen.physics, "is_quasi_static", "settle checks, walls relaxing"),
         (venv.batch, "get_data", "copy back"),
         (mjlumen.vector, "speeds_at_rest_rows", "settle checks, speeds"),
         (mjlumen.vector, "walls_at_rest", "settle checks, walls"),
