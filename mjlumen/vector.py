@@ -225,6 +225,9 @@ class LumenVectorEnv(VectorEnv):
             raise TypeError(f"pipeline={pipeline!r}: must be a bool")
         self.pipeline = pipeline
         self._executor = ThreadPoolExecutor(1, "mjlumen-batch") if pipeline else _InlineExecutor()
+        # Copies whose walls still relax settle on their own data on this many threads (mj_step releases the GIL).
+        nrelax = self.batch.nthread
+        self._relax_pool = ThreadPoolExecutor(nrelax, "mjlumen-relax") if nrelax > 1 else None
         self._qvel = self.batch.bind("qvel")
         self._rows = list(self._qvel)  # views: copy i's qvel row, read by the speed test
         self._qpos_rows = list(self.batch.bind("qpos"))  # copy i's qpos row, read by the progress test
@@ -537,6 +540,14 @@ class LumenVectorEnv(VectorEnv):
             marks[i] = qpos_rows[i].copy()
             return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)
 
+        def relax(copies: list[tuple[int, int, np.ndarray | None]]) -> None:
+            # (copy, substeps run in the batch, its last progress mark): on on its own data, the single env's loop
+            for i, run, mark in copies:
+                run, settled[i] = envs[i].physics.settle_from(run, mark, self.max_substeps, tolerance)
+                hand_over(i, run, fetched=True)
+
+        pool = self._relax_pool
+        pending: list[tuple[int, int, np.ndarray | None]] = []
         qvel = self._qvel
         total = 0  # every active copy has run the same substeps of this step
         try:
@@ -573,15 +584,19 @@ class LumenVectorEnv(VectorEnv):
                         else:
                             hand_over(i, total, fetched=True)
                     relaxing = still
-                for i in relaxing:
-                    run, settled[i] = envs[i].physics.settle_from(
-                        total, marks.get(i), self.max_substeps, tolerance
-                    )
-                    hand_over(i, run, fetched=True)
+                if pool is None:  # one thread: at once, while the copy's data is in cache
+                    relax([(i, total, marks.get(i)) for i in relaxing])
+                else:
+                    pending.extend((i, total, marks.get(i)) for i in relaxing)
                 if done.any():
                     ids = ids[~done]
             for i in ids.tolist():  # at the cap
                 hand_over(i, total)
+            if pending:  # after the batch, on its threads: a share of the copies each
+                threads = min(len(pending), self.batch.nthread)
+                shares = [pool.submit(relax, pending[t::threads]) for t in range(threads)]
+                for share in shares:
+                    share.result()
         finally:
             handed.put(None)
 
@@ -618,6 +633,8 @@ class LumenVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._executor.shutdown()
+        if self._relax_pool is not None:
+            self._relax_pool.shutdown()
         for env in self.envs:
             env.close()
 
