@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import pickle
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -300,3 +301,47 @@ def test_indentation_stiffness_map():
             effective = probe.applied_force / probe.penetration / k2
             assert low <= effective <= high, f"{site} at k2={k2:g}: effective stiffness {effective:.3f}·k2"
             assert probe.contact_force == pytest.approx(probe.applied_force, rel=0.05)
+
+
+
+def test_settle_from_continues_a_settle_bit_for_bit():
+    """LumenPhysics.settle_from (the batched env's loop for a copy whose walls still relax), from a count of
+    substeps already run and the last progress mark taken, gives what settle gives from 0, bit for bit; on a
+    step of setup C that runs past PROGRESS_START (a slow transient, random episode 20), from before and
+    after it."""
+    from mjlumen.physics import PROGRESS_SLIDE, PROGRESS_START, making_progress, progress_marks, settle_chunks
+
+    env = LumenEnv(lumen=SETUPS["C"])
+    policy = RandomPolicy(env, seed=20)
+    obs, _ = env.reset(seed=10_020)
+    while True:  # to the step that runs longest
+        action = policy(obs)
+        before = copy.deepcopy(env.physics), copy.deepcopy(env.task)
+        obs, _, terminated, truncated, info = env.step(action)
+        if info["substeps"] > PROGRESS_START + 100 or terminated or truncated:
+            break
+    assert info["substeps"] > PROGRESS_START + 100
+    physics, task = before
+    task.before_step(action, physics)
+    expected = copy.deepcopy(physics)
+    result = expected.settle()
+    assert result == (info["substeps"], info["settled"])
+    marks = progress_marks(MAX_SUBSTEPS)
+    for start in (8, 40, PROGRESS_START, PROGRESS_START + 40, result[0] - 2):
+        other = copy.deepcopy(physics)
+        run, mark = 0, None
+        for chunk in settle_chunks(MAX_SUBSTEPS):  # the batch's part: the substeps and marks up to start
+            if run == start:
+                break
+            mujoco.mj_step(other.model, other.data, chunk)
+            run += chunk
+            if run in marks:
+                window = PROGRESS_SLIDE * other.link_length
+                hinges, slide = other.hinge_qpos_slice, int(other.slide_qpos)
+                assert mark is None or making_progress(mark, other.data.qpos, hinges, slide, window)
+                mark = other.data.qpos.copy()
+        assert run == start
+        assert other.settle_from(start, mark) == result, start
+        other.finish_step()
+        for field in ("qpos", "qvel", "site_xpos", "efc_force"):
+            assert np.array_equal(getattr(other.data, field), getattr(expected.data, field)), (start, field)
