@@ -517,7 +517,9 @@ class LumenVectorEnv(VectorEnv):
         (:func:`speeds_at_rest_rows`); a copy whose speeds pass is copied back for the wall test
         (:func:`walls_at_rest`) on its own data. Settled, it is handed over; if not (its walls still relax,
         mostly for a few more checks), it leaves the batch and settles on on its own data
-        (``LumenPhysics.settle_from``, the single env's loop), each further check then without a copy.
+        (``LumenPhysics.settle_from``, the single env's loop), each further check then without a copy. So does
+        the last copy left in the batch. With several threads these copies settle after the batch, shared
+        among them.
         """
         batch, envs = self.batch, self.envs
         hinges, slide = self._hinges, self._slide_dof
@@ -584,12 +586,17 @@ class LumenVectorEnv(VectorEnv):
                         else:
                             hand_over(i, total, fetched=True)
                     relaxing = still
+                if done.any():
+                    ids = ids[~done]
+                if ids.size == 1:  # the last copy in the batch: on its own data too, without a batch call a chunk
+                    i = int(ids[0])
+                    batch.get_data(i, envs[i].physics.data)
+                    relaxing.append(i)
+                    ids = ids[:0]
                 if pool is None:  # one thread: at once, while the copy's data is in cache
                     relax([(i, total, marks.get(i)) for i in relaxing])
                 else:
                     pending.extend((i, total, marks.get(i)) for i in relaxing)
-                if done.any():
-                    ids = ids[~done]
             for i in ids.tolist():  # at the cap
                 hand_over(i, total)
             if pending:  # after the batch, on its threads: a share of the copies each
