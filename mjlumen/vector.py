@@ -12,6 +12,9 @@ settle stage batched:
     speeds_at_rest_rows(batch qvel rows)               #   the speed test of every copy at once (numpy)
     batch.get_data(copy, physics.data)                 #   only a copy whose speeds pass: its whole MjData,
     walls_at_rest(physics.data)                        #   and the wall test on it (is_quasi_static's two parts)
+    physics.settle_from(substeps, mark)                # a copy whose walls still relax (and the batch's last
+                                                       #   copy) leaves the batch: the single env's loop on
+                                                       #   its own data, no copy per check
     task.after_step(physics, substeps, settled)        # per copy: observation, reward, termination, info
 
 The batch is persistent (one MjData per copy), so that ``get_data`` gives the contacts and the derived
@@ -20,7 +23,10 @@ infos are bit-identical to N single envs (``tests/test_vector.py``). The batch r
 model (``Batch.set_models``, which reads the caller's models in place, no copy; it is set again after
 every reset that may have written a lumen). A copy whose lumen needed a model of its own (more
 wall slots than the fixed pool) has another data layout and settles on its own with ``LumenPhysics.settle``.
-Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer.
+Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer. A copy that
+leaves the batch mid-step goes on bit for bit (a batch step is ``mj_step`` on the copy's state row, and
+``get_data`` hands it the whole MjData: state, warm start, this step's warning counters); every step
+writes each copy's state row anew from its data.
 
 With ``pipeline=True`` the batch runs in a worker thread: it hands each copy over as soon as it has
 settled, and this thread computes that copy's observation, reward and info while the other copies still
