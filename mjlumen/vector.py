@@ -522,7 +522,7 @@ class LumenVectorEnv(VectorEnv):
         After each chunk the speed test runs on every active copy's batch row at once
         (:func:`speeds_at_rest_rows`); a copy whose speeds pass is copied back for the wall test
         (:func:`walls_at_rest`) on its own data. Settled, it is handed over; if not (its walls still relax,
-        mostly for a few more checks), it leaves the batch and settles on on its own data
+        mostly for a few more checks), it leaves the batch and goes on settling on its own data
         (``LumenPhysics.settle_from``, the single env's loop), each further check then without a copy. So does
         the last copy left in the batch. With several threads these copies settle after the batch, shared
         among them.
@@ -549,7 +549,7 @@ class LumenVectorEnv(VectorEnv):
             return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)
 
         def relax(copies: list[tuple[int, int, np.ndarray | None]]) -> None:
-            # (copy, substeps run in the batch, its last progress mark): on on its own data, the single env's loop
+            # (copy, substeps run in the batch, its last progress mark): settled on its own data (the single env's loop)
             for i, run, mark in copies:
                 run, settled[i] = envs[i].physics.settle_from(run, mark, self.max_substeps, tolerance)
                 hand_over(i, run, fetched=True)
