@@ -44,14 +44,21 @@ import functools
 import json
 import math
 import numbers
-import sys
 from dataclasses import dataclass, fields
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from mjlumen.tree.arc import STRAIGHT_RADIUS as STRAIGHT_RADIUS
+from mjlumen.tree.arc import wrap_angle as wrap_angle
+from mjlumen.tree.geometry import CARINA_SEARCH_DIAMETERS as CARINA_SEARCH_DIAMETERS
+from mjlumen.tree.geometry import Tree, TreeGeometryError, check_walls, wall_edges
+from mjlumen.tree.queries import Centerline as Centerline
+from mjlumen.tree.records import SegmentSpec
+
 SEGMENTS: tuple[str, ...] = ("trunk", "main", "branch")
-"""Segment names; integer segment indices returned by the vectorised queries index this tuple."""
+"""Segment names; integer segment indices returned by the vectorised queries index this tuple (the indices of
+the segments in :attr:`Lumen.tree`)."""
 
 MIN_DIAMETER = 1e-3
 """Smallest plausible lumen diameter [m]."""
@@ -69,38 +76,8 @@ DAUGHTER_EXTRA_DIAMETERS = 3.0
 """Daughter length = max over daughters of (carina arc length + this * daughter diameter)."""
 MAX_GOAL_PAST_CARINA = DAUGHTER_EXTRA_DIAMETERS - 0.5
 """Farthest goal past the carina [daughter diameters]: at least half a diameter before the end cap."""
-CARINA_SEARCH_DIAMETERS = 20.0
-"""The inner walls must meet within this many diameters of P (else the bifurcation angle is too shallow)."""
 
-STRAIGHT_RADIUS = 1e8
-"""|radius| [m] from which a segment is built straight, as with ``inf``. Over the longest possible path (a
-0.2 m trunk and daughters of at most 1.15 m) such an arc departs from its tangent by under L²/2R = 10 nm,
-which is the round-off of a circle centre that far away: large finite radii are as good as straight,
-continuously, instead of computing walls from a centre 1e12 m away."""
-
-_TWO_PI = 2.0 * math.pi
-_FEW_POINTS = 4  # straight walls and grids have 2 points: _Arc.points computes up to this many in Python floats
 _SEG_INDEX = {name: i for i, name in enumerate(SEGMENTS)}
-_SEARCH_SAGITTA = 1e-5  # [m] polyline resolution used to bracket wall crossings before Newton refinement
-
-
-def _linspace(start: float, stop: float, num: int) -> np.ndarray:
-    """``np.linspace(start, stop, num)`` for num >= 2, without its dispatch: numpy's arithmetic, the same bits."""
-    y = np.arange(num, dtype=float)
-    step = (stop - start) / (num - 1)
-    if step == 0.0:
-        y /= num - 1
-        y *= stop - start
-    else:
-        y *= step
-    y += start
-    y[-1] = stop
-    return y
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle [rad] to [-pi, pi)."""
-    return (angle + math.pi) % _TWO_PI - math.pi
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -371,273 +348,19 @@ _PARAM_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(LumenParams))
 
 
 # ----------------------------------------------------------------------------------------------------------
-# Arcs
+# Lumen: the depth-1 tree
 # ----------------------------------------------------------------------------------------------------------
 
 
-class _Arc:
-    """Circular arc or straight segment parametrised by arc length s in [0, length].
-
-    A wall at signed lateral ``offset`` (+ = left) is the point at centerline parameter s moved by ``offset``
-    along the left normal; for a curved arc it is the concentric circle of signed radius ``radius - offset``.
-    """
-
-    __slots__ = (
-        "c0",
-        "curv",
-        "cx",
-        "cy",
-        "h0",
-        "length",
-        "mid",
-        "quarter",
-        "radius",
-        "roundoff",
-        "s0",
-        "straight",
-        "x0",
-        "y0",
+def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec]:
+    """The three :class:`~mjlumen.tree.SegmentSpec` rows of the lumen ``p``: the trunk, "main" continuing it
+    (angle 0, same radius and diameter) and the branch; both daughters end ``DAUGHTER_EXTRA_DIAMETERS`` past
+    the farther carina (``Tree(..., equal_sister_leaves=True)``)."""
+    return (
+        SegmentSpec(-1, 0.0, p.main_radius, p.bifurcation_distance, p.diameter),
+        SegmentSpec(0, 0.0, p.main_radius, None, p.diameter),
+        SegmentSpec(0, p.bifurcation_angle, p.branch_radius, None, p.branch_diameter),
     )
-
-    def __init__(self, start: tuple[float, float], heading: float, radius: float, length: float) -> None:
-        self.x0, self.y0 = float(start[0]), float(start[1])
-        self.h0 = float(heading)
-        self.c0, self.s0 = math.cos(self.h0), math.sin(self.h0)
-        self.radius = float(radius)
-        self.length = float(length)
-        self.straight = abs(self.radius) >= STRAIGHT_RADIUS
-        self.curv = 0.0 if self.straight else 1.0 / self.radius
-        self.cx = self.x0 - self.radius * self.s0 if not self.straight else math.nan
-        self.cy = self.y0 + self.radius * self.c0 if not self.straight else math.nan
-        self.mid = 0.5 * self.length * self.curv  # heading change at mid-arc, for angle unwrapping
-        # Points are computed from the centre: their round-off [m] grows with its distance from the origin.
-        self.roundoff = 0.0 if self.straight else 8.0 * sys.float_info.epsilon * max(abs(self.cx), abs(self.cy))
-        self.quarter = math.copysign(0.5 * math.pi, self.radius)
-
-    def heading(self, s: float) -> float:
-        return self.h0 + s * self.curv
-
-    def point(self, s: float, offset: float = 0.0) -> tuple[float, float]:
-        if self.straight:
-            return self.x0 + s * self.c0 - offset * self.s0, self.y0 + s * self.s0 + offset * self.c0
-        h = self.h0 + s * self.curv
-        r = self.radius - offset
-        return self.cx + r * math.sin(h), self.cy - r * math.cos(h)
-
-    def velocity(self, s: float, offset: float = 0.0) -> tuple[float, float]:
-        """d(wall point)/ds."""
-        h = self.h0 + s * self.curv
-        f = 1.0 - offset * self.curv
-        return f * math.cos(h), f * math.sin(h)
-
-    def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
-        s = np.asarray(s, dtype=float)
-        if self.straight and s.ndim == 1 and len(s) <= _FEW_POINTS:  # Python floats: the same operations
-            x0, c0, y0, s0, ox, oy = self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0
-            return np.array([(x0 + si * c0 - ox, y0 + si * s0 + oy) for si in s.tolist()]).reshape(-1, 2)
-        out = np.empty((*s.shape, 2))
-        if self.straight:
-            out[..., 0] = self.x0 + s * self.c0 - offset * self.s0
-            out[..., 1] = self.y0 + s * self.s0 + offset * self.c0
-            return out
-        h = s * self.curv
-        h += self.h0  # h0 + s·curv
-        r = self.radius - offset
-        x, y = out[..., 0], out[..., 1]
-        np.sin(h, out=x)
-        x *= r
-        x += self.cx  # cx + r·sin(h)
-        np.cos(h, out=y)
-        y *= r
-        np.subtract(self.cy, y, out=y)  # cy − r·cos(h)
-        return out
-
-    def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
-        """Centerline parameters of the wall polyline vertices on [s_from, s_to] (chord sagitta bound)."""
-        if self.straight or s_to <= s_from:
-            return np.array([s_from, s_to])
-        r = abs(self.radius - offset)
-        step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
-        n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
-        return _linspace(s_from, s_to, n + 1)
-
-    def project(self, px: float, py: float) -> tuple[float, float, float, float, float]:
-        """Nearest point on the clamped arc: (s, s_unclamped, lateral, distance^2, heading)."""
-        if self.straight:
-            dx, dy = px - self.x0, py - self.y0
-            raw = dx * self.c0 + dy * self.s0
-            lat = dy * self.c0 - dx * self.s0
-            s = 0.0 if raw < 0.0 else min(raw, self.length)
-            ds = raw - s
-            return s, raw, lat, ds * ds + lat * lat, self.h0
-        vx, vy = px - self.cx, py - self.cy
-        a = math.atan2(vy, vx) + self.quarter - self.h0 - self.mid
-        raw = self.radius * ((a + math.pi) % _TWO_PI - math.pi + self.mid)
-        s = 0.0 if raw < 0.0 else min(raw, self.length)
-        h = self.h0 + s * self.curv
-        sh, ch = math.sin(h), math.cos(h)
-        ex, ey = vx - self.radius * sh, vy + self.radius * ch
-        return s, raw, ey * ch - ex * sh, ex * ex + ey * ey, h
-
-    def project_many(self, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Vectorised :meth:`project`."""
-        if self.straight:
-            dx, dy = px - self.x0, py - self.y0
-            raw = dx * self.c0 + dy * self.s0
-            lat = dy * self.c0 - dx * self.s0
-            s = np.clip(raw, 0.0, self.length)
-            return s, raw, lat, (raw - s) ** 2 + lat**2, np.full_like(s, self.h0)
-        vx, vy = px - self.cx, py - self.cy
-        a = np.arctan2(vy, vx) + (self.quarter - self.h0 - self.mid)
-        raw = self.radius * ((a + math.pi) % _TWO_PI - math.pi + self.mid)
-        s = np.clip(raw, 0.0, self.length)
-        h = self.h0 + s * self.curv
-        sh, ch = np.sin(h), np.cos(h)
-        ex, ey = vx - self.radius * sh, vy + self.radius * ch
-        return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
-
-
-def _in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """``(den != 0) & (0 <= t <= 1) & (0 <= u <= 1)`` for t, u = numerators / den, in fewer passes: where
-    den is ±0, t and u are ±inf or nan and fail a bound; nan fails min/max as it fails each comparison."""
-    return (np.minimum(t, u) >= 0.0) & (np.maximum(t, u) <= 1.0)
-
-
-_FIRST_ROWS = 8
-"""Edges of the first polyline that :func:`_first_crossing` tries first: the crossings it looks for (carina,
-outer corner) lie within its first 8 edges in 99% of 1,000 sampled lumens (all within 11)."""
-
-
-def _first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None:
-    """First crossing (along ``pa``) of two polylines, as fractional vertex indices (ia, ib), or None.
-
-    The edges of ``pa`` are tried in two blocks, its first ``_FIRST_ROWS`` and then the rest: a crossing in
-    the first block comes before any in the second, and every edge pair is computed as in one block."""
-    bx, by = pb[:-1, 0], pb[:-1, 1]
-    qx, qy = pb[1:, 0] - bx, pb[1:, 1] - by
-    edges = len(pa) - 1
-    for lo, hi in ((0, min(edges, _FIRST_ROWS)), (_FIRST_ROWS, edges)):
-        if lo >= hi:
-            break
-        ax, ay = pa[lo:hi, 0, None], pa[lo:hi, 1, None]
-        rx, ry = pa[lo + 1 : hi + 1, 0, None] - ax, pa[lo + 1 : hi + 1, 1, None] - ay
-        dx, dy = bx - ax, by - ay  # b0 - a0
-        den = rx * qy - ry * qx
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (dx * qy - dy * qx) / den
-            u = (dx * ry - dy * rx) / den
-        ok = _in_unit_square(t, u)
-        hits = ok.ravel().nonzero()[0]
-        if not hits.size:
-            continue
-        # The least ia = i + t is in the first row i with a hit (t in [0, 1]); among equal values the first
-        # in row-major order wins, as an argmin over every hit would pick it.
-        i = int(hits[0]) // ok.shape[1]
-        row = ok[i].nonzero()[0]  # the hits of row i, in order
-        along = (lo + i) + t[i].take(row)
-        k = int(along.argmin())
-        j = int(row[k])
-        return float(along[k]), float(j + u[i, j])
-    return None
-
-
-def _interp_index(x: float, grid: np.ndarray) -> float:
-    """``np.interp(x, np.arange(len(grid)), grid)`` for 0 <= x <= len(grid) - 1: numpy's arithmetic (the
-    slope over a unit step, times x - j, plus grid[j]), without its dispatch."""
-    j = int(x)
-    if j >= len(grid) - 1:
-        return float(grid[-1])
-    if x == j:
-        return float(grid[j])
-    return float((grid[j + 1] - grid[j]) / 1.0 * (x - j) + grid[j])
-
-
-def _wall_crossing(
-    arc_a: _Arc, off_a: float, range_a: float, arc_b: _Arc, off_b: float, range_b: float
-) -> tuple[float, float, np.ndarray] | None:
-    """First crossing along wall a of walls a and b on s in [0, range]: (s_a, s_b, point), Newton-refined."""
-    sa_grid = arc_a.wall_params(off_a, 0.0, range_a, _SEARCH_SAGITTA)
-    sb_grid = arc_b.wall_params(off_b, 0.0, range_b, _SEARCH_SAGITTA)
-    hit = _first_crossing(arc_a.points(sa_grid, off_a), arc_b.points(sb_grid, off_b))
-    if hit is None:
-        return None
-    sa = _interp_index(hit[0], sa_grid)
-    sb = _interp_index(hit[1], sb_grid)
-    # Converged at 1e-14 m, or at the arcs' round-off if larger (radii of kilometres): no closer is reachable.
-    tolerance = max(1e-14, arc_a.roundoff, arc_b.roundoff)
-    for _ in range(50):
-        ax, ay = arc_a.point(sa, off_a)
-        bx, by = arc_b.point(sb, off_b)
-        fx, fy = ax - bx, ay - by
-        if fx * fx + fy * fy < tolerance * tolerance:
-            break
-        tax, tay = arc_a.velocity(sa, off_a)
-        tbx, tby = arc_b.velocity(sb, off_b)
-        det = tbx * tay - tax * tby
-        if det == 0.0:
-            return None
-        sa += (fx * tby - tbx * fy) / det
-        sb += (tay * fx - tax * fy) / det
-    else:
-        return None
-    return sa, sb, np.array(arc_a.point(sa, off_a))
-
-
-@functools.lru_cache(maxsize=64)
-def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Every pair (i, j) of n edges with i < j, in row-major order."""
-    return np.triu_indices(n, 1)
-
-
-@functools.lru_cache(maxsize=64)
-def _pair_sides(n: int) -> np.ndarray:
-    """The i of every pair of :func:`_pairs`, then the j."""
-    return np.concatenate(_pairs(n))
-
-
-def _wall_edges(walls: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """Every wall edge's start and end (m, 2) [m], the walls' edges in ``walls`` order."""
-    return np.concatenate([pl[:-1] for pl in walls.values()]), np.concatenate([pl[1:] for pl in walls.values()])
-
-
-def _find_crossing_walls(
-    walls: dict[str, np.ndarray], edges: tuple[np.ndarray, np.ndarray] | None = None
-) -> tuple[str, str, np.ndarray] | None:
-    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
-
-    The first such pair (i < j) in row-major order of the edges (in ``walls`` order); ``edges`` is
-    ``_wall_edges(walls)`` if already computed."""
-    a0, a1 = _wall_edges(walls) if edges is None else edges
-    r = a1 - a0
-    i, j = _pairs(len(a0))
-    columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather for both ends of the pairs
-    (rix, rjx), (riy, rjy), (xi, xj), (yi, yj) = columns.take(_pair_sides(len(a0)), 1).reshape(4, 2, -1)
-    qx, qy = xj - xi, yj - yi  # start_j - start_i
-    den = rix * rjy - riy * rjx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qx * rjy - qy * rjx) / den
-        u = (qx * riy - qy * rix) / den
-    hit = _in_unit_square(t, u).nonzero()[0]
-    if not hit.size:
-        return None
-    # Edges sharing an endpoint (to 1e-12 m) do not cross: the four end-to-end distances of each pair.
-    ends = np.concatenate((a0, a1), axis=1).reshape(-1, 2, 2)  # (edges, 2 ends, 2)
-    sides = ends.take(_pair_sides(len(a0)).reshape(2, -1).take(hit, 1).ravel(), 0).reshape(2, -1, 2, 2)
-    gap = sides[0][:, :, None, :] - sides[1][:, None, :, :]  # (hits, end of i, end of j, 2)
-    dx, dy = gap[..., 0], gap[..., 1]
-    first = hit[np.logical_and.reduce((np.sqrt(dx * dx + dy * dy) >= 1e-12).reshape(-1, 4), axis=1)]
-    if not first.size:
-        return None
-    k = int(first[0])
-    names: list[str] = []
-    for name, pl in walls.items():
-        names.extend([name] * (len(pl) - 1))
-    return names[i[k]], names[j[k]], a0[i[k]] + t[k] * r[i[k]]
-
-
-# ----------------------------------------------------------------------------------------------------------
-# Lumen
-# ----------------------------------------------------------------------------------------------------------
 
 
 class Projection(NamedTuple):
@@ -657,22 +380,9 @@ class Projection(NamedTuple):
     tangent_angle: float
 
 
-class Centerline(NamedTuple):
-    """Dense centerline samples of one segment (spacing <= ``centerline_step``).
-
-    Attributes:
-        points: (n, 2) positions [m].
-        arclength: (n,) arc length from the segment start [m].
-        tangents: (n, 2) unit tangents.
-    """
-
-    points: np.ndarray
-    arclength: np.ndarray
-    tangents: np.ndarray
-
-
 class Lumen:
-    """Built lumen geometry with fast point queries.
+    """Built lumen geometry with fast point queries: the depth-1 :class:`~mjlumen.tree.Tree` of
+    :func:`segment_specs` (segments 0, 1, 2 = ``SEGMENTS``), its walls under the names of the module docstring.
 
     Args:
         params: the lumen parameters.
@@ -681,6 +391,7 @@ class Lumen:
 
     Attributes:
         params: the lumen parameters.
+        tree: the depth-1 tree it is.
         max_sagitta: wall polyline tolerance [m].
         bifurcation_point: P, (2,) [m], end of the trunk centerline.
         bifurcation_heading: trunk heading at P [rad].
@@ -696,53 +407,38 @@ class Lumen:
         self.params = params
         self.max_sagitta = float(max_sagitta)
         p = params
-        w, wb = 0.5 * p.diameter, 0.5 * p.branch_diameter
         side = 1.0 if p.bifurcation_angle > 0 else -1.0  # the side the branch departs to
-        s_p = p.bifurcation_distance
-        trunk = _Arc((0.0, 0.0), 0.0, p.main_radius, s_p)
-        point_p = trunk.point(s_p)
-        h_p = trunk.heading(s_p)
-
-        def search_range(radius: float) -> float:
-            return min(CARINA_SEARCH_DIAMETERS * p.diameter, math.pi * abs(radius))
-
-        main_tmp = _Arc(point_p, h_p, p.main_radius, search_range(p.main_radius))
-        branch_tmp = _Arc(point_p, h_p + p.bifurcation_angle, p.branch_radius, search_range(p.branch_radius))
-        carina = _wall_crossing(main_tmp, side * w, main_tmp.length, branch_tmp, -side * wb, branch_tmp.length)
-        if carina is None:
-            raise ValueError(
-                f"inner walls do not meet within {CARINA_SEARCH_DIAMETERS:g} diameters of P (no carina: the "
-                "daughters merge, e.g. the branch curves back into the main or the angle is too shallow): "
-                f"bifurcation_angle={p.bifurcation_angle:.6g} rad, main_radius={p.main_radius:.6g} m, "
-                f"branch_radius={p.branch_radius:.6g} m"
+        try:
+            tree = Tree(
+                segment_specs(p),
+                max_sagitta=self.max_sagitta,
+                leaf_extra_diameters=DAUGHTER_EXTRA_DIAMETERS,
+                equal_sister_leaves=True,
+                check=False,
             )
-        s_cm, s_cb, point_c = carina
-        length = max(s_cm + DAUGHTER_EXTRA_DIAMETERS * p.diameter, s_cb + DAUGHTER_EXTRA_DIAMETERS * p.branch_diameter)
+        except TreeGeometryError as error:
+            raise ValueError(_refusal(error, p)) from None
+        self.tree = tree
+        junction = tree.junctions[0]
+        self._branch_k = 0 if side > 0 else 1  # the branch's entry in the junction's (left, right) pairs
+        self.bifurcation_point = np.array(junction.point)
+        self.bifurcation_heading = tree.segments[1].heading
+        self.carina = np.array(junction.carina)
+        self.outer_corner = np.array(junction.corners[self._branch_k])
 
-        parent = _Arc((0.0, 0.0), 0.0, p.main_radius, s_p + length)
-        corner = _wall_crossing(branch_tmp, side * wb, branch_tmp.length, parent, side * w, s_p + s_cm)
-        if corner is None:
-            raise ValueError(
-                "outer branch wall does not meet the parent wall before the carina: "
-                f"bifurcation_angle={p.bifurcation_angle:.6g} rad with diameter={p.diameter:.6g} m and "
-                f"branch_diameter={p.branch_diameter:.6g} m (a wider angle, or a narrower branch, is needed)"
-            )
-        s_kb, s_kp, point_k = corner
-
-        self._s_p = s_p
-        self._length = length
-        self._carina_s = {"main": s_cm, "branch": s_cb}
-        self._hw = (w, w, wb)
-        self._arcs = (
-            trunk,
-            _Arc(point_p, h_p, p.main_radius, length),
-            _Arc(point_p, h_p + p.bifurcation_angle, p.branch_radius, length),
-        )
-        self.bifurcation_point = np.array(point_p)
-        self.bifurcation_heading = h_p
-        self.carina = point_c
-        self.outer_corner = point_k
-        self._walls = self._build_walls(parent, side, s_kp, s_kb)
+        near, far = ("left", "right") if side > 0 else ("right", "left")
+        tw = tree.walls
+        self._walls = {
+            f"wall_trunk_{near}": tw[f"wall_0_{near}"],
+            f"wall_trunk_{far}": tw[f"wall_0_{far}"],
+            "wall_main_outer": tw[f"wall_1_{far}"],
+            "wall_main_inner": tw[f"wall_1_{near}"],
+            "wall_branch_outer": tw[f"wall_2_{near}"],
+            "wall_branch_inner": tw[f"wall_2_{far}"],
+            # The tree's caps run right → left, the Lumen's outer → inner.
+            "wall_main_cap": tw["wall_1_cap"] if side > 0 else np.ascontiguousarray(tw["wall_1_cap"][::-1]),
+            "wall_branch_cap": np.ascontiguousarray(tw["wall_2_cap"][::-1]) if side > 0 else tw["wall_2_cap"],
+        }
         # +1 where a polyline's left normal (direction rotated by +90 deg) points out of the lumen, else -1
         self._outward_sign = {
             "wall_trunk_left": 1.0,
@@ -754,60 +450,16 @@ class Lumen:
             "wall_main_cap": -side,
             "wall_branch_cap": side,
         }
-
         # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
-        self._edges = _wall_edges(self._walls)
-        xmin = float(min(self._edges[0][:, 0].min(), self._edges[1][:, 0].min()))
-        if xmin < -1e-9:
-            raise ValueError(
-                f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m), the lumen curls back: "
-                f"main_radius={p.main_radius:.6g} m, bifurcation_distance={p.bifurcation_distance:.6g} m, "
-                f"branch_radius={p.branch_radius:.6g} m, bifurcation_angle={p.bifurcation_angle:.6g} rad"
-            )
-        crossing = _find_crossing_walls(self._walls, self._edges)
-        if crossing is not None:
-            a, b, at = crossing
-            raise ValueError(f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m; params={p.to_dict()}")
-
-        self._ends = []  # daughters' end point and unit tangent, for the end caps
-        for arc in self._arcs:
-            ex, ey = arc.point(arc.length)
-            h = arc.heading(arc.length)
-            self._ends.append((ex, ey, math.cos(h), math.sin(h)))
+        self._edges = wall_edges(self._walls)
+        try:
+            check_walls(self._walls, self._edges)
+        except TreeGeometryError as error:
+            raise ValueError(_refusal(error, p)) from None
         self._centerline_step = centerline_step
         self._centerlines: dict[str, Centerline] = {}  # sampled on first use
         for arr in (*self._walls.values(), *self._edges, self.bifurcation_point, self.carina, self.outer_corner):
             arr.flags.writeable = False
-
-    def _build_walls(self, parent: _Arc, side: float, s_kp: float, s_kb: float) -> dict[str, np.ndarray]:
-        trunk, main, branch = self._arcs
-        w, _, wb = self._hw
-        tol = self.max_sagitta
-        length = self._length
-
-        def poly(arc: _Arc, offset: float, s_from: float, s_to: float) -> np.ndarray:
-            return arc.points(arc.wall_params(offset, s_from, s_to, tol), offset)
-
-        near, far = ("left", "right") if side > 0 else ("right", "left")
-        trunk_near = poly(parent, side * w, 0.0, s_kp)
-        trunk_far = poly(trunk, -side * w, 0.0, self._s_p)
-        main_outer = poly(main, -side * w, 0.0, length)
-        main_inner = poly(main, side * w, self._carina_s["main"], length)
-        branch_outer = poly(branch, side * wb, s_kb, length)
-        branch_inner = poly(branch, -side * wb, self._carina_s["branch"], length)
-        trunk_near[-1] = branch_outer[0] = self.outer_corner  # exact shared joints
-        main_outer[0] = trunk_far[-1]
-        main_inner[0] = branch_inner[0] = self.carina
-        return {
-            f"wall_trunk_{near}": trunk_near,
-            f"wall_trunk_{far}": trunk_far,
-            "wall_main_outer": main_outer,
-            "wall_main_inner": main_inner,
-            "wall_branch_outer": branch_outer,
-            "wall_branch_inner": branch_inner,
-            "wall_main_cap": np.concatenate((main_outer[-1:], main_inner[-1:])),
-            "wall_branch_cap": np.concatenate((branch_outer[-1:], branch_inner[-1:])),
-        }
 
     # ---- structure -------------------------------------------------------------------------------------
 
@@ -827,16 +479,13 @@ class Lumen:
 
         A goal at carina arc length + 2.5 diameters thus lies >= 0.5 diameter before the end cap.
         """
-        return self._length
+        return self.tree.segments[1].length
 
     def centerline(self, segment: str) -> Centerline:
         """Dense centerline samples of a segment."""
-        arc = self._arcs[self._check(segment)]
+        i = self._check(segment)
         if segment not in self._centerlines:
-            n = max(2, math.ceil(arc.length / self._centerline_step) + 1)
-            s = _linspace(0.0, arc.length, n)
-            h = arc.heading(s)
-            line = Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
+            line = self.tree.centerline(i, self._centerline_step)
             for arr in line:
                 arr.flags.writeable = False
             self._centerlines[segment] = line
@@ -844,22 +493,21 @@ class Lumen:
 
     def half_width(self, segment: str) -> float:
         """Half the diameter [m] of a segment."""
-        return self._hw[self._check(segment)]
+        return self.tree.segments[self._check(segment)].half_width
 
     def segment_length(self, segment: str) -> float:
         """Centerline length [m] of a segment (bifurcation_distance for the trunk, daughter_length else)."""
-        return self._arcs[self._check(segment)].length
+        return self.tree.segments[self._check(segment)].length
 
     def path_length(self, segment: str) -> float:
         """Centerline length [m] from the entrance to the end of a segment."""
-        i = self._check(segment)
-        return self._s_p + (self._length if i else 0.0)
+        return self.tree.path_length(self._check(segment))
 
     def carina_arclength(self, segment: str) -> float:
         """Arc length [m] along "main" or "branch" from P to the foot of the carina on that centerline."""
-        if segment not in self._carina_s:
+        if segment not in ("main", "branch"):
             raise ValueError(f"segment={segment!r}: must be 'main' or 'branch'")
-        return self._carina_s[segment]
+        return self.tree.carina_arclength(_SEG_INDEX[segment])
 
     def outward_sign(self, name: str) -> float:
         """+1.0 where the left normals (edge direction turned +90°) of wall polyline ``name`` point out of the
@@ -902,9 +550,7 @@ class Lumen:
 
     def bounds(self) -> tuple[float, float, float, float]:
         """(xmin, ymin, xmax, ymax) [m] of all walls."""
-        pts = np.concatenate(list(self._walls.values()))
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+        return self.tree.bounds()
 
     def goal(self, segment: str, past_carina: float = 1.0) -> tuple[float, np.ndarray]:
         """Goal on a daughter's centerline ``past_carina`` × its diameter past the carina.
@@ -917,8 +563,8 @@ class Lumen:
                 f"past_carina={past_carina!r}: must be in [0, {MAX_GOAL_PAST_CARINA}] diameters "
                 f"(the daughter ends {DAUGHTER_EXTRA_DIAMETERS:g} diameters past the carina)"
             )
-        arclength = self.carina_arclength(segment) + past_carina * 2.0 * self.half_width(segment)
-        return arclength, self.point_at(segment, arclength)[0]
+        self.carina_arclength(segment)  # a daughter, or the error naming it
+        return self.tree.goal(_SEG_INDEX[segment], past_carina)
 
     def point_at(self, segment: str, arclength: float) -> tuple[np.ndarray, float]:
         """Centerline point [m] and heading [rad, in [-pi, pi)] at an arc length [m] along a segment.
@@ -926,10 +572,11 @@ class Lumen:
         Raises:
             ValueError: if ``arclength`` is outside [0, segment_length(segment)].
         """
-        arc = self._arcs[self._check(segment)]
-        if not -1e-12 <= arclength <= arc.length + 1e-12:
-            raise ValueError(f"arclength={arclength:.6g} m: must be in [0, {arc.length:.6g}] m for {segment!r}")
-        return np.array(arc.point(arclength)), wrap_angle(arc.heading(arclength))
+        i = self._check(segment)
+        length = self.tree.segments[i].length
+        if not -1e-12 <= arclength <= length + 1e-12:
+            raise ValueError(f"arclength={arclength:.6g} m: must be in [0, {length:.6g}] m for {segment!r}")
+        return self.tree.point_at(i, arclength)
 
     @staticmethod
     def _check(segment: str) -> int:
@@ -946,17 +593,8 @@ class Lumen:
         A point inside the trunk tube and not past P (along the trunk) belongs to the trunk; otherwise the
         segment with the nearest clamped centerline wins, ties going to the trunk, then to "main".
         """
-        px, py = float(point[0]), float(point[1])
-        arcs = self._arcs
-        best = arcs[0].project(px, py)
-        if best[1] <= self._s_p + 1e-12 and abs(best[2]) <= self._hw[0]:
-            return Projection("trunk", best[0], best[2], wrap_angle(best[4]))
-        k = 0
-        for i in (1, 2):
-            r = arcs[i].project(px, py)
-            if r[3] < best[3] * (1.0 - 1e-9) - 1e-24:
-                best, k = r, i
-        return Projection(SEGMENTS[k], best[0], best[2], wrap_angle(best[4]))
+        segment, arclength, lateral, tangent = self.tree.project(point)
+        return Projection(SEGMENTS[segment], arclength, lateral, tangent)
 
     def project_many(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised :meth:`project` of (k, 2) points.
@@ -964,35 +602,20 @@ class Lumen:
         Returns:
             (segment index into ``SEGMENTS`` (int), arclength [m], lateral [m], tangent_angle [rad]).
         """
-        pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        res = [arc.project_many(pts[:, 0], pts[:, 1]) for arc in self._arcs]
-        d2 = np.stack([r[3] for r in res])
-        trunk_d2 = d2[0] * (1.0 - 1e-9) - 1e-24
-        k = np.where(d2[2] < np.minimum(trunk_d2, d2[1]), 2, np.where(d2[1] < trunk_d2, 1, 0))
-        k[(res[0][1] <= self._s_p + 1e-12) & (np.abs(res[0][2]) <= self._hw[0])] = 0
-        pick = [np.choose(k, [r[j] for r in res]) for j in (0, 2, 4)]
-        return k, pick[0], pick[1], (pick[2] + math.pi) % _TWO_PI - math.pi
+        return self.tree.project_many(points)
 
     def centerline_distance(self, segment_a: str, arclength_a: float, segment_b: str, arclength_b: float) -> float:
         """Distance [m] along the centerlines between two (segment, arc length) positions (via P if needed)."""
-        ia, ib = self._check(segment_a), self._check(segment_b)
-        if ia == ib:
-            return abs(arclength_a - arclength_b)
-        if ia == 0:
-            return self._s_p - arclength_a + arclength_b
-        if ib == 0:
-            return self._s_p - arclength_b + arclength_a
-        return arclength_a + arclength_b
+        return self.tree.centerline_distance(self._check(segment_a), arclength_a, self._check(segment_b), arclength_b)
 
     def geodesic_distance(self, a: np.ndarray, b: np.ndarray) -> float:
         """Distance [m] along the centerlines between the projections of two points (2,) [m]."""
-        pa, pb = self.project(a), self.project(b)
-        return self.centerline_distance(pa.segment, pa.arclength, pb.segment, pb.arclength)
+        return self.tree.geodesic_distance(a, b)
 
     def distance_to_goal(self, point: np.ndarray, segment: str, goal_arclength: float) -> float:
         """Centerline distance [m] from a point's projection to the goal at ``goal_arclength`` on ``segment``."""
-        pr = self.project(point)
-        return self.centerline_distance(pr.segment, pr.arclength, segment, goal_arclength)
+        pr = self.tree.project(point)
+        return self.tree.centerline_distance(pr.segment, pr.arclength, self._check(segment), goal_arclength)
 
     def contains(self, point: np.ndarray, margin: float = 0.0) -> bool:
         """Whether a point (2,) [m] lies inside the lumen.
@@ -1001,36 +624,35 @@ class Lumen:
         half-width + ``margin`` and (for daughters) not beyond the end cap plane + ``margin``. A negative
         margin requires clearance from the walls.
         """
-        px, py = float(point[0]), float(point[1])
-        if px < 0.0:
-            return False
-        for i in range(3):
-            r = self._hw[i] + margin
-            if r <= 0.0:
-                continue
-            if self._arcs[i].project(px, py)[3] < r * r:
-                if i == 0:
-                    return True
-                ex, ey, tx, ty = self._ends[i]
-                if (px - ex) * tx + (py - ey) * ty <= margin:
-                    return True
-        return False
+        return self.tree.contains(point, margin)
 
     def contains_many(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Vectorised :meth:`contains` of (k, 2) points; returns a (k,) bool array."""
-        pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        px, py = pts[:, 0], pts[:, 1]
-        inside = np.zeros(len(pts), dtype=bool)
-        for i, arc in enumerate(self._arcs):
-            r = self._hw[i] + margin
-            if r <= 0.0:
-                continue
-            hit = arc.project_many(px, py)[3] < r * r
-            if i:
-                ex, ey, tx, ty = self._ends[i]
-                hit &= (px - ex) * tx + (py - ey) * ty <= margin
-            inside |= hit
-        return inside & (px >= 0.0)
+        return self.tree.contains_many(points, margin)
+
+
+def _refusal(error: TreeGeometryError, p: LumenParams) -> str:
+    """The message of a lumen the tree refused, in the Lumen's words and with its parameters."""
+    if error.reason == "carina":
+        return (
+            f"inner walls do not meet within {CARINA_SEARCH_DIAMETERS:g} diameters of P (no carina: the "
+            "daughters merge, e.g. the branch curves back into the main or the angle is too shallow): "
+            f"bifurcation_angle={p.bifurcation_angle:.6g} rad, main_radius={p.main_radius:.6g} m, "
+            f"branch_radius={p.branch_radius:.6g} m"
+        )
+    if error.reason == "corner":
+        return (
+            "outer branch wall does not meet the parent wall before the carina: "
+            f"bifurcation_angle={p.bifurcation_angle:.6g} rad with diameter={p.diameter:.6g} m and "
+            f"branch_diameter={p.branch_diameter:.6g} m (a wider angle, or a narrower branch, is needed)"
+        )
+    if error.reason == "behind":
+        return (
+            f"{error}, the lumen curls back: "
+            f"main_radius={p.main_radius:.6g} m, bifurcation_distance={p.bifurcation_distance:.6g} m, "
+            f"branch_radius={p.branch_radius:.6g} m, bifurcation_angle={p.bifurcation_angle:.6g} rad"
+        )
+    return f"{error}; params={p.to_dict()}"
 
 
 @functools.lru_cache(maxsize=8)

@@ -6,17 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjlumen.lumen import (
-    _FIRST_ROWS,
-    Lumen,
-    LumenParams,
-    _find_crossing_walls,
-    _first_crossing,
-    _in_unit_square,
-    _interp_index,
-    _linspace,
-)
+from mjlumen.lumen import Lumen, LumenParams
 from mjlumen.model import _boxes, _layout, _planar_half, compile_model, write_lumen
+from mjlumen.tree.arc import FIRST_ROWS as _FIRST_ROWS
+from mjlumen.tree.arc import first_crossing as _first_crossing
+from mjlumen.tree.arc import in_unit_square as _in_unit_square
+from mjlumen.tree.arc import interp_index as _interp_index
+from mjlumen.tree.arc import linspace as _linspace
+from mjlumen.tree.geometry import find_crossing as _find_crossing_walls
 
 
 def _bits(a) -> bytes:

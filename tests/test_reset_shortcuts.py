@@ -13,20 +13,10 @@ import mujoco
 import numpy as np
 import pytest
 
-import mjlumen.lumen as lumen_module
 import mjlumen.model as model_module
+import mjlumen.tree.geometry as geometry_module
 from mjlumen.env import LumenEnv
-from mjlumen.lumen import (
-    DEFAULT_RANGES,
-    Lumen,
-    LumenParams,
-    _Arc,
-    _decode,
-    _find_crossing_walls,
-    _in_unit_square,
-    _lerp,
-    _pairs,
-)
+from mjlumen.lumen import DEFAULT_RANGES, Lumen, LumenParams, _decode, _lerp
 from mjlumen.model import (
     _GEOM_FIELDS,
     _MJ_EPS,
@@ -45,6 +35,10 @@ from mjlumen.model import (
     compile_model,
     write_lumen,
 )
+from mjlumen.tree.arc import Arc as _Arc
+from mjlumen.tree.arc import in_unit_square as _in_unit_square
+from mjlumen.tree.geometry import _pairs
+from mjlumen.tree.geometry import find_crossing as _find_crossing_walls
 from mjlumen.walls import (
     _SAMPLES_ALONG,
     _TISSUE_CUTOFF,
@@ -702,7 +696,7 @@ def test_lumens_are_built_as_before(monkeypatch):
 
     now = build()
     monkeypatch.setattr(_Arc, "points", _points_before)
-    monkeypatch.setattr(lumen_module, "_find_crossing_walls", lambda walls, _=None: _find_crossing_walls_before(walls))
+    monkeypatch.setattr(geometry_module, "find_crossing", lambda walls, _=None: _find_crossing_walls_before(walls))
     before = build()
     assert now == before
     refused = [b for b in before if isinstance(b, str)]

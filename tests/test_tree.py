@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.path import Path
 
-from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.lumen import SEGMENTS, SETUPS, Lumen, LumenParams
 from mjlumen.tree import TREE_RANGES, SegmentSpec, Tree, TreeGeometryError, TreeParams
 from mjlumen.tree.capsules import carina_tip_name, wall_runs
 from mjlumen.tree.morphometry import WEIBEL_DIAMETER, murray_angles, murray_daughters
@@ -133,6 +133,8 @@ def test_generation_follows_weibel_and_murray():
 
 
 def _lumen_tree(p: LumenParams) -> tuple[Lumen, Tree]:
+    """The Lumen and its depth-1 tree built anew from the package's design-note rows (daughters of the Lumen's
+    daughter_length)."""
     lumen = Lumen(p)
     length = lumen.daughter_length
     return lumen, Tree(
@@ -144,40 +146,47 @@ def _lumen_tree(p: LumenParams) -> tuple[Lumen, Tree]:
     )
 
 
+def _lumen_names(p: LumenParams) -> dict[str, str]:
+    near, far = ("left", "right") if p.bifurcation_angle > 0 else ("right", "left")
+    return {
+        f"wall_trunk_{near}": f"wall_0_{near}",
+        f"wall_trunk_{far}": f"wall_0_{far}",
+        "wall_main_outer": f"wall_1_{far}",
+        "wall_main_inner": f"wall_1_{near}",
+        "wall_branch_outer": f"wall_2_{near}",
+        "wall_branch_inner": f"wall_2_{far}",
+    }
+
+
 def test_depth_one_tree_is_the_lumen():
-    """The three rows of the package's design note rebuild the Lumen: walls to 1e-12 m, the same vertex counts,
-    and the same projections and containment on a grid, for the setups and drawn lumens."""
+    """The Lumen is the depth-1 tree of the package's design note, bit for bit: its walls are the tree's under
+    the Lumen's names, and its queries are the tree's; the rows with explicit daughter lengths rebuild it, for
+    the setups and drawn lumens."""
     rng = np.random.default_rng(0)
     drawn = [LumenParams.sample(rng) for _ in range(40)]
     for p in [*SETUPS.values(), *drawn]:
         lumen, tree = _lumen_tree(p)
-        near, far = ("left", "right") if p.bifurcation_angle > 0 else ("right", "left")
-        names = {
-            f"wall_trunk_{near}": f"wall_0_{near}",
-            f"wall_trunk_{far}": f"wall_0_{far}",
-            "wall_main_outer": f"wall_1_{far}",
-            "wall_main_inner": f"wall_1_{near}",
-            "wall_branch_outer": f"wall_2_{near}",
-            "wall_branch_inner": f"wall_2_{far}",
-        }
-        for old, new in names.items():
-            assert lumen.walls[old].shape == tree.walls[new].shape
-            np.testing.assert_allclose(tree.walls[new], lumen.walls[old], rtol=0, atol=1e-12)
-        caps = {lumen.walls["wall_main_cap"].tobytes(), lumen.walls["wall_main_cap"][::-1].tobytes()}
-        assert len(caps) == 2
+        near = "left" if p.bifurcation_angle > 0 else "right"
+        for built in (lumen.tree, tree):
+            for old, new in _lumen_names(p).items():
+                assert lumen.walls[old].tobytes() == built.walls[new].tobytes(), (old, new)
+            caps = (lumen.walls["wall_main_cap"], lumen.walls["wall_branch_cap"])
+            ours = (built.walls["wall_1_cap"], built.walls["wall_2_cap"])
+            flip = (slice(None), slice(None, None, -1)) if near == "left" else (slice(None, None, -1), slice(None))
+            for cap, tree_cap, order in zip(caps, ours, flip, strict=True):
+                assert cap.tobytes() == np.ascontiguousarray(tree_cap[order]).tobytes()
+            assert built.junctions[0].carina == tuple(lumen.carina)
+            assert built.junctions[0].corners[0 if near == "left" else 1] == tuple(lumen.outer_corner)
         x0, y0, x1, y1 = lumen.bounds()
         xs, ys = np.meshgrid(np.linspace(x0 - 1e-3, x1, 70), np.linspace(y0, y1, 70))
         pts = np.c_[xs.ravel(), ys.ravel()]
         np.testing.assert_array_equal(tree.contains_many(pts), lumen.contains_many(pts))
-        seg_l, s_l, lat_l, h_l = lumen.project_many(pts)
-        seg_t, s_t, lat_t, h_t = tree.project_many(pts)
-        np.testing.assert_array_equal(seg_t, seg_l)
-        np.testing.assert_allclose(s_t, s_l, atol=1e-12)
-        np.testing.assert_allclose(lat_t, lat_l, atol=1e-12)
-        assert tree.junctions[0].carina == pytest.approx(tuple(lumen.carina), abs=1e-12)
-        assert tree.junctions[0].corners[0 if near == "left" else 1] == pytest.approx(
-            tuple(lumen.outer_corner), abs=1e-12
-        )
+        for got, expected in zip(tree.project_many(pts), lumen.project_many(pts), strict=True):
+            assert got.tobytes() == expected.tobytes()
+        for point in pts[::37]:
+            projection = lumen.project(point)
+            assert (SEGMENTS.index(projection.segment), *projection[1:]) == tuple(tree.project(point))
+            assert lumen.contains(point) == tree.contains(point) == bool(tree.contains_many(point[None])[0])
 
 
 # -- planarity ------------------------------------------------------------------------------------------------
@@ -385,16 +394,8 @@ def test_depth_one_capsules_are_the_lumens():
 
     for p in SETUPS.values():
         lumen, tree = _lumen_tree(p)
-        near, far = ("left", "right") if p.bifurcation_angle > 0 else ("right", "left")
-        names = {
-            f"wall_trunk_{near}": f"wall_0_{near}",
-            f"wall_trunk_{far}": f"wall_0_{far}",
-            "wall_main_outer": f"wall_1_{far}",
-            "wall_main_inner": f"wall_1_{near}",
-            "wall_branch_outer": f"wall_2_{near}",
-            "wall_branch_inner": f"wall_2_{far}",
-            CARINA_TIP: carina_tip_name(0),
-        }
+        near = "left" if p.bifurcation_angle > 0 else "right"
+        names = {**_lumen_names(p), CARINA_TIP: carina_tip_name(0)}
         mine = {run.wall: run for run in wall_runs(tree)}
         for run in lumen_runs(lumen):
             if run.wall not in names:  # the caps run the other way round on one side

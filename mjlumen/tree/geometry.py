@@ -28,9 +28,9 @@ import math
 
 import numpy as np
 
-from mjlumen.tree.arc import Arc, wall_crossing
+from mjlumen.tree.arc import Arc, in_unit_square, wall_crossing
 from mjlumen.tree.queries import TreeQueries
-from mjlumen.tree.records import Junction, Segment, SegmentSpec
+from mjlumen.tree.records import Junction, Segment, SegmentSpec, continues
 
 CARINA_SEARCH_DIAMETERS = 20.0
 """The daughters' inner walls must meet within this many parent diameters of P."""
@@ -40,12 +40,16 @@ LEAF_EXTRA_DIAMETERS = 3.0
 
 
 class TreeGeometryError(ValueError):
-    """The specs do not make a valid planar lumen (no carina, walls crossing, a segment too short …)."""
+    """The specs do not make a valid planar lumen (no carina, walls crossing, a segment too short …).
 
+    Attributes:
+        reason: what failed, for front ends that word it their way (:class:`mjlumen.lumen.Lumen`): "carina",
+            "corner", "behind" (walls behind the entrance plane), "crossing" or "" (structure, lengths).
+    """
 
-def continues(parent: Segment | SegmentSpec, child: Segment | SegmentSpec) -> bool:
-    """Whether ``child`` continues ``parent`` smoothly (at angle 0, same radius and diameter): no outer corner."""
-    return child.angle == 0.0 and child.diameter == parent.diameter and child.radius == parent.radius
+    def __init__(self, message: str, reason: str = "") -> None:
+        super().__init__(message)
+        self.reason = reason
 
 
 class Tree(TreeQueries):
@@ -55,6 +59,8 @@ class Tree(TreeQueries):
         specs: the segments, a parent before its children; each segment has no child or two.
         max_sagitta: largest chord sagitta of the wall polylines [m].
         leaf_extra_diameters: a leaf given without a length ends this many of its diameters past its carina.
+        equal_sister_leaves: two sister leaves given without a length both take the longer of those lengths
+            (the paper's lumen: both daughters equally long, :attr:`mjlumen.lumen.Lumen.daughter_length`).
         check: check that no wall crosses another and none lies behind the entrance plane x = 0.
 
     Raises:
@@ -68,6 +74,7 @@ class Tree(TreeQueries):
         *,
         max_sagitta: float = 5e-5,
         leaf_extra_diameters: float = LEAF_EXTRA_DIAMETERS,
+        equal_sister_leaves: bool = False,
         check: bool = True,
     ) -> None:
         specs = tuple(specs)
@@ -94,13 +101,17 @@ class Tree(TreeQueries):
 
         # Starts, then junctions (which need only where the daughters start), then leaf lengths.
         starts: list[tuple[tuple[float, float], float, int, int]] = [((0.0, 0.0), 0.0, 0, 0)]
+        ends: dict[int, tuple[tuple[float, float], float]] = {}  # a parent's end point and heading
         for i, sp in enumerate(specs[1:], 1):
-            p = specs[sp.parent]
-            (x, y), h, gen, _ = starts[sp.parent]
-            arc = Arc((x, y), h, p.radius, p.length)
-            end = arc.point(arc.length)
+            if sp.parent not in ends:
+                p = specs[sp.parent]
+                start, h, _, _ = starts[sp.parent]
+                arc = Arc(start, h, p.radius, p.length)
+                end = arc.point(arc.length)
+                ends[sp.parent] = ((float(end[0]), float(end[1])), float(arc.heading(arc.length)))
+            end, h = ends[sp.parent]
             side = 1 if children[sp.parent][0] == i else -1
-            starts.append(((float(end[0]), float(end[1])), float(arc.heading(arc.length) + sp.angle), gen + 1, side))
+            starts.append((end, float(h + sp.angle), starts[sp.parent][2] + 1, side))
         junctions: list[Junction] = []
         junction_of = [-1] * n
         for i, k in enumerate(children):
@@ -111,8 +122,13 @@ class Tree(TreeQueries):
         for i, sp in enumerate(specs):
             if sp.length is None:
                 j = junctions[junction_of[sp.parent]]
-                s_c = j.carina_arclength[0 if j.left == i else 1]
-                lengths.append(float(s_c + leaf_extra_diameters * sp.diameter))
+                own = [j.carina_arclength[k] + leaf_extra_diameters * specs[c].diameter
+                       for k, c in enumerate((j.left, j.right))]
+                sister = j.right if j.left == i else j.left
+                if equal_sister_leaves and specs[sister].length is None:
+                    lengths.append(float(max(own)))
+                else:
+                    lengths.append(float(own[0 if j.left == i else 1]))
             else:
                 lengths.append(float(sp.length))
         self.segments: tuple[Segment, ...] = tuple(
@@ -124,17 +140,15 @@ class Tree(TreeQueries):
         self._junction_of = tuple(junction_of)
         self._arcs = tuple(Arc(s.start, s.heading, s.radius, s.length) for s in self.segments)
         self._hw = np.array([s.half_width for s in self.segments])
+        # Whether each segment continues its parent (no outer corner on that side).
+        self._continues = [i > 0 and continues(specs[sp.parent], sp) for i, sp in enumerate(specs)]
         self.walls, self._outward_sign = self._build_walls()
         for arr in self.walls.values():
             arr.flags.writeable = False
         if check:
-            xmin = min(float(pl[:, 0].min()) for pl in self.walls.values())
-            if xmin < -1e-9:
-                raise TreeGeometryError(f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m)")
-            crossing = find_crossing(self.walls)
-            if crossing is not None:
-                a, b, at = crossing
-                raise TreeGeometryError(f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m")
+            check_walls(self.walls)
+        # A junction with a continuing daughter needs no junction polygon: the continuation's tube covers it.
+        self._continuing = tuple(self._continues[j.left] or self._continues[j.right] for j in junctions)
         self._init_queries()
 
     @staticmethod
@@ -143,49 +157,67 @@ class Tree(TreeQueries):
         (x, y), h, _, _ = starts[i]
         parent = Arc((x, y), h, p.radius, p.length)
         w = 0.5 * p.diameter
-        tmp = []
-        for c in kids:
-            sp = specs[c]
-            reach = min(CARINA_SEARCH_DIAMETERS * p.diameter, math.pi * abs(sp.radius))
-            tmp.append(Arc(starts[c][0], starts[c][1], sp.radius, reach))
-        (left, right), (wl, wr) = tmp, (0.5 * specs[kids[0]].diameter, 0.5 * specs[kids[1]].diameter)
         for c in kids:
             if specs[c].diameter > p.diameter:
                 raise TreeGeometryError(
                     f"segment {c}: diameter={specs[c].diameter:.6g} m must not exceed its parent {i}'s "
                     f"{p.diameter:.6g} m (the junction walls rely on it)"
                 )
-        carina = wall_crossing(left, -wl, (0.0, left.length), right, wr, (0.0, right.length))
+        # The daughters as far as their carina is searched (20 parent diameters, at most half a turn).
+        reach = [
+            Arc(starts[c][0], starts[c][1], specs[c].radius,
+                min(CARINA_SEARCH_DIAMETERS * p.diameter, math.pi * abs(specs[c].radius)))
+            for c in kids
+        ]
+        half = (0.5 * specs[kids[0]].diameter, 0.5 * specs[kids[1]].diameter)
+        # The carina, searched along a daughter that continues the parent, else along the left one: the inner
+        # walls are the left daughter's right wall and the right daughter's left wall.
+        a = 1 if continues(p, specs[kids[1]]) else 0
+        b = 1 - a
+        off = (-half[0], half[1])
+        carina = wall_crossing(reach[a], off[a], (0.0, reach[a].length), reach[b], off[b], (0.0, reach[b].length))
         if carina is None:
             raise TreeGeometryError(
                 f"junction at the end of segment {i}: the inner walls of daughters {kids} do not meet within "
-                f"{CARINA_SEARCH_DIAMETERS:g} diameters (no carina)"
+                f"{CARINA_SEARCH_DIAMETERS:g} diameters (no carina)",
+                "carina",
             )
-        s_cl, s_cr, c_point = float(carina[0]), float(carina[1]), carina[2]
+        s_c = [0.0, 0.0]
+        s_c[a], s_c[b] = float(carina[0]), float(carina[1])
+        c_point = carina[2]
         corners, corner_s = [], []
-        for side, arc, c, wc, s_c in ((1.0, left, kids[0], wl, s_cl), (-1.0, right, kids[1], wr, s_cr)):
-            if continues(p, specs[c]):
-                k = parent.point(parent.length, side * w)
-                corners.append((float(k[0]), float(k[1])))
+        for k, side in ((0, 1.0), (1, -1.0)):
+            c = kids[k]
+            if continues(p, specs[c]):  # the walls join abreast of P
+                corners.append(parent.point(parent.length, side * w))
                 corner_s.append((parent.length, 0.0))
                 continue
-            ext = parent.with_length(parent.length + s_c + 2.0 * p.diameter)
-            lo = max(0.0, parent.length - 2.0 * p.diameter)
-            hit = wall_crossing(arc, side * wc, (0.0, s_c), ext, side * w, (lo, ext.length))
+            # The outer corner: the first crossing along the daughter's outer wall with the parent's wall on that
+            # side, extended along its own circle. Where the sister continues the parent (the paper's lumen), that
+            # wall runs on as the sister's inner wall: it is searched from the parent's start to the carina, and
+            # the daughter's wall as far as the carina was searched; else around P, from 2 parent diameters
+            # before it to 2 past the daughter's carina, and the daughter's wall up to its carina.
+            if continues(p, specs[kids[1 - k]]):
+                window, own = (0.0, parent.length + s_c[1 - k]), (0.0, reach[k].length)
+            else:
+                lo = max(0.0, parent.length - 2.0 * p.diameter)
+                window, own = (lo, parent.length + s_c[k] + 2.0 * p.diameter), (0.0, s_c[k])
+            hit = wall_crossing(reach[k], side * half[k], own, parent, side * w, window)
             if hit is None:
                 raise TreeGeometryError(
                     f"junction at the end of segment {i}: the outer wall of daughter {c} does not meet the parent's "
-                    f"wall before the carina (angle={specs[c].angle:.6g} rad turns it towards its sibling)"
+                    f"wall before the carina (angle={specs[c].angle:.6g} rad turns it towards its sibling)",
+                    "corner",
                 )
-            s_k, s_kp, k = float(hit[0]), float(hit[1]), hit[2]
-            corners.append((float(k[0]), float(k[1])))
+            s_k, s_kp, point_k = float(hit[0]), float(hit[1]), hit[2]
+            corners.append((float(point_k[0]), float(point_k[1])))
             corner_s.append((s_kp, s_k))
-        dl = left.velocity(s_cl, -wl)
-        dr = right.velocity(s_cr, wr)
+        dl = reach[0].velocity(s_c[0], off[0])
+        dr = reach[1].velocity(s_c[1], off[1])
         cos = (dl[0] * dr[0] + dl[1] * dr[1]) / math.hypot(*dl) / math.hypot(*dr)
         return Junction(
             index, i, kids[0], kids[1], starts[kids[0]][0], float(parent.heading(parent.length)),
-            (float(c_point[0]), float(c_point[1])), (s_cl, s_cr), math.acos(min(1.0, max(-1.0, cos))),
+            (float(c_point[0]), float(c_point[1])), (s_c[0], s_c[1]), math.acos(min(1.0, max(-1.0, cos))),
             (corners[0], corners[1]), (corner_s[0], corner_s[1]),
         )
 
@@ -202,14 +234,18 @@ class Tree(TreeQueries):
                 else:
                     j = self.junctions[self._junction_of[seg.parent]]
                     k = 0 if seg.side > 0 else 1
-                    if side == seg.side:  # outer wall: from the corner
+                    if side == seg.side and self._continues[seg.index]:
+                        s_from, first = 0.0, walls[f"wall_{seg.parent}_{name}"][-1]  # on from the parent's wall
+                    elif side == seg.side:  # outer wall: from the corner
                         s_from, first = j.corner_arclength[k][1], j.corners[k]
                     else:  # inner wall: from the carina
                         s_from, first = j.carina_arclength[k], j.carina
+                continuing_end = False
                 if seg.children:
                     j = self.junctions[self._junction_of[seg.index]]
                     k = 0 if side > 0 else 1
                     s_to, last = j.corner_arclength[k][0], j.corners[k]
+                    continuing_end = self._continues[seg.children[k]]
                 else:
                     s_to, last = seg.length, None
                 if s_to <= s_from + 1e-9:
@@ -217,17 +253,16 @@ class Tree(TreeQueries):
                         f"segment {seg.index} (length={seg.length:.6g} m) is too short: its {name} wall would "
                         f"start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
                     )
-                ext = arc.with_length(max(seg.length, s_to))
-                pl = ext.points(ext.wall_params(off, s_from, s_to, tol), off)
+                pl = arc.points(arc.wall_params(off, s_from, s_to, tol), off)  # past its end: the same circle
                 if first is not None:
                     pl[0] = first
-                if last is not None:
+                if last is not None and not continuing_end:
                     pl[-1] = last
                 walls[f"wall_{seg.index}_{name}"] = pl
                 signs[f"wall_{seg.index}_{name}"] = float(side)
-                ends[name] = pl[-1]
+                ends[name] = pl[-1:]
             if not seg.children:
-                walls[f"wall_{seg.index}_cap"] = np.stack([ends["right"], ends["left"]])
+                walls[f"wall_{seg.index}_cap"] = np.concatenate((ends["right"], ends["left"]))
                 signs[f"wall_{seg.index}_cap"] = -1.0
         return walls, signs
 
@@ -284,33 +319,64 @@ class Tree(TreeQueries):
 
 @functools.lru_cache(maxsize=64)
 def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (i, j) of n edges with i < j, in row-major order."""
     return np.triu_indices(n, 1)
 
 
-def find_crossing(walls: dict[str, np.ndarray]) -> tuple[str, str, np.ndarray] | None:
-    """Two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
+@functools.lru_cache(maxsize=64)
+def _pair_sides(n: int) -> np.ndarray:
+    """The i of every pair of :func:`_pairs`, then the j."""
+    return np.concatenate(_pairs(n))
 
-    Edge pairs whose bounding boxes are apart are skipped before the exact test."""
-    names = np.repeat(np.array(list(walls)), [len(pl) - 1 for pl in walls.values()])
-    a0 = np.concatenate([pl[:-1] for pl in walls.values()])
-    a1 = np.concatenate([pl[1:] for pl in walls.values()])
-    lo, hi = np.minimum(a0, a1), np.maximum(a0, a1)
-    i, j = _pairs(len(a0))
-    near = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
-    i, j = i[near], j[near]
+
+def wall_edges(walls: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Every wall edge's start and end (m, 2) [m], the walls' edges in ``walls`` order."""
+    return np.concatenate([pl[:-1] for pl in walls.values()]), np.concatenate([pl[1:] for pl in walls.values()])
+
+
+def find_crossing(
+    walls: dict[str, np.ndarray], edges: tuple[np.ndarray, np.ndarray] | None = None
+) -> tuple[str, str, np.ndarray] | None:
+    """Any two wall edges that intersect without sharing an endpoint: (name_a, name_b, point), or None.
+
+    The first such pair (i < j) in row-major order of the edges (in ``walls`` order); ``edges`` is
+    ``wall_edges(walls)`` if already computed."""
+    a0, a1 = wall_edges(walls) if edges is None else edges
     r = a1 - a0
-    rix, riy, rjx, rjy = r[i, 0], r[i, 1], r[j, 0], r[j, 1]
-    qx, qy = a0[j, 0] - a0[i, 0], a0[j, 1] - a0[i, 1]
+    i, j = _pairs(len(a0))
+    columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather for both ends of the pairs
+    (rix, rjx), (riy, rjy), (xi, xj), (yi, yj) = columns.take(_pair_sides(len(a0)), 1).reshape(4, 2, -1)
+    qx, qy = xj - xi, yj - yi  # start_j - start_i
     den = rix * rjy - riy * rjx
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qx * rjy - qy * rjx) / den
         u = (qx * riy - qy * rix) / den
-    hit = (den != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
-    for end_i in (a0[i], a1[i]):  # edges sharing an endpoint (to 1e-12 m) do not cross
-        for end_j in (a0[j], a1[j]):
-            hit &= np.hypot(end_i[:, 0] - end_j[:, 0], end_i[:, 1] - end_j[:, 1]) >= 1e-12
-    first = np.flatnonzero(hit)
+    hit = in_unit_square(t, u).nonzero()[0]
+    if not hit.size:
+        return None
+    # Edges sharing an endpoint (to 1e-12 m) do not cross: the four end-to-end distances of each pair.
+    ends = np.concatenate((a0, a1), axis=1).reshape(-1, 2, 2)  # (edges, 2 ends, 2)
+    sides = ends.take(_pair_sides(len(a0)).reshape(2, -1).take(hit, 1).ravel(), 0).reshape(2, -1, 2, 2)
+    gap = sides[0][:, :, None, :] - sides[1][:, None, :, :]  # (hits, end of i, end of j, 2)
+    dx, dy = gap[..., 0], gap[..., 1]
+    first = hit[np.logical_and.reduce((np.sqrt(dx * dx + dy * dy) >= 1e-12).reshape(-1, 4), axis=1)]
     if not first.size:
         return None
     k = int(first[0])
-    return str(names[i[k]]), str(names[j[k]]), a0[i[k]] + t[k] * r[i[k]]
+    names: list[str] = []
+    for name, pl in walls.items():
+        names.extend([name] * (len(pl) - 1))
+    return names[i[k]], names[j[k]], a0[i[k]] + t[k] * r[i[k]]
+
+
+def check_walls(walls: dict[str, np.ndarray], edges: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+    """Raise :class:`TreeGeometryError` if a wall lies behind the entrance plane x = 0 (by more than 1 nm) or
+    two walls cross (:func:`find_crossing`); ``edges`` is ``wall_edges(walls)`` if already computed."""
+    a0, a1 = wall_edges(walls) if edges is None else edges
+    xmin = float(min(a0[:, 0].min(), a1[:, 0].min()))
+    if xmin < -1e-9:
+        raise TreeGeometryError(f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m)", "behind")
+    crossing = find_crossing(walls, (a0, a1))
+    if crossing is not None:
+        a, b, at = crossing
+        raise TreeGeometryError(f"walls intersect: {a} crosses {b} at ({at[0]:.6g}, {at[1]:.6g}) m", "crossing")

@@ -11,7 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mjlumen.tree.arc import Arc
+from mjlumen.tree.arc import Arc, linspace
 from mjlumen.tree.records import Junction, Segment
 
 _TWO_PI = 2.0 * math.pi
@@ -31,6 +31,20 @@ class Projection(NamedTuple):
     arclength: float
     lateral: float
     tangent_angle: float
+
+
+class Centerline(NamedTuple):
+    """Dense centerline samples of one segment (spacing <= the step asked for).
+
+    Attributes:
+        points: (n, 2) positions [m].
+        arclength: (n,) arc length from the segment start [m].
+        tangents: (n, 2) unit tangents.
+    """
+
+    points: np.ndarray
+    arclength: np.ndarray
+    tangents: np.ndarray
 
 
 class NextBifurcation(NamedTuple):
@@ -74,6 +88,7 @@ class TreeQueries:
     _arcs: tuple[Arc, ...]
     _hw: np.ndarray
     _junction_of: tuple[int, ...]
+    _continuing: tuple[bool, ...]
 
     def _init_queries(self) -> None:
         n = len(self.segments)
@@ -89,15 +104,19 @@ class TreeQueries:
         self._ancestor_rows = self._ancestor.tolist()
         self._length_list = self._lengths.tolist()
         self._hw_list = np.asarray(self._hw, dtype=float).tolist()
+        self._parents = [s.parent for s in self.segments]
         self._leaf_ends = {}
         for s, arc in zip(self.segments, self._arcs, strict=True):
             if not s.children:
                 e, h = arc.point(arc.length), arc.heading(arc.length)
-                self._leaf_ends[s.index] = (e, np.array([math.cos(h), math.sin(h)]))
+                self._leaf_ends[s.index] = (e, (math.cos(h), math.sin(h)))
         # Junction polygons A_L, K_L, C, K_R, A_R: the lumen between the parent's end cross-section and the
-        # daughters' mouths, which the tubes leave uncovered next to a corner K past P.
+        # daughters' mouths, which the tubes leave uncovered next to a corner K past P (a continuing daughter's
+        # tube covers it: no polygon there).
         self._junction_polygons = []
-        for j in self.junctions:
+        for j, continuing in zip(self.junctions, self._continuing, strict=True):
+            if continuing:
+                continue
             arc, w = self._arcs[j.parent], self._hw[j.parent]
             a_l, a_r = arc.point(arc.length, w), arc.point(arc.length, -w)
             self._junction_polygons.append(np.array([a_l, j.corners[0], j.carina, j.corners[1], a_r]))
@@ -138,7 +157,15 @@ class TreeQueries:
         arc = self._arcs[self._check(segment)]
         if not -1e-12 <= arclength <= arc.length + 1e-12:
             raise ValueError(f"arclength={arclength!r}: must be in [0, {arc.length:.6g}] m for segment {segment}")
-        return arc.point(arclength), (float(arc.heading(arclength)) + math.pi) % _TWO_PI - math.pi
+        return np.array(arc.point(arclength)), (float(arc.heading(arclength)) + math.pi) % _TWO_PI - math.pi
+
+    def centerline(self, segment: int, step: float = 2.5e-4) -> Centerline:
+        """Centerline samples of ``segment`` at most ``step`` [m] apart, from its start to its end."""
+        arc = self._arcs[self._check(segment)]
+        n = max(2, math.ceil(arc.length / step) + 1)
+        s = linspace(0.0, arc.length, n)
+        h = arc.heading(s)
+        return Centerline(arc.points(s), s, np.stack([np.cos(h), np.sin(h)], -1))
 
     def goal(self, target: int, past_carina: float = 1.0) -> tuple[float, np.ndarray]:
         """Goal on ``target``'s centerline ``past_carina`` × its diameter past its carina.
@@ -189,7 +216,10 @@ class TreeQueries:
         :meth:`project_many`'s rule for one point in Python floats (:meth:`Arc.project_one`), several times
         faster for the env's one query per step; a test holds the two equal on sampled trees."""
         px, py = float(point[0]), float(point[1])
-        res = [arc.project_one(px, py) for arc in self._arcs]
+        root = self._arcs[0].project_one(px, py)
+        if self._with_children and root[1] <= self._length_list[0] + 1e-12 and abs(root[2]) <= self._hw_list[0]:
+            return Projection(0, float(root[0]), float(root[2]), (float(root[4]) + math.pi) % _TWO_PI - math.pi)
+        res = [root, *(arc.project_one(px, py) for arc in self._arcs[1:])]
         best = 0
         for i in range(1, len(res)):  # nearest clamped centerline, ties (to a relative 1e-9) to the lower index
             if res[i][3] < res[best][3] * (1.0 - 1e-9) - 1e-24:
@@ -220,26 +250,63 @@ class TreeQueries:
     def contains(self, point: np.ndarray, margin: float = 0.0) -> bool:
         """Whether a point (2,) [m] is in the lumen: x >= 0 (open entrance) and within some segment's tube (its
         half-width + ``margin`` of its clamped centerline, not past a leaf's end cap + ``margin``) or in a junction
-        polygon (only for ``margin`` >= 0). A negative margin requires clearance from the walls."""
-        return bool(self.contains_many(np.asarray(point, dtype=float).reshape(1, 2), margin)[0])
+        polygon (only for ``margin`` >= 0). A negative margin requires clearance from the walls.
+
+        :meth:`contains_many`'s rule for one point, the tubes in Python floats (:meth:`Arc.project_one`)."""
+        px, py = float(point[0]), float(point[1])
+        if px < 0.0:
+            return False
+        for i, arc in enumerate(self._arcs):
+            r = self._hw_list[i] + margin
+            if r <= 0.0 or not arc.project_one(px, py)[3] < r * r:
+                continue
+            end = self._leaf_ends.get(i)
+            if end is None:
+                return True
+            (ex, ey), (tx, ty) = end
+            if (px - ex) * tx + (py - ey) * ty <= margin:
+                return True
+        if margin >= 0.0:
+            for poly in self._junction_polygons:
+                if _point_in_polygon(np.array([px]), np.array([py]), poly)[0]:
+                    return True
+        return False
 
     # ---- distances along the tree ---------------------------------------------------------------------
 
     def centerline_distance(self, segment_a: int, arclength_a: float, segment_b: int, arclength_b: float) -> float:
         """Distance [m] along the centerlines between (segment, arc length) positions (through the junctions)."""
         a, b = self._check(segment_a), self._check(segment_b)
-        da, db = self._start_s[a] + arclength_a, self._start_s[b] + arclength_b
         if a == b:
             return float(abs(arclength_a - arclength_b))
-        if self._ancestor[a, b]:
-            return float(db - da)
-        if self._ancestor[b, a]:
-            return float(da - db)
-        # Through the node where their branches part: the end of their lowest common ancestor.
-        common = np.flatnonzero(self._ancestor[:, a] & self._ancestor[:, b])
-        lca = int(common[np.argmax(self._start_s[common])])
-        fork = self._start_s[lca] + self._lengths[lca]
-        return float(da - fork + db - fork)
+        # Summed in Python floats from the positions outwards: what is left of the upper segment, the segments
+        # between, then the arc length into the lower (the Lumen's s_P − s_a + s_b, a + b between daughters).
+        if self._ancestor_rows[a][b]:
+            return self._down(a, float(arclength_a), b, float(arclength_b))
+        if self._ancestor_rows[b][a]:
+            return self._down(b, float(arclength_b), a, float(arclength_a))
+        # Through the node where their branches part: up from each to their lowest common ancestor.
+        return self._up(a, float(arclength_a), b) + self._up(b, float(arclength_b), a)
+
+    def _down(self, upper: int, s_upper: float, lower: int, s_lower: float) -> float:
+        between = []
+        i = self._parents[lower]
+        while i != upper:
+            between.append(i)
+            i = self._parents[i]
+        d = self._length_list[upper] - s_upper
+        for i in reversed(between):
+            d += self._length_list[i]
+        return d + s_lower
+
+    def _up(self, segment: int, s: float, other: int) -> float:
+        """Arc length [m] from (segment, s) up to the end of its lowest common ancestor with ``other``."""
+        d = s
+        i = self._parents[segment]
+        while not self._ancestor_rows[i][other]:
+            d += self._length_list[i]
+            i = self._parents[i]
+        return d
 
     def geodesic_distance(self, a: np.ndarray, b: np.ndarray) -> float:
         """Distance [m] along the centerlines between the projections of two points (2,) [m]."""

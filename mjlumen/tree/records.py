@@ -87,3 +87,8 @@ class Junction:
     wedge_angle: float
     corners: tuple[tuple[float, float], tuple[float, float]]
     corner_arclength: tuple[tuple[float, float], tuple[float, float]]
+
+
+def continues(parent: SegmentSpec, child: SegmentSpec) -> bool:
+    """Whether ``child`` continues ``parent`` smoothly (at angle 0, same radius and diameter): no outer corner."""
+    return child.angle == 0.0 and child.diameter == parent.diameter and child.radius == parent.radius
