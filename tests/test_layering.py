@@ -11,7 +11,9 @@ PACKAGE = Path(__file__).resolve().parent.parent / "mjlumen"
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("validation", "_gl"),
-    ("lumen", "walls", "tree"),  # geometry (tree: the airway-tree package)
+    # geometry: lumen/ (the paper's lumen: params, geometry = the depth-1 tree, queries, setups), walls (its
+    # capsules), tree/ (the airway-tree package, the one arc and wall code of both)
+    ("lumen", "walls", "tree"),
     ("robot", "contact", "model", "tree_model"),
     ("physics", "calibration"),
     ("observation", "task", "tree_observation", "tree_task"),
@@ -36,6 +38,8 @@ FORBIDDEN = {
     "observation": {"gymnasium", "mujoco"},
     "agents": {"gymnasium", "mujoco"},
     "tree": {"gymnasium", "mujoco"},
+    "lumen": {"gymnasium", "mujoco"},
+    "walls": {"gymnasium", "mujoco"},
 }
 """Third-party packages a layer must not import (agents: numpy only; the task and physics: no Gymnasium)."""
 

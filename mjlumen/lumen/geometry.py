@@ -1,0 +1,254 @@
+"""The Lumen's geometry: the depth-1 :class:`~mjlumen.tree.Tree` that :class:`~mjlumen.lumen.params.LumenParams`
+writes (:func:`segment_specs`), its walls under the Lumen's names, and its structure (lengths, carina, goal)."""
+
+import functools
+
+import numpy as np
+
+from mjlumen.lumen.params import _SEG_INDEX, DAUGHTER_EXTRA_DIAMETERS, MAX_GOAL_PAST_CARINA, SEGMENTS, LumenParams
+from mjlumen.lumen.queries import LumenQueries
+from mjlumen.tree.geometry import CARINA_SEARCH_DIAMETERS, Tree, TreeGeometryError, check_walls, wall_edges
+from mjlumen.tree.queries import Centerline
+from mjlumen.tree.records import SegmentSpec
+
+
+def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec]:
+    """The three :class:`~mjlumen.tree.SegmentSpec` rows of the lumen ``p``: the trunk, "main" continuing it
+    (angle 0, same radius and diameter) and the branch; both daughters end ``DAUGHTER_EXTRA_DIAMETERS`` past
+    the farther carina (``Tree(..., equal_sister_leaves=True)``)."""
+    return (
+        SegmentSpec(-1, 0.0, p.main_radius, p.bifurcation_distance, p.diameter),
+        SegmentSpec(0, 0.0, p.main_radius, None, p.diameter),
+        SegmentSpec(0, p.bifurcation_angle, p.branch_radius, None, p.branch_diameter),
+    )
+
+
+class Lumen(LumenQueries):
+    """Built lumen geometry with fast point queries: the depth-1 :class:`~mjlumen.tree.Tree` of
+    :func:`segment_specs` (segments 0, 1, 2 = ``SEGMENTS``), its walls under the names of the module docstring.
+
+    Args:
+        params: the lumen parameters.
+        max_sagitta: largest chord sagitta of the wall polylines [m].
+        centerline_step: largest spacing of the dense centerline samples [m].
+
+    Attributes:
+        params: the lumen parameters.
+        tree: the depth-1 tree it is.
+        max_sagitta: wall polyline tolerance [m].
+        bifurcation_point: P, (2,) [m], end of the trunk centerline.
+        bifurcation_heading: trunk heading at P [rad].
+        carina: C, (2,) [m], where ``wall_main_inner`` and ``wall_branch_inner`` meet.
+        outer_corner: K, (2,) [m], where the parent wall on the branch side meets ``wall_branch_outer``.
+
+    Raises:
+        ValueError: if the walls cannot be built (no carina), extend behind the entrance plane, or intersect
+            themselves or each other (e.g. a branch curving back into the main continuation).
+    """
+
+    def __init__(self, params: LumenParams, *, max_sagitta: float = 5e-5, centerline_step: float = 2.5e-4) -> None:
+        self.params = params
+        self.max_sagitta = float(max_sagitta)
+        p = params
+        side = 1.0 if p.bifurcation_angle > 0 else -1.0  # the side the branch departs to
+        try:
+            tree = Tree(
+                segment_specs(p),
+                max_sagitta=self.max_sagitta,
+                leaf_extra_diameters=DAUGHTER_EXTRA_DIAMETERS,
+                equal_sister_leaves=True,
+                check=False,
+            )
+        except TreeGeometryError as error:
+            raise ValueError(_refusal(error, p)) from None
+        self.tree = tree
+        junction = tree.junctions[0]
+        self._branch_k = 0 if side > 0 else 1  # the branch's entry in the junction's (left, right) pairs
+        self.bifurcation_point = np.array(junction.point)
+        self.bifurcation_heading = tree.segments[1].heading
+        self.carina = np.array(junction.carina)
+        self.outer_corner = np.array(junction.corners[self._branch_k])
+
+        near, far = ("left", "right") if side > 0 else ("right", "left")
+        tw = tree.walls
+        self._walls = {
+            f"wall_trunk_{near}": tw[f"wall_0_{near}"],
+            f"wall_trunk_{far}": tw[f"wall_0_{far}"],
+            "wall_main_outer": tw[f"wall_1_{far}"],
+            "wall_main_inner": tw[f"wall_1_{near}"],
+            "wall_branch_outer": tw[f"wall_2_{near}"],
+            "wall_branch_inner": tw[f"wall_2_{far}"],
+            # The tree's caps run right → left, the Lumen's outer → inner.
+            "wall_main_cap": tw["wall_1_cap"] if side > 0 else np.ascontiguousarray(tw["wall_1_cap"][::-1]),
+            "wall_branch_cap": np.ascontiguousarray(tw["wall_2_cap"][::-1]) if side > 0 else tw["wall_2_cap"],
+        }
+        # +1 where a polyline's left normal (direction rotated by +90 deg) points out of the lumen, else -1
+        self._outward_sign = {
+            "wall_trunk_left": 1.0,
+            "wall_trunk_right": -1.0,
+            "wall_main_outer": -side,
+            "wall_main_inner": side,
+            "wall_branch_outer": side,
+            "wall_branch_inner": -side,
+            "wall_main_cap": -side,
+            "wall_branch_cap": side,
+        }
+        # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
+        self._edges = wall_edges(self._walls)
+        try:
+            check_walls(self._walls, self._edges)
+        except TreeGeometryError as error:
+            raise ValueError(_refusal(error, p)) from None
+        self._centerline_step = centerline_step
+        self._centerlines: dict[str, Centerline] = {}  # sampled on first use
+        for arr in (*self._walls.values(), *self._edges, self.bifurcation_point, self.carina, self.outer_corner):
+            arr.flags.writeable = False
+
+    # ---- structure -------------------------------------------------------------------------------------
+
+    @property
+    def segments(self) -> tuple[str, ...]:
+        """Segment names ("trunk", "main", "branch")."""
+        return SEGMENTS
+
+    @property
+    def walls(self) -> dict[str, np.ndarray]:
+        """Wall polylines by name (see module docstring); read-only (k, 2) arrays [m]."""
+        return self._walls
+
+    @property
+    def daughter_length(self) -> float:
+        """Length of both daughters [m]: max over daughters of (carina arc length + 3 x its diameter).
+
+        A goal at carina arc length + 2.5 diameters thus lies >= 0.5 diameter before the end cap.
+        """
+        return self.tree.segments[1].length
+
+    def centerline(self, segment: str) -> Centerline:
+        """Dense centerline samples of a segment."""
+        i = self._check(segment)
+        if segment not in self._centerlines:
+            line = self.tree.centerline(i, self._centerline_step)
+            for arr in line:
+                arr.flags.writeable = False
+            self._centerlines[segment] = line
+        return self._centerlines[segment]
+
+    def half_width(self, segment: str) -> float:
+        """Half the diameter [m] of a segment."""
+        return self.tree.segments[self._check(segment)].half_width
+
+    def segment_length(self, segment: str) -> float:
+        """Centerline length [m] of a segment (bifurcation_distance for the trunk, daughter_length else)."""
+        return self.tree.segments[self._check(segment)].length
+
+    def path_length(self, segment: str) -> float:
+        """Centerline length [m] from the entrance to the end of a segment."""
+        return self.tree.path_length(self._check(segment))
+
+    def carina_arclength(self, segment: str) -> float:
+        """Arc length [m] along "main" or "branch" from P to the foot of the carina on that centerline."""
+        if segment not in ("main", "branch"):
+            raise ValueError(f"segment={segment!r}: must be 'main' or 'branch'")
+        return self.tree.carina_arclength(_SEG_INDEX[segment])
+
+    def outward_sign(self, name: str) -> float:
+        """+1.0 where the left normals (edge direction turned +90°) of wall polyline ``name`` point out of the
+        lumen, −1.0 where they point in: :meth:`outward_normals` is this times the left normals."""
+        return self._outward_sign[name]
+
+    def outward_normals(self, name: str) -> np.ndarray:
+        """Unit normals (k-1, 2) of the edges of wall polyline ``name``, pointing out of the lumen.
+
+        Derived from the construction (no probing), so they are right even at the narrow carina wedge.
+        """
+        pl = self._walls[name]
+        d = np.diff(pl, axis=0)
+        n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.linalg.norm(d, axis=1, keepdims=True)
+        return self._outward_sign[name] * n
+
+    @property
+    def wall_edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every wall edge's start and end, (m, 2) [m] each (read-only), the walls' edges in :attr:`walls` order."""
+        return self._edges
+
+    def wall_segments(self) -> np.ndarray:
+        """All wall edges, (m, 2, 2) [m]: edge k goes from ``[k, 0]`` to ``[k, 1]``."""
+        return np.concatenate([np.stack([pl[:-1], pl[1:]], axis=1) for pl in self._walls.values()])
+
+    def outline(self) -> np.ndarray:
+        """Closed boundary polygon (n, 2) [m] of the lumen, the open entrance being its last edge."""
+        wl = self._walls
+        near = "left" if self.params.bifurcation_angle > 0 else "right"
+        far = "right" if near == "left" else "left"
+        parts = [
+            wl[f"wall_trunk_{far}"],
+            wl["wall_main_outer"][1:],
+            wl["wall_main_inner"][::-1],
+            wl["wall_branch_inner"][1:],
+            wl["wall_branch_outer"][::-1],
+            wl[f"wall_trunk_{near}"][::-1][1:],
+        ]
+        return np.concatenate(parts)
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) [m] of all walls."""
+        return self.tree.bounds()
+
+    def goal(self, segment: str, past_carina: float = 1.0) -> tuple[float, np.ndarray]:
+        """Goal on a daughter's centerline ``past_carina`` × its diameter past the carina.
+
+        Returns:
+            (arc length along ``segment`` [m], point (2,) [m]).
+        """
+        if not 0.0 <= past_carina <= MAX_GOAL_PAST_CARINA:
+            raise ValueError(
+                f"past_carina={past_carina!r}: must be in [0, {MAX_GOAL_PAST_CARINA}] diameters "
+                f"(the daughter ends {DAUGHTER_EXTRA_DIAMETERS:g} diameters past the carina)"
+            )
+        self.carina_arclength(segment)  # a daughter, or the error naming it
+        return self.tree.goal(_SEG_INDEX[segment], past_carina)
+
+    def point_at(self, segment: str, arclength: float) -> tuple[np.ndarray, float]:
+        """Centerline point [m] and heading [rad, in [-pi, pi)] at an arc length [m] along a segment.
+
+        Raises:
+            ValueError: if ``arclength`` is outside [0, segment_length(segment)].
+        """
+        i = self._check(segment)
+        length = self.tree.segments[i].length
+        if not -1e-12 <= arclength <= length + 1e-12:
+            raise ValueError(f"arclength={arclength:.6g} m: must be in [0, {length:.6g}] m for {segment!r}")
+        return self.tree.point_at(i, arclength)
+
+
+def _refusal(error: TreeGeometryError, p: LumenParams) -> str:
+    """The message of a lumen the tree refused, in the Lumen's words and with its parameters."""
+    if error.reason == "carina":
+        return (
+            f"inner walls do not meet within {CARINA_SEARCH_DIAMETERS:g} diameters of P (no carina: the "
+            "daughters merge, e.g. the branch curves back into the main or the angle is too shallow): "
+            f"bifurcation_angle={p.bifurcation_angle:.6g} rad, main_radius={p.main_radius:.6g} m, "
+            f"branch_radius={p.branch_radius:.6g} m"
+        )
+    if error.reason == "corner":
+        return (
+            "outer branch wall does not meet the parent wall before the carina: "
+            f"bifurcation_angle={p.bifurcation_angle:.6g} rad with diameter={p.diameter:.6g} m and "
+            f"branch_diameter={p.branch_diameter:.6g} m (a wider angle, or a narrower branch, is needed)"
+        )
+    if error.reason == "behind":
+        return (
+            f"{error}, the lumen curls back: "
+            f"main_radius={p.main_radius:.6g} m, bifurcation_distance={p.bifurcation_distance:.6g} m, "
+            f"branch_radius={p.branch_radius:.6g} m, bifurcation_angle={p.bifurcation_angle:.6g} rad"
+        )
+    return f"{error}; params={p.to_dict()}"
+
+
+@functools.lru_cache(maxsize=8)
+def built_lumen(params: LumenParams) -> Lumen:
+    """``Lumen(params)``, kept for the last 8 parameters: creating a LumenParams builds its Lumen to validate
+    the geometry, and a new episode's lumen is built right after it is drawn; this builds it once. The
+    Lumen is shared, so it must not be modified (its arrays are read-only)."""
+    return Lumen(params)
