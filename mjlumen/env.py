@@ -17,13 +17,13 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mjlumen.lumen import MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
+from mjlumen.lumen import DAUGHTERS, MAX_GOAL_PAST_CARINA, SETUPS, Lumen, LumenParams, built_lumen
 from mjlumen.model import TIMESTEP_RANGE, WALL_STIFFNESS_RANGE, PoolCapacityError
 from mjlumen.observation import UNITS
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
 from mjlumen.render import CAMERAS, LumenScene, open_renderer, render_view
 from mjlumen.robot import ROBOT_RANGES, RobotParams
-from mjlumen.task import ACTIONS, SEGMENT_OTHER, LumenTask
+from mjlumen.task import ACTIONS, LumenTask
 from mjlumen.validation import Range
 
 MAX_REWARD_WEIGHT = 1e9
@@ -177,8 +177,8 @@ def make_task(
         lumen = SETUPS[lumen]
     if lumen is not None and not isinstance(lumen, LumenParams):
         raise ValueError(f"lumen={lumen!r}: must be a LumenParams, a setup name or None")
-    if target not in SEGMENT_OTHER:
-        raise ValueError(f"target={target!r}: must be 'branch' or 'main'")
+    if target not in DAUGHTERS:
+        raise ValueError(f"target={target!r}: must be {' or '.join(repr(d) for d in sorted(DAUGHTERS))}")
     if actions not in ACTIONS:
         raise ValueError(f"actions={actions!r}: must be 'paper' or 'extended'")
     if observation_units not in UNITS:

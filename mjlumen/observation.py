@@ -85,6 +85,12 @@ class StepState:
     carina_distance: float
     target: str
     other: str
+    on_path: bool
+    """The tip's segment is a segment of the path before the target (the trunk)."""
+    on_target: bool
+    """The tip's segment is the target."""
+    off_path: bool
+    """The tip's segment is off the path (the other daughter)."""
     target_side: float
     target_diameter: float
     peak_wall_force: float
@@ -188,17 +194,21 @@ OBSERVATION: tuple[Entry, ...] = (
     Entry("target_diameter", "diameter of the target daughter (the lumen's scale)", "m", "[0, 0.05]",
           0.0, MAX_DIAMETER, lambda s: s.target_diameter, "robot"),
     Entry("in_trunk", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
-          lambda s: s.segment == "trunk"),
+          lambda s: s.on_path),
     Entry("in_target", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
-          lambda s: s.segment == s.target),
+          lambda s: s.on_target),
     Entry("in_other", "segment of the tip's projection (one-hot)", "–", "{0, 1}", 0.0, 1.0,
-          lambda s: s.segment == s.other),
+          lambda s: s.off_path),
 )
 # fmt: on
 """The observation entries, in order."""
 
 OBSERVATION_NAMES = tuple(entry.name for entry in OBSERVATION)
 """Names of the observation entries, in order."""
+
+SEGMENT_ONE_HOT = ("in_trunk", "in_target", "in_other")
+"""The entries of the tip's segment one-hot, read from the lumen's path (``StepState.on_path``, ``on_target``,
+``off_path``): a path segment before the target (the trunk), the target, off the path (the other daughter)."""
 
 INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 """Observation entry index by name."""

@@ -10,9 +10,10 @@ import math
 import gymnasium as gym
 import numpy as np
 
-from mjlumen.lumen import wrap_angle
+from mjlumen.lumen import SEGMENTS, wrap_angle
 from mjlumen.observation import INDEX, length_unit
 from mjlumen.task import LumenTask
+from mjlumen.tree import Tree
 from mjlumen.validation import Range
 
 _BEND, _INSERTION = INDEX["bend"], INDEX["insertion"]
@@ -127,24 +128,27 @@ class Heuristic:
         self.tree_recovery = tree_recovery
         self.gain = gain
         self.hysteresis = hysteresis
-        self._path_tree = None
+        self._path_tree: Tree | None = None
+        self._path: tuple[int, ...] = ()
         self.reset()
 
-    def _tree_point(self, x: float, y: float) -> np.ndarray:
-        """The look-ahead point [m] of a tree task: ``tree_lookahead`` local diameters ahead of the tip's
-        projection along the planned path (on an off-path stub, from the stub's junction)."""
-        task = self.task
-        tree, path = task.tree, task.path
-        if self._path_tree is not tree:  # the path's start arc lengths, once per tree
-            self._path_tree = tree
-            self._path_start = {seg: tree.path_length(seg) - tree.segments[seg].length for seg in path}
+    def _path_point(self, tree: Tree, path: tuple[int, ...], x: float, y: float, ahead_of: float | None) -> np.ndarray:
+        """The look-ahead point [m]: ``ahead_of`` [m] (None: ``tree_lookahead`` local diameters) ahead of the tip's
+        projection along the planned ``path`` of ``tree`` (on an off-path segment, from the end of the path segment
+        it leaves): the Bifurcation envs' lumen is the depth-1 tree, its path the trunk and the target."""
+        if self._path_tree is not tree or self._path != path:  # the path's start arc lengths, once per tree
+            self._path_tree, self._path = tree, path
+            self._path_start, start = {}, 0.0
+            for seg in path:
+                self._path_start[seg] = start
+                start += tree.segments[seg].length
         proj = tree.project((x, y))
         segment = tree.segments[proj.segment]
         if proj.segment in self._path_start:
             s = self._path_start[proj.segment] + proj.arclength
         else:
-            s = tree.path_length(segment.parent)
-        ahead = s + self.tree_lookahead * segment.diameter
+            s = self._path_start[segment.parent] + tree.segments[segment.parent].length
+        ahead = s + (self.tree_lookahead * segment.diameter if ahead_of is None else ahead_of)
         for seg in path:
             start, length = self._path_start[seg], tree.segments[seg].length
             if ahead <= start + length or seg == path[-1]:
@@ -188,20 +192,11 @@ class Heuristic:
                 self._bend_cap = min(robot.bend_limit, self._bend_cap + task.bend_step)
         self._previous_tip = (x, y)
 
-        if lumen is None:  # a tree task: the look-ahead along the planned path
-            point = self._tree_point(x, y)
-        else:
-            # The look-ahead point, measured from the tip's projection along entrance -> P -> target (the
-            # other daughter counts as the trunk's end).
-            proj = lumen.project(np.array([x, y]))
-            trunk = lumen.segment_length("trunk")
-            on_target = proj.segment == target
-            s = proj.arclength if proj.segment == "trunk" else trunk + (proj.arclength if on_target else 0.0)
-            ahead = s + self.lookahead * 2.0 * lumen.half_width(target)
-            if ahead <= trunk:
-                point, _ = lumen.point_at("trunk", ahead)
-            else:
-                point, _ = lumen.point_at(target, min(ahead - trunk, lumen.segment_length(target)))
+        if lumen is None:  # a tree task: tree_lookahead local diameters along the planned path
+            point = self._path_point(task.tree, task.path, x, y, None)
+        else:  # the lumen's tree: lookahead target diameters along entrance -> P -> target
+            path = lumen.tree.path(SEGMENTS.index(target))
+            point = self._path_point(lumen.tree, path, x, y, self.lookahead * 2.0 * lumen.half_width(target))
         # Aim from the base of the bending section, which bending does not move (aiming from the tip,
         # every bend would swing the tip and the angle to the look-ahead point, and the bend would chatter).
         base_heading = math.atan2(sin_h, cos_h) - bend

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from mjlumen import observation
-from mjlumen.lumen import SETUPS, Lumen, LumenParams
+from mjlumen.lumen import DAUGHTERS, SEGMENTS, SETUPS, Lumen, LumenParams, sister
 from mjlumen.observation import RAY_ANGLES, RAY_RANGE, StepState
 from mjlumen.physics import LumenPhysics
 from mjlumen.robot import RobotParams
@@ -30,9 +30,6 @@ from mjlumen.walls import WALL_RADIUS
 ESCAPE_MARGIN = 2 * WALL_RADIUS
 """The tip has left the lumen when its centre lies this far [m] outside the wall line: through the wall
 capsules (tunnelling). Closer, it is a wall deformation Δ = F/k2, which the wall-force term penalises."""
-
-SEGMENT_OTHER = {"branch": "main", "main": "branch"}
-"""The daughter that is not the target, by target."""
 
 ACTIONS = {"paper": 3, "extended": 4}
 """Number of actions of each action set: bend CW, bend CCW, advance (paper), and retract (extended)."""
@@ -61,7 +58,7 @@ class LumenTask:
     Args:
         robot: the chain (its bend limit, length and bending section bound the actions and observation).
         lumen: the lumen of every episode, or None for a new one from :meth:`LumenParams.sample` each time.
-        target: ``"branch"`` or ``"main"``.
+        target: ``"branch"`` or ``"main"`` (:data:`mjlumen.lumen.DAUGHTERS`).
         actions: ``"paper"`` or ``"extended"``.
         bend_step: tip bend increment [rad]; advance_step: insertion increment [m].
         progress_weight [1/m], step_cost, goal_bonus, wrong_branch_penalty, escape_penalty,
@@ -96,8 +93,11 @@ class LumenTask:
     ) -> None:
         self.robot = robot
         self.fixed_lumen = lumen
+        if target not in DAUGHTERS:
+            raise ValueError(f"target={target!r}: must be {' or '.join(repr(d) for d in sorted(DAUGHTERS))}")
         self.target = target
-        self.other = SEGMENT_OTHER[target]
+        self.other = sister(target)
+        self.path: tuple[int, ...] = ()  # segments of the lumen's tree from the entrance to the target, with the lumen
         self.action_mode = actions
         self.n_actions = ACTIONS[actions]
         self.bend_step = bend_step
@@ -147,18 +147,21 @@ class LumenTask:
         return (goal[0], goal[1])
 
     def set_lumen(self, lumen: Lumen) -> None:
-        """Make ``lumen`` the task's lumen: its goal, the commitment point and the carina distances."""
-        params = lumen.params
+        """Make ``lumen`` the task's lumen: its path, goal, the commitment point and the carina distances (read
+        from the lumen's tree: its path to the target, the target's junction and the segments' records)."""
+        tree = lumen.tree
+        self._target = SEGMENTS.index(self.target)
+        self.path = tree.path(self._target)
+        self._on_path = frozenset(self.path[:-1])
         self.goal_arclength, self.goal = lumen.goal(self.target, self.goal_past_carina)
         self.commit_arclength = lumen.carina_arclength(self.other) + self.commit_past_carina * 2 * lumen.half_width(
             self.other
         )
-        self._carina_target = lumen.carina_arclength(self.target)
-        self._carina_other = lumen.carina_arclength(self.other)
-        self._trunk_length = params.bifurcation_distance
-        turn = math.copysign(1.0, params.bifurcation_angle)
-        self.target_side = turn if self.target == "branch" else -turn
-        self._half_widths = {s: lumen.half_width(s) for s in lumen.segments}
+        # A daughter's own carina arc length (on a path segment before the target: unused, 0).
+        self._carina = [tree.carina_arclength(s.index) if s.parent >= 0 else 0.0 for s in tree.segments]
+        junction = tree.junction_at(self.path[-2])
+        self.target_side = 1.0 if junction.left == self._target else -1.0  # the target leaves to the left
+        self._half_widths = [s.half_width for s in tree.segments]
         self.target_diameter = 2.0 * lumen.half_width(self.target)
         if self.observation_units != "si":
             self._divisors = observation.divisors(self.observation_units, self.target_diameter, self.robot)
@@ -166,7 +169,7 @@ class LumenTask:
 
     def local_diameter(self, point: tuple[float, float]) -> float:
         """The lumen's diameter [m] where ``point`` [m] projects (the segment's; what a view of the tip zooms to)."""
-        return 2.0 * self._half_widths[self.lumen.project(point).segment]
+        return 2.0 * self._half_widths[self.lumen.tree.project(point).segment]
 
     # -- the episode ---------------------------------------------------------------------------------
     def initialize_episode(self, physics: LumenPhysics, rng: np.random.Generator) -> StepState:
@@ -218,13 +221,15 @@ class LumenTask:
         """Everything the observation, reward and termination need, from the physics and the lumen."""
         # The hot path of every step: plain floats where numpy's per-call overhead would dominate.
         tip_x, tip_y, cos_h, sin_h = physics.tip_pose()
-        proj = self.lumen.project((tip_x, tip_y))
-        segment, s = proj.segment, proj.arclength
-        # Signed distance to the carina on the target side (+ before it); from the other daughter, to its own.
-        if segment == "trunk":
-            carina_distance = self._trunk_length - s + self._carina_target
+        tree = self.lumen.tree
+        proj = tree.project((tip_x, tip_y))
+        index, s = proj.segment, proj.arclength
+        on_path = index in self._on_path
+        # Signed distance to the carina on the path (+ before it); from a daughter, to its own.
+        if on_path:
+            carina_distance = tree.centerline_distance(index, s, self._target, self._carina[self._target])
         else:
-            carina_distance = (self._carina_target if segment == self.target else self._carina_other) - s
+            carina_distance = self._carina[index] - s
         peak_force, wall_energy = physics.wall_summary()
         return StepState(
             tip_x=tip_x,
@@ -239,15 +244,18 @@ class LumenTask:
             goal_x=self.goal[0],
             goal_y=self.goal[1],
             rays=physics.rays(RAY_ANGLES, RAY_RANGE, cos_h, sin_h),
-            segment=segment,
+            segment=SEGMENTS[index],
             arclength=s,
             lateral=proj.lateral,
-            half_width=self._half_widths[segment],
+            half_width=self._half_widths[index],
             tangent_angle=proj.tangent_angle,
-            goal_distance=self.lumen.centerline_distance(segment, s, self.target, self.goal_arclength),
+            goal_distance=tree.centerline_distance(index, s, self._target, self.goal_arclength),
             carina_distance=carina_distance,
             target=self.target,
             other=self.other,
+            on_path=on_path,
+            on_target=index == self._target,
+            off_path=not on_path and index != self._target,
             target_side=self.target_side,
             target_diameter=self.target_diameter,
             peak_wall_force=peak_force,

@@ -147,6 +147,9 @@ TREE_OBSERVATION_NAMES = tuple(entry.name for entry in TREE_OBSERVATION)
 TREE_INDEX = {name: i for i, name in enumerate(TREE_OBSERVATION_NAMES)}
 """Tree observation entry index by name."""
 
+TREE_SEGMENT_ONE_HOT = ("on_path", "on_target", "off_path")
+"""The entries of the tip's segment one-hot: a path segment before the target, the target, off the path."""
+
 
 def bounds(robot: RobotParams) -> tuple[list[float], list[float]]:
     """(low, high) of every entry for ``robot``."""

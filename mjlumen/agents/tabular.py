@@ -6,7 +6,7 @@ target diameter, its half-width), so that a state means the same thing in every 
 
 | variable | observation | bins | why |
 |---|---|---|---|
-| segment | in_trunk, in_target, in_other | 3 | past the carina the task changes |
+| segment | in_trunk, in_target, in_other (on the path, target, off it) | 3 | past the carina the task changes |
 | carina distance | carina_distance / target_diameter | 11: edges −1, −0.5, 0, 0.3 … 2.8 diameters | when to bend |
 | lateral offset | lateral_offset [half-widths] | 5: edges −0.5, −0.15, 0.15, 0.5 | leaning on a wall? |
 | heading error | heading_error [rad] | 5: edges −30°, −10°, 10°, 30° | where the tip points |
@@ -53,8 +53,8 @@ from typing import Any
 
 import numpy as np
 
-from mjlumen.observation import OBSERVATION_NAMES, check_units
-from mjlumen.tree_observation import TREE_OBSERVATION_NAMES
+from mjlumen.observation import OBSERVATION_NAMES, SEGMENT_ONE_HOT, check_units
+from mjlumen.tree_observation import TREE_OBSERVATION_NAMES, TREE_SEGMENT_ONE_HOT
 
 FORMAT_VERSION = 1
 """Version of the saved-table format; files of another version are refused."""
@@ -92,11 +92,9 @@ class StateLayout:
 
 LAYOUTS: dict[str, StateLayout] = {
     "bifurcation": StateLayout(
-        OBSERVATION_NAMES, ("in_trunk", "in_target", "in_other"), "carina_distance", "target_diameter", "target_side"
+        OBSERVATION_NAMES, SEGMENT_ONE_HOT, "carina_distance", "target_diameter", "target_side"
     ),
-    "tree": StateLayout(
-        TREE_OBSERVATION_NAMES, ("on_path", "on_target", "off_path"), "carina_distance", None, "next_turn"
-    ),
+    "tree": StateLayout(TREE_OBSERVATION_NAMES, TREE_SEGMENT_ONE_HOT, "carina_distance", None, "next_turn"),
 }
 """The observation tables a discretiser reads: the Bifurcation envs' and the airway trees'."""
 

@@ -50,12 +50,14 @@ from mjlumen.lumen.params import (
     _PARAM_FIELDS,
     _SEG_INDEX,
     DAUGHTER_EXTRA_DIAMETERS,
+    DAUGHTERS,
     DEFAULT_RANGES,
     MAX_BIFURCATION_DISTANCE,
     MAX_DIAMETER,
     MAX_GOAL_PAST_CARINA,
     MAX_TRUNK_TURN,
     MIN_DIAMETER,
+    PARENTS,
     RADIUS_MARGIN_FACTOR,
     ROBOT_CLEARANCE_FACTOR,
     SEGMENTS,
@@ -64,6 +66,7 @@ from mjlumen.lumen.params import (
     _decode,
     _encode,
     _lerp,
+    sister,
 )
 from mjlumen.lumen.queries import Projection
 from mjlumen.lumen.setups import SETUP_SEEDS, SETUPS, setup_criteria
@@ -73,6 +76,7 @@ from mjlumen.tree.queries import Centerline
 
 __all__ = [
     "CARINA_SEARCH_DIAMETERS",
+    "DAUGHTERS",
     "DAUGHTER_EXTRA_DIAMETERS",
     "DEFAULT_RANGES",
     "MAX_BIFURCATION_DISTANCE",
@@ -80,6 +84,7 @@ __all__ = [
     "MAX_GOAL_PAST_CARINA",
     "MAX_TRUNK_TURN",
     "MIN_DIAMETER",
+    "PARENTS",
     "RADIUS_MARGIN_FACTOR",
     "ROBOT_CLEARANCE_FACTOR",
     "SEGMENTS",
@@ -100,5 +105,6 @@ __all__ = [
     "built_lumen",
     "segment_specs",
     "setup_criteria",
+    "sister",
     "wrap_angle",
 ]

@@ -5,7 +5,14 @@ import functools
 
 import numpy as np
 
-from mjlumen.lumen.params import _SEG_INDEX, DAUGHTER_EXTRA_DIAMETERS, MAX_GOAL_PAST_CARINA, SEGMENTS, LumenParams
+from mjlumen.lumen.params import (
+    _SEG_INDEX,
+    DAUGHTER_EXTRA_DIAMETERS,
+    MAX_GOAL_PAST_CARINA,
+    PARENTS,
+    SEGMENTS,
+    LumenParams,
+)
 from mjlumen.lumen.queries import LumenQueries
 from mjlumen.tree.geometry import CARINA_SEARCH_DIAMETERS, Tree, TreeGeometryError, check_walls, wall_edges
 from mjlumen.tree.queries import Centerline
@@ -16,10 +23,11 @@ def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec
     """The three :class:`~mjlumen.tree.SegmentSpec` rows of the lumen ``p``: the trunk, "main" continuing it
     (angle 0, same radius and diameter) and the branch; both daughters end ``DAUGHTER_EXTRA_DIAMETERS`` past
     the farther carina (``Tree(..., equal_sister_leaves=True)``)."""
+    trunk, main, branch = PARENTS
     return (
-        SegmentSpec(-1, 0.0, p.main_radius, p.bifurcation_distance, p.diameter),
-        SegmentSpec(0, 0.0, p.main_radius, None, p.diameter),
-        SegmentSpec(0, p.bifurcation_angle, p.branch_radius, None, p.branch_diameter),
+        SegmentSpec(trunk, 0.0, p.main_radius, p.bifurcation_distance, p.diameter),
+        SegmentSpec(main, 0.0, p.main_radius, None, p.diameter),
+        SegmentSpec(branch, p.bifurcation_angle, p.branch_radius, None, p.branch_diameter),
     )
 
 

@@ -13,6 +13,20 @@ SEGMENTS: tuple[str, ...] = ("trunk", "main", "branch")
 """Segment names; integer segment indices returned by the vectorised queries index this tuple (the indices of
 the segments in :attr:`Lumen.tree`)."""
 
+PARENTS: tuple[int, ...] = (-1, 0, 0)
+"""The lumen as a tree: the parent index of each of ``SEGMENTS`` (-1: the root), the rows'
+:attr:`~mjlumen.tree.SegmentSpec.parent` (``segment_specs``). Everything else (which segments are daughters,
+sisters, paths) is read from it or from the built tree."""
+
+DAUGHTERS: tuple[str, ...] = tuple(name for name, parent in zip(SEGMENTS, PARENTS, strict=True) if parent >= 0)
+"""The segments past the bifurcation: the targets an episode may have."""
+
+
+def sister(segment: str) -> str:
+    """The other daughter of ``segment``'s parent (``segment`` one of :data:`DAUGHTERS`)."""
+    i = SEGMENTS.index(segment)
+    return next(name for k, name in enumerate(SEGMENTS) if k != i and PARENTS[k] == PARENTS[i])
+
 MIN_DIAMETER = 1e-3
 """Smallest plausible lumen diameter [m]."""
 MAX_DIAMETER = 50e-3
