@@ -1,8 +1,10 @@
 """Wall capsules: the lumen's wall polylines as MuJoCo capsules that never reach into the lumen.
 
-Pure geometry (numpy): :mod:`mjlumen.model` turns the capsules into geoms. Every wall edge becomes a capsule
-whose axis is offset outward by its radius, so its inner surface lies on the wall line. Two places need
-care, because a capsule offset from one wall could otherwise reach past the other wall into the lumen:
+Pure geometry (numpy): :mod:`mjlumen.model` turns the capsules into geoms. The carina and the outer corner are
+those of the lumen's tree (its one junction, ``Lumen.tree``; ``Lumen.wall_names`` names its walls). Every
+wall edge becomes a capsule whose axis is offset outward by its radius, so its inner surface lies on the wall
+line. Two places need care, because a capsule offset from one wall could otherwise reach past the other wall
+into the lumen:
 
 - the carina, a thin tissue wedge between the two inner walls: there the capsules taper (each edge's
   radius is at most 95% of the local half-thickness of the wedge), and the tip is a sphere of radius
@@ -23,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mjlumen.lumen import Lumen
+from mjlumen.tree.records import continues
 
 WALL_RADIUS = 0.002
 """Radius of a wall capsule [m]. The wall is twice this thick, far more than any wall deformation F/k2
@@ -187,17 +190,25 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     walls = lumen.walls
     names = list(walls)
     seg_a, seg_b = lumen.wall_edges  # every wall edge, in walls order
-    near = "left" if lumen.params.bifurcation_angle > 0 else "right"
+    # The one junction of the lumen's tree: its daughters' walls under the Lumen's names.
+    tree, name_of = lumen.tree, lumen.wall_names
+    junction = tree.junctions[0]
 
     # Carina: both inner walls start at C; the wedge between them is thin near C.
-    inner = ("wall_main_inner", "wall_branch_inner")
+    inner = (name_of[f"wall_{junction.left}_right"], name_of[f"wall_{junction.right}_left"])
     w_main = _unit(walls[inner[0]][1] - walls[inner[0]][0])
     w_branch = _unit(walls[inner[1]][1] - walls[inner[1]][0])
     half_angle = 0.5 * math.acos(min(max(float(w_main.dot(w_branch)), -1.0), 1.0))
     taper_length = 2.5 * WALL_RADIUS / math.sin(2 * half_angle)
 
-    # Outer corner K: the near parent wall ends there and the branch's outer wall starts there.
-    trunk_near, branch_outer = f"wall_trunk_{near}", "wall_branch_outer"
+    # Outer corner K, on the side of the daughter that does not continue the parent (the branch): the parent's
+    # wall on that side ends there and the daughter's outer wall starts there.
+    side, daughter = next(
+        (side, d)
+        for side, d in (("left", junction.left), ("right", junction.right))
+        if not continues(tree.specs[junction.parent], tree.specs[d])
+    )
+    trunk_near, branch_outer = name_of[f"wall_{junction.parent}_{side}"], name_of[f"wall_{daughter}_{side}"]
     w_in = _unit(walls[trunk_near][-1] - walls[trunk_near][-2])
     w_out = _unit(walls[branch_outer][1] - walls[branch_outer][0])
     turn = math.acos(min(max(float(w_in.dot(w_out)), -1.0), 1.0))

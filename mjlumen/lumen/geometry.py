@@ -78,29 +78,27 @@ class Lumen(LumenQueries):
         self.outer_corner = np.array(junction.corners[self._branch_k])
 
         near, far = ("left", "right") if side > 0 else ("right", "left")
-        tw = tree.walls
-        self._walls = {
-            f"wall_trunk_{near}": tw[f"wall_0_{near}"],
-            f"wall_trunk_{far}": tw[f"wall_0_{far}"],
-            "wall_main_outer": tw[f"wall_1_{far}"],
-            "wall_main_inner": tw[f"wall_1_{near}"],
-            "wall_branch_outer": tw[f"wall_2_{near}"],
-            "wall_branch_inner": tw[f"wall_2_{far}"],
-            # The tree's caps run right → left, the Lumen's outer → inner.
-            "wall_main_cap": tw["wall_1_cap"] if side > 0 else np.ascontiguousarray(tw["wall_1_cap"][::-1]),
-            "wall_branch_cap": np.ascontiguousarray(tw["wall_2_cap"][::-1]) if side > 0 else tw["wall_2_cap"],
+        # The tree's walls under the Lumen's names (segments 0, 1, 2 = trunk, main, branch), in the Lumen's order.
+        self.wall_names = {
+            f"wall_0_{near}": f"wall_trunk_{near}",
+            f"wall_0_{far}": f"wall_trunk_{far}",
+            f"wall_1_{far}": "wall_main_outer",
+            f"wall_1_{near}": "wall_main_inner",
+            f"wall_2_{near}": "wall_branch_outer",
+            f"wall_2_{far}": "wall_branch_inner",
+            "wall_1_cap": "wall_main_cap",
+            "wall_2_cap": "wall_branch_cap",
         }
-        # +1 where a polyline's left normal (direction rotated by +90 deg) points out of the lumen, else -1
-        self._outward_sign = {
-            "wall_trunk_left": 1.0,
-            "wall_trunk_right": -1.0,
-            "wall_main_outer": -side,
-            "wall_main_inner": side,
-            "wall_branch_outer": side,
-            "wall_branch_inner": -side,
-            "wall_main_cap": -side,
-            "wall_branch_cap": side,
-        }
+        """The tree's wall names → the Lumen's (:attr:`walls`)."""
+        # The tree's caps run right → left, the Lumen's outer → inner: the cap on the branch's side is reversed.
+        flipped = {"wall_2_cap" if side > 0 else "wall_1_cap"}
+        self._walls = {}
+        self._outward_sign = {}  # +1 where a polyline's left normal (direction turned +90°) points out, else -1
+        for tree_name, name in self.wall_names.items():
+            polyline, sign = tree.walls[tree_name], tree.outward_sign(tree_name)
+            if tree_name in flipped:
+                polyline, sign = np.ascontiguousarray(polyline[::-1]), -sign
+            self._walls[name], self._outward_sign[name] = polyline, sign
         # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
         self._edges = wall_edges(self._walls)
         try:
