@@ -332,6 +332,38 @@ def test_scalar_projection_equals_the_vectorised_one(depth):
             assert math.cos(p.tangent_angle - tangent[k]) == pytest.approx(1.0, abs=1e-12)
 
 
+@pytest.mark.parametrize("depth", [1, 4, 8])
+def test_scalar_containment_equals_the_vectorised_one(depth):
+    """``contains`` (the tubes in Python floats, then the junction polygons) answers as ``contains_many`` on a grid
+    over sampled trees, with and without a margin, and the grid reaches the junction polygons' corners."""
+    xs, ys = np.meshgrid(np.linspace(-0.005, 0.11, 47), np.linspace(-0.06, 0.06, 41))
+    points = np.column_stack([xs.ravel(), ys.ravel()])
+    for seed in range(3):
+        tree = TreeParams(depth=depth, seed=seed, start_generation=2 + seed).build().tree
+        corners = np.array([k for j in tree.junctions for k in j.corners])
+        checked = np.concatenate([points, corners + 1e-7, corners - 1e-7])
+        for margin in (0.0, 5e-4, -5e-4):
+            expected = tree.contains_many(checked, margin)
+            assert [tree.contains(point, margin) for point in checked] == expected.tolist()
+        assert 0 < expected.sum() < len(checked)
+
+
+def test_centerline_distance_sums_along_the_path():
+    """Distances along the centerlines: what is left of the upper segment, the segments between, the arc length
+    into the lower (both ways equal), and between branches up to the node where they part."""
+    g = TreeParams(depth=5, seed=8).build()
+    tree, path = g.tree, g.path
+    length = [s.length for s in tree.segments]
+    top, bottom = path[1], path[-1]
+    expected = length[top] - 0.001 + sum(length[i] for i in path[2:-1]) + 0.002
+    assert tree.centerline_distance(top, 0.001, bottom, 0.002) == pytest.approx(expected, abs=1e-15)
+    assert tree.centerline_distance(bottom, 0.002, top, 0.001) == tree.centerline_distance(top, 0.001, bottom, 0.002)
+    stub = next(s.index for s in tree.segments if s.parent == path[2] and s.index not in path)
+    expected = 0.003 + (0.002 + sum(length[i] for i in path[3:-1]))
+    assert tree.centerline_distance(stub, 0.003, bottom, 0.002) == pytest.approx(expected, abs=1e-15)
+    assert tree.centerline_distance(stub, 0.003, stub, 0.001) == pytest.approx(0.002, abs=1e-15)
+
+
 def test_path_queries():
     g = TreeParams(depth=5, seed=8).build()
     tree, path = g.tree, g.path
