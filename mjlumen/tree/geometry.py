@@ -102,11 +102,12 @@ class Tree(TreeQueries):
         # Starts, then junctions (which need only where the daughters start), then leaf lengths.
         starts: list[tuple[tuple[float, float], float, int, int]] = [((0.0, 0.0), 0.0, 0, 0)]
         ends: dict[int, tuple[tuple[float, float], float]] = {}  # a parent's end point and heading
+        parent_arcs: dict[int, Arc] = {}  # a parent's centerline (its length is given)
         for i, sp in enumerate(specs[1:], 1):
             if sp.parent not in ends:
                 p = specs[sp.parent]
                 start, h, _, _ = starts[sp.parent]
-                arc = Arc(start, h, p.radius, p.length)
+                arc = parent_arcs[sp.parent] = Arc(start, h, p.radius, p.length)
                 end = arc.point(arc.length)
                 ends[sp.parent] = ((float(end[0]), float(end[1])), float(arc.heading(arc.length)))
             end, h = ends[sp.parent]
@@ -117,7 +118,7 @@ class Tree(TreeQueries):
         for i, k in enumerate(children):
             if k:
                 junction_of[i] = len(junctions)
-                junctions.append(self._junction(len(junctions), i, k, specs, starts))
+                junctions.append(self._junction(len(junctions), i, k, specs, starts, parent_arcs[i]))
         lengths = []
         for i, sp in enumerate(specs):
             if sp.length is None:
@@ -138,7 +139,9 @@ class Tree(TreeQueries):
         )
         self.junctions: tuple[Junction, ...] = tuple(junctions)
         self._junction_of = tuple(junction_of)
-        self._arcs = tuple(Arc(s.start, s.heading, s.radius, s.length) for s in self.segments)
+        self._arcs = tuple(
+            parent_arcs[s.index] if s.children else Arc(s.start, s.heading, s.radius, s.length) for s in self.segments
+        )
         self._hw = np.array([s.half_width for s in self.segments])
         # Whether each segment continues its parent (no outer corner on that side).
         self._continues = [i > 0 and continues(specs[sp.parent], sp) for i, sp in enumerate(specs)]
@@ -152,10 +155,8 @@ class Tree(TreeQueries):
         self._init_queries()
 
     @staticmethod
-    def _junction(index: int, i: int, kids: tuple[int, ...], specs, starts) -> Junction:
+    def _junction(index: int, i: int, kids: tuple[int, ...], specs, starts, parent: Arc) -> Junction:
         p = specs[i]
-        (x, y), h, _, _ = starts[i]
-        parent = Arc((x, y), h, p.radius, p.length)
         w = 0.5 * p.diameter
         for c in kids:
             if specs[c].diameter > p.diameter:
@@ -227,8 +228,9 @@ class Tree(TreeQueries):
         tol = self.max_sagitta
         for seg, arc in zip(self.segments, self._arcs, strict=True):
             ends = {}
+            hw = seg.half_width
             for side, name in ((1, "left"), (-1, "right")):
-                off = side * seg.half_width
+                off = side * hw
                 if seg.parent < 0:
                     s_from, first = 0.0, None
                 else:
@@ -258,8 +260,8 @@ class Tree(TreeQueries):
                     pl[0] = first
                 if last is not None and not continuing_end:
                     pl[-1] = last
-                walls[f"wall_{seg.index}_{name}"] = pl
-                signs[f"wall_{seg.index}_{name}"] = float(side)
+                wall = f"wall_{seg.index}_{name}"
+                walls[wall], signs[wall] = pl, float(side)
                 ends[name] = pl[-1:]
             if not seg.children:
                 walls[f"wall_{seg.index}_cap"] = np.concatenate((ends["right"], ends["left"]))
