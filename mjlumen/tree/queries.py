@@ -92,18 +92,22 @@ class TreeQueries:
 
     def _init_queries(self) -> None:
         n = len(self.segments)
-        self._start_s = np.zeros(n)  # arc length from the entrance to each segment's start
-        self._ancestor = np.zeros((n, n), dtype=bool)  # [a, i]: a is a strict ancestor of i
+        lengths = [s.length for s in self.segments]
+        start = [0.0] * n  # arc length from the entrance to each segment's start
+        rows = [[False] * n for _ in range(n)]  # rows[a][i]: a is a strict ancestor of i
         for s in self.segments[1:]:
-            self._start_s[s.index] = self._start_s[s.parent] + self.segments[s.parent].length
-            self._ancestor[:, s.index] = self._ancestor[:, s.parent]
-            self._ancestor[s.parent, s.index] = True
-        self._lengths = np.array([s.length for s in self.segments])
+            start[s.index] = start[s.parent] + lengths[s.parent]
+            for row in rows:
+                row[s.index] = row[s.parent]
+            rows[s.parent][s.index] = True
+        self._start_s = np.array(start)
+        self._ancestor = np.array(rows, dtype=bool)
+        self._lengths = np.array(lengths)
         # Python copies for project()'s scalar path.
         self._with_children = tuple(s.index for s in self.segments if s.children)
-        self._ancestor_rows = self._ancestor.tolist()
-        self._length_list = self._lengths.tolist()
-        self._hw_list = np.asarray(self._hw, dtype=float).tolist()
+        self._ancestor_rows = rows
+        self._length_list = lengths
+        self._hw_list = [s.half_width for s in self.segments]
         self._parents = [s.parent for s in self.segments]
         self._leaf_ends = {}
         for s, arc in zip(self.segments, self._arcs, strict=True):
