@@ -31,6 +31,28 @@ def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec
     )
 
 
+def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
+    """(tree wall, Lumen wall, reversed) of the lumen whose branch departs to ``side`` (+1 left, -1 right), in
+    the Lumen's order: segments 0, 1, 2 = trunk, main, branch; the tree's caps run right → left, the Lumen's
+    outer → inner, so the cap on the branch's side is reversed."""
+    near, far = ("left", "right") if side > 0 else ("right", "left")
+    return (
+        (f"wall_0_{near}", f"wall_trunk_{near}", False),
+        (f"wall_0_{far}", f"wall_trunk_{far}", False),
+        (f"wall_1_{far}", "wall_main_outer", False),
+        (f"wall_1_{near}", "wall_main_inner", False),
+        (f"wall_2_{near}", "wall_branch_outer", False),
+        (f"wall_2_{far}", "wall_branch_inner", False),
+        ("wall_1_cap", "wall_main_cap", side < 0),
+        ("wall_2_cap", "wall_branch_cap", side > 0),
+    )
+
+
+_WALLS = {True: _wall_table(1.0), False: _wall_table(-1.0)}
+"""The wall table by whether the branch departs to the left."""
+_WALL_NAMES = {left: {tree: name for tree, name, _ in table} for left, table in _WALLS.items()}
+
+
 class Lumen(LumenQueries):
     """Built lumen geometry with fast point queries: the depth-1 :class:`~mjlumen.tree.Tree` of
     :func:`segment_specs` (segments 0, 1, 2 = ``SEGMENTS``), its walls under the names of the module docstring.
@@ -74,30 +96,21 @@ class Lumen(LumenQueries):
         self._branch_k = 0 if side > 0 else 1  # the branch's entry in the junction's (left, right) pairs
         self.bifurcation_point = np.array(junction.point)
         self.bifurcation_heading = tree.segments[1].heading
-        self.carina = np.array(junction.carina)
-        self.outer_corner = np.array(junction.corners[self._branch_k])
+        carina, corners = tree._points[0]  # the junction's carina and outer corner K as arrays
+        self.carina = carina
+        self.outer_corner = corners[self._branch_k]
 
-        near, far = ("left", "right") if side > 0 else ("right", "left")
-        # The tree's walls under the Lumen's names (segments 0, 1, 2 = trunk, main, branch), in the Lumen's order.
-        self.wall_names = {
-            f"wall_0_{near}": f"wall_trunk_{near}",
-            f"wall_0_{far}": f"wall_trunk_{far}",
-            f"wall_1_{far}": "wall_main_outer",
-            f"wall_1_{near}": "wall_main_inner",
-            f"wall_2_{near}": "wall_branch_outer",
-            f"wall_2_{far}": "wall_branch_inner",
-            "wall_1_cap": "wall_main_cap",
-            "wall_2_cap": "wall_branch_cap",
-        }
+        # The tree's walls under the Lumen's names, in the Lumen's order (the table of the branch's side).
+        self.wall_names = dict(_WALL_NAMES[side > 0])
         """The tree's wall names → the Lumen's (:attr:`walls`)."""
-        # The tree's caps run right → left, the Lumen's outer → inner: the cap on the branch's side is reversed.
-        flipped = {"wall_2_cap" if side > 0 else "wall_1_cap"}
+        tree_walls, tree_signs = tree.walls, tree._outward_sign
         self._walls = {}
         self._outward_sign = {}  # +1 where a polyline's left normal (direction turned +90°) points out, else -1
-        for tree_name, name in self.wall_names.items():
-            polyline, sign = tree.walls[tree_name], tree.outward_sign(tree_name)
-            if tree_name in flipped:
-                polyline, sign = np.ascontiguousarray(polyline[::-1]), -sign
+        for tree_name, name, flip in _WALLS[side > 0]:
+            polyline, sign = tree_walls[tree_name], tree_signs[tree_name]
+            if flip:  # the tree's caps run right → left, the Lumen's outer → inner
+                polyline, sign = polyline[::-1].copy(), -sign
+                polyline.flags.writeable = False
             self._walls[name], self._outward_sign[name] = polyline, sign
         # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
         self._edges = wall_edges(self._walls)
@@ -107,7 +120,7 @@ class Lumen(LumenQueries):
             raise ValueError(_refusal(error, p)) from None
         self._centerline_step = centerline_step
         self._centerlines: dict[str, Centerline] = {}  # sampled on first use
-        for arr in (*self._walls.values(), *self._edges, self.bifurcation_point, self.carina, self.outer_corner):
+        for arr in (*self._edges, self.bifurcation_point, self.carina, self.outer_corner):  # walls: read-only
             arr.flags.writeable = False
 
     # ---- structure -------------------------------------------------------------------------------------

@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from mjlumen.tree.arc import Arc, in_unit_square, wall_crossing
+from mjlumen.tree.arc import Arc, wall_crossing
 from mjlumen.tree.queries import TreeQueries
 from mjlumen.tree.records import Junction, Segment, SegmentSpec, continues
 
@@ -84,78 +84,90 @@ class Tree(TreeQueries):
         if n == 0 or specs[0].parent != -1:
             raise TreeGeometryError("specs[0] must be the root (parent=-1)")
         kids: list[list[int]] = [[] for _ in range(n)]
-        for i, sp in enumerate(specs[1:], 1):
-            if not 0 <= sp.parent < i:
-                raise TreeGeometryError(f"specs[{i}].parent={sp.parent}: must be in [0, {i - 1}] (topological order)")
-            kids[sp.parent].append(i)
+        for i in range(1, n):
+            parent = specs[i].parent
+            if not 0 <= parent < i:
+                raise TreeGeometryError(f"specs[{i}].parent={parent}: must be in [0, {i - 1}] (topological order)")
+            kids[parent].append(i)
+        children: list[tuple[int, ...]] = []  # (left, right): the larger angle first (as sorted by -angle)
         for i, k in enumerate(kids):
-            if len(k) not in (0, 2):
+            if not k:
+                children.append(())
+                continue
+            if len(k) != 2:
                 raise TreeGeometryError(f"segment {i} has {len(k)} children: must have 0 or 2")
-            if k and specs[k[0]].angle == specs[k[1]].angle:
+            first, second = k
+            if specs[first].angle == specs[second].angle:
                 raise TreeGeometryError(f"the daughters {k} of segment {i} leave at the same angle")
-            if k and specs[i].length is None:
+            if specs[i].length is None:
                 raise TreeGeometryError(f"specs[{i}].length=None: only a leaf may leave its length to the carina")
+            children.append((second, first) if -specs[second].angle < -specs[first].angle else (first, second))
         if specs[0].length is None and not kids[0]:
             raise TreeGeometryError("specs[0].length=None: a root without daughters needs a length")
-        children = [tuple(sorted(k, key=lambda j: -specs[j].angle)) for k in kids]  # (left, right)
+        # Whether each segment continues its parent (no outer corner on that side).
+        cont = [False] + [continues(specs[sp.parent], sp) for sp in specs[1:]]
 
-        # Starts, then junctions (which need only where the daughters start), then leaf lengths.
-        starts: list[tuple[tuple[float, float], float, int, int]] = [((0.0, 0.0), 0.0, 0, 0)]
-        ends: dict[int, tuple[tuple[float, float], float]] = {}  # a parent's end point and heading
+        # Starts (a parent's daughters start at its end node), junctions (which need only where the daughters
+        # start), then leaf lengths.
+        starts: list[tuple[tuple[float, float], float, int, int]] = [((0.0, 0.0), 0.0, 0, 0)] * n
         parent_arcs: dict[int, Arc] = {}  # a parent's centerline (its length is given)
-        for i, sp in enumerate(specs[1:], 1):
-            if sp.parent not in ends:
-                p = specs[sp.parent]
-                start, h, _, _ = starts[sp.parent]
-                arc = parent_arcs[sp.parent] = Arc(start, h, p.radius, p.length)
-                end = arc.point(arc.length)
-                ends[sp.parent] = ((float(end[0]), float(end[1])), float(arc.heading(arc.length)))
-            end, h = ends[sp.parent]
-            side = 1 if children[sp.parent][0] == i else -1
-            starts.append((end, float(h + sp.angle), starts[sp.parent][2] + 1, side))
+        for i, pair in enumerate(children):
+            if pair:
+                p = specs[i]
+                start, h, generation, _ = starts[i]
+                arc = parent_arcs[i] = Arc(start, h, p.radius, p.length)
+                x, y = arc.point(arc.length)
+                end, h = (float(x), float(y)), float(arc.heading(arc.length))
+                starts[pair[0]] = (end, float(h + specs[pair[0]].angle), generation + 1, 1)
+                starts[pair[1]] = (end, float(h + specs[pair[1]].angle), generation + 1, -1)
         junctions: list[Junction] = []
         junction_of = [-1] * n
-        for i, k in enumerate(children):
-            if k:
+        points: list[tuple[np.ndarray, tuple[np.ndarray | None, np.ndarray | None]]] = []
+        for i, pair in enumerate(children):
+            if pair:
                 junction_of[i] = len(junctions)
-                junctions.append(self._junction(len(junctions), i, k, specs, starts, parent_arcs[i]))
-        lengths = []
+                junction, arrays = self._junction(len(junctions), i, pair, specs, starts, parent_arcs[i], cont)
+                junctions.append(junction)
+                points.append(arrays)
+        segments = []
         for i, sp in enumerate(specs):
-            if sp.length is None:
+            length = sp.length
+            if length is None:
                 j = junctions[junction_of[sp.parent]]
-                own = [j.carina_arclength[k] + leaf_extra_diameters * specs[c].diameter
-                       for k, c in enumerate((j.left, j.right))]
+                own_l = j.carina_arclength[0] + leaf_extra_diameters * specs[j.left].diameter
+                own_r = j.carina_arclength[1] + leaf_extra_diameters * specs[j.right].diameter
                 sister = j.right if j.left == i else j.left
                 if equal_sister_leaves and specs[sister].length is None:
-                    lengths.append(float(max(own)))
+                    length = max(own_l, own_r)
                 else:
-                    lengths.append(float(own[0 if j.left == i else 1]))
-            else:
-                lengths.append(float(sp.length))
-        self.segments: tuple[Segment, ...] = tuple(
-            Segment(i, sp.parent, children[i], starts[i][3], starts[i][2], starts[i][0], starts[i][1],
-                    float(sp.radius), lengths[i], float(sp.diameter))
-            for i, sp in enumerate(specs)
-        )
+                    length = own_l if j.left == i else own_r
+            start, heading, generation, side = starts[i]
+            segments.append(
+                Segment(i, sp.parent, children[i], side, generation, start, heading, float(sp.radius), float(length),
+                        float(sp.diameter))
+            )
+        self.segments: tuple[Segment, ...] = tuple(segments)
         self.junctions: tuple[Junction, ...] = tuple(junctions)
         self._junction_of = tuple(junction_of)
         self._arcs = tuple(
-            parent_arcs[s.index] if s.children else Arc(s.start, s.heading, s.radius, s.length) for s in self.segments
+            parent_arcs[s.index] if s.children else Arc(s.start, s.heading, s.radius, s.length) for s in segments
         )
-        self._hw = np.array([s.half_width for s in self.segments])
-        # Whether each segment continues its parent (no outer corner on that side).
-        self._continues = [i > 0 and continues(specs[sp.parent], sp) for i, sp in enumerate(specs)]
+        self._continues = cont
+        self._points = points  # per junction: the carina and the outer corners as arrays (None abreast of P)
         self.walls, self._outward_sign = self._build_walls()
-        for arr in self.walls.values():
-            arr.flags.writeable = False
         if check:
             check_walls(self.walls)
-        # A junction with a continuing daughter needs no junction polygon: the continuation's tube covers it.
-        self._continuing = tuple(self._continues[j.left] or self._continues[j.right] for j in junctions)
-        self._init_queries()
+        # The query tables are built on first use (TreeQueries' cached properties).
+
+    @property
+    def _continuing(self) -> tuple[bool, ...]:
+        """Per junction, whether a daughter continues the parent: no junction polygon, its tube covers it."""
+        return tuple(self._continues[j.left] or self._continues[j.right] for j in self.junctions)
 
     @staticmethod
-    def _junction(index: int, i: int, kids: tuple[int, ...], specs, starts, parent: Arc) -> Junction:
+    def _junction(
+        index: int, i: int, kids: tuple[int, ...], specs, starts, parent: Arc, cont: list[bool]
+    ) -> tuple[Junction, tuple[np.ndarray, tuple[np.ndarray | None, np.ndarray | None]]]:
         p = specs[i]
         w = 0.5 * p.diameter
         for c in kids:
@@ -165,15 +177,14 @@ class Tree(TreeQueries):
                     f"{p.diameter:.6g} m (the junction walls rely on it)"
                 )
         # The daughters as far as their carina is searched (20 parent diameters, at most half a turn).
+        search = CARINA_SEARCH_DIAMETERS * p.diameter
         reach = [
-            Arc(starts[c][0], starts[c][1], specs[c].radius,
-                min(CARINA_SEARCH_DIAMETERS * p.diameter, math.pi * abs(specs[c].radius)))
-            for c in kids
+            Arc(starts[c][0], starts[c][1], specs[c].radius, min(search, math.pi * abs(specs[c].radius))) for c in kids
         ]
         half = (0.5 * specs[kids[0]].diameter, 0.5 * specs[kids[1]].diameter)
         # The carina, searched along a daughter that continues the parent, else along the left one: the inner
         # walls are the left daughter's right wall and the right daughter's left wall.
-        a = 1 if continues(p, specs[kids[1]]) else 0
+        a = 1 if cont[kids[1]] else 0
         b = 1 - a
         off = (-half[0], half[1])
         carina = wall_crossing(reach[a], off[a], (0.0, reach[a].length), reach[b], off[b], (0.0, reach[b].length))
@@ -186,19 +197,20 @@ class Tree(TreeQueries):
         s_c = [0.0, 0.0]
         s_c[a], s_c[b] = float(carina[0]), float(carina[1])
         c_point = carina[2]
-        corners, corner_s = [], []
+        corners, corner_s, corner_arrays = [], [], []
         for k, side in ((0, 1.0), (1, -1.0)):
             c = kids[k]
-            if continues(p, specs[c]):  # the walls join abreast of P
+            if cont[c]:  # the walls join abreast of P
                 corners.append(parent.point(parent.length, side * w))
                 corner_s.append((parent.length, 0.0))
+                corner_arrays.append(None)
                 continue
             # The outer corner: the first crossing along the daughter's outer wall with the parent's wall on that
             # side, extended along its own circle. Where the sister continues the parent (the paper's lumen), that
             # wall runs on as the sister's inner wall: it is searched from the parent's start to the carina, and
             # the daughter's wall as far as the carina was searched; else around P, from 2 parent diameters
             # before it to 2 past the daughter's carina, and the daughter's wall up to its carina.
-            if continues(p, specs[kids[1 - k]]):
+            if cont[kids[1 - k]]:
                 window, own = (0.0, parent.length + s_c[1 - k]), (0.0, reach[k].length)
             else:
                 lo = max(0.0, parent.length - 2.0 * p.diameter)
@@ -213,59 +225,59 @@ class Tree(TreeQueries):
             s_k, s_kp, point_k = float(hit[0]), float(hit[1]), hit[2]
             corners.append((float(point_k[0]), float(point_k[1])))
             corner_s.append((s_kp, s_k))
+            corner_arrays.append(point_k)
         dl = reach[0].velocity(s_c[0], off[0])
         dr = reach[1].velocity(s_c[1], off[1])
         cos = (dl[0] * dr[0] + dl[1] * dr[1]) / math.hypot(*dl) / math.hypot(*dr)
-        return Junction(
+        junction = Junction(
             index, i, kids[0], kids[1], starts[kids[0]][0], float(parent.heading(parent.length)),
             (float(c_point[0]), float(c_point[1])), (s_c[0], s_c[1]), math.acos(min(1.0, max(-1.0, cos))),
             (corners[0], corners[1]), (corner_s[0], corner_s[1]),
         )
+        return junction, (c_point, (corner_arrays[0], corner_arrays[1]))
 
     def _build_walls(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+        """The walls (read-only polylines) and their outward signs, segment by segment (a parent before its
+        daughters, whose continuing walls start where the parent's end)."""
         walls: dict[str, np.ndarray] = {}
         signs: dict[str, float] = {}
         tol = self.max_sagitta
+        junctions, junction_of, cont, points = self.junctions, self._junction_of, self._continues, self._points
         for seg, arc in zip(self.segments, self._arcs, strict=True):
-            ends = {}
-            hw = seg.half_width
-            for side, name in ((1, "left"), (-1, "right")):
-                off = side * hw
-                if seg.parent < 0:
+            i, hw, k_own = seg.index, 0.5 * seg.diameter, 0 if seg.side > 0 else 1
+            start = junction_of[seg.parent] if seg.parent >= 0 else -1
+            end = junction_of[i]
+            for side, k, name in ((1, 0, "left"), (-1, 1, "right")):
+                if start < 0:
                     s_from, first = 0.0, None
-                else:
-                    j = self.junctions[self._junction_of[seg.parent]]
-                    k = 0 if seg.side > 0 else 1
-                    if side == seg.side and self._continues[seg.index]:
-                        s_from, first = 0.0, walls[f"wall_{seg.parent}_{name}"][-1]  # on from the parent's wall
-                    elif side == seg.side:  # outer wall: from the corner
-                        s_from, first = j.corner_arclength[k][1], j.corners[k]
-                    else:  # inner wall: from the carina
-                        s_from, first = j.carina_arclength[k], j.carina
-                continuing_end = False
-                if seg.children:
-                    j = self.junctions[self._junction_of[seg.index]]
-                    k = 0 if side > 0 else 1
-                    s_to, last = j.corner_arclength[k][0], j.corners[k]
-                    continuing_end = self._continues[seg.children[k]]
+                elif side != seg.side:  # inner wall: from the carina
+                    s_from, first = junctions[start].carina_arclength[k_own], points[start][0]
+                elif cont[i]:  # on from the parent's wall
+                    s_from, first = 0.0, walls[f"wall_{seg.parent}_{name}"][-1]
+                else:  # outer wall: from the corner
+                    s_from, first = junctions[start].corner_arclength[k_own][1], points[start][1][k_own]
+                if end >= 0:
+                    s_to, last = junctions[end].corner_arclength[k][0], points[end][1][k]  # None: continuing
                 else:
                     s_to, last = seg.length, None
                 if s_to <= s_from + 1e-9:
                     raise TreeGeometryError(
-                        f"segment {seg.index} (length={seg.length:.6g} m) is too short: its {name} wall would "
+                        f"segment {i} (length={seg.length:.6g} m) is too short: its {name} wall would "
                         f"start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
                     )
+                off = side * hw
                 pl = arc.points(arc.wall_params(off, s_from, s_to, tol), off)  # past its end: the same circle
                 if first is not None:
                     pl[0] = first
-                if last is not None and not continuing_end:
+                if last is not None:
                     pl[-1] = last
-                wall = f"wall_{seg.index}_{name}"
+                pl.flags.writeable = False
+                wall = f"wall_{i}_{name}"
                 walls[wall], signs[wall] = pl, float(side)
-                ends[name] = pl[-1:]
-            if not seg.children:
-                walls[f"wall_{seg.index}_cap"] = np.concatenate((ends["right"], ends["left"]))
-                signs[f"wall_{seg.index}_cap"] = -1.0
+            if end < 0:
+                cap = np.concatenate((walls[f"wall_{i}_right"][-1:], walls[f"wall_{i}_left"][-1:]))  # right → left
+                cap.flags.writeable = False
+                walls[f"wall_{i}_cap"], signs[f"wall_{i}_cap"] = cap, -1.0
         return walls, signs
 
     # ---- structure ------------------------------------------------------------------------------------
@@ -347,13 +359,18 @@ def find_crossing(
     r = a1 - a0
     i, j = _pairs(len(a0))
     columns = np.concatenate([r.T, a0.T])  # rx, ry, x0, y0: one gather for both ends of the pairs
-    (rix, rjx), (riy, rjy), (xi, xj), (yi, yj) = columns.take(_pair_sides(len(a0)), 1).reshape(4, 2, -1)
-    qx, qy = xj - xi, yj - yi  # start_j - start_i
-    den = rix * rjy - riy * rjx
+    c = columns.take(_pair_sides(len(a0)), 1).reshape(4, 2, -1)  # [column][i or j][pair]
+    rx, ry = c[0], c[1]  # (ri, rj) of each coordinate
+    q = c[2:, 1] - c[2:, 0]  # (qx, qy): start_j - start_i
+    # Both coordinates in one operation each, element by element the arithmetic of
+    # den = rix·rjy − riy·rjx, t = (qx·rjy − qy·rjx) / den, u = (qx·riy − qy·rix) / den.
+    cross = rx * ry[::-1]  # (rix·rjy, rjx·riy)
+    den = cross[0] - cross[1]
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qx * rjy - qy * rjx) / den
-        u = (qx * riy - qy * rix) / den
-    hit = in_unit_square(t, u).nonzero()[0]
+        tu = (q[0] * ry[::-1] - q[1] * rx[::-1]) / den  # (t, u)
+    t = tu[0]
+    ok = (tu >= 0.0) & (tu <= 1.0)  # nan (den = 0) fails both, as in in_unit_square
+    hit = (ok[0] & ok[1]).nonzero()[0]
     if not hit.size:
         return None
     # Edges sharing an endpoint (to 1e-12 m) do not cross: the four end-to-end distances of each pair.

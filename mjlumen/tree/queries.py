@@ -6,6 +6,7 @@ Pure geometry (numpy), SI units [m, rad]. Segments are referred to by their inte
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -86,44 +87,81 @@ class TreeQueries:
     segments: tuple[Segment, ...]
     junctions: tuple[Junction, ...]
     _arcs: tuple[Arc, ...]
-    _hw: np.ndarray
     _junction_of: tuple[int, ...]
     _continuing: tuple[bool, ...]
 
-    def _init_queries(self) -> None:
+    # The queries' tables, each built on first use (a reset reads only some: the scalar projection's lists).
+
+    @functools.cached_property
+    def _with_children(self) -> tuple[int, ...]:
+        return tuple(s.index for s in self.segments if s.children)
+
+    @functools.cached_property
+    def _length_list(self) -> list[float]:
+        return [s.length for s in self.segments]
+
+    @functools.cached_property
+    def _hw_list(self) -> list[float]:
+        return [s.half_width for s in self.segments]
+
+    @functools.cached_property
+    def _parents(self) -> list[int]:
+        return [s.parent for s in self.segments]
+
+    @functools.cached_property
+    def _ancestor_rows(self) -> list[list[bool]]:
+        """``rows[a][i]``: segment a is a strict ancestor of segment i."""
         n = len(self.segments)
-        lengths = [s.length for s in self.segments]
-        start = [0.0] * n  # arc length from the entrance to each segment's start
-        rows = [[False] * n for _ in range(n)]  # rows[a][i]: a is a strict ancestor of i
+        rows = [[False] * n for _ in range(n)]
         for s in self.segments[1:]:
-            start[s.index] = start[s.parent] + lengths[s.parent]
             for row in rows:
                 row[s.index] = row[s.parent]
             rows[s.parent][s.index] = True
-        self._start_s = np.array(start)
-        self._ancestor = np.array(rows, dtype=bool)
-        self._lengths = np.array(lengths)
-        # Python copies for project()'s scalar path.
-        self._with_children = tuple(s.index for s in self.segments if s.children)
-        self._ancestor_rows = rows
-        self._length_list = lengths
-        self._hw_list = [s.half_width for s in self.segments]
-        self._parents = [s.parent for s in self.segments]
-        self._leaf_ends = {}
+        return rows
+
+    @functools.cached_property
+    def _start_s(self) -> np.ndarray:
+        """Arc length [m] from the entrance to each segment's start."""
+        start = [0.0] * len(self.segments)
+        for s in self.segments[1:]:
+            start[s.index] = start[s.parent] + self._length_list[s.parent]
+        return np.array(start)
+
+    @functools.cached_property
+    def _ancestor(self) -> np.ndarray:
+        return np.array(self._ancestor_rows, dtype=bool)
+
+    @functools.cached_property
+    def _lengths(self) -> np.ndarray:
+        return np.array(self._length_list)
+
+    @functools.cached_property
+    def _hw(self) -> np.ndarray:
+        return np.array(self._hw_list)
+
+    @functools.cached_property
+    def _leaf_ends(self) -> dict[int, tuple[tuple[float, float], tuple[float, float]]]:
+        """Each leaf's end point [m] and unit tangent there (its end cap's plane)."""
+        ends = {}
         for s, arc in zip(self.segments, self._arcs, strict=True):
             if not s.children:
                 e, h = arc.point(arc.length), arc.heading(arc.length)
-                self._leaf_ends[s.index] = (e, (math.cos(h), math.sin(h)))
-        # Junction polygons A_L, K_L, C, K_R, A_R: the lumen between the parent's end cross-section and the
-        # daughters' mouths, which the tubes leave uncovered next to a corner K past P (a continuing daughter's
-        # tube covers it: no polygon there).
-        self._junction_polygons = []
+                ends[s.index] = (e, (math.cos(h), math.sin(h)))
+        return ends
+
+    @functools.cached_property
+    def _junction_polygons(self) -> list[np.ndarray]:
+        """Junction polygons A_L, K_L, C, K_R, A_R: the lumen between the parent's end cross-section and the
+        daughters' mouths, which the tubes leave uncovered next to a corner K past P (a continuing daughter's
+        tube covers it: no polygon there)."""
+        polygons = []
         for j, continuing in zip(self.junctions, self._continuing, strict=True):
             if continuing:
                 continue
-            arc, w = self._arcs[j.parent], self._hw[j.parent]
+            arc, w = self._arcs[j.parent], self._hw_list[j.parent]
             a_l, a_r = arc.point(arc.length, w), arc.point(arc.length, -w)
-            self._junction_polygons.append(np.array([a_l, j.corners[0], j.carina, j.corners[1], a_r]))
+            polygons.append(np.array([a_l, j.corners[0], j.carina, j.corners[1], a_r]))
+        return polygons
 
     def _check(self, segment: int) -> int:
         if isinstance(segment, bool) or not isinstance(segment, int | np.integer) or not (
