@@ -157,11 +157,20 @@ class LumenTask:
         self.commit_arclength = lumen.carina_arclength(self.other) + self.commit_past_carina * 2 * lumen.half_width(
             self.other
         )
-        # A daughter's own carina arc length (on a path segment before the target: unused, 0).
-        self._carina = [tree.carina_arclength(s.index) if s.parent >= 0 else 0.0 for s in tree.segments]
+        # A daughter's own carina arc length (the root's: unused, 0), from the junctions' records.
+        self._carina = [0.0] * len(tree.segments)
+        for junction in tree.junctions:
+            self._carina[junction.left], self._carina[junction.right] = junction.carina_arclength
         junction = tree.junction_at(self.path[-2])
         self.target_side = 1.0 if junction.left == self._target else -1.0  # the target leaves to the left
         self._half_widths = [s.half_width for s in tree.segments]
+        # From a path segment before the target to the target's carina: what is left of that segment, the
+        # lengths of the segments between, then the carina arc length (tree.centerline_distance's sum, its order).
+        lengths = [s.length for s in tree.segments]
+        self._path_between = {
+            a: tuple(lengths[i] for i in self.path[k + 1 : -1]) for k, a in enumerate(self.path[:-1])
+        }
+        self._segment_lengths = lengths
         self.target_diameter = 2.0 * lumen.half_width(self.target)
         if self.observation_units != "si":
             self._divisors = observation.divisors(self.observation_units, self.target_diameter, self.robot)
@@ -226,8 +235,11 @@ class LumenTask:
         index, s = proj.segment, proj.arclength
         on_path = index in self._on_path
         # Signed distance to the carina on the path (+ before it); from a daughter, to its own.
-        if on_path:
-            carina_distance = tree.centerline_distance(index, s, self._target, self._carina[self._target])
+        if on_path:  # tree.centerline_distance(index, s, target, target's carina), summed as it sums
+            carina_distance = self._segment_lengths[index] - s
+            for length in self._path_between[index]:
+                carina_distance += length
+            carina_distance += self._carina[self._target]
         else:
             carina_distance = self._carina[index] - s
         peak_force, wall_energy = physics.wall_summary()

@@ -203,11 +203,11 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
 
     # Outer corner K, on the side of the daughter that does not continue the parent (the branch): the parent's
     # wall on that side ends there and the daughter's outer wall starts there.
-    side, daughter = next(
-        (side, d)
-        for side, d in (("left", junction.left), ("right", junction.right))
-        if not continues(tree.specs[junction.parent], tree.specs[d])
-    )
+    specs = tree.specs
+    if continues(specs[junction.parent], specs[junction.left]):
+        side, daughter = "right", junction.right
+    else:
+        side, daughter = "left", junction.left
     trunk_near, branch_outer = name_of[f"wall_{junction.parent}_{side}"], name_of[f"wall_{daughter}_{side}"]
     w_in = _unit(walls[trunk_near][-1] - walls[trunk_near][-2])
     w_out = _unit(walls[branch_outer][1] - walls[branch_outer][0])

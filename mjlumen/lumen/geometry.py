@@ -225,7 +225,8 @@ class Lumen(LumenQueries):
                 f"past_carina={past_carina!r}: must be in [0, {MAX_GOAL_PAST_CARINA}] diameters "
                 f"(the daughter ends {DAUGHTER_EXTRA_DIAMETERS:g} diameters past the carina)"
             )
-        self.carina_arclength(segment)  # a daughter, or the error naming it
+        if segment not in ("main", "branch"):
+            raise ValueError(f"segment={segment!r}: must be 'main' or 'branch'")
         return self.tree.goal(_SEG_INDEX[segment], past_carina)
 
     def point_at(self, segment: str, arclength: float) -> tuple[np.ndarray, float]:

@@ -216,13 +216,17 @@ class TreeQueries:
             (arc length [m] along ``target``, point (2,) [m]).
         """
         s = self.segments[self._check(target)]
-        arclength = self.carina_arclength(target) + past_carina * s.diameter
+        carina = self.carina_arclength(target)
+        arclength = carina + past_carina * s.diameter
         if not past_carina >= 0.0 or arclength > s.length - 0.5 * s.diameter:
             raise ValueError(
                 f"past_carina={past_carina!r}: must be >= 0 and leave half a diameter before the end of segment "
-                f"{target} (at most {(s.length - 0.5 * s.diameter - self.carina_arclength(target)) / s.diameter:.4g})"
+                f"{target} (at most {(s.length - 0.5 * s.diameter - carina) / s.diameter:.4g})"
             )
-        return arclength, self.point_at(target, arclength)[0]
+        arc = self._arcs[s.index]
+        if not arclength >= -1e-12:  # point_at's check (the end is checked above)
+            raise ValueError(f"arclength={arclength!r}: must be in [0, {arc.length:.6g}] m for segment {target}")
+        return arclength, np.array(arc.point(arclength))  # point_at's point
 
     # ---- point queries --------------------------------------------------------------------------------
 
