@@ -1,9 +1,13 @@
-"""The records of a tree: a segment as given (:class:`SegmentSpec`), as built (:class:`Segment`), and a
-bifurcation (:class:`Junction`). SI units [m, rad]."""
+"""The records of a tree: a segment as given (:class:`SegmentSpec`, a frozen dataclass), as built
+(:class:`Segment`), and a bifurcation (:class:`Junction`). SI units [m, rad].
+
+The built records are named tuples: immutable like frozen dataclasses and several times cheaper to create,
+which a reset with a new lumen does for every segment and junction of its tree."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 
 @dataclass(frozen=True)
@@ -26,8 +30,7 @@ class SegmentSpec:
     diameter: float
 
 
-@dataclass(frozen=True)
-class Segment:
+class Segment(NamedTuple):
     """A built segment.
 
     Attributes:
@@ -59,8 +62,7 @@ class Segment:
         return 0.5 * self.diameter
 
 
-@dataclass(frozen=True)
-class Junction:
+class Junction(NamedTuple):
     """One bifurcation, at the end node P of segment ``parent``.
 
     Attributes:
