@@ -561,3 +561,15 @@ def test_outward_normals(sampled: list[Lumen]) -> None:
             mid = 0.5 * (pl[:-1] + pl[1:])
             assert not lum.contains_many(mid + eps * n).any(), name
             assert lum.contains_many(mid - eps * n).all(), name
+
+
+def test_the_largest_goal_fits_every_sampled_lumen():
+    # The daughters end 3 diameters past their carinas and a goal must leave half a diameter: at the largest
+    # goal the two meet exactly, so rounding must not refuse it (it did on 138 of 1,200 daughters).
+    from mjlumen.lumen import MAX_GOAL_PAST_CARINA
+
+    for seed in range(200):
+        lumen = Lumen(LumenParams.sample(np.random.default_rng(seed)))
+        for daughter in ("main", "branch"):
+            arclength, point = lumen.goal(daughter, MAX_GOAL_PAST_CARINA)
+            assert arclength <= lumen.segment_length(daughter) and np.isfinite(point).all()

@@ -218,7 +218,8 @@ class TreeQueries:
         s = self.segments[self._check(target)]
         carina = self.carina_arclength(target)
         arclength = carina + past_carina * s.diameter
-        if not past_carina >= 0.0 or arclength > s.length - 0.5 * s.diameter:
+        # 1e-12 m: the end is reached exactly at the largest goal (a daughter ends 3 diameters past its carina)
+        if not past_carina >= 0.0 or arclength > s.length - 0.5 * s.diameter + 1e-12:
             raise ValueError(
                 f"past_carina={past_carina!r}: must be >= 0 and leave half a diameter before the end of segment "
                 f"{target} (at most {(s.length - 0.5 * s.diameter - carina) / s.diameter:.4g})"
