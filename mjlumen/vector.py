@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import queue
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from typing import Any
 
 import gymnasium as gym
@@ -608,6 +608,7 @@ class LumenVectorEnv(VectorEnv):
             if pending:  # after the batch, on its threads: a share of the copies each
                 threads = min(len(pending), self.batch.nthread)
                 shares = [pool.submit(relax, pending[t::threads]) for t in range(threads)]
+                wait(shares)  # all of them, so none still steps when a failure is raised
                 for share in shares:
                     share.result()
         finally:
