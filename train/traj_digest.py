@@ -8,6 +8,12 @@ changes that only reorder contacts). ``tree exact``/``tree rounded`` cover the t
 (:data:`mjlumen.TREE_ENV_IDS`) with ``TREE_SEEDS`` episodes each, so that a refactor of the geometry shared by
 lumens and trees shows it kept both. Run it before and after a refactor that must not change behaviour; on
 2026-12-15 (issues 9 and 10) it printed exact c26e53b4968860bd55afda24097ca45b4b57b35db79f05254f4fb4dd474b2404.
+The geometry merge (issue 12: the Lumen as the depth-1 tree, one projection and one centerline-distance sum for
+both) kept exact b6995347… and v1 exact 9af0ae8e… and changed tree exact on purpose, from df428cc4… to
+caa69f7fcb74880d7ceea1a1ed53b0d4870386fe079242920ea07b55ecb5ea0b, last bits only: tree rounded stays
+de984ed04dbfdcdd78688ee27869db98e95e6991f65e7f62939b230fb81ef265, and benchmark cells re-run on the merged code
+(heuristic and random on tree_depth4, tree_depth8, tree_generalisation; tabular tree_depth2 seed 0) gave the
+committed results/trees rows digit for digit.
 
     python -m train.traj_digest
 """

@@ -21,8 +21,9 @@ from mjlumen.tree.records import SegmentSpec
 
 def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec]:
     """The three :class:`~mjlumen.tree.SegmentSpec` rows of the lumen ``p``: the trunk, "main" continuing it
-    (angle 0, same radius and diameter) and the branch; both daughters end ``DAUGHTER_EXTRA_DIAMETERS`` past
-    the farther carina (``Tree(..., equal_sister_leaves=True)``)."""
+    (angle 0, same radius and diameter) and the branch; both daughters take the longer of their two lengths
+    (each: its carina's arc length + ``DAUGHTER_EXTRA_DIAMETERS`` of its own diameter;
+    ``Tree(..., equal_sister_leaves=True)``)."""
     trunk, main, branch = PARENTS
     return (
         SegmentSpec(trunk, 0.0, p.main_radius, p.bifurcation_distance, p.diameter),

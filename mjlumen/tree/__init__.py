@@ -24,16 +24,16 @@ and "branch" of ``SEGMENTS`` becoming segments 0, 1 and 2::
     SegmentSpec(0,  0.0,               main_radius,   None,                 diameter)         # main
     SegmentSpec(0,  bifurcation_angle, branch_radius, None,                 branch_diameter)  # branch
 
-built with ``equal_sister_leaves=True`` (both daughters end 3 diameters past the farther carina, the Lumen's
-``daughter_length``). ``main`` is a *continuation* (angle 0, same radius and diameter): its junction has no outer
-corner on its side, the walls join abreast of P, the carina is searched along it, the outer corner K on the
-branch's side along the parent's wall up to the carina (it runs on as main's inner wall), and no junction
-polygon is needed (main's tube covers it). The wall names map as ``wall_trunk_<side>`` → ``wall_0_<side>``,
-``wall_main_outer/inner`` → ``wall_1_<far/near>``, ``wall_branch_outer/inner`` → ``wall_2_<near/far>`` (near =
-the branch's side), ``wall_main_cap`` / ``wall_branch_cap`` → ``wall_1_cap`` / ``wall_2_cap`` (the tree's caps run
-right → left, the Lumen's outer → inner, so one of them is reversed), ``wall_carina_tip`` →
-``wall_carina_tip_0``. The Lumen's ``Projection`` names segments by string, the tree's by index
-(``SEGMENTS[i]``). The arithmetic is the Lumen's (:mod:`~mjlumen.tree.arc`), so the ``Bifurcation-*`` assets,
+built with ``equal_sister_leaves=True`` (both daughters take the longer of their lengths, each its carina's arc
+length + 3 of its diameters: the Lumen's ``daughter_length``). ``main`` is a *continuation* (angle 0, same radius
+and diameter): its junction has no outer corner on its side, the walls join abreast of P, the carina is searched
+along it, the outer corner K on the branch's side along the parent's wall up to the carina (it runs on as main's
+inner wall), and no junction polygon is needed (main's tube covers it). The wall names map as ``wall_trunk_<side>``
+→ ``wall_0_<side>``, ``wall_main_outer/inner`` → ``wall_1_<far/near>``, ``wall_branch_outer/inner`` →
+``wall_2_<near/far>`` (near = the branch's side), ``wall_main_cap`` / ``wall_branch_cap`` → ``wall_1_cap`` /
+``wall_2_cap`` (the tree's caps run right → left, the Lumen's outer → inner, so one of them is reversed),
+``wall_carina_tip`` → ``wall_carina_tip_0``. The Lumen's ``Projection`` names segments by string, the tree's by
+index (``SEGMENTS[i]``). The arithmetic is the Lumen's (:mod:`~mjlumen.tree.arc`), so the ``Bifurcation-*`` assets,
 ``tests/test_geometry_digest.py`` and ``python -m train.traj_digest`` are unchanged
 (``tests/test_tree.py::test_depth_one_tree_is_the_lumen`` holds the tree and the Lumen equal bit for bit).
 
