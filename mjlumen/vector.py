@@ -12,6 +12,9 @@ settle stage batched:
     speeds_at_rest_rows(batch qvel rows)               #   the speed test of every copy at once (numpy)
     batch.get_data(copy, physics.data)                 #   only a copy whose speeds pass: its whole MjData,
     walls_at_rest(physics.data)                        #   and the wall test on it (is_quasi_static's two parts)
+    physics.settle_from(substeps, mark)                # a copy whose walls still relax (and the batch's last
+                                                       #   copy) leaves the batch: the single env's loop on
+                                                       #   its own data, no copy per check
     task.after_step(physics, substeps, settled)        # per copy: observation, reward, termination, info
 
 The batch is persistent (one MjData per copy), so that ``get_data`` gives the contacts and the derived
@@ -20,7 +23,10 @@ infos are bit-identical to N single envs (``tests/test_vector.py``). The batch r
 model (``Batch.set_models``, which reads the caller's models in place, no copy; it is set again after
 every reset that may have written a lumen). A copy whose lumen needed a model of its own (more
 wall slots than the fixed pool) has another data layout and settles on its own with ``LumenPhysics.settle``.
-Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer.
+Copies of a fixed setup (one lumen for all) run on one model, which keeps the cache warmer. A copy that
+leaves the batch mid-step goes on bit for bit (a batch step is ``mj_step`` on the copy's state row, and
+``get_data`` hands it the whole MjData: state, warm start, this step's warning counters); every step
+writes each copy's state row anew from its data.
 
 With ``pipeline=True`` the batch runs in a worker thread: it hands each copy over as soon as it has
 settled, and this thread computes that copy's observation, reward and info while the other copies still
@@ -32,7 +38,7 @@ from __future__ import annotations
 
 import queue
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from typing import Any
 
 import gymnasium as gym
@@ -45,7 +51,6 @@ from mujoco import batch as mjbatch
 from mjlumen.env import LumenEnv, action_index
 from mjlumen.physics import (
     PROGRESS_SLIDE,
-    UNSTABLE_WARNINGS,
     WALL_RELAX_FLOOR,
     WALL_RELAX_TOLERANCE,
     LumenPhysics,
@@ -226,6 +231,9 @@ class LumenVectorEnv(VectorEnv):
             raise TypeError(f"pipeline={pipeline!r}: must be a bool")
         self.pipeline = pipeline
         self._executor = ThreadPoolExecutor(1, "mjlumen-batch") if pipeline else _InlineExecutor()
+        # Copies whose walls still relax settle on their own data on this many threads (mj_step releases the GIL).
+        nrelax = self.batch.nthread
+        self._relax_pool = ThreadPoolExecutor(nrelax, "mjlumen-relax") if nrelax > 1 else None
         self._qvel = self.batch.bind("qvel")
         self._rows = list(self._qvel)  # views: copy i's qvel row, read by the speed test
         self._qpos_rows = list(self.batch.bind("qpos"))  # copy i's qpos row, read by the progress test
@@ -483,8 +491,8 @@ class LumenVectorEnv(VectorEnv):
                     continue
                 measured[i] = self._measure(i, int(substeps[i]), bool(settled[i]))
             while (i := handed.get()) is not None:
-                if unstable[i]:
-                    counts = self.batch.warning[i, :, 0].tolist()
+                if unstable[i]:  # its data holds the counters (copied from the batch, then its own substeps)
+                    counts = [warning.number for warning in self.envs[i].physics.data.warning]
                     fired = [f"{mujoco.mjtWarning(w).name} (x{n})" for w, n in enumerate(counts) if n]
                     failures[i] = f"MuJoCo warning at t={self.envs[i].physics.data.time:.3f} s: {', '.join(fired)}"
                     continue
@@ -512,17 +520,23 @@ class LumenVectorEnv(VectorEnv):
         for the ``active`` copies, each handed over (its data copied back) once settled or at the cap.
 
         After each chunk the speed test runs on every active copy's batch row at once
-        (:func:`speeds_at_rest_rows`); only the copies whose speeds pass are copied back, for the wall test
-        (:func:`walls_at_rest`) on their own data, which is then the data a settled copy is measured on.
+        (:func:`speeds_at_rest_rows`); a copy whose speeds pass is copied back for the wall test
+        (:func:`walls_at_rest`) on its own data. Settled, it is handed over; if not (its walls still relax,
+        mostly for a few more checks), it leaves the batch and goes on settling on its own data
+        (``LumenPhysics.settle_from``, the single env's loop), each further check then without a copy. So does
+        the last copy left in the batch. With several threads these copies settle after the batch, shared
+        among them.
         """
-        batch, envs, warnings = self.batch, self.envs, self.batch.warning
+        batch, envs = self.batch, self.envs
         hinges, slide = self._hinges, self._slide_dof
         tolerance, slide_tolerance = self.settle_tolerance, self._slide_tolerance
-        def hand_over(i: int, fetched: bool = False) -> None:
-            substeps[i] = total
-            unstable[i] = bool(warnings[i, UNSTABLE_WARNINGS, 0].any())
+
+        def hand_over(i: int, run: int, fetched: bool = False) -> None:
+            substeps[i] = run
+            physics = envs[i].physics
             if not fetched:
-                batch.get_data(i, envs[i].physics.data)
+                batch.get_data(i, physics.data)
+            unstable[i] = physics.has_warned()  # the batch's counters of this step came with the data
             handed.put(i)
 
         qpos_rows, hinge_qpos, slide_qpos = self._qpos_rows, self._hinge_qpos, self._slide_qpos
@@ -534,6 +548,14 @@ class LumenVectorEnv(VectorEnv):
             marks[i] = qpos_rows[i].copy()
             return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)
 
+        def relax(copies: list[tuple[int, int, np.ndarray | None]]) -> None:
+            # (copy, substeps run in the batch, its last progress mark): settled on its own data (the single env's loop)
+            for i, run, mark in copies:
+                run, settled[i] = envs[i].physics.settle_from(run, mark, self.max_substeps, tolerance)
+                hand_over(i, run, fetched=True)
+
+        pool = self._relax_pool
+        pending: list[tuple[int, int, np.ndarray | None]] = []
         qvel = self._qvel
         total = 0  # every active copy has run the same substeps of this step
         try:
@@ -546,24 +568,49 @@ class LumenVectorEnv(VectorEnv):
                 total += chunk
                 # every copy's row (cheaper than picking the active ones first)
                 rest = speeds_at_rest_rows(qvel, hinges, slide, tolerance, slide_tolerance)[ids]
-                done = np.zeros(ids.size, dtype=bool)
+                done = rest.copy()  # a copy whose speeds pass leaves the batch, settled or not
+                relaxing = []
                 for k in rest.nonzero()[0].tolist():
                     i = int(ids[k])
-                    data = envs[i].physics.data
-                    batch.get_data(i, data)
-                    if walls_at_rest(data, self._tissue[i], envs[i].physics.wall_stiffness):
-                        settled[i] = done[k] = True
-                        hand_over(i, fetched=True)
+                    physics = envs[i].physics
+                    batch.get_data(i, physics.data)
+                    if walls_at_rest(physics.data, self._tissue[i], physics.wall_stiffness):
+                        settled[i] = True
+                        hand_over(i, total, fetched=True)
+                    else:
+                        relaxing.append(i)
                 if total in progress_at:
-                    for k in (~done).nonzero()[0].tolist():
+                    for k in (~rest).nonzero()[0].tolist():
                         i = int(ids[k])
                         if not moving(i):  # unsettled, ends as LumenPhysics.settle ends it
                             done[k] = True
-                            hand_over(i)
+                            hand_over(i, total)
+                    still = []
+                    for i in relaxing:
+                        if moving(i):
+                            still.append(i)
+                        else:
+                            hand_over(i, total, fetched=True)
+                    relaxing = still
                 if done.any():
                     ids = ids[~done]
+                if ids.size == 1:  # the last copy in the batch: on its own data too, without a batch call a chunk
+                    i = int(ids[0])
+                    batch.get_data(i, envs[i].physics.data)
+                    relaxing.append(i)
+                    ids = ids[:0]
+                if pool is None:  # one thread: at once, while the copy's data is in cache
+                    relax([(i, total, marks.get(i)) for i in relaxing])
+                else:
+                    pending.extend((i, total, marks.get(i)) for i in relaxing)
             for i in ids.tolist():  # at the cap
-                hand_over(i)
+                hand_over(i, total)
+            if pending:  # after the batch, on its threads: a share of the copies each
+                threads = min(len(pending), self.batch.nthread)
+                shares = [pool.submit(relax, pending[t::threads]) for t in range(threads)]
+                wait(shares)  # all of them, so none still steps when a failure is raised
+                for share in shares:
+                    share.result()
         finally:
             handed.put(None)
 
@@ -600,6 +647,8 @@ class LumenVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._executor.shutdown()
+        if self._relax_pool is not None:
+            self._relax_pool.shutdown()
         for env in self.envs:
             env.close()
 
