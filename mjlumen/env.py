@@ -375,15 +375,20 @@ class LumenEnv(gym.Env):
       on it. The accepted ranges are where the model is verified (``python -m train.verify_ranges``).
     - ``settle_tolerance`` [rad/s], ``max_substeps``: quasi-static criterion (hinge and carriage speeds, and
       every wall contact's force within 3% of k2·Δ; see :func:`mjlumen.physics.is_quasi_static`) and substep
-      cap of one step (default 1000). A step not settled after 200 substeps ends at the first 20 substeps in
-      which the chain no longer moves (no hinge turned 2 mrad, the carriage moved under 0.02 link lengths:
-      :func:`mjlumen.physics.making_progress`), else at the cap. ``info["settled"]`` is False then: the step
-      returns the state where it ended as it is (observation, reward, termination and info all of that
-      state, the chain chattering or its walls not yet relaxed: ``energy_wall`` is ½ΣF²/k2 of the current
-      forces), and the next action starts from it. Over 37,748 steps of two-action starts and random
-      episodes in every env, 78 end unsettled, 76 of them within 1% of the diameter of their equilibrium
-      (worst 3.7%; ``python -m train.scan_limit_cycles``). The cap is at most 5000, which bounds one step
-      to under a second of wall-clock even for 60 links pressed on walls.
+      cap of one step (default 1000). A step not settled after 200 substeps that stops moving (20 substeps
+      in which no hinge turned 2 mrad and the carriage moved under 0.02 link lengths:
+      :func:`mjlumen.physics.making_progress`) goes on at half the timestep for up to 400 more substeps
+      (within the cap; the model's timestep is restored after it,
+      :meth:`~mjlumen.physics.LumenPhysics.settle_at_half_timestep`), where a limit cycle of the integrator
+      settles; every step that settles at the model's timestep is unchanged by this. A step that settles
+      there neither, or is still moving at the cap, returns ``info["settled"]`` False: the state where it
+      ended as it is (observation, reward, termination and info all of that state, the chain chattering or
+      its walls not yet relaxed: ``energy_wall`` is ½ΣF²/k2 of the current forces), and the next action
+      starts from it. Over 37,748 steps of two-action starts and random episodes in every env, 78 stop
+      moving unsettled, 55 of them settle at half the timestep, and the 23 unsettled ones end within 0.27%
+      of the diameter of their equilibrium (before the half-timestep end 78 ended unsettled, worst 3.7%;
+      ``python -m train.scan_limit_cycles``). The cap is at most 5000, which bounds one step to under a
+      second of wall-clock even for 60 links pressed on walls.
     - ``observation_units``: ``"si"`` (default, the ``-v0`` ids) or ``"diameters"`` (the ``-v1`` ids: lengths
       in target diameters; see *Units* above).
     - ``render_mode``: ``"rgb_array"`` or ``None``; ``width``, ``height``: frame size [px]; ``camera_name``:

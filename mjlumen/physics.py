@@ -9,7 +9,8 @@ Settling is the MuJoCo replacement for the paper's gradient relaxation.
 The paper relaxes the chain after every action by following the energy gradient,
 ``c ← c + ε∇E``, until ``E = ½Σk1θ² + ½Σk2Δ²`` plateaus. Here MuJoCo does the relaxing: every env step
 sets the actuator targets, then steps the damped dynamics until the chain is quasi-static (the norm of
-the hinge speeds below a tolerance, and the carriage at rest) or a substep cap is hit. The settled
+the hinge speeds below a tolerance, and the carriage at rest) or a substep cap is hit; a step that stops
+moving unsettled (a limit cycle of the integrator) ends at half the timestep. The settled
 configuration is a property of the mechanics (springs k1, walls k2), not of the integrator: a test holds
 that two different timestep/damping choices settle to the same shape.
 
@@ -50,17 +51,30 @@ so the checks at 4 and 6 are skipped: each costs about as much Python as a subst
 
 MAX_SUBSTEPS = 1000
 """Hard substep cap of one env step; a step still unsettled after ``PROGRESS_START`` substeps only goes on
-while it makes progress (:func:`making_progress`)."""
+while it makes progress (:func:`making_progress`), then for up to ``HALF_TIMESTEP_SUBSTEPS`` at half the
+timestep."""
 
 PROGRESS_START = 200
-"""Substeps after which an unsettled step ends at the first ``PROGRESS_WINDOW`` in which the chain did not
-move (the cap of one step before issue 11).
+"""Substeps after which an unsettled step stops at the first ``PROGRESS_WINDOW`` in which the chain did not
+move (the cap of one step before issue 11) and ends at half the timestep (``HALF_TIMESTEP_SUBSTEPS``).
 
 Most steps that reach it are not moving on: the chain rests, but for a µm chatter of a link between two wall
 capsules that keeps the hinge speeds just above the tolerance, and 2,000 more substeps move its tip by less
 than 0.05 mm. A few are a slow transient (a chain buckling past a wall bend, setup C): they go on for up to
 ``MAX_SUBSTEPS`` instead of ending 5-50% of the diameter short of their rest (``python -m
 train.scan_limit_cycles``)."""
+
+HALF_TIMESTEP_SUBSTEPS = 400
+"""Substeps at half the timestep that a step which stopped making progress unsettled runs before it ends
+(within ``max_substeps``); see :meth:`LumenPhysics.settle_at_half_timestep`.
+
+A step that stops moving unsettled after ``PROGRESS_START`` is mostly a limit cycle of the integrator, not of
+the mechanics: a carriage pushed end-on into a wall that overshoots every cycle (setup C, 1 mm at 0.8 s
+period; it ended 3.7% of the diameter from its rest) or a link chattering between two wall capsules (1.1%).
+At half the timestep both settle, in 62 and 110 substeps, within 0.06% of the diameter of their rest; raising
+the joint damping 2-10× instead does not settle the first (``python -m train.probe_unsettled``). Over the
+limit-cycle scan 78 steps come here, 55 settle, the rest end within 0.27% of their rest, and at most 110 of
+the 400 substeps were needed (``python -m train.scan_limit_cycles``)."""
 
 PROGRESS_WINDOW = 20
 """Substeps over which progress is measured after ``PROGRESS_START``."""
@@ -261,6 +275,7 @@ class LumenPhysics:
         self.hinge_qpos_slice = slice(int(self.hinge_qpos[0]), int(self.hinge_qpos[-1]) + 1)
         self._bind()
         self._warnings_seen = self._warning_count()  # counted once per step; reset() zeroes it
+        self.half_timestep_substeps = 0  # of the last settle (settle_at_half_timestep)
         # geom id → link index (or -1), and which geoms are lumen tissue (walls, not the sheath).
         self.geom_link = np.full(model.ngeom, -1)
         self.geom_link[self.link_geoms] = np.arange(n_links)
@@ -394,14 +409,17 @@ class LumenPhysics:
         [rad/s], the carriage speed below ``tolerance`` × link_length [m/s] and every wall contact at rest on
         its spring (F within ``WALL_RELAX_TOLERANCE`` of k2·Δ). Checked after ``SETTLE_CHECKS`` substeps,
         then every ``SETTLE_CHUNK``; then the kinematics of the returned state (:meth:`finish_step`). After
-        ``PROGRESS_START`` substeps an unsettled step ends (settled False) at the first ``PROGRESS_WINDOW`` in
-        which the chain did not move (:func:`making_progress`), and at ``max_substeps`` at the latest.
+        ``PROGRESS_START`` substeps an unsettled step stops at the first ``PROGRESS_WINDOW`` in which the chain
+        did not move (:func:`making_progress`) and ends at half the timestep
+        (:meth:`settle_at_half_timestep`: settled, or False after ``HALF_TIMESTEP_SUBSTEPS``), and at
+        ``max_substeps`` at the latest.
         ``relax_walls=False`` drops the wall test (the criterion before issue 11, for comparisons).
 
         Raises:
             SimulationUnstableError: MuJoCo warned during these substeps (see :meth:`check_stable`).
         """
         warnings_before = self._warnings_seen
+        self.half_timestep_substeps = 0
         substeps, settled = self.settle_from(0, None, max_substeps, tolerance, relax_walls)
         self.check_stable(warnings_before)
         self.finish_step()
@@ -437,9 +455,43 @@ class LumenPhysics:
                 return done, True
             if done in marks:
                 if mark is not None and not making_progress(mark, d.qpos, hinge_qpos, slide_qpos, progress_slide):
-                    return done, False
+                    return self.settle_at_half_timestep(done, max_substeps, tolerance, relax_walls)
                 mark = d.qpos.copy()
         return done, False
+
+    def settle_at_half_timestep(
+        self,
+        substeps: int,
+        max_substeps: int = MAX_SUBSTEPS,
+        tolerance: float = SETTLE_TOLERANCE,
+        relax_walls: bool = True,
+    ) -> tuple[int, bool]:
+        """The end of a step that has run ``substeps`` substeps and stopped making progress unsettled: up to
+        ``HALF_TIMESTEP_SUBSTEPS`` more (and ``max_substeps`` in all) at half the model's timestep, checked
+        every ``SETTLE_CHUNK`` with :func:`is_quasi_static`; returns (substeps run in all, settled). The
+        timestep is restored before it returns, and the substeps run at half of it are kept in
+        ``half_timestep_substeps`` (which :meth:`settle` zeroes at its start). Only a step that would otherwise
+        end unsettled comes here, so every step that settles at the model's timestep is unchanged.
+        """
+        m, d = self.model, self.data
+        hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
+        tissue = self.geom_tissue if relax_walls else self._no_tissue
+        slide_tolerance = tolerance * self.link_length
+        budget = min(max_substeps, substeps + HALF_TIMESTEP_SUBSTEPS)
+        first = substeps
+        timestep = m.opt.timestep
+        m.opt.timestep = timestep / 2.0
+        try:
+            while substeps < budget:
+                chunk = min(SETTLE_CHUNK, budget - substeps)
+                mujoco.mj_step(m, d, chunk)
+                substeps += chunk
+                if is_quasi_static(d, hinges, slide, tolerance, slide_tolerance, tissue, k2):
+                    return substeps, True
+        finally:
+            m.opt.timestep = timestep
+            self.half_timestep_substeps = substeps - first
+        return substeps, False
 
     def finish_step(self) -> None:
         """Positions, frames and geom poses of the returned state (``mj_kinematics``).

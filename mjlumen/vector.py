@@ -15,6 +15,8 @@ settle stage batched:
     physics.settle_from(substeps, mark)                # a copy whose walls still relax (and the batch's last
                                                        #   copy) leaves the batch: the single env's loop on
                                                        #   its own data, no copy per check
+    physics.settle_at_half_timestep(substeps)          # a copy that stopped making progress unsettled: the
+                                                       #   single env's end of such a step, on its own data
     task.after_step(physics, substeps, settled)        # per copy: observation, reward, termination, info
 
 The batch is persistent (one MjData per copy), so that ``get_data`` gives the contacts and the derived
@@ -548,6 +550,14 @@ class LumenVectorEnv(VectorEnv):
             marks[i] = qpos_rows[i].copy()
             return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)
 
+        def half_timestep(i: int, run: int, fetched: bool) -> None:
+            # a copy that stopped making progress unsettled: LumenPhysics.settle_from's end, on its own data
+            physics = envs[i].physics
+            if not fetched:
+                batch.get_data(i, physics.data)
+            run, settled[i] = physics.settle_at_half_timestep(run, self.max_substeps, tolerance)
+            hand_over(i, run, fetched=True)
+
         def relax(copies: list[tuple[int, int, np.ndarray | None]]) -> None:
             # (copy, substeps run in the batch, its last progress mark): settled on its own data (the single env's loop)
             for i, run, mark in copies:
@@ -584,13 +594,13 @@ class LumenVectorEnv(VectorEnv):
                         i = int(ids[k])
                         if not moving(i):  # unsettled, ends as LumenPhysics.settle ends it
                             done[k] = True
-                            hand_over(i, total)
+                            half_timestep(i, total, fetched=False)
                     still = []
                     for i in relaxing:
                         if moving(i):
                             still.append(i)
                         else:
-                            hand_over(i, total, fetched=True)
+                            half_timestep(i, total, fetched=True)
                     relaxing = still
                 if done.any():
                     ids = ids[~done]

@@ -3,20 +3,26 @@ the equilibrium its controls lead to (:func:`mjlumen.equilibrium.equilibrium`).
 
 The fast cases are the scan's known bad ones on main (``python -m train.scan_limit_cycles``, results/
 limit_cycles.md): setup A ``reset(seed=201)`` with ``[1, 1]`` (a 2.5 mm, 60 ms limit cycle), the 4 of the
-first 60 seeds that do the same with ``[1, 1]`` and ``[0, 0]``, the worst two-action start of every env, and
-the worst random episodes. The full scan runs under ``make test-slow``.
+first 60 seeds that do the same with ``[1, 1]`` and ``[0, 0]``, the worst two-action start of every env, the
+worst random episodes, and the two steps that ended unsettled beyond 1% before a step that stops making
+progress ended at half the timestep (``LumenPhysics.settle_at_half_timestep``). The full scan runs under
+``make test-slow``.
 """
 
 from __future__ import annotations
 
 import copy
+import pickle
+from unittest import mock
 
 import gymnasium
 import numpy as np
 import pytest
 
+from mjlumen import physics as physics_module
 from mjlumen.env import LumenEnv
 from mjlumen.equilibrium import chain_points, equilibrium
+from train import probe_unsettled
 from train import scan_limit_cycles as scan
 
 LIMIT = scan.LIMIT
@@ -37,8 +43,11 @@ KNOWN_EPISODES = [
     ("mjlumen/Bifurcation-C-v0", 20, 72),
     ("mjlumen/Bifurcation-C-v0", 27, 105),
     ("mjlumen/Bifurcation-v0", 17, 85),
+    ("mjlumen/Bifurcation-v0", 36, 18),
 ]
-"""(env, random episode, steps): random episodes (scan numbering) with unsettled steps far from equilibrium."""
+"""(env, random episode, steps): random episodes (scan numbering) with unsettled steps far from equilibrium on
+main, and (the last) the scan's worst unsettled step since a step that stops making progress ends at half the
+timestep: a chatter that does not settle there either, 0.27% of the diameter from where its copy ends."""
 
 
 def _check(steps: list[scan.Step]) -> None:
@@ -72,6 +81,35 @@ def test_known_random_episodes_end_settled_or_at_equilibrium(env_id, episode, st
         if terminated:
             break
     _check(measured)
+
+
+@pytest.mark.parametrize(("env_id", "episode", "step"), probe_unsettled.CASES, ids=lambda v: str(v))
+def test_a_step_that_stops_making_progress_ends_at_half_the_timestep(env_id, episode, step):
+    """The scan's worst cases before (``python -m train.probe_unsettled``): setup C random episode 4 step 77, a
+    carriage limit cycle that ended unsettled 3.7% of the diameter from its rest, and Bifurcation-v0 episode 24
+    step 29, a chatter that ended 1.1% away. Without the half-timestep end (``HALF_TIMESTEP_SUBSTEPS`` = 0) they
+    still end so; with it each settles within 1% of its equilibrium, the model's timestep is restored, and
+    the step is the same bit for bit from a deep copy and from a pickled copy."""
+    start, action = probe_unsettled.before_step(env_id, episode, step)
+    diameter = start.lumen.params.diameter
+    timestep = start.model.opt.timestep
+    with mock.patch.object(physics_module, "HALF_TIMESTEP_SUBSTEPS", 0):
+        before = copy.deepcopy(start)
+        *_, stopped = before.step(action)
+    assert not stopped["settled"] and equilibrium(before.physics, diameter).max_fraction > LIMIT
+    stepped = []
+    for env in (copy.deepcopy(start), pickle.loads(pickle.dumps(start))):
+        obs, reward, _, _, info = env.step(action)
+        # the step runs at the model's timestep up to where it stopped before, then on at half of it
+        assert info["settled"] and env.physics.half_timestep_substeps > 0
+        assert info["substeps"] - env.physics.half_timestep_substeps == stopped["substeps"]
+        assert env.model.opt.timestep == timestep
+        assert equilibrium(env.physics, diameter).max_fraction < LIMIT
+        stepped.append((obs, reward, info["substeps"], env.data.qpos.copy(), env.data.qvel.copy()))
+        obs, *_ = env.step(action)  # and the next step from it goes on alike
+        stepped[-1] += (obs,)
+    for a, b in zip(*stepped, strict=True):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_equilibrium_leaves_the_env_alone_and_is_where_the_chain_rests():
@@ -129,12 +167,6 @@ def test_equilibrium_refuses_a_bad_diameter():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 11 item 2 is open: 2 of 37,748 steps end unsettled beyond 1% (results/limit_cycles.md): "
-    "setup C random episode 4 step 77, a carriage limit cycle (1 mm, 0.8 s period, 3.7% D), and a "
-    "Bifurcation-v0 chatter with no rest found (1.1%)",
-)
 def test_full_scan_has_no_unsettled_step_far_from_equilibrium():
     """The issue's scan: 200 seeds × every two-action start and 50 random episodes in every env."""
     # the v0 ids: v1 differs only in the observation's units, its steps are the same

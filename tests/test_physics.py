@@ -307,8 +307,8 @@ def test_indentation_stiffness_map():
 def test_settle_from_continues_a_settle_bit_for_bit():
     """LumenPhysics.settle_from (the batched env's loop for a copy whose walls still relax), from a count of
     substeps already run and the last progress mark taken, gives what settle gives from 0, bit for bit; on a
-    step of setup C that runs past PROGRESS_START (a slow transient, random episode 20), from before and
-    after it."""
+    step of setup C that runs past PROGRESS_START (a slow transient, random episode 20, that stops making
+    progress at 540 substeps and then settles at half the timestep), from before and after PROGRESS_START."""
     from mjlumen.physics import PROGRESS_SLIDE, PROGRESS_START, making_progress, progress_marks, settle_chunks
 
     env = LumenEnv(lumen=SETUPS["C"])
@@ -326,8 +326,10 @@ def test_settle_from_continues_a_settle_bit_for_bit():
     expected = copy.deepcopy(physics)
     result = expected.settle()
     assert result == (info["substeps"], info["settled"])
+    stop = result[0] - expected.half_timestep_substeps  # where it stopped making progress at the model's timestep
+    assert expected.half_timestep_substeps > 0 and stop > PROGRESS_START + 100
     marks = progress_marks(MAX_SUBSTEPS)
-    for start in (8, 40, PROGRESS_START, PROGRESS_START + 40, result[0] - 2):
+    for start in (8, 40, PROGRESS_START, PROGRESS_START + 40, stop - 2):
         other = copy.deepcopy(physics)
         run, mark = 0, None
         for chunk in settle_chunks(MAX_SUBSTEPS):  # the batch's part: the substeps and marks up to start

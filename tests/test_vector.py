@@ -286,11 +286,15 @@ def test_copying_is_refused_clearly():
         pickle.dumps(venv)
 
 
+@pytest.mark.parametrize("twin", [False, True], ids=["next-seed", "same-seed"])
 @pytest.mark.parametrize(("episode", "steps"), [(20, 72), (4, 78)])
-def test_steps_past_200_substeps_end_as_the_single_envs_do(episode, steps):
+def test_steps_past_200_substeps_end_as_the_single_envs_do(episode, steps, twin):
     """The progress rule past PROGRESS_START (LumenPhysics.settle): setup C random episode 20 has a slow transient
-    that runs on to 540 substeps, episode 4 a carriage limit cycle that ends unsettled at the first window
-    without progress (the limit-cycle scan's cases); the batched copy returns the same, bit for bit."""
+    that runs on to 540 substeps, episode 4 a carriage limit cycle that stops making progress at 220 substeps
+    and settles at half the timestep (``LumenPhysics.settle_at_half_timestep``; the limit-cycle scan's cases);
+    the batched copy returns the same, bit for bit. With both copies on the same seed (``twin``) they stop in
+    the batch together, so the half-timestep end starts from a copy still in the batch; else from the last
+    copy, on its own data."""
     from mjlumen.physics import PROGRESS_START
     from mjlumen.policies import RandomPolicy
 
@@ -306,11 +310,13 @@ def test_steps_past_200_substeps_end_as_the_single_envs_do(episode, steps):
             break
     assert max(substeps for *_, substeps, _ in expected) > PROGRESS_START
     batched = _batched("mjlumen/Bifurcation-C-v0", n=2)
-    batched.reset(seed=10_000 + episode)  # copy 0 is seeded with it, copy 1 with the next
+    seed = 10_000 + episode
+    batched.reset(seed=[seed, seed] if twin else seed)  # else copy 0 is seeded with it, copy 1 with the next
     for t, (action, (obs, reward, substeps, settled)) in enumerate(zip(actions, expected, strict=True)):
         got_obs, got_reward, _, _, infos = batched.step(np.array([action, action]))
-        _assert_same(got_obs[0], obs, f"step {t} obs")
-        assert (got_reward[0], infos["substeps"][0], infos["settled"][0]) == (reward, substeps, settled), t
+        for i in (0, 1) if twin else (0,):
+            _assert_same(got_obs[i], obs, f"step {t} obs of copy {i}")
+            assert (got_reward[i], infos["substeps"][i], infos["settled"][i]) == (reward, substeps, settled), t
 
 
 def test_the_batched_settle_criterion_equals_is_quasi_static():
