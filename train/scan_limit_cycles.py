@@ -27,6 +27,7 @@ import mjlumen
 from mjlumen.env import LumenEnv
 from mjlumen.equilibrium import equilibrium
 from mjlumen.experiments.backend import BACKENDS, as_finished, make_executor
+from mjlumen.physics import HALF_TIMESTEP_SUBSTEPS
 from mjlumen.policies import RandomPolicy
 from train._report import run_with_report
 
@@ -52,6 +53,7 @@ class Step(NamedTuple):
     half_timestep: bool  # ... only at half the timestep (a limit cycle at the model's)
     tip_fraction: float  # [diameters]
     max_fraction: float  # [diameters], the largest over the link ends
+    half_substeps: int = 0  # substeps the step ran at half the timestep (it had stopped making progress)
 
 
 _ENVS: dict[str, LumenEnv] = {}
@@ -79,6 +81,7 @@ def measure_step(env: LumenEnv, env_id: str, kind: str, seed: int, actions: tupl
         eq.timestep < env.model.opt.timestep,
         eq.tip_fraction,
         eq.max_fraction,
+        env.physics.half_timestep_substeps,
     )
 
 
@@ -145,7 +148,9 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
         f"{EPISODE_STEPS} steps, reset seeds from {RANDOM_SEED_OFFSET}) per env; every step's returned state "
         "against its equilibrium (`mjlumen.equilibrium.equilibrium`: a copy stepped on with the same controls "
         "to hinge speeds < 1e-6 rad/s or link ends still within 10 µm over 200 substeps; after a limit cycle at "
-        "half the timestep). Distances are of the link "
+        "half the timestep). A step that stopped making progress unsettled ends with up to "
+        f"{HALF_TIMESTEP_SUBSTEPS} substeps at half the timestep (`LumenPhysics.settle_at_half_timestep`): "
+        "'ended at dt/2' counts them, 'of them settled' those that settled there. Distances are of the link "
         f"ends (hinges and tip), largest, in % of the lumen diameter. {len(steps)} steps in {seconds:.0f} s "
         f"({args.workers} workers, {args.backend}).\n"
     )
@@ -153,10 +158,11 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
     for step in steps:
         groups[(step.env_id, step.kind)].append(step)
     print(
-        "| env | starts | steps | unsettled | unsettled > 1% | no rest found | rest only at dt/2 | settled > 1% | "
-        "settled > 5% | settled: max % (case) | settled p99 % | unsettled: max % (case) |"
+        "| env | starts | steps | ended at dt/2 | of them settled | unsettled | unsettled > 1% | no rest found | "
+        "rest only at dt/2 | settled > 1% | settled > 5% | settled: max % (case) | settled p99 % | "
+        "unsettled: max % (case) |"
     )
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---|")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|")
     for (env_id, kind), group in sorted(groups.items()):
         settled = [s for s in group if s.settled]
         unsettled = [s for s in group if not s.settled]
@@ -168,7 +174,8 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
             return "–" if s is None else f"{100 * s.max_fraction:.2f} ({_case(s)})"
 
         print(
-            f"| {env_id.removeprefix('mjlumen/')} | {kind} | {len(group)} | {len(unsettled)} | "
+            f"| {env_id.removeprefix('mjlumen/')} | {kind} | {len(group)} | {sum(s.half_substeps > 0 for s in group)} "
+            f"| {sum(s.half_substeps > 0 and s.settled for s in group)} | {len(unsettled)} | "
             f"{sum(s.max_fraction > LIMIT for s in unsettled)} | {sum(not s.converged for s in group)} | "
             f"{sum(s.half_timestep for s in group)} | {sum(s.max_fraction > LIMIT for s in settled)} | "
             f"{sum(s.max_fraction > 0.05 for s in settled)} | {cell(worst_settled)} | {100 * p99:.2f} | "
@@ -185,8 +192,20 @@ def report(steps: list[Step], seconds: float, args: argparse.Namespace) -> None:
                 f"| {s.env_id.removeprefix('mjlumen/')} | {s.kind}: {_case(s)} | {s.substeps} | {rest} | "
                 f"{100 * s.tip_fraction:.2f} | {100 * s.max_fraction:.2f} |"
             )
-    failing = [s for s in unsettled if s.max_fraction > LIMIT or not s.converged]
+    touched = sorted((s for s in steps if s.half_substeps), key=lambda s: -s.max_fraction)
+    print(f"\n## Every step that ended at half the timestep ({len(touched)})\n")
+    if touched:
+        print("| env | case | substeps | of them at dt/2 | settled | equilibrium | tip % | max % |")
+        print("|---|---|---:|---:|---|---|---:|---:|")
+        for s in touched:
+            rest = "none found" if not s.converged else ("at dt/2" if s.half_timestep else "at dt")
+            print(
+                f"| {s.env_id.removeprefix('mjlumen/')} | {s.kind}: {_case(s)} | {s.substeps} | {s.half_substeps} | "
+                f"{s.settled} | {rest} | {100 * s.tip_fraction:.2f} | {100 * s.max_fraction:.2f} |"
+            )
+    failing = [s for s in unsettled if s.max_fraction > LIMIT]
     print(f"\nUnsettled steps more than {100 * LIMIT:.0f}% of the diameter from equilibrium: {len(failing)}.")
+    print(f"Unsettled steps whose equilibrium copy found no rest: {sum(not s.converged for s in unsettled)}.")
 
 
 def main(argv: list[str] | None = None) -> None:
