@@ -52,6 +52,9 @@ def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
 _WALLS = {True: _wall_table(1.0), False: _wall_table(-1.0)}
 """The wall table by whether the branch departs to the left."""
 _WALL_NAMES = {left: {tree: name for tree, name, _ in table} for left, table in _WALLS.items()}
+_WALL_PAIRS = {left: tuple((tree, name) for tree, name, _ in table) for left, table in _WALLS.items()}
+_FLIPPED = {left: next((tree, name) for tree, name, flip in table if flip) for left, table in _WALLS.items()}
+"""The one wall whose tree polyline runs the other way: (tree name, Lumen name), by side."""
 
 
 class Lumen(LumenQueries):
@@ -93,36 +96,44 @@ class Lumen(LumenQueries):
         except TreeGeometryError as error:
             raise ValueError(_refusal(error, p)) from None
         self.tree = tree
-        junction = tree.junctions[0]
-        self._branch_k = 0 if side > 0 else 1  # the branch's entry in the junction's (left, right) pairs
-        self.bifurcation_point = np.array(junction.point)
+        left = side > 0
+        self._branch_k = 0 if left else 1  # the branch's entry in the junction's (left, right) pairs
         self.bifurcation_heading = tree.segments[1].heading
-        carina, corners = tree._points[0]  # the junction's carina and outer corner K as arrays
+        carina, corners = tree._points[0]  # the junction's carina and outer corner K as arrays (read-only)
         self.carina = carina
         self.outer_corner = corners[self._branch_k]
 
-        # The tree's walls under the Lumen's names, in the Lumen's order (the table of the branch's side).
-        self.wall_names = dict(_WALL_NAMES[side > 0])
+        # The tree's walls under the Lumen's names, in the Lumen's order (the table of the branch's side): the same
+        # read-only arrays, but the cap that runs the other way (the tree's caps run right → left, the Lumen's
+        # outer → inner), reversed.
+        self.wall_names = dict(_WALL_NAMES[left])
         """The tree's wall names → the Lumen's (:attr:`walls`)."""
         tree_walls, tree_signs = tree.walls, tree._outward_sign
-        self._walls = {}
-        self._outward_sign = {}  # +1 where a polyline's left normal (direction turned +90°) points out, else -1
-        for tree_name, name, flip in _WALLS[side > 0]:
-            polyline, sign = tree_walls[tree_name], tree_signs[tree_name]
-            if flip:  # the tree's caps run right → left, the Lumen's outer → inner
-                polyline, sign = polyline[::-1].copy(), -sign
-                polyline.flags.writeable = False
-            self._walls[name], self._outward_sign[name] = polyline, sign
+        self._walls = walls = {name: tree_walls[tree_name] for tree_name, name in _WALL_PAIRS[left]}
+        self._outward_sign = {name: tree_signs[tree_name] for tree_name, name in _WALL_PAIRS[left]}
+        """+1 where a polyline's left normal (direction turned +90°) points out, else -1."""
+        flipped, name = _FLIPPED[left]
+        cap = tree_walls[flipped][::-1].copy()
+        cap.setflags(write=False)
+        walls[name] = cap
+        self._outward_sign[name] = -tree_signs[flipped]
         # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
-        self._edges = wall_edges(self._walls)
+        self._edges = edges = wall_edges(walls)
+        edges[0].setflags(write=False)
+        edges[1].setflags(write=False)
         try:
-            check_walls(self._walls, self._edges)
+            check_walls(walls, edges)
         except TreeGeometryError as error:
             raise ValueError(_refusal(error, p)) from None
         self._centerline_step = centerline_step
         self._centerlines: dict[str, Centerline] = {}  # sampled on first use
-        for arr in (*self._edges, self.bifurcation_point, self.carina, self.outer_corner):  # walls: read-only
-            arr.flags.writeable = False
+
+    @functools.cached_property
+    def bifurcation_point(self) -> np.ndarray:
+        """P, (2,) [m], the end of the trunk centerline (read-only)."""
+        point = np.array(self.tree.junctions[0].point)
+        point.setflags(write=False)
+        return point
 
     # ---- structure -------------------------------------------------------------------------------------
 

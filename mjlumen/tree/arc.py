@@ -29,6 +29,8 @@ SEARCH_SAGITTA = 1e-5
 """Polyline resolution [m] on which :func:`wall_crossing` brackets a crossing before Newton refines it."""
 
 _TWO_PI = 2.0 * math.pi
+_HALF_PI = 0.5 * math.pi
+_ROUNDOFF = 8.0 * sys.float_info.epsilon  # times a centre's coordinate: the round-off of points from it [m]
 _FEW_POINTS = 4  # straight walls and grids have 2 points: Arc.points computes up to this many in Python floats
 
 
@@ -74,19 +76,26 @@ class Arc:
     )
 
     def __init__(self, start: tuple[float, float], heading: float, radius: float, length: float) -> None:
-        self.x0, self.y0 = float(start[0]), float(start[1])
-        self.h0 = float(heading)
-        self.c0, self.s0 = math.cos(self.h0), math.sin(self.h0)
-        self.radius = float(radius)
-        self.length = float(length)
-        self.straight = abs(self.radius) >= STRAIGHT_RADIUS
-        self.curv = 0.0 if self.straight else 1.0 / self.radius
-        self.cx = self.x0 - self.radius * self.s0 if not self.straight else math.nan
-        self.cy = self.y0 + self.radius * self.c0 if not self.straight else math.nan
-        self.mid = 0.5 * self.length * self.curv  # heading change at mid-arc, for angle unwrapping
-        # Points are computed from the centre: their round-off [m] grows with its distance from the origin.
-        self.roundoff = 0.0 if self.straight else 8.0 * sys.float_info.epsilon * max(abs(self.cx), abs(self.cy))
-        self.quarter = math.copysign(0.5 * math.pi, self.radius)
+        # Locals first, the slots set once: an Arc is built several times per lumen (each reset's).
+        x0, y0, h0, radius = float(start[0]), float(start[1]), float(heading), float(radius)
+        c0, s0 = math.cos(h0), math.sin(h0)
+        self.x0, self.y0, self.h0, self.c0, self.s0, self.radius = x0, y0, h0, c0, s0, radius
+        self.straight = straight = abs(radius) >= STRAIGHT_RADIUS
+        self.quarter = math.copysign(_HALF_PI, radius)
+        if straight:
+            self.curv, self.cx, self.cy, self.roundoff = 0.0, math.nan, math.nan, 0.0
+        else:
+            self.curv = 1.0 / radius
+            self.cx, self.cy = cx, cy = x0 - radius * s0, y0 + radius * c0
+            # Points are computed from the centre: their round-off [m] grows with its distance from the origin.
+            self.roundoff = _ROUNDOFF * max(abs(cx), abs(cy))
+        self.set_length(length)
+
+    def set_length(self, length: float) -> None:
+        """Make this the same circle (or line) from the same start, ``length`` [m] long (what depends on the
+        length: the length and the mid-arc heading change)."""
+        self.length = length = float(length)
+        self.mid = 0.5 * length * self.curv  # heading change at mid-arc, for angle unwrapping
 
     def with_length(self, length: float) -> Arc:
         """The same circle (or line) from the same start, ``length`` [m] long."""

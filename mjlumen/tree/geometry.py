@@ -107,33 +107,30 @@ class Tree(TreeQueries):
         # Whether each segment continues its parent (no outer corner on that side).
         cont = [False] + [continues(specs[sp.parent], sp) for sp in specs[1:]]
 
-        # Starts (a parent's daughters start at its end node), junctions (which need only where the daughters
-        # start), then leaf lengths.
+        # One pass, a parent before its daughters: a segment's start (set at its parent), its length (a leaf's from
+        # its parent's junction), its centerline, then the junction at its end (which needs only where the
+        # daughters start). A daughter's centerline is the arc its parent's junction searched along for the
+        # carina (the same circle from the same start), given its own length.
         starts: list[tuple[tuple[float, float], float, int, int]] = [((0.0, 0.0), 0.0, 0, 0)] * n
-        parent_arcs: dict[int, Arc] = {}  # a parent's centerline (its length is given)
-        for i, pair in enumerate(children):
-            if pair:
-                p = specs[i]
-                start, h, generation, _ = starts[i]
-                arc = parent_arcs[i] = Arc(start, h, p.radius, p.length)
-                x, y = arc.point(arc.length)
-                end, h = (float(x), float(y)), float(arc.heading(arc.length))
-                starts[pair[0]] = (end, float(h + specs[pair[0]].angle), generation + 1, 1)
-                starts[pair[1]] = (end, float(h + specs[pair[1]].angle), generation + 1, -1)
+        arcs: list[Arc | None] = [None] * n
         junctions: list[Junction] = []
         junction_of = [-1] * n
         points: list[tuple[np.ndarray, tuple[np.ndarray | None, np.ndarray | None]]] = []
-        for i, pair in enumerate(children):
-            if pair:
-                junction_of[i] = len(junctions)
-                junction, arrays = self._junction(len(junctions), i, pair, specs, starts, parent_arcs[i], cont)
-                junctions.append(junction)
-                points.append(arrays)
-        segments = []
+        segments: list[Segment] = []
+        # The query tables a reset reads (TreeQueries), filled on the way: lengths, half-widths, parents, ancestry.
+        lengths: list[float] = []
+        half_widths: list[float] = []
+        parents: list[int] = []
+        ancestors = [[False] * n for _ in range(n)]  # ancestors[a][i]: a is a strict ancestor of i
         for i, sp in enumerate(specs):
-            length = sp.length
+            start, heading, generation, side = starts[i]
+            parent, length = sp.parent, sp.length
+            if parent >= 0:
+                for row in ancestors:
+                    row[i] = row[parent]
+                ancestors[parent][i] = True
             if length is None:
-                j = junctions[junction_of[sp.parent]]
+                j = junctions[junction_of[parent]]
                 own_l = j.carina_arclength[0] + leaf_extra_diameters * specs[j.left].diameter
                 own_r = j.carina_arclength[1] + leaf_extra_diameters * specs[j.right].diameter
                 sister = j.right if j.left == i else j.left
@@ -141,23 +138,39 @@ class Tree(TreeQueries):
                     length = max(own_l, own_r)
                 else:
                     length = own_l if j.left == i else own_r
-            start, heading, generation, side = starts[i]
-            segments.append(
-                Segment(i, sp.parent, children[i], side, generation, start, heading, float(sp.radius), float(length),
-                        float(sp.diameter))
-            )
+            length, diameter = float(length), float(sp.diameter)
+            arc = arcs[i]
+            if arc is None:  # the root
+                arc = arcs[i] = Arc(start, heading, sp.radius, length)
+            else:
+                arc.set_length(length)
+            pair = children[i]
+            segments.append(Segment(i, parent, pair, side, generation, start, heading, float(sp.radius), length, diameter))
+            lengths.append(length)
+            half_widths.append(0.5 * diameter)
+            parents.append(parent)
+            if pair:
+                x, y = arc.point(arc.length)
+                end, h = (float(x), float(y)), float(arc.heading(arc.length))
+                starts[pair[0]] = (end, float(h + specs[pair[0]].angle), generation + 1, 1)
+                starts[pair[1]] = (end, float(h + specs[pair[1]].angle), generation + 1, -1)
+                junction_of[i] = len(junctions)
+                junction, arrays, reach = self._junction(len(junctions), i, pair, specs, starts, arc, cont)
+                arcs[pair[0]], arcs[pair[1]] = reach
+                junctions.append(junction)
+                points.append(arrays)
         self.segments: tuple[Segment, ...] = tuple(segments)
         self.junctions: tuple[Junction, ...] = tuple(junctions)
         self._junction_of = tuple(junction_of)
-        self._arcs = tuple(
-            parent_arcs[s.index] if s.children else Arc(s.start, s.heading, s.radius, s.length) for s in segments
-        )
+        self._arcs: tuple[Arc, ...] = tuple(arcs)  # type: ignore[arg-type]  # every entry set above
         self._continues = cont
         self._points = points  # per junction: the carina and the outer corners as arrays (None abreast of P)
+        self._length_list, self._hw_list, self._parents, self._ancestor_rows = lengths, half_widths, parents, ancestors
+        self._with_children = tuple(k for k, pair in enumerate(children) if pair)
         self.walls, self._outward_sign = self._build_walls()
         if check:
             check_walls(self.walls)
-        # The query tables are built on first use (TreeQueries' cached properties).
+        # The other query tables are built on first use (TreeQueries' cached properties).
 
     @property
     def _continuing(self) -> tuple[bool, ...]:
@@ -167,7 +180,9 @@ class Tree(TreeQueries):
     @staticmethod
     def _junction(
         index: int, i: int, kids: tuple[int, ...], specs, starts, parent: Arc, cont: list[bool]
-    ) -> tuple[Junction, tuple[np.ndarray, tuple[np.ndarray | None, np.ndarray | None]]]:
+    ) -> tuple[Junction, tuple[np.ndarray, tuple[np.ndarray | None, np.ndarray | None]], tuple[Arc, Arc]]:
+        """The junction at the end of segment ``i`` (centerline ``parent``), its carina and corners as arrays, and
+        the daughters' arcs it searched along (the daughters' centerlines once their lengths are set)."""
         p = specs[i]
         w = 0.5 * p.diameter
         for c in kids:
@@ -197,6 +212,7 @@ class Tree(TreeQueries):
         s_c = [0.0, 0.0]
         s_c[a], s_c[b] = float(carina[0]), float(carina[1])
         c_point = carina[2]
+        c_point.setflags(write=False)
         corners, corner_s, corner_arrays = [], [], []
         for k, side in ((0, 1.0), (1, -1.0)):
             c = kids[k]
@@ -223,6 +239,7 @@ class Tree(TreeQueries):
                     "corner",
                 )
             s_k, s_kp, point_k = float(hit[0]), float(hit[1]), hit[2]
+            point_k.setflags(write=False)
             corners.append((float(point_k[0]), float(point_k[1])))
             corner_s.append((s_kp, s_k))
             corner_arrays.append(point_k)
@@ -234,7 +251,7 @@ class Tree(TreeQueries):
             (float(c_point[0]), float(c_point[1])), (s_c[0], s_c[1]), math.acos(min(1.0, max(-1.0, cos))),
             (corners[0], corners[1]), (corner_s[0], corner_s[1]),
         )
-        return junction, (c_point, (corner_arrays[0], corner_arrays[1]))
+        return junction, (c_point, (corner_arrays[0], corner_arrays[1])), (reach[0], reach[1])
 
     def _build_walls(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         """The walls (read-only polylines) and their outward signs, segment by segment (a parent before its
@@ -244,26 +261,30 @@ class Tree(TreeQueries):
         tol = self.max_sagitta
         junctions, junction_of, cont, points = self.junctions, self._junction_of, self._continues, self._points
         for seg, arc in zip(self.segments, self._arcs, strict=True):
-            i, hw, k_own = seg.index, 0.5 * seg.diameter, 0 if seg.side > 0 else 1
-            start = junction_of[seg.parent] if seg.parent >= 0 else -1
+            i, hw, parent = seg.index, 0.5 * seg.diameter, seg.parent
+            names = _wall_names(i)
             end = junction_of[i]
-            for side, k, name in ((1, 0, "left"), (-1, 1, "right")):
-                if start < 0:
+            if parent >= 0:
+                k_own = 0 if seg.side > 0 else 1
+                start_j, start_points = junctions[junction_of[parent]], points[junction_of[parent]]
+                parent_names = _wall_names(parent)
+            for side, k in ((1, 0), (-1, 1)):
+                if parent < 0:
                     s_from, first = 0.0, None
                 elif side != seg.side:  # inner wall: from the carina
-                    s_from, first = junctions[start].carina_arclength[k_own], points[start][0]
+                    s_from, first = start_j.carina_arclength[k_own], start_points[0]
                 elif cont[i]:  # on from the parent's wall
-                    s_from, first = 0.0, walls[f"wall_{seg.parent}_{name}"][-1]
+                    s_from, first = 0.0, walls[parent_names[k]][-1]
                 else:  # outer wall: from the corner
-                    s_from, first = junctions[start].corner_arclength[k_own][1], points[start][1][k_own]
+                    s_from, first = start_j.corner_arclength[k_own][1], start_points[1][k_own]
                 if end >= 0:
                     s_to, last = junctions[end].corner_arclength[k][0], points[end][1][k]  # None: continuing
                 else:
                     s_to, last = seg.length, None
                 if s_to <= s_from + 1e-9:
                     raise TreeGeometryError(
-                        f"segment {i} (length={seg.length:.6g} m) is too short: its {name} wall would "
-                        f"start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
+                        f"segment {i} (length={seg.length:.6g} m) is too short: its {('left', 'right')[k]} wall "
+                        f"would start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
                     )
                 off = side * hw
                 pl = arc.points(arc.wall_params(off, s_from, s_to, tol), off)  # past its end: the same circle
@@ -271,13 +292,12 @@ class Tree(TreeQueries):
                     pl[0] = first
                 if last is not None:
                     pl[-1] = last
-                pl.flags.writeable = False
-                wall = f"wall_{i}_{name}"
-                walls[wall], signs[wall] = pl, float(side)
+                pl.setflags(write=False)
+                walls[names[k]], signs[names[k]] = pl, float(side)
             if end < 0:
-                cap = np.concatenate((walls[f"wall_{i}_right"][-1:], walls[f"wall_{i}_left"][-1:]))  # right → left
-                cap.flags.writeable = False
-                walls[f"wall_{i}_cap"], signs[f"wall_{i}_cap"] = cap, -1.0
+                cap = np.array((walls[names[1]][-1], walls[names[0]][-1]))  # right → left
+                cap.setflags(write=False)
+                walls[names[2]], signs[names[2]] = cap, -1.0
         return walls, signs
 
     # ---- structure ------------------------------------------------------------------------------------
@@ -329,6 +349,12 @@ class Tree(TreeQueries):
         pts = np.concatenate(list(self.walls.values()))
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+
+@functools.lru_cache(maxsize=256)
+def _wall_names(segment: int) -> tuple[str, str, str]:
+    """The names of segment ``segment``'s left wall, right wall and (a leaf's) end cap."""
+    return f"wall_{segment}_left", f"wall_{segment}_right", f"wall_{segment}_cap"
 
 
 @functools.lru_cache(maxsize=64)

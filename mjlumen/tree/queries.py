@@ -90,34 +90,16 @@ class TreeQueries:
     _junction_of: tuple[int, ...]
     _continuing: tuple[bool, ...]
 
-    # The queries' tables, each built on first use (a reset reads only some: the scalar projection's lists).
+    # The tables a reset reads (the scalar projection's and centerline_distance's), which Tree fills as it builds
+    # the segments: lengths [m], half-widths [m], parents, ``_ancestor_rows[a][i]`` (segment a is a strict
+    # ancestor of segment i), the segments with children.
+    _length_list: list[float]
+    _hw_list: list[float]
+    _parents: list[int]
+    _ancestor_rows: list[list[bool]]
+    _with_children: tuple[int, ...]
 
-    @functools.cached_property
-    def _with_children(self) -> tuple[int, ...]:
-        return tuple(s.index for s in self.segments if s.children)
-
-    @functools.cached_property
-    def _length_list(self) -> list[float]:
-        return [s.length for s in self.segments]
-
-    @functools.cached_property
-    def _hw_list(self) -> list[float]:
-        return [s.half_width for s in self.segments]
-
-    @functools.cached_property
-    def _parents(self) -> list[int]:
-        return [s.parent for s in self.segments]
-
-    @functools.cached_property
-    def _ancestor_rows(self) -> list[list[bool]]:
-        """``rows[a][i]``: segment a is a strict ancestor of segment i."""
-        n = len(self.segments)
-        rows = [[False] * n for _ in range(n)]
-        for s in self.segments[1:]:
-            for row in rows:
-                row[s.index] = row[s.parent]
-            rows[s.parent][s.index] = True
-        return rows
+    # The other tables, each built on first use.
 
     @functools.cached_property
     def _start_s(self) -> np.ndarray:
