@@ -120,6 +120,16 @@ def _decode(name: str, value: Any) -> float | None:
         raise ValueError(f"{name}={value!r}: must be a finite number") from None
 
 
+def _built_lumen(params: "LumenParams") -> Any:
+    """:func:`mjlumen.lumen.geometry.built_lumen` (that module builds on this one): imported on the first call,
+    which rebinds this name to it, so that a new LumenParams does not run an import statement."""
+    global _built_lumen
+    from mjlumen.lumen.geometry import built_lumen
+
+    _built_lumen = built_lumen
+    return built_lumen(params)
+
+
 @dataclass(frozen=True)
 class LumenParams:
     """The five bifurcation parameters (plus an optional branch diameter), SI units.
@@ -156,9 +166,7 @@ class LumenParams:
                 value = self.diameter
             object.__setattr__(self, name, _decode(name, value))
         self.validate()
-        from mjlumen.lumen.geometry import built_lumen  # the geometry module builds on this one
-
-        built_lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
+        _built_lumen(self)  # the geometric checks: a carina exists, walls do not cross or curl back
 
     @property
     def branch_turn(self) -> float:

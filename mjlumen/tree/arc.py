@@ -14,6 +14,7 @@ crossing of two walls bracketed on fine polylines, then Newton-refined to 1e-14 
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 
@@ -39,18 +40,54 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % _TWO_PI - math.pi
 
 
+_KEPT_ARANGE = 512  # grids up to this many points (the walls' and the crossing searches'): their aranges kept
+
+
+@functools.lru_cache(maxsize=_KEPT_ARANGE)
+def _kept_arange(num: int) -> np.ndarray:
+    y = np.arange(num, dtype=float)
+    y.setflags(write=False)
+    return y
+
+
+def _arange(num: int) -> np.ndarray:
+    """``np.arange(num, dtype=float)``, read-only where kept (the grid sizes that recur at every reset)."""
+    return _kept_arange(num) if num <= _KEPT_ARANGE else np.arange(num, dtype=float)
+
+
 def linspace(start: float, stop: float, num: int) -> np.ndarray:
     """``np.linspace(start, stop, num)`` for num >= 2, without its dispatch: numpy's arithmetic, the same bits."""
-    y = np.arange(num, dtype=float)
     step = (stop - start) / (num - 1)
     if step == 0.0:
-        y /= num - 1
+        y = _arange(num) / (num - 1)
         y *= stop - start
     else:
-        y *= step
+        y = _arange(num) * step
     y += start
     y[-1] = stop
     return y
+
+
+def _circle_points(out: np.ndarray, s: np.ndarray, curv, h0, r, cx, cy) -> None:
+    """Points (..., 2) [m] of circles into ``out`` at parameters ``s``: cx + r·sin(h), cy − r·cos(h) with
+    h = h0 + s·curv, where the circle's numbers are scalars or arrays like ``s`` (several walls at once)."""
+    h = s * curv
+    h += h0  # h0 + s·curv
+    x, y = out[..., 0], out[..., 1]
+    np.sin(h, out=x)
+    x *= r
+    x += cx  # cx + r·sin(h)
+    np.cos(h, out=y)
+    y *= r
+    np.subtract(cy, y, out=y)  # cy − r·cos(h)
+
+
+def _line_points(out: np.ndarray, s: np.ndarray, x0, c0, y0, s0, ox, oy) -> None:
+    """Points (..., 2) [m] of straight walls into ``out`` at parameters ``s``: x0 + s·c0 − ox, y0 + s·s0 + oy
+    (ox, oy: the offset times s0, c0), the numbers scalars or arrays like ``s``; :meth:`Arc._line_rows` does
+    the same operations in Python floats."""
+    out[..., 0] = x0 + s * c0 - ox
+    out[..., 1] = y0 + s * s0 + oy
 
 
 class Arc:
@@ -122,33 +159,33 @@ class Arc:
         """The wall points (..., 2) [m] at parameters ``s``."""
         s = np.asarray(s, dtype=float)
         if self.straight and s.ndim == 1 and len(s) <= _FEW_POINTS:  # Python floats: the same operations
-            x0, c0, y0, s0, ox, oy = self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0
-            return np.array([(x0 + si * c0 - ox, y0 + si * s0 + oy) for si in s.tolist()]).reshape(-1, 2)
+            rows = self._line_rows(s.tolist(), offset)
+            return np.array(rows) if rows else np.empty((0, 2))
         out = np.empty((*s.shape, 2))
         if self.straight:
-            out[..., 0] = self.x0 + s * self.c0 - offset * self.s0
-            out[..., 1] = self.y0 + s * self.s0 + offset * self.c0
+            _line_points(out, s, self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0)
             return out
-        h = s * self.curv
-        h += self.h0  # h0 + s·curv
-        r = self.radius - offset
-        x, y = out[..., 0], out[..., 1]
-        np.sin(h, out=x)
-        x *= r
-        x += self.cx  # cx + r·sin(h)
-        np.cos(h, out=y)
-        y *= r
-        np.subtract(self.cy, y, out=y)  # cy − r·cos(h)
+        _circle_points(out, s, self.curv, self.h0, self.radius - offset, self.cx, self.cy)
         return out
+
+    def _line_rows(self, s: list[float], offset: float) -> list[tuple[float, float]]:
+        """Points of a straight wall at a few parameters, in Python floats (numpy's operations, one by one)."""
+        x0, c0, y0, s0, ox, oy = self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0
+        return [(x0 + si * c0 - ox, y0 + si * s0 + oy) for si in s]
+
+    def wall_count(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> int:
+        """Vertices of :meth:`wall_params`' grid: 0 for its two ends alone (a straight wall, or s_to <= s_from),
+        else a linspace of that many (chord sagitta <= max_sagitta)."""
+        if self.straight or s_to <= s_from:
+            return 0
+        r = abs(self.radius - offset)
+        step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
+        return max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9)) + 1
 
     def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
         """Centerline parameters of a wall polyline's vertices on [s_from, s_to] (chord sagitta <= max_sagitta)."""
-        if self.straight or s_to <= s_from:
-            return np.array([s_from, s_to])
-        r = abs(self.radius - offset)
-        step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
-        n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
-        return linspace(s_from, s_to, n + 1)
+        num = self.wall_count(offset, s_from, s_to, max_sagitta)
+        return np.array([s_from, s_to]) if num == 0 else linspace(s_from, s_to, num)
 
     def project_one(self, px: float, py: float) -> tuple[float, float, float, float, float]:
         """Nearest point on the clamped arc to one point, in Python floats (the env's per-step query: numpy's
@@ -185,6 +222,45 @@ class Arc:
         sh, ch = np.sin(h), np.cos(h)
         ex, ey = vx - self.radius * sh, vy + self.radius * ch
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
+
+
+def wall_polylines(
+    walls: list[tuple[Arc, float, float, float]], max_sagitta: float
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The grids ``arc.wall_params(offset, s_from, s_to, max_sagitta)`` and points ``arc.points(grid, offset)``
+    of every wall (arc, offset, s_from, s_to) [m], the curved walls' all at once: every number element by
+    element as for one wall, in a dozen numpy calls for all of them (a new lumen builds its walls and searches
+    its junctions at every reset). Writable arrays; the curved walls' are views of one array (grids of another).
+    """
+    out: list[np.ndarray | None] = [None] * len(walls)
+    grids: list[np.ndarray | None] = [None] * len(walls)
+    curved: list[int] = []
+    sizes: list[int] = []
+    numbers: list[tuple[float, ...]] = []  # per curved wall: linspace's step and start, then its circle's numbers
+    for w, (arc, offset, s_from, s_to) in enumerate(walls):
+        num = arc.wall_count(offset, s_from, s_to, max_sagitta)
+        step = (s_to - s_from) / (num - 1) if num else 0.0
+        if not num or step == 0.0:  # two ends (a straight wall), or linspace's step-0 branch: on its own
+            grids[w] = grid = arc.wall_params(offset, s_from, s_to, max_sagitta)
+            out[w] = arc.points(grid, offset)
+            continue
+        curved.append(w)
+        sizes.append(num)
+        numbers.append((step, s_from, arc.curv, arc.h0, arc.radius - offset, arc.cx, arc.cy))
+    if curved:
+        per = np.array(numbers).T.repeat(sizes, axis=1)  # each wall's numbers at each of its vertices
+        grid = np.concatenate([_arange(size) for size in sizes]) if len(sizes) > 1 else _arange(sizes[0]) * 1.0
+        grid *= per[0]
+        grid += per[1]  # linspace: arange · step + start
+        ends: list[int] = []
+        for size in sizes:
+            ends.append((ends[-1] if ends else 0) + size)
+        grid[[end - 1 for end in ends]] = [walls[w][3] for w in curved]  # linspace's last: exactly s_to
+        points = np.empty((ends[-1], 2))
+        _circle_points(points, grid, *per[2:])
+        for w, lo, hi in zip(curved, [0, *ends[:-1]], ends, strict=True):
+            grids[w], out[w] = grid[lo:hi], points[lo:hi]
+    return grids, out  # type: ignore[return-value]  # every entry set
 
 
 def in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:

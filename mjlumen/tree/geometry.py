@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from mjlumen.tree.arc import Arc, wall_crossing
+from mjlumen.tree.arc import Arc, wall_crossing, wall_polylines
 from mjlumen.tree.queries import TreeQueries
 from mjlumen.tree.records import Junction, Segment, SegmentSpec, continues
 
@@ -255,11 +255,14 @@ class Tree(TreeQueries):
 
     def _build_walls(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         """The walls (read-only polylines) and their outward signs, segment by segment (a parent before its
-        daughters, whose continuing walls start where the parent's end)."""
+        daughters, whose continuing walls start where the parent's end): every wall's (arc, offset, range) and
+        shared joints first, then all their polylines at once (:func:`wall_polylines`)."""
         walls: dict[str, np.ndarray] = {}
         signs: dict[str, float] = {}
-        tol = self.max_sagitta
         junctions, junction_of, cont, points = self.junctions, self._junction_of, self._continues, self._points
+        specs: list[tuple[Arc, float, float, float]] = []  # per wall: its arc, offset [m] and range [m]
+        joints: list[tuple[int, int, np.ndarray | tuple[int, int]]] = []  # (wall, first 0 or last -1, point)
+        index: dict[str, int] = {}
         for seg, arc in zip(self.segments, self._arcs, strict=True):
             i, hw, parent = seg.index, 0.5 * seg.diameter, seg.parent
             names = _wall_names(i)
@@ -269,36 +272,49 @@ class Tree(TreeQueries):
                 start_j, start_points = junctions[junction_of[parent]], points[junction_of[parent]]
                 parent_names = _wall_names(parent)
             for side, k in ((1, 0), (-1, 1)):
+                w = len(specs)
                 if parent < 0:
-                    s_from, first = 0.0, None
+                    s_from = 0.0
                 elif side != seg.side:  # inner wall: from the carina
-                    s_from, first = start_j.carina_arclength[k_own], start_points[0]
-                elif cont[i]:  # on from the parent's wall
-                    s_from, first = 0.0, walls[parent_names[k]][-1]
+                    s_from = start_j.carina_arclength[k_own]
+                    joints.append((w, 0, start_points[0]))
+                elif cont[i]:  # on from the parent's wall: its last point (a joint of its own, set before)
+                    s_from = 0.0
+                    joints.append((w, 0, (index[parent_names[k]], -1)))
                 else:  # outer wall: from the corner
-                    s_from, first = start_j.corner_arclength[k_own][1], start_points[1][k_own]
+                    s_from = start_j.corner_arclength[k_own][1]
+                    joints.append((w, 0, start_points[1][k_own]))
                 if end >= 0:
                     s_to, last = junctions[end].corner_arclength[k][0], points[end][1][k]  # None: continuing
+                    if last is not None:
+                        joints.append((w, -1, last))
                 else:
-                    s_to, last = seg.length, None
+                    s_to = seg.length
                 if s_to <= s_from + 1e-9:
                     raise TreeGeometryError(
                         f"segment {i} (length={seg.length:.6g} m) is too short: its {('left', 'right')[k]} wall "
                         f"would start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
                     )
-                off = side * hw
-                pl = arc.points(arc.wall_params(off, s_from, s_to, tol), off)  # past its end: the same circle
-                if first is not None:
-                    pl[0] = first
-                if last is not None:
-                    pl[-1] = last
-                pl.setflags(write=False)
-                walls[names[k]], signs[names[k]] = pl, float(side)
-            if end < 0:
+                specs.append((arc, side * hw, s_from, s_to))  # past its end: the same circle
+                index[names[k]] = w
+                signs[names[k]] = float(side)
+        _, polylines = wall_polylines(specs, self.max_sagitta)
+        for w, vertex, point in joints:  # in order: a continuing wall's first point is its parent wall's last
+            polylines[w][vertex] = polylines[point[0]][point[1]] if type(point) is tuple else point
+        for pl in polylines:
+            pl.setflags(write=False)
+            if pl.base is not None:
+                pl.base.setflags(write=False)  # the curved walls' one array
+        for seg in self.segments:
+            names = _wall_names(seg.index)
+            walls[names[0]], walls[names[1]] = polylines[index[names[0]]], polylines[index[names[1]]]
+            if not seg.children:
                 cap = np.array((walls[names[1]][-1], walls[names[0]][-1]))  # right → left
                 cap.setflags(write=False)
-                walls[names[2]], signs[names[2]] = cap, -1.0
-        return walls, signs
+                walls[names[2]] = cap
+                signs[names[2]] = -1.0
+        # The caps' signs after the walls' (the dict order of the walls: each segment's left, right, cap).
+        return walls, {name: signs[name] for name in walls}
 
     # ---- structure ------------------------------------------------------------------------------------
 
@@ -418,7 +434,7 @@ def check_walls(walls: dict[str, np.ndarray], edges: tuple[np.ndarray, np.ndarra
     """Raise :class:`TreeGeometryError` if a wall lies behind the entrance plane x = 0 (by more than 1 nm) or
     two walls cross (:func:`find_crossing`); ``edges`` is ``wall_edges(walls)`` if already computed."""
     a0, a1 = wall_edges(walls) if edges is None else edges
-    xmin = float(min(a0[:, 0].min(), a1[:, 0].min()))
+    xmin = float(min(np.minimum.reduce(a0[:, 0]), np.minimum.reduce(a1[:, 0])))  # ndarray.min's reduction
     if xmin < -1e-9:
         raise TreeGeometryError(f"walls extend behind the entrance plane x=0 (min x = {xmin:.6g} m)", "behind")
     crossing = find_crossing(walls, (a0, a1))
