@@ -225,15 +225,17 @@ class Arc:
 
 
 def wall_polylines(
-    walls: list[tuple[Arc, float, float, float]], max_sagitta: float
-) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """The grids ``arc.wall_params(offset, s_from, s_to, max_sagitta)`` and points ``arc.points(grid, offset)``
-    of every wall (arc, offset, s_from, s_to) [m], the curved walls' all at once: every number element by
-    element as for one wall, in a dozen numpy calls for all of them (a new lumen builds its walls and searches
-    its junctions at every reset). Writable arrays; the curved walls' are views of one array (grids of another).
-    """
+    walls: list[tuple[Arc, float, float, float]],
+    max_sagitta: float,
+    joints: list[tuple[int, int, np.ndarray | int]] = (),
+) -> list[np.ndarray]:
+    """``arc.points(arc.wall_params(offset, s_from, s_to, max_sagitta), offset)`` of every wall (arc, offset,
+    s_from, s_to) [m], read-only, the curved walls' all at once: every number element by element as for one
+    wall, in a dozen numpy calls for all of them (a new lumen builds its walls at every reset).
+
+    ``joints`` (wall, vertex, point) are written over vertices first, in order (the corners walls share exactly):
+    a point (2,) [m], or an earlier wall's index for its last vertex as it is then."""
     out: list[np.ndarray | None] = [None] * len(walls)
-    grids: list[np.ndarray | None] = [None] * len(walls)
     curved: list[int] = []
     sizes: list[int] = []
     numbers: list[tuple[float, ...]] = []  # per curved wall: linspace's step and start, then its circle's numbers
@@ -241,12 +243,12 @@ def wall_polylines(
         num = arc.wall_count(offset, s_from, s_to, max_sagitta)
         step = (s_to - s_from) / (num - 1) if num else 0.0
         if not num or step == 0.0:  # two ends (a straight wall), or linspace's step-0 branch: on its own
-            grids[w] = grid = arc.wall_params(offset, s_from, s_to, max_sagitta)
-            out[w] = arc.points(grid, offset)
+            out[w] = arc.points(arc.wall_params(offset, s_from, s_to, max_sagitta), offset)
             continue
         curved.append(w)
         sizes.append(num)
         numbers.append((step, s_from, arc.curv, arc.h0, arc.radius - offset, arc.cx, arc.cy))
+    points = None
     if curved:
         per = np.array(numbers).T.repeat(sizes, axis=1)  # each wall's numbers at each of its vertices
         grid = np.concatenate([_arange(size) for size in sizes]) if len(sizes) > 1 else _arange(sizes[0]) * 1.0
@@ -259,8 +261,14 @@ def wall_polylines(
         points = np.empty((ends[-1], 2))
         _circle_points(points, grid, *per[2:])
         for w, lo, hi in zip(curved, [0, *ends[:-1]], ends, strict=True):
-            grids[w], out[w] = grid[lo:hi], points[lo:hi]
-    return grids, out  # type: ignore[return-value]  # every entry set
+            out[w] = points[lo:hi]
+    for w, vertex, point in joints:
+        out[w][vertex] = out[point][-1] if type(point) is int else point
+    if points is not None:
+        points.setflags(write=False)
+    for pl in out:
+        pl.setflags(write=False)
+    return out  # type: ignore[return-value]  # every entry set
 
 
 def in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:

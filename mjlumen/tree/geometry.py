@@ -256,31 +256,27 @@ class Tree(TreeQueries):
     def _build_walls(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         """The walls (read-only polylines) and their outward signs, segment by segment (a parent before its
         daughters, whose continuing walls start where the parent's end): every wall's (arc, offset, range) and
-        shared joints first, then all their polylines at once (:func:`wall_polylines`)."""
-        walls: dict[str, np.ndarray] = {}
-        signs: dict[str, float] = {}
+        shared joints first, then all their polylines at once (:func:`wall_polylines`). Segment i's left and
+        right walls are walls 2i and 2i + 1 of the batch."""
         junctions, junction_of, cont, points = self.junctions, self._junction_of, self._continues, self._points
         specs: list[tuple[Arc, float, float, float]] = []  # per wall: its arc, offset [m] and range [m]
-        joints: list[tuple[int, int, np.ndarray | tuple[int, int]]] = []  # (wall, first 0 or last -1, point)
-        index: dict[str, int] = {}
+        joints: list[tuple[int, int, np.ndarray | int]] = []  # (wall, first 0 or last -1, point or wall's last)
         for seg, arc in zip(self.segments, self._arcs, strict=True):
             i, hw, parent = seg.index, 0.5 * seg.diameter, seg.parent
-            names = _wall_names(i)
             end = junction_of[i]
             if parent >= 0:
                 k_own = 0 if seg.side > 0 else 1
                 start_j, start_points = junctions[junction_of[parent]], points[junction_of[parent]]
-                parent_names = _wall_names(parent)
             for side, k in ((1, 0), (-1, 1)):
-                w = len(specs)
+                w = 2 * i + k
                 if parent < 0:
                     s_from = 0.0
                 elif side != seg.side:  # inner wall: from the carina
                     s_from = start_j.carina_arclength[k_own]
                     joints.append((w, 0, start_points[0]))
-                elif cont[i]:  # on from the parent's wall: its last point (a joint of its own, set before)
+                elif cont[i]:  # on from the parent's wall: its last point (after its own joints)
                     s_from = 0.0
-                    joints.append((w, 0, (index[parent_names[k]], -1)))
+                    joints.append((w, 0, 2 * parent + k))
                 else:  # outer wall: from the corner
                     s_from = start_j.corner_arclength[k_own][1]
                     joints.append((w, 0, start_points[1][k_own]))
@@ -296,25 +292,20 @@ class Tree(TreeQueries):
                         f"would start at arc length {s_from:.6g} m and end at {s_to:.6g} m"
                     )
                 specs.append((arc, side * hw, s_from, s_to))  # past its end: the same circle
-                index[names[k]] = w
-                signs[names[k]] = float(side)
-        _, polylines = wall_polylines(specs, self.max_sagitta)
-        for w, vertex, point in joints:  # in order: a continuing wall's first point is its parent wall's last
-            polylines[w][vertex] = polylines[point[0]][point[1]] if type(point) is tuple else point
-        for pl in polylines:
-            pl.setflags(write=False)
-            if pl.base is not None:
-                pl.base.setflags(write=False)  # the curved walls' one array
+        polylines = wall_polylines(specs, self.max_sagitta, joints)
+        walls: dict[str, np.ndarray] = {}
+        signs: dict[str, float] = {}
         for seg in self.segments:
-            names = _wall_names(seg.index)
-            walls[names[0]], walls[names[1]] = polylines[index[names[0]]], polylines[index[names[1]]]
+            i = seg.index
+            left, right = polylines[2 * i], polylines[2 * i + 1]
+            names = _wall_names(i)
+            walls[names[0]], walls[names[1]] = left, right
+            signs[names[0]], signs[names[1]] = 1.0, -1.0
             if not seg.children:
-                cap = np.array((walls[names[1]][-1], walls[names[0]][-1]))  # right → left
+                cap = np.array((right[-1], left[-1]))  # right → left
                 cap.setflags(write=False)
-                walls[names[2]] = cap
-                signs[names[2]] = -1.0
-        # The caps' signs after the walls' (the dict order of the walls: each segment's left, right, cap).
-        return walls, {name: signs[name] for name in walls}
+                walls[names[2]], signs[names[2]] = cap, -1.0
+        return walls, signs
 
     # ---- structure ------------------------------------------------------------------------------------
 

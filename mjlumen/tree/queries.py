@@ -16,6 +16,7 @@ from mjlumen.tree.arc import Arc, linspace
 from mjlumen.tree.records import Junction, Segment
 
 _TWO_PI = 2.0 * math.pi
+_INDEX_TYPES = (int, np.integer)  # a segment index (not a bool)
 
 
 class Projection(NamedTuple):
@@ -146,7 +147,9 @@ class TreeQueries:
         return polygons
 
     def _check(self, segment: int) -> int:
-        if isinstance(segment, bool) or not isinstance(segment, int | np.integer) or not (
+        if type(segment) is int and 0 <= segment < len(self.segments):  # the common case, without isinstance
+            return segment
+        if isinstance(segment, bool) or not isinstance(segment, _INDEX_TYPES) or not (
             0 <= segment < len(self.segments)
         ):
             raise ValueError(f"segment={segment!r}: must be an index in [0, {len(self.segments) - 1}]")
