@@ -157,7 +157,8 @@ class Arc:
 
     def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         """The wall points (..., 2) [m] at parameters ``s``."""
-        s = np.asarray(s, dtype=float)
+        if type(s) is not np.ndarray or s.dtype != float:  # the walls' and searches' grids already are
+            s = np.asarray(s, dtype=float)
         if self.straight and s.ndim == 1 and len(s) <= _FEW_POINTS:  # Python floats: the same operations
             rows = self._line_rows(s.tolist(), offset)
             return np.array(rows) if rows else np.empty((0, 2))
@@ -297,9 +298,12 @@ def first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None
         rx, ry = pa[lo + 1 : hi + 1, 0, None] - ax, pa[lo + 1 : hi + 1, 1, None] - ay
         dx, dy = bx - ax, by - ay  # b0 - a0
         den = rx * qy - ry * qx
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (dx * qy - dy * qx) / den
-            u = (dx * ry - dy * rx) / den
+        tn, un = dx * qy - dy * qx, dx * ry - dy * rx
+        if den.all():  # no parallel edges: nothing for errstate to silence (it costs more than this test)
+            t, u = tn / den, un / den
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t, u = tn / den, un / den
         ok = in_unit_square(t, u)
         hits = ok.ravel().nonzero()[0]
         if not hits.size:

@@ -399,8 +399,12 @@ def find_crossing(
     # den = rix·rjy − riy·rjx, t = (qx·rjy − qy·rjx) / den, u = (qx·riy − qy·rix) / den.
     cross = rx * ry[::-1]  # (rix·rjy, rjx·riy)
     den = cross[0] - cross[1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tu = (q[0] * ry[::-1] - q[1] * rx[::-1]) / den  # (t, u)
+    num = q[0] * ry[::-1] - q[1] * rx[::-1]
+    if den.all():  # no parallel pair: nothing for errstate to silence (it costs more than this test)
+        tu = num / den  # (t, u)
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tu = num / den
     t = tu[0]
     ok = (tu >= 0.0) & (tu <= 1.0)  # nan (den = 0) fails both, as in in_unit_square
     hit = (ok[0] & ok[1]).nonzero()[0]
