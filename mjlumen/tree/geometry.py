@@ -145,7 +145,8 @@ class Tree(TreeQueries):
             else:
                 arc.set_length(length)
             pair = children[i]
-            segments.append(Segment(i, parent, pair, side, generation, start, heading, float(sp.radius), length, diameter))
+            radius = float(sp.radius)
+            segments.append(Segment(i, parent, pair, side, generation, start, heading, radius, length, diameter))
             lengths.append(length)
             half_widths.append(0.5 * diameter)
             parents.append(parent)
@@ -166,7 +167,7 @@ class Tree(TreeQueries):
         self._continues = cont
         self._points = points  # per junction: the carina and the outer corners as arrays (None abreast of P)
         self._length_list, self._hw_list, self._parents, self._ancestor_rows = lengths, half_widths, parents, ancestors
-        self._with_children = tuple(k for k, pair in enumerate(children) if pair)
+        self._with_children = tuple(junction.parent for junction in junctions)
         self.walls, self._outward_sign = self._build_walls()
         if check:
             check_walls(self.walls)
@@ -240,7 +241,7 @@ class Tree(TreeQueries):
                 )
             s_k, s_kp, point_k = float(hit[0]), float(hit[1]), hit[2]
             point_k.setflags(write=False)
-            corners.append((float(point_k[0]), float(point_k[1])))
+            corners.append(tuple(point_k.tolist()))
             corner_s.append((s_kp, s_k))
             corner_arrays.append(point_k)
         dl = reach[0].velocity(s_c[0], off[0])
@@ -248,7 +249,7 @@ class Tree(TreeQueries):
         cos = (dl[0] * dr[0] + dl[1] * dr[1]) / math.hypot(*dl) / math.hypot(*dr)
         junction = Junction(
             index, i, kids[0], kids[1], starts[kids[0]][0], float(parent.heading(parent.length)),
-            (float(c_point[0]), float(c_point[1])), (s_c[0], s_c[1]), math.acos(min(1.0, max(-1.0, cos))),
+            tuple(c_point.tolist()), (s_c[0], s_c[1]), math.acos(min(1.0, max(-1.0, cos))),
             (corners[0], corners[1]), (corner_s[0], corner_s[1]),
         )
         return junction, (c_point, (corner_arrays[0], corner_arrays[1])), (reach[0], reach[1])
