@@ -23,7 +23,10 @@ same measurement runs on that code too, in a subprocess with ``PYTHONPATH=DIR``,
 code's subprocess in ``--rounds`` rounds over the same seeds (so both see the same machine load), and the
 report puts the two side by side.
 
-    python -m train.bench_reset [--lumens 300] [--baseline DIR] [--rounds 4]
+With ``--clock cpu`` every time is the process's CPU time (``time.process_time``) instead of wall time: on a
+machine that other processes load, what they take from this one counts less.
+
+    python -m train.bench_reset [--lumens 300] [--baseline DIR] [--rounds 4] [--clock wall|cpu]
 """
 
 from __future__ import annotations
@@ -55,15 +58,23 @@ STEPS = {  # name: what it times, in report order
 RECOMPILE = ("build", "compile", "data", "reset")
 
 
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+"""``--clock``: wall time, or this process's CPU time (what other processes on a loaded machine change less)."""
+_clock = time.perf_counter
+
+
 def _timed(times: dict[str, list[float]], name: str, call, *args, **kwargs):
-    start = time.perf_counter()
+    start = _clock()
     result = call(*args, **kwargs)
-    times.setdefault(name, []).append(1e3 * (time.perf_counter() - start))
+    times.setdefault(name, []).append(1e3 * (_clock() - start))
     return result
 
 
-def _measure(seeds: range, recompile: bool) -> dict[str, list[float]]:
-    """Times [ms] of every step for the lumens of ``seeds`` (the mjlumen on the path: this one or a baseline)."""
+def _measure(seeds: range, recompile: bool, clock: str = "wall") -> dict[str, list[float]]:
+    """Times [ms] of every step for the lumens of ``seeds`` (the mjlumen on the path: this one or a baseline),
+    on the ``clock`` of :data:`CLOCKS`."""
+    global _clock
+    _clock = CLOCKS[clock]
     import mujoco
     import numpy as np
 
@@ -90,10 +101,10 @@ def _measure(seeds: range, recompile: bool) -> dict[str, list[float]]:
         if recompile:
             spec = _timed(times, "build", build_model, lumen, robot, 1000.0, goal)
             model = _timed(times, "compile", spec.compile)
-            start = time.perf_counter()
+            start = _clock()
             data = mujoco.MjData(model)
             LumenPhysics(model, data, robot.n_links, 1000.0)
-            times.setdefault("data", []).append(1e3 * (time.perf_counter() - start))
+            times.setdefault("data", []).append(1e3 * (_clock() - start))
             _timed(times, "reset", lambda m=model, d=data: (mujoco.mj_resetData(m, d), mujoco.mj_forward(m, d)))
 
     env = LumenEnv(lumen=None)
@@ -106,22 +117,22 @@ def _measure(seeds: range, recompile: bool) -> dict[str, list[float]]:
     for _ in range(BEST_OF):  # every lumen again, each reset a new lumen built from scratch
         for seed in seeds:
             built_lumen.cache_clear()
-            start = time.perf_counter()
+            start = _clock()
             env.reset(seed=1_000_000 + seed)
-            best[seed] = min(best.get(seed, math.inf), 1e3 * (time.perf_counter() - start))
+            best[seed] = min(best.get(seed, math.inf), 1e3 * (_clock() - start))
     times["env_best"] = list(best.values())
     env.reset(seed=0)  # the env's state as after a reset, not as after the bare reset
     return times
 
 
-def _subprocess(path: Path, seeds: range, recompile: bool) -> dict[str, list[float]]:
+def _subprocess(path: Path, seeds: range, recompile: bool, clock: str) -> dict[str, list[float]]:
     """:func:`_measure` in a fresh interpreter whose ``mjlumen`` is the one under ``path``."""
     env = dict(os.environ, PYTHONPATH=str(path.resolve()))
     code = (
         f"import json, sys; sys.path.insert(0, {str(path.resolve())!r}); "
         f"sys.path.insert(1, {str(Path(__file__).resolve().parent)!r}); "
         "import bench_reset; "
-        f"print(json.dumps(bench_reset._measure(range({seeds.start}, {seeds.stop}), {recompile})))"
+        f"print(json.dumps(bench_reset._measure(range({seeds.start}, {seeds.stop}), {recompile}, {clock!r})))"
     )
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -141,13 +152,13 @@ def _report(args: argparse.Namespace) -> None:
     current: dict[str, list[float]] = {}
     base: dict[str, list[float]] = {}
     if args.baseline is None:
-        current = _measure(range(args.lumens), recompile=True)
+        current = _measure(range(args.lumens), recompile=True, clock=args.clock)
     else:
         bounds = [args.lumens * r // args.rounds for r in range(args.rounds + 1)]
         for r in range(args.rounds):  # alternate, so that both see the same load
             seeds = range(bounds[r], bounds[r + 1])
-            _merge(base, _subprocess(args.baseline, seeds, recompile=False))
-            _merge(current, _subprocess(here, seeds, recompile=r == 0))
+            _merge(base, _subprocess(args.baseline, seeds, recompile=False, clock=args.clock))
+            _merge(current, _subprocess(here, seeds, recompile=r == 0, clock=args.clock))
     med = {name: statistics.median(values) for name, values in current.items()}
     before = {name: statistics.median(values) for name, values in base.items()}
     for table, times in ((med, current), (before, base)):
@@ -156,7 +167,11 @@ def _report(args: argparse.Namespace) -> None:
             pairs = zip(times["env_reset"], times["bare"], strict=True)
             table["ratio"] = statistics.median([reset / bare for reset, bare in pairs])
 
-    print(f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.lumens} sampled lumens, medians [ms]")
+    clock = "CPU time of the process" if args.clock == "cpu" else "wall time"
+    print(
+        f"mjlumen {mjlumen.__version__}, mujoco {mujoco.__version__}: {args.lumens} sampled lumens, medians [ms] "
+        f"({clock})"
+    )
     if before:
         print(f"(before: the code in `{args.baseline}`, alternating with this code in {args.rounds} rounds)\n")
         print("| step of a reset with a new lumen | before | after | after / before |")
@@ -194,6 +209,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--baseline", type=Path, help="a checkout of older code to measure side by side")
     parser.add_argument("--rounds", type=int, default=4, help="alternations with --baseline")
     parser.add_argument("--out", type=Path, help="also write the printed report to this file (markdown)")
+    parser.add_argument(
+        "--clock", choices=sorted(CLOCKS), default="wall", help="wall time, or the process's CPU time (loaded machine)"
+    )
     args = parser.parse_args(argv)
     if args.lumens < 1 or args.rounds < 1 or (args.baseline is not None and args.lumens < args.rounds):
         parser.error(f"--lumens={args.lumens}, --rounds={args.rounds}: need lumens >= 1 and 1 <= rounds <= lumens")
