@@ -243,7 +243,10 @@ def wall_polylines(
     for w, (arc, offset, s_from, s_to) in enumerate(walls):
         num = arc.wall_count(offset, s_from, s_to, max_sagitta)
         step = (s_to - s_from) / (num - 1) if num else 0.0
-        if not num or step == 0.0:  # two ends (a straight wall), or linspace's step-0 branch: on its own
+        if arc.straight:  # its two ends, in Python floats (Arc.points of wall_params' [s_from, s_to])
+            out[w] = np.array(arc._line_rows([s_from, s_to], offset))
+            continue
+        if not num or step == 0.0:  # two ends (s_to <= s_from), or linspace's step-0 branch: on its own
             out[w] = arc.points(arc.wall_params(offset, s_from, s_to, max_sagitta), offset)
             continue
         curved.append(w)
