@@ -444,3 +444,34 @@ def test_depth_one_capsules_are_the_lumens():
             np.testing.assert_allclose(other.start, run.start, rtol=0, atol=1e-9)
             np.testing.assert_allclose(other.end, run.end, rtol=0, atol=1e-9)
             np.testing.assert_allclose(other.radius, run.radius, rtol=0, atol=1e-9)
+
+
+def test_wall_polylines_are_each_walls_own_points_bit_for_bit():
+    """The batch of a tree's walls (curved ones in one set of numpy calls) gives, wall by wall, exactly
+    Arc.points(Arc.wall_params(...)), straight, curved and degenerate (s_to <= s_from) walls mixed, read-only;
+    joints are written in order, an earlier wall's last vertex as it is then."""
+    from mjlumen.tree.arc import Arc, wall_polylines
+
+    rng = np.random.default_rng(12)
+    for _ in range(200):
+        walls = []
+        for _ in range(int(rng.integers(1, 7))):
+            radius = math.inf if rng.random() < 0.3 else float(rng.choice([-1, 1]) * rng.uniform(0.02, 0.3))
+            arc = Arc((float(rng.uniform(0, 0.05)), float(rng.uniform(-0.02, 0.02))), float(rng.uniform(-1, 1)),
+                      radius, float(rng.uniform(0.01, 0.1)))
+            s_from = float(rng.uniform(0, 0.03))
+            s_to = s_from - 0.001 if rng.random() < 0.1 else s_from + float(rng.uniform(1e-4, 0.08))
+            walls.append((arc, float(rng.uniform(-0.006, 0.006)), s_from, s_to))
+        sagitta = float(rng.choice([1e-5, 5e-5, 2e-4]))
+        got = wall_polylines(walls, sagitta)
+        for (arc, offset, s_from, s_to), polyline in zip(walls, got, strict=True):
+            own = arc.points(arc.wall_params(offset, s_from, s_to, sagitta), offset)
+            assert polyline.shape == own.shape and polyline.tobytes() == own.tobytes()
+            assert not polyline.flags.writeable
+        if len(walls) >= 2:
+            point = np.array([1.0, 2.0])
+            joined = wall_polylines(walls, sagitta, [(0, -1, point), (1, 0, 0), (1, -1, point * 3)])
+            assert joined[0][-1].tolist() == [1.0, 2.0] and joined[1][0].tolist() == [1.0, 2.0]
+            assert joined[1][-1].tolist() == [3.0, 6.0]
+            with pytest.raises(ValueError):
+                joined[1][0] = 0.0
