@@ -252,7 +252,156 @@ def diverged_message(episode_step: int, error: SimulationUnstableError) -> str:
     )
 
 
-class LumenEnv(gym.Env):
+class ChainEnv(gym.Env):
+    """The Gymnasium loop shared by the chain envs (:class:`LumenEnv`, :class:`mjlumen.tree_env.TreeEnv`): one
+    task over one physics with one random generator, ``np_random``; the rendering, copies and refusals.
+
+    A front end sets ``task`` and ``settings`` in its ``__init__``, then calls :meth:`_init_loop`; it names the
+    keys its ``reset`` options take (``reset_options``) and loads an episode's lumen or tree
+    (:meth:`_load_episode`). A task with a ``max_steps`` (not None) is truncated here after that many steps
+    (``info["max_steps"]``); the Bifurcation ids take their ``TimeLimit`` from the registry instead.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    reset_options: tuple[str, ...] = ()
+    """Keys that ``reset(options=...)`` understands."""
+    task: LumenTask
+    settings: PhysicsSettings
+
+    @classmethod
+    def _check_view(cls, render_mode: str | None, camera_name: str) -> None:
+        """Raise naming ``render_mode`` or ``camera_name`` when it is not one the env renders."""
+        if render_mode not in (None, *cls.metadata["render_modes"]):
+            raise ValueError(f"render_mode={render_mode!r}: must be one of {cls.metadata['render_modes']} or None")
+        if camera_name not in CAMERAS:
+            raise ValueError(f"camera_name={camera_name!r}: must be one of {CAMERAS}")
+
+    def _init_loop(self, render_mode: str | None, width: int, height: int, camera_name: str) -> None:
+        """The loop's state once ``task`` and ``settings`` are set (``width``, ``height`` checked): the settling
+        arguments, the view, the spaces from the task's observation table, no physics yet, refusing ``step()``."""
+        self.wall_stiffness: float = self.settings.wall_stiffness
+        self.timestep: float | None = self.settings.timestep
+        self.settle_tolerance: float = self.settings.settle_tolerance
+        self.max_substeps: int = self.settings.max_substeps
+        self.render_mode = render_mode
+        self.width: int = width
+        self.height: int = height
+        self.camera_name = camera_name
+        self.action_space = spaces.Discrete(self.task.n_actions)
+        low, high = self.task.observation_low, self.task.observation_high
+        self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
+        self.physics: LumenPhysics | None = None
+        self.scene_callback = LumenScene() if render_mode is not None else None
+        """Decorates rendered frames (trail, pressed walls); None without a render mode."""
+        self._renderer: mujoco.Renderer | None = None
+        self.episode_step = 0
+        # Why step() is refused (the error to raise), None when it is not.
+        self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
+
+    @property
+    def model(self) -> mujoco.MjModel | None:
+        """The physics' MjModel (None before the first lumen is loaded)."""
+        return None if self.physics is None else self.physics.model
+
+    @property
+    def data(self) -> mujoco.MjData | None:
+        """The physics' MjData (None before the first lumen is loaded)."""
+        return None if self.physics is None else self.physics.data
+
+    def _load_episode(self, options: dict[str, Any] | None) -> LumenPhysics:
+        """The physics of the next episode, its lumen or tree chosen from ``options`` and loaded into the task."""
+        raise NotImplementedError
+
+    def _set_physics(self, physics: LumenPhysics) -> None:
+        """Make ``physics`` the env's; a new one drops the renderer, which was made for the previous model."""
+        if self.physics is not None and physics is not self.physics:
+            self.close()
+        self.physics = physics
+
+    # -- copies and pickles --------------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """State for ``copy.deepcopy`` and pickle: without the renderer.
+
+        The physics copies and pickles itself (MjModel, MjData, its views rebuilt); the renderer (an OpenGL
+        context) is recreated on the copy's first ``render()``.
+        """
+        state = self.__dict__.copy()
+        for name in ("_renderer", "_scene_option"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._renderer = None
+
+    # -- gymnasium API -------------------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        keys = list(self.reset_options)
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options={options!r}: must be a dict (keys {keys}) or None")
+        unknown = sorted(set(options or ()) - set(keys), key=str)
+        if unknown:
+            raise ValueError(f"options: unknown key(s) {unknown}; reset understands {keys}")
+        super().reset(seed=seed)
+        self._set_physics(self._load_episode(options))
+        state = self.task.initialize_episode(self.physics, self.np_random)
+        self.episode_step = 0
+        if self.scene_callback is not None:
+            self.scene_callback.reset(self.physics)
+        self._refusal = None
+        info = self.task.info(self.physics, state)
+        if self.task.max_steps is not None:
+            info["max_steps"] = self.task.max_steps
+        return self.task.observation(state), info
+
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._refusal is not None:
+            kind, message = self._refusal
+            raise kind(message)
+        self.task.before_step(action_index(action, self.action_space), self.physics)
+        self.episode_step += 1
+        try:
+            substeps, settled = self.physics.settle(self.max_substeps, self.settle_tolerance)
+        except SimulationUnstableError as error:
+            # MuJoCo has reset the state after the warning; stepping on would silently start over.
+            self._refusal = (SimulationUnstableError, diverged_message(self.episode_step, error))
+            raise
+        obs, reward, terminated, info = self.task.after_step(self.physics, substeps, settled)
+        truncated = False
+        if self.task.max_steps is not None:
+            info["max_steps"] = self.task.max_steps
+            truncated = not terminated and self.episode_step >= self.task.max_steps
+        if self.scene_callback is not None:
+            self.scene_callback.record(self.physics)
+        return obs, reward, terminated, truncated, info
+
+    # -- rendering -----------------------------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to the env")
+            return None
+        if self.physics is None:
+            raise RuntimeError("call reset() before render()")
+        if self._renderer is None:
+            self._renderer, self._scene_option = open_renderer(self.physics.model, self.height, self.width)
+        return render_view(
+            self.physics,
+            self._renderer,
+            self._scene_option,
+            self.camera_name,
+            self.task.local_diameter,
+            self.scene_callback,
+        )
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class LumenEnv(ChainEnv):
     """Steer a planar hinged chain (bronchoscope-like robot) through a bifurcating lumen to a goal.
 
     The robot is the paper's chain of N links with rotational springs k1; the proximal end is held by an
@@ -415,7 +564,7 @@ class LumenEnv(gym.Env):
       version.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    reset_options = RESET_OPTIONS
 
     def __init__(
         self,
@@ -447,10 +596,7 @@ class LumenEnv(gym.Env):
         height: int = 480,
         camera_name: str = "top",
     ) -> None:
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
-        if camera_name not in CAMERAS:
-            raise ValueError(f"camera_name={camera_name!r}: must be one of {CAMERAS}")
+        self._check_view(render_mode, camera_name)
         self.task, self.settings = make_task(
             lumen=lumen,
             robot=robot,
@@ -477,26 +623,7 @@ class LumenEnv(gym.Env):
             observation_units=observation_units,
         )
         size = {name: ENV_RANGES[name].check(name, value) for name, value in (("width", width), ("height", height))}
-        self.wall_stiffness: float = self.settings.wall_stiffness
-        self.timestep: float | None = self.settings.timestep
-        self.settle_tolerance: float = self.settings.settle_tolerance
-        self.max_substeps: int = self.settings.max_substeps
-        self.render_mode = render_mode
-        self.width: int = size["width"]
-        self.height: int = size["height"]
-        self.camera_name = camera_name
-
-        self.action_space = spaces.Discrete(self.task.n_actions)
-        low, high = self.task.observation_low, self.task.observation_high
-        self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
-
-        self.physics: LumenPhysics | None = None
-        self.scene_callback = LumenScene() if render_mode is not None else None
-        """Decorates rendered frames (trail, pressed walls); None without a render mode."""
-        self._renderer: mujoco.Renderer | None = None
-        self.episode_step = 0
-        # Why step() is refused (the error to raise), None when it is not.
-        self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
+        self._init_loop(render_mode, size["width"], size["height"], camera_name)
         if self.fixed_lumen is not None:
             self._load(self.fixed_lumen)
             self.physics.reset()  # measurable before the first reset, as a model built for the lumen is
@@ -525,94 +652,10 @@ class LumenEnv(gym.Env):
         """The current lumen's geometry (None before the first lumen is loaded)."""
         return self.task.lumen
 
-    @property
-    def model(self) -> mujoco.MjModel | None:
-        """The physics' MjModel (None before the first lumen is loaded)."""
-        return None if self.physics is None else self.physics.model
-
-    @property
-    def data(self) -> mujoco.MjData | None:
-        """The physics' MjData (None before the first lumen is loaded)."""
-        return None if self.physics is None else self.physics.data
-
     # -- physics -------------------------------------------------------------------------------------
     def _load(self, params: LumenParams) -> None:
         """Make ``params`` the lumen of the task and the physics (:func:`load_lumen`)."""
-        physics = load_lumen(self.task, self.physics, params, self.settings)
-        if self.physics is not None and physics is not self.physics:
-            self.close()  # the renderer was made for the previous model
-        self.physics = physics
+        self._set_physics(load_lumen(self.task, self.physics, params, self.settings))
 
-    # -- copies and pickles --------------------------------------------------------------------------
-    def __getstate__(self) -> dict[str, Any]:
-        """State for ``copy.deepcopy`` and pickle: without the renderer.
-
-        The physics copies and pickles itself (MjModel, MjData, its views rebuilt); the renderer (an OpenGL
-        context) is recreated on the copy's first ``render()``.
-        """
-        state = self.__dict__.copy()
-        for name in ("_renderer", "_scene_option"):
-            state.pop(name, None)
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._renderer = None
-
-    # -- gymnasium API -------------------------------------------------------------------------------
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        if options is not None and not isinstance(options, dict):
-            raise ValueError(f"options={options!r}: must be a dict (keys {list(RESET_OPTIONS)}) or None")
-        unknown = sorted(set(options or ()) - set(RESET_OPTIONS), key=str)
-        if unknown:
-            raise ValueError(f"options: unknown key(s) {unknown}; reset understands {list(RESET_OPTIONS)}")
-        super().reset(seed=seed)
-        self._load(self.task.choose_lumen(self.np_random, options))
-        state = self.task.initialize_episode(self.physics, self.np_random)
-        self.episode_step = 0
-        if self.scene_callback is not None:
-            self.scene_callback.reset(self.physics)
-        self._refusal = None
-        return self.task.observation(state), self.task.info(self.physics, state)
-
-    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._refusal is not None:
-            kind, message = self._refusal
-            raise kind(message)
-        self.task.before_step(action_index(action, self.action_space), self.physics)
-        self.episode_step += 1
-        try:
-            substeps, settled = self.physics.settle(self.max_substeps, self.settle_tolerance)
-        except SimulationUnstableError as error:
-            # MuJoCo has reset the state after the warning; stepping on would silently start over.
-            self._refusal = (SimulationUnstableError, diverged_message(self.episode_step, error))
-            raise
-        obs, reward, terminated, info = self.task.after_step(self.physics, substeps, settled)
-        if self.scene_callback is not None:
-            self.scene_callback.record(self.physics)
-        return obs, reward, terminated, False, info
-
-    # -- rendering -----------------------------------------------------------------------------------
-    def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to the env")
-            return None
-        if self.physics is None:
-            raise RuntimeError("call reset() before render()")
-        if self._renderer is None:
-            self._renderer, self._scene_option = open_renderer(self.physics.model, self.height, self.width)
-        return render_view(
-            self.physics,
-            self._renderer,
-            self._scene_option,
-            self.camera_name,
-            self.task.local_diameter,
-            self.scene_callback,
-        )
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+    def _load_episode(self, options: dict[str, Any] | None) -> LumenPhysics:
+        return load_lumen(self.task, self.physics, self.task.choose_lumen(self.np_random, options), self.settings)

@@ -71,6 +71,10 @@ class LumenTask:
     observation_names = observation.OBSERVATION_NAMES
     """The names of the observation table it computes (read by agents that bin entries by name)."""
 
+    max_steps: int | None = None
+    """Steps after which the front end truncates an episode (None: the front end's own limit, the registered
+    Bifurcation ids' ``TimeLimit``); :class:`mjlumen.tree_task.TreeTask` sets it with each tree."""
+
     def __init__(
         self,
         robot: RobotParams,

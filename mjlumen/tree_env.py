@@ -6,22 +6,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import gymnasium as gym
-import mujoco
-import numpy as np
-from gymnasium import spaces
-
-from mjlumen.env import (
-    _TASK_NUMBERS,
-    ENV_RANGES,
-    PhysicsSettings,
-    action_index,
-    check_numbers,
-    diverged_message,
-    overridden_robot,
-)
-from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics, SimulationUnstableError
-from mjlumen.render import CAMERAS, LumenScene, open_renderer, render_view
+from mjlumen.env import _TASK_NUMBERS, ENV_RANGES, ChainEnv, PhysicsSettings, check_numbers, overridden_robot
+from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics
 from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, sheathed_catheter
 from mjlumen.task import ACTIONS
 from mjlumen.tree import TreeParams
@@ -62,7 +48,7 @@ RESET_OPTIONS = ("tree",)
 """Keys that ``reset(options=...)`` understands."""
 
 
-class TreeEnv(gym.Env):
+class TreeEnv(ChainEnv):
     """Steer a thin hinged chain along the planned path of a planar airway tree to a target up to 8
     bifurcations deep.
 
@@ -173,7 +159,7 @@ class TreeEnv(gym.Env):
       seed=0)``).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    reset_options = RESET_OPTIONS
 
     def __init__(
         self,
@@ -207,10 +193,7 @@ class TreeEnv(gym.Env):
         height: int = 480,
         camera_name: str = "top",
     ) -> None:
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode={render_mode!r}: must be one of {self.metadata['render_modes']} or None")
-        if camera_name not in CAMERAS:
-            raise ValueError(f"camera_name={camera_name!r}: must be one of {CAMERAS}")
+        self._check_view(render_mode, camera_name)
         if tree is not None and not isinstance(tree, TreeParams):
             raise ValueError(f"tree={tree!r}: must be a TreeParams or None, not {type(tree).__name__}")
         if actions not in ACTIONS:
@@ -291,18 +274,7 @@ class TreeEnv(gym.Env):
         self.settings = PhysicsSettings(
             checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
         )
-        self.render_mode = render_mode
-        self.width: int = checked["width"]
-        self.height: int = checked["height"]
-        self.camera_name = camera_name
-        self.action_space = spaces.Discrete(self.task.n_actions)
-        low, high = self.task.observation_low, self.task.observation_high
-        self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
-        self.physics: LumenPhysics | None = None
-        self.scene_callback = LumenScene() if render_mode is not None else None
-        self._renderer: mujoco.Renderer | None = None
-        self.episode_step = 0
-        self._refusal: tuple[type[Exception], str] | None = (RuntimeError, "call reset() before step()")
+        self._init_loop(render_mode, checked["width"], checked["height"], camera_name)
 
     @property
     def robot(self) -> RobotParams:
@@ -313,83 +285,5 @@ class TreeEnv(gym.Env):
         """The current tree's geometry (:class:`mjlumen.tree.Tree`; None before the first reset)."""
         return self.task.tree
 
-    @property
-    def model(self) -> mujoco.MjModel | None:
-        return None if self.physics is None else self.physics.model
-
-    @property
-    def data(self) -> mujoco.MjData | None:
-        return None if self.physics is None else self.physics.data
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        for name in ("_renderer", "_scene_option"):
-            state.pop(name, None)
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._renderer = None
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        if options is not None and not isinstance(options, dict):
-            raise ValueError(f"options={options!r}: must be a dict (keys {list(RESET_OPTIONS)}) or None")
-        unknown = sorted(set(options or ()) - set(RESET_OPTIONS), key=str)
-        if unknown:
-            raise ValueError(f"options: unknown key(s) {unknown}; reset understands {list(RESET_OPTIONS)}")
-        super().reset(seed=seed)
-        params = self.task.choose_tree(self.np_random, options)
-        physics = self.task.load_tree(self.physics, params, self.settings)
-        if self.physics is not None and physics is not self.physics:
-            self.close()  # the renderer was made for the previous model
-        self.physics = physics
-        state = self.task.initialize_episode(self.physics, self.np_random)
-        self.episode_step = 0
-        if self.scene_callback is not None:
-            self.scene_callback.reset(self.physics)
-        self._refusal = None
-        info = self.task.info(self.physics, state)
-        info["max_steps"] = self.task.max_steps
-        return self.task.observation(state), info
-
-    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._refusal is not None:
-            kind, message = self._refusal
-            raise kind(message)
-        self.task.before_step(action_index(action, self.action_space), self.physics)
-        self.episode_step += 1
-        try:
-            substeps, settled = self.physics.settle(self.settings.max_substeps, self.settings.settle_tolerance)
-        except SimulationUnstableError as error:
-            self._refusal = (SimulationUnstableError, diverged_message(self.episode_step, error))
-            raise
-        obs, reward, terminated, info = self.task.after_step(self.physics, substeps, settled)
-        info["max_steps"] = self.task.max_steps
-        truncated = not terminated and self.episode_step >= self.task.max_steps
-        if self.scene_callback is not None:
-            self.scene_callback.record(self.physics)
-        return obs, reward, terminated, truncated, info
-
-    def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' to the env")
-            return None
-        if self.physics is None:
-            raise RuntimeError("call reset() before render()")
-        if self._renderer is None:
-            self._renderer, self._scene_option = open_renderer(self.physics.model, self.height, self.width)
-        return render_view(
-            self.physics,
-            self._renderer,
-            self._scene_option,
-            self.camera_name,
-            self.task.local_diameter,
-            self.scene_callback,
-        )
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+    def _load_episode(self, options: dict[str, Any] | None) -> LumenPhysics:
+        return self.task.load_tree(self.physics, self.task.choose_tree(self.np_random, options), self.settings)
