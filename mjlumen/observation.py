@@ -53,11 +53,12 @@ diameter, d the robot's diameter."""
 
 
 @dataclass(slots=True)
-class StepState:
-    """What the task measured after a step (or a reset), from which every observation entry is computed.
+class ChainState:
+    """What every chain task measured after a step (or a reset): the chain, the goal and the tip's projection.
 
     Positions in the entry frame [m], angles [rad]; the lumen quantities are those of the tip's projection
-    onto the centerlines.
+    onto the centerlines. The lumen task's :class:`StepState` and the tree task's
+    :class:`mjlumen.tree_observation.TreeStepState` add their own; the entries both observe read only these.
     """
 
     tip_x: float
@@ -74,7 +75,7 @@ class StepState:
     goal_x: float
     goal_y: float
     rays: list[float]
-    segment: str
+    """Wall distances [m] along :data:`RAY_ANGLES`."""
     arclength: float
     lateral: float
     """Signed offset from the centerline [m] (+ = left)."""
@@ -82,17 +83,14 @@ class StepState:
     """Half the width of the tip's segment [m]."""
     tangent_angle: float
     goal_distance: float
+    """Centerline distance [m] from the tip's projection to the goal."""
     carina_distance: float
-    target: str
-    other: str
     on_path: bool
     """The tip's segment is a segment of the path before the target (the trunk)."""
     on_target: bool
     """The tip's segment is the target."""
     off_path: bool
-    """The tip's segment is off the path (the other daughter)."""
-    target_side: float
-    target_diameter: float
+    """The tip's segment is off the path (the other daughter, a stub)."""
     peak_wall_force: float
     energy_wall: float
 
@@ -100,6 +98,18 @@ class StepState:
     def tip(self) -> np.ndarray:
         """Tip position (x, y) [m]."""
         return np.array((self.tip_x, self.tip_y))
+
+
+@dataclass(slots=True)
+class StepState(ChainState):
+    """What the lumen task measured after a step (or a reset), from which every observation entry is computed:
+    the :class:`ChainState`, the tip's segment by name and the target daughter's side and diameter."""
+
+    segment: str
+    target: str
+    other: str
+    target_side: float
+    target_diameter: float
 
 
 Bound = float | Callable[[RobotParams], float]
@@ -116,7 +126,7 @@ class Entry:
         unit: its unit (``–`` for none).
         bounds: its range as the docstring shows it.
         low, high: its bounds [SI]; the value is clamped to them.
-        value: how it is computed from a :class:`StepState` [SI].
+        value: how it is computed from a :class:`ChainState` (a task's :class:`StepState`) [SI].
         scale: how it is made dimensionless in ``"diameters"`` units (one of :data:`SCALES`); its bounds
             there are the SI ones divided by the smallest lumen diameter (``diameter``) or the robot's
             diameter (``robot``).
@@ -128,7 +138,7 @@ class Entry:
     bounds: str
     low: Bound
     high: Bound
-    value: Callable[[StepState], float]
+    value: Callable[[ChainState], float]
     scale: str = "none"
 
     def __post_init__(self) -> None:
@@ -142,16 +152,30 @@ class Entry:
         return self.unit if units == "si" or self.scale == "none" else UNIT_TEXT[self.scale]
 
 
-def _goal_forward(s: StepState) -> float:
+def goal_forward(s: ChainState) -> float:
+    """The goal's offset [m] from the tip along its heading."""
     return s.cos_h * (s.goal_x - s.tip_x) + s.sin_h * (s.goal_y - s.tip_y)
 
 
-def _goal_left(s: StepState) -> float:
+def goal_left(s: ChainState) -> float:
+    """The goal's offset [m] from the tip across its heading (+ = left)."""
     return -s.sin_h * (s.goal_x - s.tip_x) + s.cos_h * (s.goal_y - s.tip_y)
 
 
-def _ray(k: int) -> Callable[[StepState], float]:
-    return lambda s: s.rays[k]
+def ray_entries(
+    unit: str, bounds: str, high: float, scale: str = "none", per: Callable[[ChainState], float] | None = None
+) -> tuple[Entry, ...]:
+    """The rangefinder entries ``ray_0`` … of :data:`RAY_ANGLES`: the wall distance [m] ``rays[k]``, divided by
+    ``per(state)`` if given, in ``[0, high]``; ``unit``, ``bounds`` (the docstring's range) and ``scale`` as
+    :class:`Entry`'s."""
+    doc = f"wall distance from the tip at {_RAY_DOC} of the heading"
+
+    def value(k: int) -> Callable[[ChainState], float]:
+        if per is None:
+            return lambda s: s.rays[k]
+        return lambda s: s.rays[k] / per(s)
+
+    return tuple(Entry(f"ray_{k}", doc, unit, bounds, 0.0, high, value(k), scale) for k in range(len(RAY_ANGLES)))
 
 
 def _length(robot: RobotParams) -> float:
@@ -177,10 +201,9 @@ OBSERVATION: tuple[Entry, ...] = (
           lambda r: -r.max_bend, lambda r: r.max_bend, lambda s: s.bend_measured),
     Entry("insertion_measured", "actual insertion depth (carriage position)", "m", "[0, chain length]",
           0.0, _length, lambda s: s.insertion_measured, L),
-    Entry("goal_forward", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_forward, L),
-    Entry("goal_left", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, _goal_left, L),
-    *(Entry(f"ray_{k}", f"wall distance from the tip at {_RAY_DOC} of the heading", "m", "[0, 0.03]",
-            0.0, RAY_RANGE, _ray(k), L) for k in range(len(RAY_ANGLES))),
+    Entry("goal_forward", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, goal_forward, L),
+    Entry("goal_left", "goal relative to the tip, tip frame", "m", "±0.25", -P, P, goal_left, L),
+    *ray_entries("m", "[0, 0.03]", RAY_RANGE, L),
     Entry("goal_distance", "distance along the centerlines from the tip to the goal", "m", "[0, 0.5]",
           0.0, 2 * P, lambda s: s.goal_distance, L),
     Entry("lateral_offset", "tip offset from the centerline / half the lumen width (+ = left)", "–", "±2",
@@ -221,19 +244,22 @@ def check_units(units: str) -> str:
     return units
 
 
-def bounds(robot: RobotParams, units: str = "si") -> tuple[list[float], list[float]]:
-    """(low, high) of every entry for ``robot`` in ``units`` (SI, or the SI bounds divided as :attr:`Entry.scale`
-    says: a length by :data:`~mjlumen.lumen.MIN_DIAMETER`, the smallest D), as floats (a front end casts them)."""
+def bounds(
+    robot: RobotParams, units: str = "si", table: tuple[Entry, ...] = OBSERVATION
+) -> tuple[list[float], list[float]]:
+    """(low, high) of every entry of ``table`` for ``robot`` in ``units`` (SI, or the SI bounds divided as
+    :attr:`Entry.scale` says: a length by :data:`~mjlumen.lumen.MIN_DIAMETER`, the smallest D), as floats (a
+    front end casts them)."""
 
     def resolve(bound: Bound) -> float:
         return float(bound(robot)) if callable(bound) else float(bound)
 
     divisor = {"none": 1.0, "diameter": MIN_DIAMETER, "robot": robot.diameter}
     if check_units(units) == "si":
-        return [resolve(e.low) for e in OBSERVATION], [resolve(e.high) for e in OBSERVATION]
+        return [resolve(e.low) for e in table], [resolve(e.high) for e in table]
     return (
-        [resolve(e.low) / divisor[e.scale] for e in OBSERVATION],
-        [resolve(e.high) / divisor[e.scale] for e in OBSERVATION],
+        [resolve(e.low) / divisor[e.scale] for e in table],
+        [resolve(e.high) / divisor[e.scale] for e in table],
     )
 
 
@@ -246,18 +272,24 @@ def divisors(units: str, target_diameter: float, robot: RobotParams) -> list[flo
     return [divisor[e.scale] for e in OBSERVATION]
 
 
-def observe(state: StepState, low: list[float], high: list[float], divisor: list[float] | None = None) -> np.ndarray:
-    """The flat float32 observation of ``state``: every entry's value, clamped to its SI bounds ``low``/``high``,
-    then divided by ``divisor`` (:func:`divisors`; None: SI)."""
+def observe(
+    state: ChainState,
+    low: list[float],
+    high: list[float],
+    divisor: list[float] | None = None,
+    table: tuple[Entry, ...] = OBSERVATION,
+) -> np.ndarray:
+    """The flat float32 observation of ``state``: every entry's value of ``table``, clamped to its SI bounds
+    ``low``/``high``, then divided by ``divisor`` (:func:`divisors`; None: SI)."""
     if divisor is None:
         return np.array(
-            [min(max(e.value(state), lo), hi) for e, lo, hi in zip(OBSERVATION, low, high, strict=True)],
+            [min(max(e.value(state), lo), hi) for e, lo, hi in zip(table, low, high, strict=True)],
             dtype=np.float32,
         )
     return np.array(
         [
             min(max(e.value(state), lo), hi) / d
-            for e, lo, hi, d in zip(OBSERVATION, low, high, divisor, strict=True)
+            for e, lo, hi, d in zip(table, low, high, divisor, strict=True)
         ],
         dtype=np.float32,
     )
@@ -268,19 +300,20 @@ def length_unit(units: str, target_diameter: float) -> float:
     return 1.0 if check_units(units) == "si" else target_diameter
 
 
-def named(observation: np.ndarray) -> dict[str, float]:
-    """The entries of a flat observation by name."""
-    return dict(zip(OBSERVATION_NAMES, np.asarray(observation).tolist(), strict=True))
+def named(observation: np.ndarray, names: tuple[str, ...] = OBSERVATION_NAMES) -> dict[str, float]:
+    """The entries of a flat observation (of the table of ``names``) by name."""
+    return dict(zip(names, np.asarray(observation).tolist(), strict=True))
 
 
-def markdown_table(units: str = "si") -> str:
-    """The observation table of the ``LumenEnv`` docstring in ``units``: consecutive entries alike in meaning
-    share a row (in ``"diameters"`` units the range column gives the SI range over the divisor; the space's
-    bounds are wider, see :func:`bounds`)."""
+def markdown_table(units: str = "si", table: tuple[Entry, ...] = OBSERVATION) -> str:
+    """The observation table of ``table`` in ``units`` (that of the ``LumenEnv`` docstring; of the ``TreeEnv``
+    one with :data:`mjlumen.tree_observation.TREE_OBSERVATION`): consecutive entries alike in meaning share a
+    row (in ``"diameters"`` units the range column gives the SI range over the divisor; the space's bounds are
+    wider, see :func:`bounds`)."""
     check_units(units)
     rows, first = ["| idx | name | meaning | unit | range |", "|---|---|---|---|---|"], 0
     key = lambda e: (e.doc, e.unit_in(units), _range_text(e, units))  # noqa: E731
-    for (doc, unit, bounds_text), group in groupby(OBSERVATION, key=key):
+    for (doc, unit, bounds_text), group in groupby(table, key=key):
         names = [e.name for e in group]
         last = first + len(names) - 1
         idx = str(first) if first == last else f"{first}–{last}"

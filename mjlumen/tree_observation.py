@@ -10,18 +10,20 @@ every length dimensionless, in one of two documented units so that each entry sp
   distances, distances to the next bifurcation and carina, the next daughter's diameter).
 
 The SI values are in the step's ``info`` (:meth:`mjlumen.tree_task.TreeTask.info`). No MuJoCo, no Gymnasium.
+What is the same as the Bifurcation observation is its code: the measured state (:class:`TreeStepState` extends
+:class:`~mjlumen.observation.ChainState`), the entries that mean the same (the heading, bends, heading error),
+the goal offsets and rays (divided here by L and d) and the table functions (bounds, clamping, the docstring
+table) of :mod:`mjlumen.observation`, over :data:`TREE_OBSERVATION`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from itertools import groupby
 
 import numpy as np
 
-from mjlumen.lumen import wrap_angle
-from mjlumen.observation import RAY_ANGLES, Entry
+from mjlumen import observation
+from mjlumen.observation import INDEX, OBSERVATION, ChainState, Entry, goal_forward, goal_left, ray_entries
 from mjlumen.robot import RobotParams
 from mjlumen.tree.params import MAX_DEPTH
 
@@ -30,33 +32,13 @@ RAY_CUTOFF = 5.0
 
 
 @dataclass(slots=True)
-class TreeStepState:
-    """What the tree task measured after a step (or a reset). Positions in the entry frame [m], angles [rad];
-    the airway quantities are those of the tip's projection onto the centerlines."""
+class TreeStepState(ChainState):
+    """What the tree task measured after a step (or a reset): the :class:`~mjlumen.observation.ChainState`
+    (positions in the entry frame [m], angles [rad], the airway quantities those of the tip's projection onto
+    the centerlines; ``carina_distance`` [m] to the next carina on the path, on a stub or the target to its own
+    carina, negative past it), the tip's segment by index, the planned path ahead and the scales."""
 
-    tip_x: float
-    tip_y: float
-    cos_h: float
-    sin_h: float
-    heading: float
-    bend: float
-    insertion: float
-    bend_measured: float
-    insertion_measured: float
-    goal_x: float
-    goal_y: float
-    rays: list[float]
-    """Wall distances [m] along :data:`~mjlumen.observation.RAY_ANGLES`."""
     segment: int
-    arclength: float
-    lateral: float
-    half_width: float
-    tangent_angle: float
-    goal_distance: float
-    """Centerline distance [m] from the tip's projection to the goal."""
-    carina_distance: float
-    """Centerline distance [m] to the next carina on the path (on a stub or the target: to its own carina,
-    negative past it)."""
     next_distance: float
     """Centerline distance [m] to the next bifurcation node on the path (0 when none is left)."""
     next_turn: float
@@ -64,19 +46,9 @@ class TreeStepState:
     next_diameter: float
     """Diameter [m] of the path's daughter there (0 when none is left)."""
     bifurcations_left: int
-    on_path: bool
-    """The tip's segment is a path segment before the target."""
-    on_target: bool
-    off_path: bool
     path_length: float
     """L [m]."""
     robot_diameter: float
-    peak_wall_force: float
-    energy_wall: float
-
-    @property
-    def tip(self) -> np.ndarray:
-        return np.array((self.tip_x, self.tip_y))
 
     @property
     def diameter(self) -> float:
@@ -84,43 +56,30 @@ class TreeStepState:
         return 2.0 * self.half_width
 
 
-def _goal_forward(s: TreeStepState) -> float:
-    return (s.cos_h * (s.goal_x - s.tip_x) + s.sin_h * (s.goal_y - s.tip_y)) / s.path_length
+def _lumen_entries(*names: str) -> tuple[Entry, ...]:
+    """The Bifurcation observation's entries of these names: the same in the tree's (angles and the bend)."""
+    return tuple(OBSERVATION[INDEX[name]] for name in names)
 
-
-def _goal_left(s: TreeStepState) -> float:
-    return (-s.sin_h * (s.goal_x - s.tip_x) + s.cos_h * (s.goal_y - s.tip_y)) / s.path_length
-
-
-def _ray(k: int):
-    return lambda s: s.rays[k] / s.diameter
-
-
-_RAY_DOC = ", ".join(f"{math.degrees(a):g}°".replace("-", "−") for a in RAY_ANGLES)
 
 # fmt: off
 TREE_OBSERVATION: tuple[Entry, ...] = (
     Entry("tip_x", "tip position, entry frame", "L", "±2", -2.0, 2.0, lambda s: s.tip_x / s.path_length),
     Entry("tip_y", "tip position, entry frame", "L", "±2", -2.0, 2.0, lambda s: s.tip_y / s.path_length),
-    Entry("tip_heading_cos", "tip heading (entry frame)", "–", "±1", -1.0, 1.0, lambda s: s.cos_h),
-    Entry("tip_heading_sin", "tip heading (entry frame)", "–", "±1", -1.0, 1.0, lambda s: s.sin_h),
-    Entry("bend", "commanded tip bend", "rad", "±bend_limit",
-          lambda r: -r.bend_limit, lambda r: r.bend_limit, lambda s: s.bend),
+    *_lumen_entries("tip_heading_cos", "tip_heading_sin", "bend"),
     Entry("insertion", "commanded insertion depth", "L", "[0, 4]", 0.0, 4.0, lambda s: s.insertion / s.path_length),
-    Entry("bend_measured", "actual tip bend (sum of the bending-section hinges)", "rad", "±bend_joints·joint_range",
-          lambda r: -r.max_bend, lambda r: r.max_bend, lambda s: s.bend_measured),
+    *_lumen_entries("bend_measured"),
     Entry("insertion_measured", "actual insertion depth (carriage position)", "L", "[0, 4]", 0.0, 4.0,
           lambda s: s.insertion_measured / s.path_length),
-    Entry("goal_forward", "goal relative to the tip, tip frame", "L", "±2", -2.0, 2.0, _goal_forward),
-    Entry("goal_left", "goal relative to the tip, tip frame", "L", "±2", -2.0, 2.0, _goal_left),
-    *(Entry(f"ray_{k}", f"wall distance from the tip at {_RAY_DOC} of the heading", "d", "[0, 5]",
-            0.0, RAY_CUTOFF, _ray(k)) for k in range(len(RAY_ANGLES))),
+    Entry("goal_forward", "goal relative to the tip, tip frame", "L", "±2", -2.0, 2.0,
+          lambda s: goal_forward(s) / s.path_length),
+    Entry("goal_left", "goal relative to the tip, tip frame", "L", "±2", -2.0, 2.0,
+          lambda s: goal_left(s) / s.path_length),
+    *ray_entries("d", "[0, 5]", RAY_CUTOFF, per=lambda s: s.diameter),
     Entry("goal_distance", "distance along the centerlines from the tip to the goal", "L", "[0, 2]",
           0.0, 2.0, lambda s: s.goal_distance / s.path_length),
     Entry("lateral_offset", "tip offset from the centerline / half the airway width (+ = left)", "–", "±2",
           -2.0, 2.0, lambda s: s.lateral / s.half_width),
-    Entry("heading_error", "tip heading − centerline tangent", "rad", "±π",
-          -math.pi, math.pi, lambda s: wrap_angle(s.heading - s.tangent_angle)),
+    *_lumen_entries("heading_error"),
     Entry("carina_distance", "distance along the path to its next carina (stub, target: own; + = before)",
           "d", "±20", -20.0, 20.0, lambda s: s.carina_distance / s.diameter),
     Entry("next_turn", "side of the path's next turn: +1 left, −1 right, 0 none left", "–", "±1",
@@ -153,34 +112,19 @@ TREE_SEGMENT_ONE_HOT = ("on_path", "on_target", "off_path")
 
 def bounds(robot: RobotParams) -> tuple[list[float], list[float]]:
     """(low, high) of every entry for ``robot``."""
-
-    def resolve(bound) -> float:
-        return float(bound(robot)) if callable(bound) else float(bound)
-
-    return [resolve(e.low) for e in TREE_OBSERVATION], [resolve(e.high) for e in TREE_OBSERVATION]
+    return observation.bounds(robot, table=TREE_OBSERVATION)
 
 
 def observe(state: TreeStepState, low: list[float], high: list[float]) -> np.ndarray:
     """The flat float32 observation of ``state``, every entry clamped to its bounds."""
-    return np.array(
-        [min(max(e.value(state), lo), hi) for e, lo, hi in zip(TREE_OBSERVATION, low, high, strict=True)],
-        dtype=np.float32,
-    )
+    return observation.observe(state, low, high, table=TREE_OBSERVATION)
 
 
-def named(observation: np.ndarray) -> dict[str, float]:
+def named(obs: np.ndarray) -> dict[str, float]:
     """The entries of a flat tree observation by name."""
-    return dict(zip(TREE_OBSERVATION_NAMES, np.asarray(observation).tolist(), strict=True))
+    return observation.named(obs, TREE_OBSERVATION_NAMES)
 
 
 def markdown_table() -> str:
     """The observation table of the ``TreeEnv`` docstring: consecutive entries alike in meaning share a row."""
-    rows, first = ["| idx | name | meaning | unit | range |", "|---|---|---|---|---|"], 0
-    for (doc, unit, bounds_text), group in groupby(TREE_OBSERVATION, key=lambda e: (e.doc, e.unit, e.bounds)):
-        names = [e.name for e in group]
-        last = first + len(names) - 1
-        idx = str(first) if first == last else f"{first}–{last}"
-        name = f"{names[0]} … {names[-1]}" if len(names) > 3 else ", ".join(names)
-        rows.append(f"| {idx} | {name} | {doc} | {unit} | {bounds_text} |")
-        first = last + 1
-    return "\n".join(rows)
+    return observation.markdown_table(table=TREE_OBSERVATION)
