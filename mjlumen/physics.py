@@ -30,6 +30,7 @@ import numpy as np
 
 from mjlumen.model import WALL_GROUPS, compile_model, pool_capacity, write_lumen
 from mjlumen.robot import RobotParams
+from mjlumen.validation import Range
 
 if TYPE_CHECKING:
     from mjlumen.lumen import Lumen
@@ -84,6 +85,19 @@ contact separating from the wall (F = 0, Δ > 0) counted in the wall energy (``p
 WALL_RELAX_FLOOR = 2e-8
 """Penetration [m] of F − k2·Δ always accepted (0.02 mN at k2 = 1000 N/m): together with the 3% a contact
 loaded with k2·Δ ≥ 1 mN is within 5%; those below only graze the wall."""
+
+
+MAX_SETTLE_SUBSTEPS = 100_000
+"""Largest substep cap :meth:`LumenPhysics.settle` takes (the envs cap a step at 5000; the offline settles of
+calibration and verification run up to 20,000)."""
+
+SETTLE_RANGES: dict[str, Range] = {
+    "max_substeps": Range(1, MAX_SETTLE_SUBSTEPS, integer=True),
+    "tolerance": Range(0.0, 10.0, "rad/s", open_low=True),  # 0 would never settle
+}
+"""Allowed ranges of the numeric arguments of :meth:`LumenPhysics.settle` and :meth:`LumenPhysics.settle_from`
+(``substeps``: 0 or a count of :func:`check_counts`)."""
+_SUBSTEPS_RANGE, _TOLERANCE_RANGE = SETTLE_RANGES["max_substeps"], SETTLE_RANGES["tolerance"]
 
 
 def speeds_at_rest(qvel: np.ndarray, hinges: slice, slide_dof: int, tolerance: float, slide_tolerance: float) -> bool:
@@ -170,6 +184,17 @@ def settle_chunks(max_substeps: int) -> Iterator[int]:
         chunk = min(next(checks, substeps + SETTLE_CHUNK), max_substeps) - substeps
         yield chunk
         substeps += chunk
+
+
+@functools.lru_cache(maxsize=8)
+def check_counts(max_substeps: int) -> frozenset[int]:
+    """The substep counts at which a settle of ``max_substeps`` checks convergence (the ends of
+    :func:`settle_chunks`): where :meth:`LumenPhysics.settle_from` may continue a step."""
+    counts, done = set(), 0
+    for chunk in settle_chunks(max_substeps):
+        done += chunk
+        counts.add(done)
+    return frozenset(counts)
 
 
 class SimulationUnstableError(RuntimeError):
@@ -419,7 +444,24 @@ class LumenPhysics:
         checks, which found it unsettled) and took its last progress mark ``mark`` (qpos, or None): returns
         (substeps run in all, settled). The batched env continues a copy here once its speeds have passed.
         Neither checks the warnings nor calls :meth:`finish_step` (:meth:`settle` does both).
+
+        Raises:
+            ValueError, TypeError: an argument outside :data:`SETTLE_RANGES` or of the wrong kind, ``substeps``
+                not 0 nor a count of :func:`check_counts` (up to ``max_substeps``), ``mark`` not None nor a qpos
+                vector, ``relax_walls`` not a bool; each naming it, its value and what is allowed.
         """
+        # The common case (a plain int and float inside the ranges) without the checks' cost: 5 µs of a step.
+        if type(max_substeps) is not int or not _SUBSTEPS_RANGE.low <= max_substeps <= _SUBSTEPS_RANGE.high:
+            max_substeps = _SUBSTEPS_RANGE.check("max_substeps", max_substeps)
+        if type(tolerance) is not float or not _TOLERANCE_RANGE.low < tolerance <= _TOLERANCE_RANGE.high:
+            tolerance = _TOLERANCE_RANGE.check("tolerance", tolerance)
+        if substeps != 0 or type(substeps) is not int:
+            self._check_start(substeps, max_substeps)
+        if mark is not None and getattr(mark, "shape", None) != (self.model.nq,):
+            shape = getattr(mark, "shape", type(mark).__name__)
+            raise ValueError(f"mark: must be None or a qpos array of shape ({self.model.nq},), not {shape}")
+        if not isinstance(relax_walls, bool | np.bool_):
+            raise TypeError(f"relax_walls={relax_walls!r}: must be a bool, not {type(relax_walls).__name__}")
         m, d = self.model, self.data
         hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
         tissue = self.geom_tissue if relax_walls else self._no_tissue
@@ -440,6 +482,17 @@ class LumenPhysics:
                     return done, False
                 mark = d.qpos.copy()
         return done, False
+
+    @staticmethod
+    def _check_start(substeps: object, max_substeps: int) -> None:
+        """Raise naming ``substeps`` unless it is 0 or a check count of a settle of ``max_substeps``."""
+        Range(0, max_substeps, integer=True).check("substeps", substeps)
+        if substeps and substeps not in check_counts(max_substeps):
+            first = sorted(check_counts(max_substeps))[:4]
+            raise ValueError(
+                f"substeps={substeps!r}: must be 0 or a count at which a settle of max_substeps={max_substeps} checks "
+                f"convergence ({', '.join(map(str, first))}, … every {SETTLE_CHUNK}, up to {max_substeps})"
+            )
 
     def finish_step(self) -> None:
         """Positions, frames and geom poses of the returned state (``mj_kinematics``).

@@ -345,3 +345,87 @@ def test_settle_from_continues_a_settle_bit_for_bit():
         other.finish_step()
         for field in ("qpos", "qvel", "site_xpos", "efc_force"):
             assert np.array_equal(getattr(other.data, field), getattr(expected.data, field)), (start, field)
+
+
+@pytest.fixture(scope="module")
+def settle_physics():
+    env = LumenEnv(lumen="A")
+    env.reset(seed=0)
+    return env.physics
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"max_substeps": 0}, ValueError, r"^max_substeps=0: must be an integer in \[1, 100000\]$"),
+        ({"max_substeps": 10**6}, ValueError, r"^max_substeps=1000000: must be an integer in \[1, 100000\]$"),
+        ({"max_substeps": 20.0}, TypeError, r"^max_substeps=20.0: must be an integer in \[1, 100000\], not float$"),
+        ({"max_substeps": True}, TypeError, r"^max_substeps=True: .*not bool$"),
+        ({"tolerance": 0.0}, ValueError, r"^tolerance=0.0: must be a finite number in \(0, 10\] rad/s$"),
+        ({"tolerance": -0.05}, ValueError, r"^tolerance=-0.05: must be a finite number in \(0, 10\] rad/s$"),
+        ({"tolerance": float("nan")}, ValueError, r"^tolerance=nan: must be a finite number in \(0, 10\] rad/s$"),
+        ({"tolerance": "0.05"}, TypeError, r"^tolerance='0.05': .*not str$"),
+        ({"substeps": -2}, ValueError, r"^substeps=-2: must be an integer in \[0, 1000\]$"),
+        ({"substeps": 1002}, ValueError, r"^substeps=1002: must be an integer in \[0, 1000\]$"),
+        ({"substeps": 9}, ValueError, r"^substeps=9: must be 0 or a count at which a settle of max_substeps=1000 "
+                                      r"checks convergence \(2, 8, 10, 12, … every 2, up to 1000\)$"),
+        ({"substeps": 8.0}, TypeError, r"^substeps=8.0: must be an integer in \[0, 1000\], not float$"),
+        ({"substeps": 8, "mark": np.zeros(3)}, ValueError, r"^mark: must be None or a qpos array of shape \(\d+,\), "
+                                                           r"not \(3,\)$"),
+        ({"substeps": 8, "mark": [0.0]}, ValueError, r"^mark: must be None or a qpos array .*, not list$"),
+        ({"relax_walls": 1}, TypeError, r"^relax_walls=1: must be a bool, not int$"),
+    ],
+)
+def test_settle_from_refuses_bad_arguments(settle_physics, kwargs, error, message):
+    """Each bad argument of LumenPhysics.settle_from (and settle, which goes through it) raises naming it, its
+    value and what is allowed, before any substep runs."""
+    physics = settle_physics
+    qpos = physics.data.qpos.copy()
+    arguments = {"substeps": 0, "mark": None, **kwargs}
+    with pytest.raises(error, match=message):
+        physics.settle_from(**arguments)
+    if "substeps" not in kwargs and "mark" not in kwargs:
+        with pytest.raises(error, match=message):
+            physics.settle(**{name: value for name, value in arguments.items() if name not in ("substeps", "mark")})
+    np.testing.assert_array_equal(physics.data.qpos, qpos)
+
+
+def test_settle_from_takes_numpy_numbers_and_check_counts(settle_physics):
+    """numpy integers and floats are numbers like any (as validation.Range takes them); substeps at a check
+    count of the settle (8: after the second check) continues it."""
+    for substeps, max_substeps, tolerance in ((0, np.int64(40), np.float32(0.05)), (8, 40, 0.05), (40, 40, 0.05)):
+        physics = copy.deepcopy(settle_physics)
+        run, settled = physics.settle_from(substeps, None, max_substeps, tolerance)
+        assert substeps <= run <= 40 and isinstance(settled, bool)
+
+
+def test_settling_takes_the_wall_relaxing_path():
+    """Setup C, 12 advances from reset seed 0, then 4 more: each of these steps presses the chain on a wall. With
+    ``relax_walls=True`` (the env's settle) the step runs on until every loaded wall contact (k2·Δ ≥ 1 mN) carries
+    F = k2·Δ within 5% (measured 1.5-3%); with ``relax_walls=False`` (hinge and carriage speeds alone) it stops
+    earlier, a loaded contact 50-92% off its spring force. The env's step is the relaxing one, substep for
+    substep."""
+    env = LumenEnv(lumen="C")
+    env.reset(seed=0)
+    for _ in range(12):
+        env.step(2)
+
+    def worst(physics: LumenPhysics) -> float:
+        load = physics.wall_load()
+        spring = env.wall_stiffness * load.penetration
+        heavy = spring >= 1e-3
+        assert heavy.any()
+        return float(np.max(np.abs(load.force[heavy] / spring[heavy] - 1.0)))
+
+    for _ in range(4):
+        runs = {}
+        for relax_walls in (False, True):
+            physics, task = copy.deepcopy(env.physics), copy.deepcopy(env.task)
+            task.before_step(2, physics)
+            substeps, settled = physics.settle(env.max_substeps, env.settle_tolerance, relax_walls=relax_walls)
+            assert settled
+            runs[relax_walls] = substeps, worst(physics)
+        assert runs[True][0] > runs[False][0], runs
+        assert runs[True][1] <= 0.05 < runs[False][1], runs
+        _, _, _, _, info = env.step(2)
+        assert info["substeps"] == runs[True][0]
