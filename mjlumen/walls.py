@@ -194,21 +194,24 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     tree, name_of = lumen.tree, lumen.wall_names
     junction = tree.junctions[0]
 
-    # Carina: both inner walls start at C; the wedge between them is thin near C.
+    # Carina: both inner walls start at C (the left daughter's right wall, the right daughter's left wall; in
+    # the paper's words the main's and the branch's inner walls, in either order); the wedge between them is
+    # thin near C.
     inner = (name_of[f"wall_{junction.left}_right"], name_of[f"wall_{junction.right}_left"])
-    w_main = _unit(walls[inner[0]][1] - walls[inner[0]][0])
-    w_branch = _unit(walls[inner[1]][1] - walls[inner[1]][0])
-    half_angle = 0.5 * math.acos(min(max(float(w_main.dot(w_branch)), -1.0), 1.0))
+    w_left_inner = _unit(walls[inner[0]][1] - walls[inner[0]][0])
+    w_right_inner = _unit(walls[inner[1]][1] - walls[inner[1]][0])
+    half_angle = 0.5 * math.acos(min(max(float(w_left_inner.dot(w_right_inner)), -1.0), 1.0))
     taper_length = 2.5 * WALL_RADIUS / math.sin(2 * half_angle)
 
     # Outer corner K, on the side of the daughter that does not continue the parent (the branch): the parent's
     # wall on that side ends there and the daughter's outer wall starts there.
     specs = tree.specs
     if continues(specs[junction.parent], specs[junction.left]):
-        side, daughter = "right", junction.right
+        branch_side, branch = "right", junction.right
     else:
-        side, daughter = "left", junction.left
-    trunk_near, branch_outer = name_of[f"wall_{junction.parent}_{side}"], name_of[f"wall_{daughter}_{side}"]
+        branch_side, branch = "left", junction.left
+    trunk_near = name_of[f"wall_{junction.parent}_{branch_side}"]  # the trunk's wall on the branch's side
+    branch_outer = name_of[f"wall_{branch}_{branch_side}"]
     w_in = _unit(walls[trunk_near][-1] - walls[trunk_near][-2])
     w_out = _unit(walls[branch_outer][1] - walls[branch_outer][0])
     turn = math.acos(min(max(float(w_in.dot(w_out)), -1.0), 1.0))
@@ -259,8 +262,8 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
         for i in sharing:
             for j in sharing:
                 flat[i * n + j] = False
-    main_inner, branch_inner = names.index(inner[0]), names.index(inner[1])
-    flat[main_inner * n + branch_inner] = flat[branch_inner * n + main_inner] = True
+    left_inner, right_inner = names.index(inner[0]), names.index(inner[1])
+    flat[left_inner * n + right_inner] = flat[right_inner * n + left_inner] = True
     counts = np.array(flat).reshape(n, n)
     # Samples by rows (5, edges): numpy's inner loops then run along the edges, not along five samples.
     along = _SAMPLES_ALONG[0, :, :]  # (5, 1)
@@ -312,7 +315,7 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     bounds = kept.searchsorted(offsets).tolist()
     local = kept - offsets.take(edge_wall.take(kept))  # each capsule's edge in its wall
 
-    bisector = _unit(w_main + w_branch)
+    bisector = _unit(w_left_inner + w_right_inner)
     center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
     return CapsuleTable(names, bounds, local, kept_starts, kept_ends, kept_radii, center, CARINA_TIP_RADIUS)
 

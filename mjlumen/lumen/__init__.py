@@ -45,7 +45,7 @@ one geometry code for every lumen), :mod:`~mjlumen.lumen.queries` (its point que
 :mod:`~mjlumen.lumen.setups` (``SETUPS``); everything is importable from ``mjlumen.lumen``.
 """
 
-from mjlumen.lumen.geometry import Lumen, _refusal, built_lumen, segment_specs
+from mjlumen.lumen.geometry import Lumen, built_lumen, segment_specs
 from mjlumen.lumen.params import (
     _PARAM_FIELDS,
     _SEG_INDEX,
@@ -101,7 +101,6 @@ __all__ = [
     "_decode",
     "_encode",
     "_lerp",
-    "_refusal",
     "built_lumen",
     "segment_specs",
     "setup_criteria",

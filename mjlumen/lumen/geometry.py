@@ -34,16 +34,18 @@ def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec
 
 def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
     """(tree wall, Lumen wall, reversed) of the lumen whose branch departs to ``side`` (+1 left, -1 right), in
-    the Lumen's order: segments 0, 1, 2 = trunk, main, branch; the tree's caps run right → left, the Lumen's
-    outer → inner, so the cap on the branch's side is reversed."""
-    near, far = ("left", "right") if side > 0 else ("right", "left")
+    the Lumen's order: segments 0, 1, 2 = trunk, main, branch. A daughter's outer wall is the one on the
+    branch's side for the branch, on the other side for the main. The tree's caps run right → left, the
+    Lumen's outer → inner, so the cap of the left daughter (whose outer wall is its left one) is reversed: the
+    branch's when the branch departs left, the main's when it departs right."""
+    branch_side, other_side = ("left", "right") if side > 0 else ("right", "left")
     return (
-        (f"wall_0_{near}", f"wall_trunk_{near}", False),
-        (f"wall_0_{far}", f"wall_trunk_{far}", False),
-        (f"wall_1_{far}", "wall_main_outer", False),
-        (f"wall_1_{near}", "wall_main_inner", False),
-        (f"wall_2_{near}", "wall_branch_outer", False),
-        (f"wall_2_{far}", "wall_branch_inner", False),
+        (f"wall_0_{branch_side}", f"wall_trunk_{branch_side}", False),
+        (f"wall_0_{other_side}", f"wall_trunk_{other_side}", False),
+        (f"wall_1_{other_side}", "wall_main_outer", False),
+        (f"wall_1_{branch_side}", "wall_main_inner", False),
+        (f"wall_2_{branch_side}", "wall_branch_outer", False),
+        (f"wall_2_{other_side}", "wall_branch_inner", False),
         ("wall_1_cap", "wall_main_cap", side < 0),
         ("wall_2_cap", "wall_branch_cap", side > 0),
     )
@@ -51,7 +53,7 @@ def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
 
 _WALLS = {True: _wall_table(1.0), False: _wall_table(-1.0)}
 """The wall table by whether the branch departs to the left."""
-_WALL_NAMES = {left: {tree: name for tree, name, _ in table} for left, table in _WALLS.items()}
+_WALL_NAMES = {branch_left: {tree: name for tree, name, _ in table} for branch_left, table in _WALLS.items()}
 
 
 class Lumen(LumenQueries):
@@ -199,15 +201,15 @@ class Lumen(LumenQueries):
     def outline(self) -> np.ndarray:
         """Closed boundary polygon (n, 2) [m] of the lumen, the open entrance being its last edge."""
         wl = self._walls
-        near = "left" if self.params.bifurcation_angle > 0 else "right"
-        far = "right" if near == "left" else "left"
+        branch_side = "left" if self.params.bifurcation_angle > 0 else "right"
+        other_side = "right" if branch_side == "left" else "left"
         parts = [
-            wl[f"wall_trunk_{far}"],
+            wl[f"wall_trunk_{other_side}"],
             wl["wall_main_outer"][1:],
             wl["wall_main_inner"][::-1],
             wl["wall_branch_inner"][1:],
             wl["wall_branch_outer"][::-1],
-            wl[f"wall_trunk_{near}"][::-1][1:],
+            wl[f"wall_trunk_{branch_side}"][::-1][1:],
         ]
         return np.concatenate(parts)
 
