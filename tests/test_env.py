@@ -411,3 +411,15 @@ def test_make_task_has_the_defaults_of_lumen_env():
     env_parameters = inspect.signature(LumenEnv).parameters
     for name, parameter in inspect.signature(make_task).parameters.items():
         assert env_parameters[name].default == parameter.default, name
+
+
+def test_the_bifurcation_env_leaves_truncation_to_its_time_limit():
+    """The shared loop (mjlumen.env.ChainEnv) truncates only a task with a step limit (the tree task's): an
+    unwrapped LumenEnv steps past the registered 150 steps without truncating or reporting a limit."""
+    env = LumenEnv(lumen="A")
+    _, info = env.reset(seed=0)
+    assert env.task.max_steps is None and "max_steps" not in info
+    for _ in range(160):
+        _, _, terminated, truncated, info = env.step(0)  # bend CW only: reaches nothing
+        assert not terminated and not truncated and "max_steps" not in info
+    assert env.episode_step == 160
