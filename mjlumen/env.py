@@ -114,6 +114,13 @@ class PhysicsSettings:
     settle_tolerance: float
     max_substeps: int
 
+    @classmethod
+    def of(cls, checked: dict[str, Any]) -> PhysicsSettings:
+        """The settings among a front end's checked arguments (:func:`check_numbers`; no ``timestep``: None)."""
+        return cls(
+            checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
+        )
+
 
 def overridden_robot(
     robot: RobotParams, ranges: dict[str, Range], n_links: int | None, joint_stiffness: float | None
@@ -212,9 +219,7 @@ def make_task(
         observation_units=observation_units,
         **{name: checked[name] for name in _TASK_NUMBERS},
     )
-    settings = PhysicsSettings(
-        checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
-    )
+    settings = PhysicsSettings.of(checked)
     return task, settings
 
 

@@ -271,9 +271,7 @@ class TreeEnv(ChainEnv):
             actions=actions,
             **{name: checked[name] for name in _TASK_NUMBERS},
         )
-        self.settings = PhysicsSettings(
-            checked["wall_stiffness"], checked.get("timestep"), checked["settle_tolerance"], checked["max_substeps"]
-        )
+        self.settings = PhysicsSettings.of(checked)
         self._init_loop(render_mode, checked["width"], checked["height"], camera_name)
 
     @property
