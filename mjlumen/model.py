@@ -991,7 +991,7 @@ def _runs_table(runs: list[WallRun], layout: _Layout) -> tuple[CapsuleTable, _Ti
     rows = [k for k, name in enumerate(layout.tips) if name in by_wall]
     centers = np.array([by_wall[layout.tips[k]].start[0] for k in rows]).reshape(-1, 2)
     radii = np.array([float(by_wall[layout.tips[k]].radius[0]) for k in rows])
-    table = CapsuleTable(walls, bounds, index.astype(int), start, end, radius, np.zeros(2), 0.0)
+    table = CapsuleTable(walls, bounds, index.astype(int), start, end, radius, np.zeros((0, 2)), 0.0)
     return table, _Tips(layout.tip.take(rows), centers, radii)
 
 
@@ -1010,7 +1010,7 @@ def _write_table(
     MuJoCo derives from them (body ranges and collision masks, bounding-volume trees, model statistics)."""
     if isinstance(capsules, CapsuleTable):
         table = capsules
-        tips = _Tips(layout.tip, table.tip.reshape(1, 2), np.array([float(table.tip_radius)]))
+        tips = _Tips(layout.tip, table.tips, np.full(len(table.tips), float(table.tip_radius)))
     else:
         table, tips = capsules
     bounds_w, index, position = table.bounds, table.index, {wall: w for w, wall in enumerate(table.walls)}

@@ -38,11 +38,10 @@ from mjlumen.model import (
     write_runs,
 )
 from mjlumen.robot import RobotParams
-from mjlumen.tree.capsules import carina_tip_name, wall_runs
+from mjlumen.tree.capsules import WALL_RADIUS, WallRun, carina_tip_name, wall_runs
 from mjlumen.tree.geometry import Tree
 from mjlumen.tree.params import MAX_DEPTH
 from mjlumen.validation import Range
-from mjlumen.walls import WALL_RADIUS, WallRun
 
 WALL_SLOTS = 16
 """Capsule slots of each left or right wall in the pool: the most any wall of 160 drawn trees needs is 10 (20 per

@@ -1,6 +1,8 @@
 """The lumen geometry, bit for bit: digests of many drawn lumens (their parameters, the random stream they
 consume, every wall polyline and wall capsule) and of the models an env writes them into, pinned on the code
-before the geometry was made faster. A change to any bit of a draw, a wall or a written field fails here."""
+before the geometry was made faster, and re-pinned once on purpose when the Lumen's wall capsules became its
+tree's (one rule for every lumen, mjlumen/tree/capsules.py). A change to any bit of a draw, a wall or a written
+field fails here."""
 
 from __future__ import annotations
 
@@ -125,15 +127,15 @@ def env_digest() -> str:
 
 
 def test_sampled_lumens_bit_for_bit() -> None:
-    assert sampled_digest() == "cca7d6710d27ff3a6a0fbdb22795c9df08293f851cb0a501934878233ea93d0f"
+    assert sampled_digest() == "d8d49ee81d56d030325b57586c06efc1bef39c33f128e92a36dc255ecdcb7955"
 
 
 def test_raw_draws_bit_for_bit() -> None:
-    assert raw_draws_digest() == "b50c1ecf8d7341445ec5ac98fca827e5db66ac6cc532f3bdd474be1d1641b536"
+    assert raw_draws_digest() == "0cee60e432a1bd88cc8067dc6c431e4128174245253c4a0310f1836d0a44c260"
 
 
 def test_env_stream_bit_for_bit() -> None:
-    assert env_digest() == "3593b3344bae2681c7c4afc9a78c2b833400427dfd74ded9852b72f62ca02d1e"
+    assert env_digest() == "8f0ac5c4e95446d79af2d53de0e392b22944b61a872fa61b95072b635e963133"
 
 
 if __name__ == "__main__":  # prints the digests, to pin them

@@ -384,9 +384,15 @@ def test_geometric_errors(kw: dict, pattern: str) -> None:
         straight(**kw)
 
 
-def _hausdorff(a: np.ndarray, b: np.ndarray) -> float:
-    from mjlumen.walls import _segment_distance
+def _segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Distance [m] from each of (k, 2) points to a polyline (n, 2)."""
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    t = np.clip(((points[:, None] - a[None]) * ab[None]).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-24), 0.0, 1.0)
+    return np.linalg.norm(points[:, None] - (a[None] + t[..., None] * ab[None]), axis=-1).min(axis=1)
 
+
+def _hausdorff(a: np.ndarray, b: np.ndarray) -> float:
     return float(max(_segment_distance(a, b).max(), _segment_distance(b, a).max()))
 
 

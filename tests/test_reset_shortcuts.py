@@ -1,5 +1,5 @@
 """The reset path's shortcuts of issue 10's last point give the bits of the code they replace (kept here, as
-it was at 36a2f50): the wall capsules, the written model fields, the wall polylines and crossing search, the
+it was at 36a2f50): the written model fields, the wall polylines and crossing search, the
 parameter draw and the one mj_forward of a reset, compared field for field on thousands of sampled lumens.
 test_geometry_digest pins the geometry they produce as a whole."""
 
@@ -40,20 +40,10 @@ from mjlumen.tree.arc import in_unit_square as _in_unit_square
 from mjlumen.tree.geometry import _pairs
 from mjlumen.tree.geometry import find_crossing as _find_crossing_walls
 from mjlumen.walls import (
-    _SAMPLES_ALONG,
-    _TISSUE_CUTOFF,
-    CARINA_STEP,
     CARINA_TIP,
-    CARINA_TIP_RADIUS,
-    MIN_EDGE,
-    MIN_RADIUS,
     WALL_RADIUS,
     CapsuleTable,
     WallRun,
-    _edge_norms,
-    _norm,
-    _subdivide,
-    _unit,
     capsule_table,
     wall_runs,
 )
@@ -73,152 +63,6 @@ def lumens() -> list[Lumen]:
 
 
 # ---- the code before (36a2f50), verbatim but for the names ----------------------------------------------
-
-
-def _subdivide_before(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
-    """Insert points so that edges within arc length ``length`` of the start are at most ``step`` long.
-
-    Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex: MuJoCo
-    refuses a capsule whose ends are that close.
-    """
-    parts, travelled = [polyline[:1]], 0.0
-    for k in range(len(polyline) - 1):
-        if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
-            parts.append(polyline[k + 1 :])
-            break
-        a, b = polyline[k], polyline[k + 1]
-        d = b - a
-        edge = _norm(d)
-        covered = min(edge, length - travelled)
-        pieces = max(1, math.ceil(covered / step))
-        # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
-        points = a + d * (covered * np.arange(1, pieces + 1) / pieces / edge)[:, None]
-        if edge - covered >= MIN_EDGE:
-            parts += [points, polyline[k + 1 : k + 2]]
-        else:
-            if covered < edge:
-                points[-1] = b
-            parts.append(points)
-        travelled += edge
-    return np.concatenate(parts)
-
-
-def _wall_runs_before(lumen: Lumen) -> list[WallRun]:
-    """The capsules of every wall of ``lumen`` (in ``lumen.walls`` order), then the carina tip sphere."""
-    walls = lumen.walls
-    names = list(walls)
-    near = "left" if lumen.params.bifurcation_angle > 0 else "right"
-
-    # Carina: both inner walls start at C; the wedge between them is thin near C.
-    inner = ("wall_main_inner", "wall_branch_inner")
-    w_main = _unit(walls[inner[0]][1] - walls[inner[0]][0])
-    w_branch = _unit(walls[inner[1]][1] - walls[inner[1]][0])
-    half_angle = 0.5 * math.acos(min(max(float(w_main.dot(w_branch)), -1.0), 1.0))
-    taper_length = 2.5 * WALL_RADIUS / math.sin(2 * half_angle)
-
-    # Outer corner K: the near parent wall ends there and the branch's outer wall starts there.
-    trunk_near, branch_outer = f"wall_trunk_{near}", "wall_branch_outer"
-    w_in = _unit(walls[trunk_near][-1] - walls[trunk_near][-2])
-    w_out = _unit(walls[branch_outer][1] - walls[branch_outer][0])
-    turn = math.acos(min(max(float(w_in.dot(w_out)), -1.0), 1.0))
-    fillet = WALL_RADIUS * math.tan(0.5 * turn)  # tangent length of the fillet circle at K
-
-    polylines = []
-    for name in names:
-        polyline = walls[name]
-        if name in inner:
-            polyline = _subdivide_before(polyline, taper_length, CARINA_STEP)
-        if name == trunk_near:
-            polyline = polyline.copy()
-            last = _norm(polyline[-1] - polyline[-2])
-            polyline[-1] = polyline[-1] - w_in * min(fillet, 0.9 * last)
-        elif name == branch_outer:
-            polyline = polyline.copy()
-            first = _norm(polyline[1] - polyline[0])
-            polyline[0] = polyline[0] + w_out * min(fillet, 0.9 * first)
-        polylines.append(polyline)
-    edges = [len(p) - 1 for p in polylines]
-    starts = np.concatenate([p[:-1] for p in polylines])
-    stops = np.concatenate([p[1:] for p in polylines])
-    # Column by column from here (numpy runs an (n, 2) view a row at a time, a column in one loop).
-    start_x, start_y = starts[:, 0], starts[:, 1]
-    d = stops - starts
-    dx, dy = d[:, 0], d[:, 1]
-    signs = np.repeat([lumen.outward_sign(name) for name in names], edges)
-    length = _edge_norms(d)
-    normal_x, normal_y = signs * -dy / length, signs * dx / length  # signs · (−dy, dx) / length
-
-    # Where the tissue behind a wall is thin (the carina, daughters curving toward each other), the capsule
-    # gets thinner, so that it never reaches through the tissue into the lumen beyond. The tissue is the
-    # least distance from five points along each edge to every wall that does not meet this one (walls
-    # meeting at a corner bound the same tissue), and across the carina from one inner wall to the other.
-    # One distance matrix holds every wall's samples against every wall's edges; walls that do not count
-    # for a row are masked out.
-    n = len(names)
-    seg_a = np.concatenate([walls[w][:-1] for w in names])
-    seg_b = np.concatenate([walls[w][1:] for w in names])
-    seg_count = [len(walls[w]) - 1 for w in names]
-    seg_end = np.cumsum(seg_count)
-    # Walls i and j count for each other unless they share an end (equal coordinates; as complex numbers).
-    points = seg_a[:, 0] + 1j * seg_a[:, 1], seg_b[:, 0] + 1j * seg_b[:, 1]
-    ends = np.stack([points[0][seg_end - seg_count], points[1][seg_end - 1]], axis=1)  # (n, 2)
-    counts = ~(ends[:, None, :, None] == ends[None, :, None, :]).any(axis=(2, 3))  # a wall shares its own ends
-    counts[names.index(inner[0]), names.index(inner[1])] = counts[names.index(inner[1]), names.index(inner[0])] = True
-    along = _SAMPLES_ALONG[0, :, 0]
-    sample_x = start_x[:, None] + along * dx[:, None]  # (edges, 5): starts + along · d
-    sample_y = start_y[:, None] + along * dy[:, None]
-    seg_wall = np.repeat(np.arange(n), seg_count)
-    edge_wall = np.repeat(np.arange(n), edges)
-    # Only a tissue thinner than 2 WALL_RADIUS / 0.95 (4.2 mm) thins a capsule: an edge's samples are measured
-    # only against the wall edges whose bounding box their bounding box comes within _TISSUE_CUTOFF of, along
-    # both axes. A pair left out is farther than that, so the least distance either is one measured or both
-    # exceed 4.2 mm (the capsule keeps WALL_RADIUS): the radii are those of measuring every pair, bit for bit
-    # (the same arithmetic). The samples' box is that of the edge's first and last (they lie in order).
-    near = counts[edge_wall[:, None], seg_wall[None, :]]
-    for sample, a, b in ((sample_x, seg_a[:, 0], seg_b[:, 0]), (sample_y, seg_a[:, 1], seg_b[:, 1])):
-        low, high = np.minimum(sample[:, 0], sample[:, -1]), np.maximum(sample[:, 0], sample[:, -1])
-        near &= np.maximum(np.minimum(a, b) - high[:, None], low[:, None] - np.maximum(a, b)) < _TISSUE_CUTOFF
-    edge, seg = np.nonzero(near)
-    thickness = np.full(len(starts), np.inf)
-    if edge.size:
-        # _pair_distances' arithmetic, on the columns: per wall edge a → b, then per (edge, sample).
-        columns = np.empty((5, len(seg_a)))  # ax, ay, abx, aby, |ab|² (at least 1e-24)
-        columns[:2] = seg_a.T
-        np.subtract(seg_b.T, seg_a.T, out=columns[2:4])
-        abx, aby = columns[2], columns[3]
-        np.maximum(abx * abx + aby * aby, 1e-24, out=columns[4])
-        ax, ay, abx, aby, square = columns[:, seg, None]
-        px, py = sample_x[edge], sample_y[edge]
-        t = ((px - ax) * abx + (py - ay) * aby) / square
-        np.clip(t, 0.0, 1.0, out=t)
-        ex, ey = px - (ax + t * abx), py - (ay + t * aby)
-        least = np.sqrt(ex * ex + ey * ey).min(axis=1)
-        first = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))  # edge is sorted
-        thickness[edge[first]] = np.minimum.reduceat(least, first)
-    radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
-    shift_x, shift_y = radii * normal_x, radii * normal_y
-    capsule_starts, capsule_ends = np.empty_like(starts), np.empty_like(stops)
-    capsule_starts[:, 0], capsule_starts[:, 1] = start_x + shift_x, start_y + shift_y
-    capsule_ends[:, 0], capsule_ends[:, 1] = stops[:, 0] + shift_x, stops[:, 1] + shift_y
-
-    # Each wall's run: its capsules thick enough to keep (the wedge's thin tip is left out, the tip sphere
-    # covers it), as slices of one selection.
-    kept = np.flatnonzero(radii >= MIN_RADIUS)
-    kept_starts, kept_ends, kept_radii = capsule_starts[kept], capsule_ends[kept], radii[kept]
-    offsets = np.cumsum([0, *edges])
-    bounds = np.searchsorted(kept, offsets)
-    local = kept - np.repeat(offsets[:-1], np.diff(bounds))  # each capsule's edge in its wall
-    bounds = bounds.tolist()
-    runs: list[WallRun] = []
-    for w, name in enumerate(names):
-        lo, hi = bounds[w], bounds[w + 1]
-        runs.append(WallRun(name, local[lo:hi], kept_starts[lo:hi], kept_ends[lo:hi], kept_radii[lo:hi]))
-
-    bisector = _unit(w_main + w_branch)
-    center = lumen.carina + bisector * (CARINA_TIP_RADIUS / math.sin(half_angle))
-    tip = np.array([center])
-    runs.append(WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([CARINA_TIP_RADIUS])))
-    return runs
 
 
 def _write_lumen_before(
@@ -246,7 +90,7 @@ def _write_lumen_before(
     """
     layout = _layout(model)
     lumen.params.validate(robot_diameter=layout.robot_diameter)
-    runs = {run.wall: run for run in (_wall_runs_before(lumen) if runs is None else runs)}
+    runs = {run.wall: run for run in (wall_runs(lumen) if runs is None else runs)}
     used, starts, ends, radii = [], [], [], []
     for wall in POOL_WALLS[:-1]:
         run = runs[wall]
@@ -550,31 +394,6 @@ def _data_bits(data: mujoco.MjData) -> dict[str, bytes]:
 # ---- the comparisons ---------------------------------------------------------------------------------------
 
 
-def test_wall_runs_are_the_code_before(lumens):
-    empty = 0
-    for lumen in lumens:
-        runs, before = wall_runs(lumen), _wall_runs_before(lumen)
-        assert [run.wall for run in runs] == [run.wall for run in before]
-        for run, old in zip(runs, before, strict=True):
-            for field in ("index", "start", "end", "radius"):
-                assert _bits(getattr(run, field)) == _bits(getattr(old, field)), (lumen.params, run.wall, field)
-        empty += any(not run.index.size for run in runs)
-    assert empty  # a wall without capsules (an end cap dropped) was among them
-
-
-def test_subdivide_is_the_code_before(lumens):
-    rng = np.random.default_rng(4)
-    for lumen in lumens[:500]:
-        for name in ("wall_main_inner", "wall_branch_inner", "wall_main_outer"):
-            polyline = lumen.walls[name]
-            total = float(_edge_norms(np.diff(polyline, axis=0)).sum())
-            vertex = float(_norm(polyline[1] - polyline[0])) if len(polyline) > 1 else 0.0
-            # Stretches within and beyond the polyline, and ending right at (within MIN_EDGE of) a vertex.
-            for length in (rng.uniform(0.0, 1.2) * total, vertex, vertex - 0.5 * MIN_EDGE, 1.5 * total):
-                step = float(rng.choice([CARINA_STEP, 0.37 * CARINA_STEP, 3.0 * CARINA_STEP]))
-                assert _bits(_subdivide(polyline, length, step)) == _bits(_subdivide_before(polyline, length, step))
-
-
 def test_written_models_are_the_code_before(lumens):
     model, before = compile_model(), compile_model()
     for k, lumen in enumerate(lumens):
@@ -591,7 +410,7 @@ def _runs_of(table: CapsuleTable) -> list[WallRun]:
         WallRun(wall, table.index[lo:hi], table.start[lo:hi], table.end[lo:hi], table.radius[lo:hi])
         for wall, lo, hi in zip(table.walls, table.bounds[:-1], table.bounds[1:], strict=True)
     ]
-    tip = table.tip[None, :]
+    tip = table.tips[:1]
     return [*runs, WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([table.tip_radius]))]
 
 

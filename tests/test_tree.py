@@ -415,32 +415,3 @@ def test_capsule_runs_name_one_tip_per_junction():
     g = TreeParams(depth=4, seed=2).build()
     runs = wall_runs(g.tree)
     assert [r.wall for r in runs] == [*g.tree.walls, *(carina_tip_name(j) for j in range(4))]
-
-
-def test_depth_one_capsules_are_the_lumens():
-    """On the four setups the tree's capsules are walls.wall_runs' of the Lumen (wall by wall, to 1e-9 m), but
-    next to the outer corner K, where walls.py trims the fillet within the one edge at K (at most 90% of it) and
-    the tree along the wall (so that a capsule cannot reach past a short edge into the lumen)."""
-    from mjlumen.walls import CARINA_TIP
-    from mjlumen.walls import wall_runs as lumen_runs
-
-    for p in SETUPS.values():
-        lumen, tree = _lumen_tree(p)
-        near = "left" if p.bifurcation_angle > 0 else "right"
-        names = {**_lumen_names(p), CARINA_TIP: carina_tip_name(0)}
-        mine = {run.wall: run for run in wall_runs(tree)}
-        for run in lumen_runs(lumen):
-            if run.wall not in names:  # the caps run the other way round on one side
-                continue
-            other = mine[names[run.wall]]
-            np.testing.assert_array_equal(other.index, run.index)
-            keep = slice(None)
-            if run.wall == f"wall_trunk_{near}":
-                keep = slice(0, -1)
-            elif run.wall == "wall_branch_outer":
-                keep = slice(1, None)
-            run = run._replace(start=run.start[keep], end=run.end[keep], radius=run.radius[keep])
-            other = other._replace(start=other.start[keep], end=other.end[keep], radius=other.radius[keep])
-            np.testing.assert_allclose(other.start, run.start, rtol=0, atol=1e-9)
-            np.testing.assert_allclose(other.end, run.end, rtol=0, atol=1e-9)
-            np.testing.assert_allclose(other.radius, run.radius, rtol=0, atol=1e-9)

@@ -9,7 +9,7 @@ Pure geometry (numpy only; no gymnasium or mujoco), SI units [m, rad], in the en
   bifurcation with its carina, wedge and outer corners, and the wall polylines ``wall_<i>_left/right/cap``);
 * :mod:`~mjlumen.tree.queries`: projection (segment, arc length, signed lateral offset, tangent), containment,
   geodesic distance along the centerlines, the path to a target and the next bifurcation on it, on any tree;
-* :mod:`~mjlumen.tree.capsules`: the walls as :class:`mjlumen.walls.WallRun` capsules, the data the model writes;
+* :mod:`~mjlumen.tree.capsules`: the walls as :class:`~mjlumen.tree.capsules.WallRun` capsules (the one rule of every lumen), the data the model writes;
 * :mod:`~mjlumen.tree.morphometry`: Weibel's per-generation dimensions, Murray's law (sources there);
 * :mod:`~mjlumen.tree.params` and :mod:`~mjlumen.tree.generator`: :class:`TreeParams` and the seeded draw of a
   path to a target with a closed stub at every bifurcation (what it does when walls would cross: there).
@@ -37,11 +37,9 @@ index (``SEGMENTS[i]``). The arithmetic is the Lumen's (:mod:`~mjlumen.tree.arc`
 ``tests/test_geometry_digest.py`` and ``python -m train.traj_digest`` are unchanged
 (``tests/test_tree.py::test_depth_one_tree_is_the_lumen`` holds the tree and the Lumen equal bit for bit).
 
-The wall capsules are two rules: :mod:`mjlumen.walls` for the Lumen (the pinned Bifurcation models), and
-:mod:`~mjlumen.tree.capsules`, which adds what trees need (tissue measured only behind a wall, a radius cut where
-a capsule would reach another wall, the fillet measured along a curved wall, one tip per junction); on the four
-setups they agree to 1e-9 m except the capsule on each side of the outer corner
-(``test_depth_one_capsules_are_the_lumens``).
+The wall capsules are one rule (:mod:`~mjlumen.tree.capsules`: tissue measured only behind a wall, a radius cut
+where a capsule would reach another wall, the fillet measured along a curved wall, one tip per junction);
+:mod:`mjlumen.walls` gives a Lumen's under the Lumen's names.
 """
 
 from mjlumen.tree.generator import GeneratedTree, generate
