@@ -55,7 +55,9 @@ _WALLS = {True: _wall_table(1.0), False: _wall_table(-1.0)}
 """The wall table by whether the branch departs to the left."""
 _WALL_NAMES = {branch_left: {tree: name for tree, name, _ in table} for branch_left, table in _WALLS.items()}
 _WALL_PAIRS = {branch_left: tuple((tree, name) for tree, name, _ in table) for branch_left, table in _WALLS.items()}
-_FLIPPED = {branch_left: next((tree, name) for tree, name, flip in table if flip) for branch_left, table in _WALLS.items()}
+_FLIPPED = {
+    branch_left: next((tree, name) for tree, name, flip in table if flip) for branch_left, table in _WALLS.items()
+}
 """The one wall whose tree polyline runs the other way: (tree name, Lumen name), by side."""
 
 
