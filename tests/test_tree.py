@@ -417,30 +417,32 @@ def test_capsule_runs_name_one_tip_per_junction():
     assert [r.wall for r in runs] == [*g.tree.walls, *(carina_tip_name(j) for j in range(4))]
 
 
-def test_depth_one_capsules_are_the_lumens():
-    """On the four setups the tree's capsules are walls.wall_runs' of the Lumen (wall by wall, to 1e-9 m), but
-    next to the outer corner K, where walls.py trims the fillet within the one edge at K (at most 90% of it) and
-    the tree along the wall (so that a capsule cannot reach past a short edge into the lumen)."""
-    from mjlumen.walls import CARINA_TIP
-    from mjlumen.walls import wall_runs as lumen_runs
+def test_wall_polylines_are_each_walls_own_points_bit_for_bit():
+    """The batch of a tree's walls (curved ones in one set of numpy calls) gives, wall by wall, exactly
+    Arc.points(Arc.wall_params(...)), straight, curved and degenerate (s_to <= s_from) walls mixed, read-only;
+    joints are written in order, an earlier wall's last vertex as it is then."""
+    from mjlumen.tree.arc import Arc, wall_polylines
 
-    for p in SETUPS.values():
-        lumen, tree = _lumen_tree(p)
-        near = "left" if p.bifurcation_angle > 0 else "right"
-        names = {**_lumen_names(p), CARINA_TIP: carina_tip_name(0)}
-        mine = {run.wall: run for run in wall_runs(tree)}
-        for run in lumen_runs(lumen):
-            if run.wall not in names:  # the caps run the other way round on one side
-                continue
-            other = mine[names[run.wall]]
-            np.testing.assert_array_equal(other.index, run.index)
-            keep = slice(None)
-            if run.wall == f"wall_trunk_{near}":
-                keep = slice(0, -1)
-            elif run.wall == "wall_branch_outer":
-                keep = slice(1, None)
-            run = run._replace(start=run.start[keep], end=run.end[keep], radius=run.radius[keep])
-            other = other._replace(start=other.start[keep], end=other.end[keep], radius=other.radius[keep])
-            np.testing.assert_allclose(other.start, run.start, rtol=0, atol=1e-9)
-            np.testing.assert_allclose(other.end, run.end, rtol=0, atol=1e-9)
-            np.testing.assert_allclose(other.radius, run.radius, rtol=0, atol=1e-9)
+    rng = np.random.default_rng(12)
+    for _ in range(200):
+        walls = []
+        for _ in range(int(rng.integers(1, 7))):
+            radius = math.inf if rng.random() < 0.3 else float(rng.choice([-1, 1]) * rng.uniform(0.02, 0.3))
+            arc = Arc((float(rng.uniform(0, 0.05)), float(rng.uniform(-0.02, 0.02))), float(rng.uniform(-1, 1)),
+                      radius, float(rng.uniform(0.01, 0.1)))
+            s_from = float(rng.uniform(0, 0.03))
+            s_to = s_from - 0.001 if rng.random() < 0.1 else s_from + float(rng.uniform(1e-4, 0.08))
+            walls.append((arc, float(rng.uniform(-0.006, 0.006)), s_from, s_to))
+        sagitta = float(rng.choice([1e-5, 5e-5, 2e-4]))
+        got = wall_polylines(walls, sagitta)
+        for (arc, offset, s_from, s_to), polyline in zip(walls, got, strict=True):
+            own = arc.points(arc.wall_params(offset, s_from, s_to, sagitta), offset)
+            assert polyline.shape == own.shape and polyline.tobytes() == own.tobytes()
+            assert not polyline.flags.writeable
+        if len(walls) >= 2:
+            point = np.array([1.0, 2.0])
+            joined = wall_polylines(walls, sagitta, [(0, -1, point), (1, 0, 0), (1, -1, point * 3)])
+            assert joined[0][-1].tolist() == [1.0, 2.0] and joined[1][0].tolist() == [1.0, 2.0]
+            assert joined[1][-1].tolist() == [3.0, 6.0]
+            with pytest.raises(ValueError):
+                joined[1][0] = 0.0

@@ -34,16 +34,18 @@ def segment_specs(p: LumenParams) -> tuple[SegmentSpec, SegmentSpec, SegmentSpec
 
 def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
     """(tree wall, Lumen wall, reversed) of the lumen whose branch departs to ``side`` (+1 left, -1 right), in
-    the Lumen's order: segments 0, 1, 2 = trunk, main, branch; the tree's caps run right → left, the Lumen's
-    outer → inner, so the cap on the branch's side is reversed."""
-    near, far = ("left", "right") if side > 0 else ("right", "left")
+    the Lumen's order: segments 0, 1, 2 = trunk, main, branch. A daughter's outer wall is the one on the
+    branch's side for the branch, on the other side for the main. The tree's caps run right → left, the
+    Lumen's outer → inner, so the cap of the left daughter (whose outer wall is its left one) is reversed: the
+    branch's when the branch departs left, the main's when it departs right."""
+    branch_side, other_side = ("left", "right") if side > 0 else ("right", "left")
     return (
-        (f"wall_0_{near}", f"wall_trunk_{near}", False),
-        (f"wall_0_{far}", f"wall_trunk_{far}", False),
-        (f"wall_1_{far}", "wall_main_outer", False),
-        (f"wall_1_{near}", "wall_main_inner", False),
-        (f"wall_2_{near}", "wall_branch_outer", False),
-        (f"wall_2_{far}", "wall_branch_inner", False),
+        (f"wall_0_{branch_side}", f"wall_trunk_{branch_side}", False),
+        (f"wall_0_{other_side}", f"wall_trunk_{other_side}", False),
+        (f"wall_1_{other_side}", "wall_main_outer", False),
+        (f"wall_1_{branch_side}", "wall_main_inner", False),
+        (f"wall_2_{branch_side}", "wall_branch_outer", False),
+        (f"wall_2_{other_side}", "wall_branch_inner", False),
         ("wall_1_cap", "wall_main_cap", side < 0),
         ("wall_2_cap", "wall_branch_cap", side > 0),
     )
@@ -51,7 +53,12 @@ def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
 
 _WALLS = {True: _wall_table(1.0), False: _wall_table(-1.0)}
 """The wall table by whether the branch departs to the left."""
-_WALL_NAMES = {left: {tree: name for tree, name, _ in table} for left, table in _WALLS.items()}
+_WALL_NAMES = {branch_left: {tree: name for tree, name, _ in table} for branch_left, table in _WALLS.items()}
+_WALL_PAIRS = {branch_left: tuple((tree, name) for tree, name, _ in table) for branch_left, table in _WALLS.items()}
+_FLIPPED = {
+    branch_left: next((tree, name) for tree, name, flip in table if flip) for branch_left, table in _WALLS.items()
+}
+"""The one wall whose tree polyline runs the other way: (tree name, Lumen name), by side."""
 
 
 class Lumen(LumenQueries):
@@ -93,36 +100,44 @@ class Lumen(LumenQueries):
         except TreeGeometryError as error:
             raise ValueError(_refusal(error, p)) from None
         self.tree = tree
-        junction = tree.junctions[0]
-        self._branch_k = 0 if side > 0 else 1  # the branch's entry in the junction's (left, right) pairs
-        self.bifurcation_point = np.array(junction.point)
+        left = side > 0
+        self._branch_k = 0 if left else 1  # the branch's entry in the junction's (left, right) pairs
         self.bifurcation_heading = tree.segments[1].heading
-        carina, corners = tree._points[0]  # the junction's carina and outer corner K as arrays
+        carina, corners = tree._points[0]  # the junction's carina and outer corner K as arrays (read-only)
         self.carina = carina
         self.outer_corner = corners[self._branch_k]
 
-        # The tree's walls under the Lumen's names, in the Lumen's order (the table of the branch's side).
-        self.wall_names = dict(_WALL_NAMES[side > 0])
+        # The tree's walls under the Lumen's names, in the Lumen's order (the table of the branch's side): the same
+        # read-only arrays, but the cap that runs the other way (the tree's caps run right → left, the Lumen's
+        # outer → inner), reversed.
+        self.wall_names = dict(_WALL_NAMES[left])
         """The tree's wall names → the Lumen's (:attr:`walls`)."""
         tree_walls, tree_signs = tree.walls, tree._outward_sign
-        self._walls = {}
-        self._outward_sign = {}  # +1 where a polyline's left normal (direction turned +90°) points out, else -1
-        for tree_name, name, flip in _WALLS[side > 0]:
-            polyline, sign = tree_walls[tree_name], tree_signs[tree_name]
-            if flip:  # the tree's caps run right → left, the Lumen's outer → inner
-                polyline, sign = polyline[::-1].copy(), -sign
-                polyline.flags.writeable = False
-            self._walls[name], self._outward_sign[name] = polyline, sign
+        self._walls = walls = {name: tree_walls[tree_name] for tree_name, name in _WALL_PAIRS[left]}
+        self._outward_sign = {name: tree_signs[tree_name] for tree_name, name in _WALL_PAIRS[left]}
+        """+1 where a polyline's left normal (direction turned +90°) points out, else -1."""
+        flipped, name = _FLIPPED[left]
+        cap = tree_walls[flipped][::-1].copy()
+        cap.setflags(write=False)
+        walls[name] = cap
+        self._outward_sign[name] = -tree_signs[flipped]
         # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
-        self._edges = wall_edges(self._walls)
+        self._edges = edges = wall_edges(walls)
+        edges[0].setflags(write=False)
+        edges[1].setflags(write=False)
         try:
-            check_walls(self._walls, self._edges)
+            check_walls(walls, edges)
         except TreeGeometryError as error:
             raise ValueError(_refusal(error, p)) from None
         self._centerline_step = centerline_step
         self._centerlines: dict[str, Centerline] = {}  # sampled on first use
-        for arr in (*self._edges, self.bifurcation_point, self.carina, self.outer_corner):  # walls: read-only
-            arr.flags.writeable = False
+
+    @functools.cached_property
+    def bifurcation_point(self) -> np.ndarray:
+        """P, (2,) [m], the end of the trunk centerline (read-only)."""
+        point = np.array(self.tree.junctions[0].point)
+        point.setflags(write=False)
+        return point
 
     # ---- structure -------------------------------------------------------------------------------------
 
@@ -199,15 +214,15 @@ class Lumen(LumenQueries):
     def outline(self) -> np.ndarray:
         """Closed boundary polygon (n, 2) [m] of the lumen, the open entrance being its last edge."""
         wl = self._walls
-        near = "left" if self.params.bifurcation_angle > 0 else "right"
-        far = "right" if near == "left" else "left"
+        branch_side = "left" if self.params.bifurcation_angle > 0 else "right"
+        other_side = "right" if branch_side == "left" else "left"
         parts = [
-            wl[f"wall_trunk_{far}"],
+            wl[f"wall_trunk_{other_side}"],
             wl["wall_main_outer"][1:],
             wl["wall_main_inner"][::-1],
             wl["wall_branch_inner"][1:],
             wl["wall_branch_outer"][::-1],
-            wl[f"wall_trunk_{near}"][::-1][1:],
+            wl[f"wall_trunk_{branch_side}"][::-1][1:],
         ]
         return np.concatenate(parts)
 

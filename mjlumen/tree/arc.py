@@ -14,6 +14,7 @@ crossing of two walls bracketed on fine polylines, then Newton-refined to 1e-14 
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 
@@ -29,6 +30,8 @@ SEARCH_SAGITTA = 1e-5
 """Polyline resolution [m] on which :func:`wall_crossing` brackets a crossing before Newton refines it."""
 
 _TWO_PI = 2.0 * math.pi
+_HALF_PI = 0.5 * math.pi
+_ROUNDOFF = 8.0 * sys.float_info.epsilon  # times a centre's coordinate: the round-off of points from it [m]
 _FEW_POINTS = 4  # straight walls and grids have 2 points: Arc.points computes up to this many in Python floats
 
 
@@ -37,18 +40,54 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % _TWO_PI - math.pi
 
 
+_KEPT_ARANGE = 512  # grids up to this many points (the walls' and the crossing searches'): their aranges kept
+
+
+@functools.lru_cache(maxsize=_KEPT_ARANGE)
+def _kept_arange(num: int) -> np.ndarray:
+    y = np.arange(num, dtype=float)
+    y.setflags(write=False)
+    return y
+
+
+def _arange(num: int) -> np.ndarray:
+    """``np.arange(num, dtype=float)``, read-only where kept (the grid sizes that recur at every reset)."""
+    return _kept_arange(num) if num <= _KEPT_ARANGE else np.arange(num, dtype=float)
+
+
 def linspace(start: float, stop: float, num: int) -> np.ndarray:
     """``np.linspace(start, stop, num)`` for num >= 2, without its dispatch: numpy's arithmetic, the same bits."""
-    y = np.arange(num, dtype=float)
     step = (stop - start) / (num - 1)
     if step == 0.0:
-        y /= num - 1
+        y = _arange(num) / (num - 1)
         y *= stop - start
     else:
-        y *= step
+        y = _arange(num) * step
     y += start
     y[-1] = stop
     return y
+
+
+def _circle_points(out: np.ndarray, s: np.ndarray, curv, h0, r, cx, cy) -> None:
+    """Points (..., 2) [m] of circles into ``out`` at parameters ``s``: cx + r·sin(h), cy − r·cos(h) with
+    h = h0 + s·curv, where the circle's numbers are scalars or arrays like ``s`` (several walls at once)."""
+    h = s * curv
+    h += h0  # h0 + s·curv
+    x, y = out[..., 0], out[..., 1]
+    np.sin(h, out=x)
+    x *= r
+    x += cx  # cx + r·sin(h)
+    np.cos(h, out=y)
+    y *= r
+    np.subtract(cy, y, out=y)  # cy − r·cos(h)
+
+
+def _line_points(out: np.ndarray, s: np.ndarray, x0, c0, y0, s0, ox, oy) -> None:
+    """Points (..., 2) [m] of straight walls into ``out`` at parameters ``s``: x0 + s·c0 − ox, y0 + s·s0 + oy
+    (ox, oy: the offset times s0, c0), the numbers scalars or arrays like ``s``; :meth:`Arc._line_rows` does
+    the same operations in Python floats."""
+    out[..., 0] = x0 + s * c0 - ox
+    out[..., 1] = y0 + s * s0 + oy
 
 
 class Arc:
@@ -74,19 +113,26 @@ class Arc:
     )
 
     def __init__(self, start: tuple[float, float], heading: float, radius: float, length: float) -> None:
-        self.x0, self.y0 = float(start[0]), float(start[1])
-        self.h0 = float(heading)
-        self.c0, self.s0 = math.cos(self.h0), math.sin(self.h0)
-        self.radius = float(radius)
-        self.length = float(length)
-        self.straight = abs(self.radius) >= STRAIGHT_RADIUS
-        self.curv = 0.0 if self.straight else 1.0 / self.radius
-        self.cx = self.x0 - self.radius * self.s0 if not self.straight else math.nan
-        self.cy = self.y0 + self.radius * self.c0 if not self.straight else math.nan
-        self.mid = 0.5 * self.length * self.curv  # heading change at mid-arc, for angle unwrapping
-        # Points are computed from the centre: their round-off [m] grows with its distance from the origin.
-        self.roundoff = 0.0 if self.straight else 8.0 * sys.float_info.epsilon * max(abs(self.cx), abs(self.cy))
-        self.quarter = math.copysign(0.5 * math.pi, self.radius)
+        # Locals first, the slots set once: an Arc is built several times per lumen (each reset's).
+        x0, y0, h0, radius = float(start[0]), float(start[1]), float(heading), float(radius)
+        c0, s0 = math.cos(h0), math.sin(h0)
+        self.x0, self.y0, self.h0, self.c0, self.s0, self.radius = x0, y0, h0, c0, s0, radius
+        self.straight = straight = abs(radius) >= STRAIGHT_RADIUS
+        self.quarter = math.copysign(_HALF_PI, radius)
+        if straight:
+            self.curv, self.cx, self.cy, self.roundoff = 0.0, math.nan, math.nan, 0.0
+        else:
+            self.curv = 1.0 / radius
+            self.cx, self.cy = cx, cy = x0 - radius * s0, y0 + radius * c0
+            # Points are computed from the centre: their round-off [m] grows with its distance from the origin.
+            self.roundoff = _ROUNDOFF * max(abs(cx), abs(cy))
+        self.set_length(length)
+
+    def set_length(self, length: float) -> None:
+        """Make this the same circle (or line) from the same start, ``length`` [m] long (what depends on the
+        length: the length and the mid-arc heading change)."""
+        self.length = length = float(length)
+        self.mid = 0.5 * length * self.curv  # heading change at mid-arc, for angle unwrapping
 
     def with_length(self, length: float) -> Arc:
         """The same circle (or line) from the same start, ``length`` [m] long."""
@@ -111,35 +157,36 @@ class Arc:
 
     def points(self, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         """The wall points (..., 2) [m] at parameters ``s``."""
-        s = np.asarray(s, dtype=float)
+        if type(s) is not np.ndarray or s.dtype != float:  # the walls' and searches' grids already are
+            s = np.asarray(s, dtype=float)
         if self.straight and s.ndim == 1 and len(s) <= _FEW_POINTS:  # Python floats: the same operations
-            x0, c0, y0, s0, ox, oy = self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0
-            return np.array([(x0 + si * c0 - ox, y0 + si * s0 + oy) for si in s.tolist()]).reshape(-1, 2)
+            rows = self._line_rows(s.tolist(), offset)
+            return np.array(rows) if rows else np.empty((0, 2))
         out = np.empty((*s.shape, 2))
         if self.straight:
-            out[..., 0] = self.x0 + s * self.c0 - offset * self.s0
-            out[..., 1] = self.y0 + s * self.s0 + offset * self.c0
+            _line_points(out, s, self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0)
             return out
-        h = s * self.curv
-        h += self.h0  # h0 + s·curv
-        r = self.radius - offset
-        x, y = out[..., 0], out[..., 1]
-        np.sin(h, out=x)
-        x *= r
-        x += self.cx  # cx + r·sin(h)
-        np.cos(h, out=y)
-        y *= r
-        np.subtract(self.cy, y, out=y)  # cy − r·cos(h)
+        _circle_points(out, s, self.curv, self.h0, self.radius - offset, self.cx, self.cy)
         return out
+
+    def _line_rows(self, s: list[float], offset: float) -> list[tuple[float, float]]:
+        """Points of a straight wall at a few parameters, in Python floats (numpy's operations, one by one)."""
+        x0, c0, y0, s0, ox, oy = self.x0, self.c0, self.y0, self.s0, offset * self.s0, offset * self.c0
+        return [(x0 + si * c0 - ox, y0 + si * s0 + oy) for si in s]
+
+    def wall_count(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> int:
+        """Vertices of :meth:`wall_params`' grid: 0 for its two ends alone (a straight wall, or s_to <= s_from),
+        else a linspace of that many (chord sagitta <= max_sagitta)."""
+        if self.straight or s_to <= s_from:
+            return 0
+        r = abs(self.radius - offset)
+        step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
+        return max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9)) + 1
 
     def wall_params(self, offset: float, s_from: float, s_to: float, max_sagitta: float) -> np.ndarray:
         """Centerline parameters of a wall polyline's vertices on [s_from, s_to] (chord sagitta <= max_sagitta)."""
-        if self.straight or s_to <= s_from:
-            return np.array([s_from, s_to])
-        r = abs(self.radius - offset)
-        step = 2.0 * math.acos(1.0 - max_sagitta / r) if max_sagitta < r else math.pi
-        n = max(1, math.ceil((s_to - s_from) * abs(self.curv) / min(step, 0.25 * math.pi) - 1e-9))
-        return linspace(s_from, s_to, n + 1)
+        num = self.wall_count(offset, s_from, s_to, max_sagitta)
+        return np.array([s_from, s_to]) if num == 0 else linspace(s_from, s_to, num)
 
     def project_one(self, px: float, py: float) -> tuple[float, float, float, float, float]:
         """Nearest point on the clamped arc to one point, in Python floats (the env's per-step query: numpy's
@@ -178,6 +225,56 @@ class Arc:
         return s, raw, ey * ch - ex * sh, ex**2 + ey**2, h
 
 
+def wall_polylines(
+    walls: list[tuple[Arc, float, float, float]],
+    max_sagitta: float,
+    joints: list[tuple[int, int, np.ndarray | int]] = (),
+) -> list[np.ndarray]:
+    """``arc.points(arc.wall_params(offset, s_from, s_to, max_sagitta), offset)`` of every wall (arc, offset,
+    s_from, s_to) [m], read-only, the curved walls' all at once: every number element by element as for one
+    wall, in a dozen numpy calls for all of them (a new lumen builds its walls at every reset).
+
+    ``joints`` (wall, vertex, point) are written over vertices first, in order (the corners walls share exactly):
+    a point (2,) [m], or an earlier wall's index for its last vertex as it is then."""
+    out: list[np.ndarray | None] = [None] * len(walls)
+    curved: list[int] = []
+    sizes: list[int] = []
+    numbers: list[tuple[float, ...]] = []  # per curved wall: linspace's step and start, then its circle's numbers
+    for w, (arc, offset, s_from, s_to) in enumerate(walls):
+        num = arc.wall_count(offset, s_from, s_to, max_sagitta)
+        step = (s_to - s_from) / (num - 1) if num else 0.0
+        if arc.straight:  # its two ends, in Python floats (Arc.points of wall_params' [s_from, s_to])
+            out[w] = np.array(arc._line_rows([s_from, s_to], offset))
+            continue
+        if not num or step == 0.0:  # two ends (s_to <= s_from), or linspace's step-0 branch: on its own
+            out[w] = arc.points(arc.wall_params(offset, s_from, s_to, max_sagitta), offset)
+            continue
+        curved.append(w)
+        sizes.append(num)
+        numbers.append((step, s_from, arc.curv, arc.h0, arc.radius - offset, arc.cx, arc.cy))
+    points = None
+    if curved:
+        per = np.array(numbers).T.repeat(sizes, axis=1)  # each wall's numbers at each of its vertices
+        grid = np.concatenate([_arange(size) for size in sizes]) if len(sizes) > 1 else _arange(sizes[0]) * 1.0
+        grid *= per[0]
+        grid += per[1]  # linspace: arange · step + start
+        ends: list[int] = []
+        for size in sizes:
+            ends.append((ends[-1] if ends else 0) + size)
+        grid[[end - 1 for end in ends]] = [walls[w][3] for w in curved]  # linspace's last: exactly s_to
+        points = np.empty((ends[-1], 2))
+        _circle_points(points, grid, *per[2:])
+        for w, lo, hi in zip(curved, [0, *ends[:-1]], ends, strict=True):
+            out[w] = points[lo:hi]
+    for w, vertex, point in joints:
+        out[w][vertex] = out[point][-1] if type(point) is int else point
+    if points is not None:
+        points.setflags(write=False)
+    for pl in out:
+        pl.setflags(write=False)
+    return out  # type: ignore[return-value]  # every entry set
+
+
 def in_unit_square(t: np.ndarray, u: np.ndarray) -> np.ndarray:
     """``(den != 0) & (0 <= t <= 1) & (0 <= u <= 1)`` for t, u = numerators / den, in fewer passes: where
     den is ±0, t and u are ±inf or nan and fail a bound; nan fails min/max as it fails each comparison."""
@@ -204,9 +301,12 @@ def first_crossing(pa: np.ndarray, pb: np.ndarray) -> tuple[float, float] | None
         rx, ry = pa[lo + 1 : hi + 1, 0, None] - ax, pa[lo + 1 : hi + 1, 1, None] - ay
         dx, dy = bx - ax, by - ay  # b0 - a0
         den = rx * qy - ry * qx
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (dx * qy - dy * qx) / den
-            u = (dx * ry - dy * rx) / den
+        tn, un = dx * qy - dy * qx, dx * ry - dy * rx
+        if den.all():  # no parallel edges: nothing for errstate to silence (it costs more than this test)
+            t, u = tn / den, un / den
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t, u = tn / den, un / den
         ok = in_unit_square(t, u)
         hits = ok.ravel().nonzero()[0]
         if not hits.size:

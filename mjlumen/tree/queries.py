@@ -16,6 +16,7 @@ from mjlumen.tree.arc import Arc, linspace
 from mjlumen.tree.records import Junction, Segment
 
 _TWO_PI = 2.0 * math.pi
+_INDEX_TYPES = (int, np.integer)  # a segment index (not a bool)
 
 
 class Projection(NamedTuple):
@@ -90,34 +91,16 @@ class TreeQueries:
     _junction_of: tuple[int, ...]
     _continuing: tuple[bool, ...]
 
-    # The queries' tables, each built on first use (a reset reads only some: the scalar projection's lists).
+    # The tables a reset reads (the scalar projection's and centerline_distance's), which Tree fills as it builds
+    # the segments: lengths [m], half-widths [m], parents, ``_ancestor_rows[a][i]`` (segment a is a strict
+    # ancestor of segment i), the segments with children.
+    _length_list: list[float]
+    _hw_list: list[float]
+    _parents: list[int]
+    _ancestor_rows: list[list[bool]]
+    _with_children: tuple[int, ...]
 
-    @functools.cached_property
-    def _with_children(self) -> tuple[int, ...]:
-        return tuple(s.index for s in self.segments if s.children)
-
-    @functools.cached_property
-    def _length_list(self) -> list[float]:
-        return [s.length for s in self.segments]
-
-    @functools.cached_property
-    def _hw_list(self) -> list[float]:
-        return [s.half_width for s in self.segments]
-
-    @functools.cached_property
-    def _parents(self) -> list[int]:
-        return [s.parent for s in self.segments]
-
-    @functools.cached_property
-    def _ancestor_rows(self) -> list[list[bool]]:
-        """``rows[a][i]``: segment a is a strict ancestor of segment i."""
-        n = len(self.segments)
-        rows = [[False] * n for _ in range(n)]
-        for s in self.segments[1:]:
-            for row in rows:
-                row[s.index] = row[s.parent]
-            rows[s.parent][s.index] = True
-        return rows
+    # The other tables, each built on first use.
 
     @functools.cached_property
     def _start_s(self) -> np.ndarray:
@@ -164,7 +147,9 @@ class TreeQueries:
         return polygons
 
     def _check(self, segment: int) -> int:
-        if isinstance(segment, bool) or not isinstance(segment, int | np.integer) or not (
+        if type(segment) is int and 0 <= segment < len(self.segments):  # the common case, without isinstance
+            return segment
+        if isinstance(segment, bool) or not isinstance(segment, _INDEX_TYPES) or not (
             0 <= segment < len(self.segments)
         ):
             raise ValueError(f"segment={segment!r}: must be an index in [0, {len(self.segments) - 1}]")
