@@ -514,7 +514,20 @@ class LumenPhysics:
         timestep is restored before it returns, and the substeps run at half of it are kept in
         ``half_timestep_substeps`` (which :meth:`settle` zeroes at its start). Only a step that would otherwise
         end unsettled comes here, so every step that settles at the model's timestep is unchanged.
+
+        Raises:
+            ValueError, TypeError: as :meth:`settle_from` (``substeps`` a check count of a settle of
+                ``max_substeps``, ``max_substeps`` and ``tolerance`` in :data:`SETTLE_RANGES`, ``relax_walls``
+                a bool).
         """
+        if type(max_substeps) is not int or not _SUBSTEPS_RANGE.low <= max_substeps <= _SUBSTEPS_RANGE.high:
+            max_substeps = _SUBSTEPS_RANGE.check("max_substeps", max_substeps)
+        if type(tolerance) is not float or not _TOLERANCE_RANGE.low < tolerance <= _TOLERANCE_RANGE.high:
+            tolerance = _TOLERANCE_RANGE.check("tolerance", tolerance)
+        if type(substeps) is not int or substeps not in check_counts(max_substeps):
+            self._check_start(substeps, max_substeps)
+        if not isinstance(relax_walls, bool | np.bool_):
+            raise TypeError(f"relax_walls={relax_walls!r}: must be a bool, not {type(relax_walls).__name__}")
         m, d = self.model, self.data
         hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
         tissue = self.geom_tissue if relax_walls else self._no_tissue

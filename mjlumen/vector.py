@@ -476,6 +476,7 @@ class LumenVectorEnv(VectorEnv):
         for i in np.flatnonzero(batched).tolist():
             physics = self.envs[i].physics
             mujoco.mj_getState(physics.model, physics.data, state[i], _STATE)
+            physics.half_timestep_substeps = 0  # as LumenPhysics.settle at its start: this step's count
         self.batch.warning[batched] = 0
         handed: queue.SimpleQueue[int | None] = queue.SimpleQueue()
         work = self._executor.submit(
@@ -519,7 +520,8 @@ class LumenVectorEnv(VectorEnv):
         handed: queue.SimpleQueue[int | None],
     ) -> None:
         """The batched settle loop (worker thread): ``settle_chunks`` and ``is_quasi_static`` of mjlumen.physics
-        for the ``active`` copies, each handed over (its data copied back) once settled or at the cap.
+        for the ``active`` copies, each handed over (its data copied back) once settled, after the half-timestep
+        end of a copy that stopped making progress (``LumenPhysics.settle_at_half_timestep``), or at the cap.
 
         After each chunk the speed test runs on every active copy's batch row at once
         (:func:`speeds_at_rest_rows`); a copy whose speeds pass is copied back for the wall test
@@ -545,7 +547,7 @@ class LumenVectorEnv(VectorEnv):
         marks: dict[int, np.ndarray] = {}  # copy -> qpos at the last progress mark (LumenPhysics.settle)
 
         def moving(i: int) -> bool:
-            # LumenPhysics.settle's progress test after PROGRESS_START: False ends copy i's step unsettled.
+            # LumenPhysics.settle's progress test after PROGRESS_START: False sends copy i to the half-timestep end.
             mark = marks.get(i)
             marks[i] = qpos_rows[i].copy()
             return mark is None or making_progress(mark, qpos_rows[i], hinge_qpos, slide_qpos, self._progress_slide)

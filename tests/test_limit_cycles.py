@@ -171,3 +171,29 @@ def test_full_scan_has_no_unsettled_step_far_from_equilibrium():
     """The issue's scan: 200 seeds × every two-action start and 50 random episodes in every env."""
     # the v0 ids: v1 differs only in the observation's units, its steps are the same
     _check(scan.scan(scan.mjlumen.env_ids("v0"), seeds=200, episodes=50, backend="process", workers=2))
+
+
+def test_the_half_timestep_end_refuses_bad_arguments_and_restores_the_timestep_on_a_fault():
+    """settle_at_half_timestep checks its arguments as settle_from does (each error naming the parameter), and a
+    fault inside it (here mj_step raising) leaves the model at its own timestep."""
+    env = gymnasium.make("mjlumen/Bifurcation-C-v0").unwrapped
+    env.reset(seed=0)
+    physics = env.physics
+    timestep = physics.model.opt.timestep
+    for kwargs, pattern in (
+        ({"substeps": -50}, "substeps=-50"),
+        ({"substeps": 201}, "substeps=201"),
+        ({"substeps": 200, "max_substeps": 0}, "max_substeps"),
+        ({"substeps": 200, "tolerance": -1.0}, "tolerance"),
+        ({"substeps": 200, "relax_walls": "yes"}, "relax_walls"),
+    ):
+        with pytest.raises((ValueError, TypeError), match=pattern):
+            physics.settle_at_half_timestep(**kwargs)
+    assert physics.model.opt.timestep == timestep
+
+    def failing(*_args, **_kwargs):
+        raise RuntimeError("a fault in mj_step")
+
+    with mock.patch.object(physics_module.mujoco, "mj_step", failing), pytest.raises(RuntimeError, match="fault"):
+        physics.settle_at_half_timestep(200)
+    assert physics.model.opt.timestep == timestep

@@ -305,18 +305,21 @@ def test_steps_past_200_substeps_end_as_the_single_envs_do(episode, steps, twin)
     for _ in range(steps):
         actions.append(policy(obs))
         obs, reward, terminated, truncated, info = single.step(actions[-1])
-        expected.append((obs, reward, info["substeps"], info["settled"]))
+        expected.append((obs, reward, info["substeps"], info["settled"], single.physics.half_timestep_substeps))
         if terminated or truncated:
             break
-    assert max(substeps for *_, substeps, _ in expected) > PROGRESS_START
+    assert max(substeps for _, _, substeps, _, _ in expected) > PROGRESS_START
     batched = _batched("mjlumen/Bifurcation-C-v0", n=2)
     seed = 10_000 + episode
     batched.reset(seed=[seed, seed] if twin else seed)  # else copy 0 is seeded with it, copy 1 with the next
-    for t, (action, (obs, reward, substeps, settled)) in enumerate(zip(actions, expected, strict=True)):
+    for t, (action, (obs, reward, substeps, settled, half)) in enumerate(zip(actions, expected, strict=True)):
         got_obs, got_reward, _, _, infos = batched.step(np.array([action, action]))
         for i in (0, 1) if twin else (0,):
             _assert_same(got_obs[i], obs, f"step {t} obs of copy {i}")
             assert (got_reward[i], infos["substeps"][i], infos["settled"][i]) == (reward, substeps, settled), t
+            # the substeps at half the timestep are this step's (zeroed at each step, as LumenPhysics.settle)
+            assert batched.envs[i].physics.half_timestep_substeps == half, t
+    assert any(half for *_, half in expected)
 
 
 def test_the_batched_settle_criterion_equals_is_quasi_static():
