@@ -4,7 +4,7 @@
 with a pool of wall slots for the deepest tree, ``wall_<i>_<left/right/cap>`` for every segment index ``i`` a
 tree of that depth can have (the root, then per bifurcation its two daughters: 2·depth + 1 segments) and one
 carina tip sphere ``wall_carina_tip_<j>`` per junction; :func:`write_tree` writes a tree's wall capsules
-(:func:`mjlumen.tree.capsules.wall_runs`, the same :class:`~mjlumen.walls.WallRun` data a lumen's model is
+(:func:`mjlumen.tree.capsules.wall_runs`, the same :class:`~mjlumen.tree.capsules.WallRun` data a lumen's model is
 written from) into the slots with :func:`mjlumen.model.write_runs`, with no recompile: the slots of walls the
 tree does not have stay disabled, out of their body's geom range, so they cost nothing in the collision loops.
 Every tree's model thus has the same layout (``mujoco.batch`` can run them side by side).

@@ -4,7 +4,7 @@ under the Lumen's wall names.
 Pure geometry (numpy): :mod:`mjlumen.model` turns the capsules into geoms. The rules (tapered inner walls and a
 tip sphere at the carina, a fillet at the outer corner K, capsules never thicker than the tissue behind them)
 are those of :mod:`mjlumen.tree.capsules`. Here the tree's walls get the Lumen's names and order
-(``Lumen.wall_names``, ``mjlumen.lumen.geometry``'s wall table) and the one end cap that runs the other way
+(``mjlumen.lumen.geometry.WALL_TABLES``) and the one end cap that runs the other way
 round in the tree is reversed, its capsules renumbered along the Lumen's polyline.
 """
 
@@ -15,9 +15,8 @@ from typing import NamedTuple
 import numpy as np
 
 from mjlumen.lumen import Lumen
-from mjlumen.lumen.geometry import _WALLS
+from mjlumen.lumen.geometry import WALL_TABLES
 from mjlumen.tree.capsules import (
-    CARINA_STEP,
     CARINA_TIP_RADIUS,
     MIN_EDGE,
     MIN_RADIUS,
@@ -29,7 +28,6 @@ from mjlumen.tree.capsules import (
 from mjlumen.tree.capsules import capsule_table as tree_capsule_table
 
 __all__ = [
-    "CARINA_STEP",
     "CARINA_TIP",
     "CARINA_TIP_RADIUS",
     "MIN_EDGE",
@@ -62,7 +60,7 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     """The capsules of :func:`wall_runs`, as one table (walls in ``lumen.walls`` order, one tip)."""
     tree = lumen.tree
     table = tree_capsule_table(tree)
-    wall_table = _WALLS[lumen.params.bifurcation_angle > 0]
+    wall_table = WALL_TABLES[lumen.params.bifurcation_angle > 0]
     position = {wall: w for w, wall in enumerate(table.walls)}
     tree_bounds, index = table.bounds, table.index.tolist()
     bounds, order, local, flipped = [0], [], [], []

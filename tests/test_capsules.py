@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 
 from mjlumen.lumen import SETUPS, Lumen, LumenParams
-from mjlumen.lumen.geometry import _WALLS
+from mjlumen.lumen.geometry import WALL_TABLES
 from mjlumen.tree import TreeParams
 from mjlumen.tree.capsules import (
     CARINA_STEP,
     CARINA_TIP_RADIUS,
+    CLEARANCE_TOLERANCE,
     MIN_EDGE,
     MIN_RADIUS,
     WALL_RADIUS,
@@ -35,8 +36,6 @@ from mjlumen.walls import capsule_table as lumen_capsule_table
 from mjlumen.walls import wall_runs as lumen_wall_runs
 
 _SAMPLES_ALONG = np.linspace(0.0, 1.0, 5)
-
-CLEARANCE_TOLERANCE = 1e-5
 
 
 def _bits(a) -> bytes:
@@ -214,7 +213,6 @@ def test_tree_capsules_are_the_straightforward_code(depth):
 def test_radii_cut_by_bisection_are_the_straightforward_codes(monkeypatch):
     """Some capsules reach another wall next to a corner and are bisected down (about 1 lumen in 100): the
     same radii as the straightforward code's, for the lumens where its cut changed a radius."""
-    global _clear_of_other_walls_ref
     cut: list[bool] = []
     plain = _clear_of_other_walls_ref
 
@@ -240,7 +238,7 @@ def test_radii_cut_by_bisection_are_the_straightforward_codes(monkeypatch):
 def test_the_lumens_capsules_are_its_trees_under_its_names(sampled_lumens):
     for lumen in sampled_lumens[:200]:
         tree_runs = {run.wall: run for run in wall_runs(lumen.tree)}
-        for (tree_wall, name, flipped), run in zip(_WALLS[lumen.params.bifurcation_angle > 0],
+        for (tree_wall, name, flipped), run in zip(WALL_TABLES[lumen.params.bifurcation_angle > 0],
                                                    lumen_wall_runs(lumen), strict=False):
             assert run.wall == name
             other = tree_runs[tree_wall]

@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "mjlumen"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("validation", "_gl"),
     # geometry: lumen/ (the paper's lumen: params, geometry = the depth-1 tree, queries, setups), walls (its
-    # capsules), tree/ (the airway-tree package, the one arc and wall code of both)
+    # capsules under its names), tree/ (the airway-tree package, the one arc, wall and capsule code of both)
     ("lumen", "walls", "tree"),
     ("robot", "contact", "model", "tree_model"),
     ("physics", "calibration"),

@@ -15,7 +15,8 @@ from mjlumen.contact import link_contact_settings
 from mjlumen.lumen import SETUPS, Lumen, LumenParams
 from mjlumen.model import build_model
 from mjlumen.robot import RobotParams
-from mjlumen.walls import CARINA_TIP_RADIUS, MIN_EDGE, wall_capsules
+from mjlumen.tree.capsules import CARINA_TIP_RADIUS, MIN_EDGE
+from mjlumen.walls import wall_capsules
 from train.export_assets import setup_xml
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"

@@ -37,12 +37,12 @@ from mjlumen.model import (
 )
 from mjlumen.tree.arc import Arc as _Arc
 from mjlumen.tree.arc import in_unit_square as _in_unit_square
+from mjlumen.tree.capsules import runs_of
 from mjlumen.tree.geometry import _pairs
 from mjlumen.tree.geometry import find_crossing as _find_crossing_walls
 from mjlumen.walls import (
     CARINA_TIP,
     WALL_RADIUS,
-    CapsuleTable,
     WallRun,
     capsule_table,
     wall_runs,
@@ -62,7 +62,7 @@ def lumens() -> list[Lumen]:
     return [Lumen(LumenParams.sample(np.random.default_rng(seed))) for seed in range(SAMPLED)]
 
 
-# ---- the code before (36a2f50), verbatim but for the names ----------------------------------------------
+# ---- the code before (36a2f50), verbatim but for the names (the writer fed by today's wall_runs) ------------
 
 
 def _write_lumen_before(
@@ -405,15 +405,6 @@ def test_written_models_are_the_code_before(lumens):
         assert _model_bits(model) == _model_bits(before), lumen.params
 
 
-def _runs_of(table: CapsuleTable) -> list[WallRun]:
-    runs = [
-        WallRun(wall, table.index[lo:hi], table.start[lo:hi], table.end[lo:hi], table.radius[lo:hi])
-        for wall, lo, hi in zip(table.walls, table.bounds[:-1], table.bounds[1:], strict=True)
-    ]
-    tip = table.tips[:1]
-    return [*runs, WallRun(CARINA_TIP, np.zeros(1, dtype=int), tip, tip.copy(), np.array([table.tip_radius]))]
-
-
 def test_a_wall_without_capsules_in_either_wall_order_is_written_as_before(monkeypatch):
     """write_lumen takes a lumen's table in its walls' order (the near trunk wall first): any wall left
     without capsules (one lumen in 2,000 drawn has one) gives the fields of before, for branches to either
@@ -437,17 +428,8 @@ def test_a_wall_without_capsules_in_either_wall_order_is_written_as_before(monke
             )
             monkeypatch.setattr(model_module, "capsule_table", lambda _, emptied=emptied: emptied)
             write_lumen(model, lumen, (0.05, 0.0))
-            _write_lumen_before(before, lumen, (0.05, 0.0), _runs_of(emptied))
+            _write_lumen_before(before, lumen, (0.05, 0.0), runs_of(emptied, [CARINA_TIP]))
             assert _model_bits(model) == _model_bits(before), (seed, table.walls[w])
-
-
-def test_capsule_table_is_the_runs():
-    for seed in range(50):
-        lumen = Lumen(LumenParams.sample(np.random.default_rng(seed)))
-        runs, table_runs = wall_runs(lumen), _runs_of(capsule_table(lumen))
-        for run, other in zip(runs, table_runs, strict=True):
-            assert run.wall == other.wall
-            assert all(_bits(a) == _bits(b) for a, b in zip(run[1:], other[1:], strict=True))
 
 
 def test_the_carina_tip_at_the_origin_is_written_as_before():

@@ -16,9 +16,8 @@ from matplotlib.path import Path
 
 from mjlumen.lumen import SEGMENTS, SETUPS, Lumen, LumenParams
 from mjlumen.tree import TREE_RANGES, SegmentSpec, Tree, TreeGeometryError, TreeParams
-from mjlumen.tree.capsules import carina_tip_name, wall_runs
+from mjlumen.tree.capsules import MIN_RADIUS, WALL_RADIUS, carina_tip_name, wall_runs
 from mjlumen.tree.morphometry import WEIBEL_DIAMETER, murray_angles, murray_daughters
-from mjlumen.walls import MIN_RADIUS, WALL_RADIUS
 
 FLOAT_FIELDS = [name for name, r in TREE_RANGES.items() if not r.integer]
 INT_FIELDS = [name for name, r in TREE_RANGES.items() if r.integer]

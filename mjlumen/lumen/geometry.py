@@ -51,12 +51,14 @@ def _wall_table(side: float) -> tuple[tuple[str, str, bool], ...]:
     )
 
 
-_WALLS = {True: _wall_table(1.0), False: _wall_table(-1.0)}
-"""The wall table by whether the branch departs to the left."""
-_WALL_NAMES = {branch_left: {tree: name for tree, name, _ in table} for branch_left, table in _WALLS.items()}
-_WALL_PAIRS = {branch_left: tuple((tree, name) for tree, name, _ in table) for branch_left, table in _WALLS.items()}
+WALL_TABLES = {True: _wall_table(1.0), False: _wall_table(-1.0)}
+"""The wall table, (tree wall, Lumen wall, reversed) rows in the Lumen's wall order, by whether the branch
+departs to the left (:mod:`mjlumen.walls` names the tree's capsules by it)."""
+_WALL_PAIRS = {
+    branch_left: tuple((tree, name) for tree, name, _ in table) for branch_left, table in WALL_TABLES.items()
+}
 _FLIPPED = {
-    branch_left: next((tree, name) for tree, name, flip in table if flip) for branch_left, table in _WALLS.items()
+    branch_left: next((tree, name) for tree, name, flip in table if flip) for branch_left, table in WALL_TABLES.items()
 }
 """The one wall whose tree polyline runs the other way: (tree name, Lumen name), by side."""
 
@@ -110,8 +112,6 @@ class Lumen(LumenQueries):
         # The tree's walls under the Lumen's names, in the Lumen's order (the table of the branch's side): the same
         # read-only arrays, but the cap that runs the other way (the tree's caps run right → left, the Lumen's
         # outer → inner), reversed.
-        self.wall_names = dict(_WALL_NAMES[left])
-        """The tree's wall names → the Lumen's (:attr:`walls`)."""
         tree_walls, tree_signs = tree.walls, tree._outward_sign
         self._walls = walls = {name: tree_walls[tree_name] for tree_name, name in _WALL_PAIRS[left]}
         self._outward_sign = {name: tree_signs[tree_name] for tree_name, name in _WALL_PAIRS[left]}
@@ -121,7 +121,7 @@ class Lumen(LumenQueries):
         cap.setflags(write=False)
         walls[name] = cap
         self._outward_sign[name] = -tree_signs[flipped]
-        # Every wall edge (wall_runs reuses them): the walls' points are the edges' starts and last ends.
+        # Every wall edge (the wall check's): the walls' points are the edges' starts and last ends.
         self._edges = edges = wall_edges(walls)
         edges[0].setflags(write=False)
         edges[1].setflags(write=False)
@@ -140,6 +140,11 @@ class Lumen(LumenQueries):
         return point
 
     # ---- structure -------------------------------------------------------------------------------------
+
+    @property
+    def wall_names(self) -> dict[str, str]:
+        """The tree's wall names → the Lumen's (:attr:`walls`)."""
+        return {tree: name for tree, name, _ in WALL_TABLES[self.params.bifurcation_angle > 0]}
 
     @property
     def segments(self) -> tuple[str, ...]:
