@@ -13,7 +13,11 @@ both) kept exact b6995347… and v1 exact 9af0ae8e… and changed tree exact on 
 caa69f7fcb74880d7ceea1a1ed53b0d4870386fe079242920ea07b55ecb5ea0b, last bits only: tree rounded stays
 de984ed04dbfdcdd78688ee27869db98e95e6991f65e7f62939b230fb81ef265, and benchmark cells re-run on the merged code
 (heuristic and random on tree_depth4, tree_depth8, tree_generalisation; tabular tree_depth2 seed 0) gave the
-committed results/trees rows digit for digit.
+committed results/trees rows digit for digit. The one wall-capsule rule (issue 12: the Lumen's capsules are its
+tree's, mjlumen/tree/capsules.py) changed exact to b577734bf0786d7cb1f7db8f5efe77ad52913a150103135b3ecb69478181dd12
+and v1 exact to 27346a22594e52ab3117002590144212726a66945cbc3003ce213979d1f5a7c9 on purpose (rounded be534758…,
+v1 rounded eccdc107…: capsules differing in their last bits and, in some sampled lumens, at an end cap), with
+tree exact caa69f7f… unchanged; the paper protocol and the benchmark were re-run on it.
 
     python -m train.traj_digest
 """
