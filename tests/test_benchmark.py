@@ -528,7 +528,9 @@ def test_report_only_runs_nothing_and_lists_the_cells_not_run(tmp_path, monkeypa
     more = ["--quick", "--agents", "heuristic,random", "--tasks", "setup_A", "--seeds", "2", "--out", str(tmp_path)]
     assert benchmark.main([*more, "--report-only"]) == 0
     report = (tmp_path / "benchmark.md").read_text()
-    assert "--report-only" in report.splitlines()[0] and "| heuristic | 1 |" in report
+    # the report names the command that runs (and resumes) the cells, without --report-only
+    first = report.splitlines()[0]
+    assert "--report-only" not in first and "--agents heuristic,random" in first and "| heuristic | 1 |" in report
     assert "**Not run yet: 3 of the asked cells**" in report
     assert "- heuristic, setup_A: seeds 1" in report and "- random, setup_A: seeds 0, 1" in report
     assert _data_rows(tmp_path / "benchmark.csv") == 1

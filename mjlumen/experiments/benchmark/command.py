@@ -136,8 +136,9 @@ def main(argv: list[str] | None = None, prog: str = "python -m train.benchmark")
     csv_path = out / "benchmark.csv"
     command = shlex.join([*shlex.split(prog), *(sys.argv[1:] if argv is None else argv)])
     start = time.perf_counter()
-    if args.report_only:
-        return _report_only(parser, cells, config, out, command)
+    if args.report_only:  # the report names the command that ran (and resumes) the cells, not this one
+        run_command = shlex.join(word for word in shlex.split(command) if word != "--report-only")
+        return _report_only(parser, cells, config, out, run_command)
     try:
         ray = ray_options(args, resources=cell_resources(gpus))
         executor = make_executor(args.backend, min(args.workers, len(cells)), ray=ray)
