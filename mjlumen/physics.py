@@ -468,18 +468,10 @@ class LumenPhysics:
                 not 0 nor a count of :func:`check_counts` (up to ``max_substeps``), ``mark`` not None nor a qpos
                 vector, ``relax_walls`` not a bool; each naming it, its value and what is allowed.
         """
-        # The common case (a plain int and float inside the ranges) without the checks' cost: 5 µs of a step.
-        if type(max_substeps) is not int or not _SUBSTEPS_RANGE.low <= max_substeps <= _SUBSTEPS_RANGE.high:
-            max_substeps = _SUBSTEPS_RANGE.check("max_substeps", max_substeps)
-        if type(tolerance) is not float or not _TOLERANCE_RANGE.low < tolerance <= _TOLERANCE_RANGE.high:
-            tolerance = _TOLERANCE_RANGE.check("tolerance", tolerance)
-        if substeps != 0 or type(substeps) is not int:
-            self._check_start(substeps, max_substeps)
+        max_substeps, tolerance = self._checked(substeps, max_substeps, tolerance, relax_walls)
         if mark is not None and getattr(mark, "shape", None) != (self.model.nq,):
             shape = getattr(mark, "shape", type(mark).__name__)
             raise ValueError(f"mark: must be None or a qpos array of shape ({self.model.nq},), not {shape}")
-        if not isinstance(relax_walls, bool | np.bool_):
-            raise TypeError(f"relax_walls={relax_walls!r}: must be a bool, not {type(relax_walls).__name__}")
         m, d = self.model, self.data
         hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
         tissue = self.geom_tissue if relax_walls else self._no_tissue
@@ -520,14 +512,7 @@ class LumenPhysics:
                 ``max_substeps``, ``max_substeps`` and ``tolerance`` in :data:`SETTLE_RANGES`, ``relax_walls``
                 a bool).
         """
-        if type(max_substeps) is not int or not _SUBSTEPS_RANGE.low <= max_substeps <= _SUBSTEPS_RANGE.high:
-            max_substeps = _SUBSTEPS_RANGE.check("max_substeps", max_substeps)
-        if type(tolerance) is not float or not _TOLERANCE_RANGE.low < tolerance <= _TOLERANCE_RANGE.high:
-            tolerance = _TOLERANCE_RANGE.check("tolerance", tolerance)
-        if type(substeps) is not int or substeps not in check_counts(max_substeps):
-            self._check_start(substeps, max_substeps)
-        if not isinstance(relax_walls, bool | np.bool_):
-            raise TypeError(f"relax_walls={relax_walls!r}: must be a bool, not {type(relax_walls).__name__}")
+        max_substeps, tolerance = self._checked(substeps, max_substeps, tolerance, relax_walls)
         m, d = self.model, self.data
         hinges, slide, k2 = self._hinge_slice, int(self.slide_dof), self.wall_stiffness
         tissue = self.geom_tissue if relax_walls else self._no_tissue
@@ -547,6 +532,23 @@ class LumenPhysics:
             m.opt.timestep = timestep
             self.half_timestep_substeps = substeps - first
         return substeps, False
+
+    @classmethod
+    def _checked(
+        cls, substeps: object, max_substeps: object, tolerance: object, relax_walls: object
+    ) -> tuple[int, float]:
+        """The arguments of a settle's loop checked (each error naming the parameter, its value and what is
+        allowed): (max_substeps, tolerance) as numbers. The common case (a plain int and float inside the
+        ranges, a first check) skips the checks' cost, 5 µs of a step."""
+        if type(max_substeps) is not int or not _SUBSTEPS_RANGE.low <= max_substeps <= _SUBSTEPS_RANGE.high:
+            max_substeps = _SUBSTEPS_RANGE.check("max_substeps", max_substeps)
+        if type(tolerance) is not float or not _TOLERANCE_RANGE.low < tolerance <= _TOLERANCE_RANGE.high:
+            tolerance = _TOLERANCE_RANGE.check("tolerance", tolerance)
+        if substeps != 0 or type(substeps) is not int:
+            cls._check_start(substeps, max_substeps)
+        if not isinstance(relax_walls, bool | np.bool_):
+            raise TypeError(f"relax_walls={relax_walls!r}: must be a bool, not {type(relax_walls).__name__}")
+        return max_substeps, tolerance
 
     @staticmethod
     def _check_start(substeps: object, max_substeps: int) -> None:
