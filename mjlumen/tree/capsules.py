@@ -160,14 +160,29 @@ def _trim(polyline: np.ndarray, length: float) -> np.ndarray:
     return np.concatenate([start[None], rest])
 
 
-def _point_segment(px, py, ax, ay, bx, by) -> np.ndarray:
+def _point_segment(
+    px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray
+) -> np.ndarray:
     """Distances from points (px, py) to segments a -> b, element by element (arrays of one shape)."""
     abx, aby = bx - ax, by - ay
     t = np.clip(((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-30), 0.0, 1.0)
     return np.hypot(px - (ax + t * abx), py - (ay + t * aby))
 
 
-def _tissue(sample_x, sample_y, normal_x, normal_y, edge, seg, seg_x, seg_y, ab_x, ab_y, whole_pair, thickness):
+def _tissue(
+    sample_x: np.ndarray,
+    sample_y: np.ndarray,
+    normal_x: np.ndarray,
+    normal_y: np.ndarray,
+    edge: np.ndarray,
+    seg: np.ndarray,
+    seg_x: np.ndarray,
+    seg_y: np.ndarray,
+    ab_x: np.ndarray,
+    ab_y: np.ndarray,
+    whole_pair: np.ndarray,
+    thickness: np.ndarray,
+) -> None:
     """Tissue [m] behind each edge into ``thickness`` (inf where nothing is measured): the least distance from
     the edge's 5 samples (``sample_x``, ``sample_y``: (5, e)) to the wall edges ``seg`` paired with it
     (``edge``, sorted; wall edges from (``seg_x``, ``seg_y``) along (``ab_x``, ``ab_y``)), counting only points
@@ -183,7 +198,19 @@ def _tissue(sample_x, sample_y, normal_x, normal_y, edge, seg, seg_x, seg_y, ab_
     thickness[edge.take(first)] = np.minimum.reduceat(least, first)
 
 
-def _clear_of_other_walls(start_x, start_y, stop_x, stop_y, normal_x, normal_y, radii, edge, seg, seg_a, seg_b):
+def _clear_of_other_walls(
+    start_x: np.ndarray,
+    start_y: np.ndarray,
+    stop_x: np.ndarray,
+    stop_y: np.ndarray,
+    normal_x: np.ndarray,
+    normal_y: np.ndarray,
+    radii: np.ndarray,
+    edge: np.ndarray,
+    seg: np.ndarray,
+    seg_a: np.ndarray,
+    seg_b: np.ndarray,
+) -> np.ndarray:
     """Radii no larger than keeps each capsule off every other wall: where a capsule (its axis offset outward by
     its radius) comes closer than its radius (less ``CLEARANCE_TOLERANCE``) to another wall's edge that does
     not cross it, its radius is bisected down until it clears. ``edge``, ``seg``: the pairs of capsule and other
@@ -222,7 +249,9 @@ def _clear_of_other_walls(start_x, start_y, stop_x, stop_y, normal_x, normal_y, 
     return radii
 
 
-def _wall_contacts(names: list[str], walls: dict[str, np.ndarray], inner_pairs: list[tuple[str, str]]):
+def _wall_contacts(
+    names: list[str], walls: dict[str, np.ndarray], inner_pairs: list[tuple[str, str]]
+) -> tuple[np.ndarray, np.ndarray]:
     """Which walls count for each other's tissue, (n, n) bool: all but walls that meet (share an end: one wall
     continues the other, or both bound the same tissue at a corner; a wall meets itself); and the carina's inner
     walls, (n, n) bool: they meet at the carina, but the wedge between them is all tissue."""
