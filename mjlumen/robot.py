@@ -160,12 +160,16 @@ class RobotParams:
             object.__setattr__(self, name, allowed.check(name, getattr(self, name)))
         tip_links = Range(0, self.n_links - 1, integer=True).check("tip_links", self.tip_links)
         object.__setattr__(self, "tip_links", tip_links)
+        # A real number either way (a bool or a string is a TypeError even where it would equal 0), then its range.
+        tip_link_length = float(Range(0.0, math.inf, "m").check("tip_link_length", self.tip_link_length))
         if tip_links:
-            object.__setattr__(
-                self, "tip_link_length", TIP_LINK_LENGTH_RANGE.check("tip_link_length", self.tip_link_length)
-            )
-        elif self.tip_link_length != 0.0:
-            raise ValueError(f"tip_link_length={self.tip_link_length!r}: must be 0 without tip_links (tip_links=0)")
+            try:
+                tip_link_length = float(TIP_LINK_LENGTH_RANGE.check("tip_link_length", tip_link_length))
+            except ValueError as error:
+                raise ValueError(f"{error} (with tip_links={tip_links})") from None
+        elif tip_link_length != 0.0:
+            raise ValueError(f"tip_link_length={tip_link_length!r}: must be 0 without tip_links (tip_links=0)")
+        object.__setattr__(self, "tip_link_length", tip_link_length)
         object.__setattr__(
             self, "bend_joints", Range(1, self.n_links - 1, integer=True).check("bend_joints", self.bend_joints)
         )

@@ -181,7 +181,7 @@ def test_accepted_env_arguments_together_run(data, seed):
 # -- robot parameters ---------------------------------------------------------------------------------------
 
 ROBOT_FIELDS = [f.name for f in dataclasses.fields(RobotParams)]
-ROBOT_INTEGERS = {"n_links", "bend_joints"}
+ROBOT_INTEGERS = {"n_links", "bend_joints", "tip_links"}
 
 
 def _robot_value(name: str) -> st.SearchStrategy:
