@@ -35,7 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mjlumen.tree.geometry import Tree
+from mjlumen.tree.geometry import Tree, wall_edges
 from mjlumen.tree.records import continues
 
 WALL_RADIUS = 0.002
@@ -302,8 +302,7 @@ def capsule_table(tree: Tree) -> CapsuleTable:
 
     # Every capsule's edge, column by column (numpy runs a length-2 axis slowly): start, end, outward normal.
     edges = [len(walls[n]) - 1 for n in names]
-    starts = np.concatenate([walls[n][:-1] for n in names])
-    stops = np.concatenate([walls[n][1:] for n in names])
+    starts, stops = wall_edges(walls)
     start_x, start_y, stop_x, stop_y = starts[:, 0], starts[:, 1], stops[:, 0], stops[:, 1]
     dx, dy = stop_x - start_x, stop_y - start_y
     signs = np.repeat([tree.outward_sign(n) for n in names], edges)
@@ -311,8 +310,7 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     normal_x, normal_y = signs * -dy / length, signs * dx / length  # signs · (−dy, dx) / length
     n = len(names)
     counts, across = _wall_contacts(names, original, inner_pairs)
-    seg_a = np.concatenate([original[w][:-1] for w in names])  # the walls as drawn (not tapered nor trimmed)
-    seg_b = np.concatenate([original[w][1:] for w in names])
+    seg_a, seg_b = wall_edges(original)  # the walls as drawn (not tapered nor trimmed)
     seg_wall = np.repeat(np.arange(n), [len(original[w]) - 1 for w in names])
     edge_wall = np.repeat(np.arange(n), edges)
 
