@@ -134,10 +134,6 @@ class Arc:
         self.length = length = float(length)
         self.mid = 0.5 * length * self.curv  # heading change at mid-arc, for angle unwrapping
 
-    def with_length(self, length: float) -> Arc:
-        """The same circle (or line) from the same start, ``length`` [m] long."""
-        return Arc((self.x0, self.y0), self.h0, self.radius, length)
-
     def heading(self, s: float | np.ndarray) -> float | np.ndarray:
         return self.h0 + s * self.curv
 
