@@ -390,3 +390,18 @@ def test_a_robot_shorter_than_the_path_is_refused_at_reset():
     env = TreeEnv(tree=TreeParams(depth=8, seed=0), robot=sheathed_catheter(0.05))
     with pytest.raises(ValueError, match=r"robot: length 50 mm \(n_links=19\) must exceed the path to the goal"):
         env.reset(seed=0)
+
+
+def test_tree_settle_levers_faster_hinges_keep_the_statics(tmp_path):
+    """train.tree_settle_levers: a catheter whose hinges relax faster (armature / 4, damping / 2) settles to the
+    statics of the default: its settled states lie as far from the default physics' rest as from their own."""
+    from train import tree_settle_levers
+
+    out = tmp_path / "levers.md"
+    small = ["--seeds", "1", "--steps", "20", "--trees", "1", "--every", "4"]
+    tree_settle_levers.main([*small, "--variants", "default", "rate-x2", "--out", str(out)])
+    lines = [line for line in out.read_text().splitlines() if line.startswith("| ")]
+    rows = {line.split(" | ")[0].strip("| "): line.split(" | ") for line in lines}
+    own, default = rows["rate-x2"][-3], rows["rate-x2"][-2]
+    assert own != "–" and own == default
+    assert rows["default"][-2] == "–"  # the default against itself is not compared

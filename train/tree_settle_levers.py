@@ -95,7 +95,7 @@ def _run(name: str, seeds: int, steps: int, trees: int, every: int) -> str:
                         reference.reset()  # the same next tree: both envs' np_random drew the same numbers
                     heuristic.reset()
         n, contact = np.array(substeps), np.array(touching)
-        means = f"{n[contact].mean():.1f} / {n[~contact].mean():.1f}"
+        means = " / ".join(f"{n[part].mean():.1f}" if part.any() else "–" for part in (contact, ~contact))
         cells.append(f"{n.mean():.1f} | {np.median(n):.0f} | {means} | {unsettled}")
     successes = sum(_heuristic_episode(env, seed, skipped) for seed in range(trees))
     total = sum(float(cell.split(" | ")[0]) for cell in cells) * seeds * steps  # both policies' substeps
