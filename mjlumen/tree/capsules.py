@@ -30,12 +30,14 @@ every pair, bit for bit (``tests/test_capsules.py`` holds it against the straigh
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-from mjlumen.tree.geometry import Tree, wall_edges
+from mjlumen.tree.geometry import Tree
 from mjlumen.tree.records import continues
 
 WALL_RADIUS = 0.002
@@ -108,8 +110,14 @@ def carina_tip_name(junction: int) -> str:
     return f"wall_carina_tip_{junction}"
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / math.hypot(v[0], v[1])
+def _unit(dx: float, dy: float) -> tuple[float, float]:
+    length = math.hypot(dx, dy)
+    return dx / length, dy / length
+
+
+def _heading(a: list[float], b: list[float]) -> tuple[float, float]:
+    """The unit vector from point ``a`` to point ``b`` (Python floats: numpy's arithmetic on each element)."""
+    return _unit(b[0] - a[0], b[1] - a[1])
 
 
 def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
@@ -118,118 +126,91 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
     Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex.
     """
     # The new vertices in Python floats (an edge gets a few): the same operations as numpy's on each element.
-    rows: list[tuple[float, float]] = []
-    rest, travelled = polyline[len(polyline) :], 0.0
-    for k in range(len(polyline) - 1):
+    points = polyline.tolist()
+    rows, travelled = points[:1], 0.0
+    for k in range(len(points) - 1):
         if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
-            rest = polyline[k + 1 :]
+            rows += points[k + 1 :]
             break
-        (ax, ay), (bx, by) = polyline[k].tolist(), polyline[k + 1].tolist()
+        (ax, ay), (bx, by) = points[k], points[k + 1]
         dx, dy = bx - ax, by - ay
         edge = math.hypot(dx, dy)
         covered = min(edge, length - travelled)
         pieces = max(1, math.ceil(covered / step))
         # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
-        points = [(ax + dx * f, ay + dy * f) for f in [covered * i / pieces / edge for i in range(1, pieces + 1)]]
+        new = [(ax + dx * f, ay + dy * f) for f in [covered * i / pieces / edge for i in range(1, pieces + 1)]]
         if edge - covered >= MIN_EDGE:
-            points.append((bx, by))
+            new.append((bx, by))
         elif covered < edge:
-            points[-1] = (bx, by)
-        rows += points
+            new[-1] = (bx, by)
+        rows += new
         travelled += edge
-    return np.concatenate((polyline[:1], np.array(rows).reshape(-1, 2), rest))
+    return np.array(rows)
 
 
 def _trim(polyline: np.ndarray, length: float) -> np.ndarray:
     """``polyline`` without its first ``length`` [m] (at most 90% of it), cut inside an edge if need be."""
-    a, b = polyline[0], polyline[1]
-    first = np.hypot(*(b - a))
+    # The cut point in Python floats, numpy's arithmetic on each element (but numpy's hypot: math.hypot rounds
+    # differently).
+    (ax, ay), (bx, by) = polyline[:2].tolist()
+    first = float(np.hypot(bx - ax, by - ay))
     if length <= 0.9 * first:  # the cut within the first edge (the common case): the same arithmetic below
-        start = a + (b - a) * (length / first)
-        rest = polyline[1:]
+        k, fraction = 0, length / first
     else:
         edges = np.hypot(*np.diff(polyline, axis=0).T)
         cut = min(length, 0.9 * float(edges.sum()))
         k = int(np.searchsorted(np.cumsum(edges), cut, side="right"))
-        before = float(edges[:k].sum())
-        a, b = polyline[k], polyline[k + 1]
-        start = a + (b - a) * ((cut - before) / edges[k])
-        rest = polyline[k + 1 :]
-    if len(rest) > 1 and math.hypot(*(rest[0] - start)) < MIN_EDGE:
+        fraction = (cut - float(edges[:k].sum())) / float(edges[k])
+        (ax, ay), (bx, by) = polyline[k : k + 2].tolist()
+    start = (ax + (bx - ax) * fraction, ay + (by - ay) * fraction)
+    rest = polyline[k + 1 :]
+    if len(rest) > 1 and math.hypot(bx - start[0], by - start[1]) < MIN_EDGE:  # rest[0] is b
         rest = rest[1:]
-    return np.concatenate([start[None], rest])
+    return np.concatenate(([start], rest))
 
 
-def _point_segment(
-    px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray
-) -> np.ndarray:
-    """Distances from points (px, py) to segments a -> b, element by element (arrays of one shape)."""
-    abx, aby = bx - ax, by - ay
-    t = np.clip(((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-30), 0.0, 1.0)
-    return np.hypot(px - (ax + t * abx), py - (ay + t * aby))
+_QUAD_FROM, _QUAD_TO = (2, 2, 0, 0), (3, 3, 1, 1)
+"""The segments of :func:`_clear_of_other_walls`' four point-to-segment distances: the capsule's two ends to
+the wall edge (its ends 2 → 3), the wall edge's two ends to the capsule's axis (0 → 1)."""
 
 
-def _tissue(
-    sample_x: np.ndarray,
-    sample_y: np.ndarray,
-    normal_x: np.ndarray,
-    normal_y: np.ndarray,
-    edge: np.ndarray,
-    seg: np.ndarray,
-    seg_x: np.ndarray,
-    seg_y: np.ndarray,
-    ab_x: np.ndarray,
-    ab_y: np.ndarray,
-    whole_pair: np.ndarray,
-    thickness: np.ndarray,
-) -> None:
+def _tissue(edge_cols: np.ndarray, seg_cols: np.ndarray, code: np.ndarray, edge: np.ndarray, thickness: np.ndarray):
     """Tissue [m] behind each edge into ``thickness`` (inf where nothing is measured): the least distance from
-    the edge's 5 samples (``sample_x``, ``sample_y``: (5, e)) to the wall edges ``seg`` paired with it
-    (``edge``, sorted; wall edges from (``seg_x``, ``seg_y``) along (``ab_x``, ``ab_y``)), counting only points
-    behind it (along its outward normal) unless the whole pair counts (``whole_pair``: across a carina)."""
-    ax, ay, abx, aby = seg_x.take(seg), seg_y.take(seg), ab_x.take(seg), ab_y.take(seg)  # (p,)
-    px, py = sample_x.take(edge, 1), sample_y.take(edge, 1)  # (5, p)
-    t = ((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-30)
-    np.clip(t, 0.0, 1.0, out=t)
-    vx, vy = ax + t * abx - px, ay + t * aby - py
-    behind = vx * normal_x.take(edge) + vy * normal_y.take(edge) > 0.0
-    least = np.where(behind | whole_pair, np.hypot(vx, vy), np.inf).min(axis=0)
-    first = np.flatnonzero(np.concatenate(([True], edge[1:] != edge[:-1])))
-    thickness[edge.take(first)] = np.minimum.reduceat(least, first)
+    the edge's 5 samples to the wall edges paired with it, counting only points behind it (along its outward
+    normal) unless the whole pair counts (across a carina) and only pairs that count for tissue at all.
+    ``edge_cols``, ``seg_cols``, ``code``, ``edge``: the pairs as :func:`capsule_table` gathers them."""
+    points = edge_cols[:10].reshape(2, 5, -1)  # [x or y][sample][pair]
+    start, along = seg_cols[:4].reshape(2, 2, -1)[:, :1], seg_cols[4:6, None]  # the wall edge's start, direction
+    product, square = (points - start) * along, along * along
+    t = (product[0] + product[1]) / np.maximum(square[0] + square[1], 1e-30)  # (5, p)
+    t.clip(0.0, 1.0, out=t)  # the method: np.clip's dispatch costs more than the clip
+    v = start + t * along - points  # from each sample to its nearest point on the wall edge
+    facing = v * edge_cols[10:12, None]
+    counted = ((facing[0] + facing[1] > 0.0) & (code >= _COUNTED)) | (code == _ACROSS)
+    least = np.where(counted, np.hypot(v[0], v[1]), np.inf).min(axis=0)
+    np.minimum.at(thickness, edge, least)
 
 
-def _clear_of_other_walls(
-    start_x: np.ndarray,
-    start_y: np.ndarray,
-    stop_x: np.ndarray,
-    stop_y: np.ndarray,
-    normal_x: np.ndarray,
-    normal_y: np.ndarray,
-    radii: np.ndarray,
-    edge: np.ndarray,
-    seg: np.ndarray,
-    seg_a: np.ndarray,
-    seg_b: np.ndarray,
-) -> np.ndarray:
+def _clear_of_other_walls(edge_cols: np.ndarray, seg_cols: np.ndarray, radii: np.ndarray, edge: np.ndarray):
     """Radii no larger than keeps each capsule off every other wall: where a capsule (its axis offset outward by
     its radius) comes closer than its radius (less ``CLEARANCE_TOLERANCE``) to another wall's edge that does
-    not cross it, its radius is bisected down until it clears. ``edge``, ``seg``: the pairs of capsule and other
-    walls' edges to measure (every pair that can come that close)."""
-    sax, say, sbx, sby = seg_a[:, 0].take(seg), seg_a[:, 1].take(seg), seg_b[:, 0].take(seg), seg_b[:, 1].take(seg)
-    ends = (start_x.take(edge), start_y.take(edge), stop_x.take(edge), stop_y.take(edge))
-    normal = (normal_x.take(edge), normal_y.take(edge))
+    not cross it, its radius is bisected down until it clears. ``edge_cols``, ``seg_cols``, ``edge``: the pairs
+    of capsule and other walls' edges to measure (every pair that can come that close, and maybe more), as
+    :func:`capsule_table` gathers them."""
+    axis_ends, normal, wall_ends = edge_cols[12:16].reshape(2, 2, -1), edge_cols[10:12], seg_cols[:4].reshape(2, 2, -1)
 
     def reaching(r: np.ndarray, pairs: slice | np.ndarray) -> np.ndarray:
         """Per pair, whether its capsule with radius r comes within r - tolerance of its wall edge: the least
-        of the four end-to-segment distances of the two segments (one call over the four sets of points)."""
-        nx, ny = r * normal[0][pairs], r * normal[1][pairs]
-        ax, ay, bx, by = ends[0][pairs] + nx, ends[1][pairs] + ny, ends[2][pairs] + nx, ends[3][pairs] + ny
-        a_x, a_y, b_x, b_y = sax[pairs], say[pairs], sbx[pairs], sby[pairs]
-        px, py = np.concatenate((ax, bx, a_x, b_x)), np.concatenate((ay, by, a_y, b_y))
-        from_x, from_y = np.concatenate((a_x, a_x, ax, ax)), np.concatenate((a_y, a_y, ay, ay))
-        to_x, to_y = np.concatenate((b_x, b_x, bx, bx)), np.concatenate((b_y, b_y, by, by))
-        gap = _point_segment(px, py, from_x, from_y, to_x, to_y).reshape(4, -1).min(axis=0)
-        return gap < r - CLEARANCE_TOLERANCE
+        of the four end-to-segment distances of the two segments, in one set of (2, 4, q) arrays [x or y]."""
+        offset = (r * normal[:, pairs])[:, None]
+        quad = np.concatenate((axis_ends[..., pairs] + offset, wall_ends[..., pairs]), axis=1)
+        start, stop = quad.take(_QUAD_FROM, 1), quad.take(_QUAD_TO, 1)
+        along = stop - start
+        product, square = (quad - start) * along, along * along
+        t = (product[0] + product[1]) / np.maximum(square[0] + square[1], 1e-30)
+        t.clip(0.0, 1.0, out=t)
+        d = quad - (start + t * along)
+        return np.hypot(d[0], d[1]).min(axis=0) < r - CLEARANCE_TOLERANCE
 
     hits = reaching(radii.take(edge), slice(None))
     if not hits.any():
@@ -249,29 +230,47 @@ def _clear_of_other_walls(
     return radii
 
 
-def _wall_contacts(
-    names: list[str], walls: dict[str, np.ndarray], inner_pairs: list[tuple[str, str]]
+def _edge_ends(points: np.ndarray, edges: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The edges of polylines whose points are side by side in ``points`` (2, k) [x or y][point] (the polylines
+    in order, ``edges`` edges each): their ends, (2, 2, m) [x or y][start or end][edge], and each edge's
+    polyline, (m,)."""
+    polyline = np.arange(len(edges)).repeat(edges)
+    first = np.arange(len(polyline)) + polyline  # edge i of polyline w starts at point i + w
+    return points.take(first + _START_END, 1), polyline
+
+
+_START_END = np.array([[0], [1]])
+"""Offsets of an edge's start and end point from its start."""
+
+
+_SAME, _MEETING, _COUNTED, _ACROSS = 0, 1, 2, 3
+"""How two walls (i, k) pair: the same wall; walls that meet (share an end: one wall continues the other, or
+both bound the same tissue at a corner), which do not count for each other's tissue; walls that count; the
+carina's inner walls, which meet at the carina but whose wedge is all tissue."""
+
+
+@functools.lru_cache(maxsize=16)
+def _wall_structure(
+    ends: tuple[int, ...], inner: tuple[tuple[int, int], ...], signs: tuple[float, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Which walls count for each other's tissue, (n, n) bool: all but walls that meet (share an end: one wall
-    continues the other, or both bound the same tissue at a corner; a wall meets itself); and the carina's inner
-    walls, (n, n) bool: they meet at the carina, but the wedge between them is all tissue."""
-    n = len(names)
-    at_point: dict[tuple[float, float], list[int]] = {}
-    for w, name in enumerate(names):
-        polyline = walls[name]
-        at_point.setdefault(tuple(polyline[0].tolist()), []).append(w)
-        at_point.setdefault(tuple(polyline[-1].tolist()), []).append(w)
-    flat = [True] * (n * n)
+    """What depends only on how the walls meet, cached (a Lumen has one of two structures, a reset rebuilds it):
+    the code of every pair of walls, (n, n) int8 of ``_SAME`` … ``_ACROSS``, from ``ends`` (the id of every
+    wall's first point, then of every wall's last point: equal ids, the same point) and ``inner`` (the
+    carinas' pairs of inner walls); and the walls' outward signs ``signs`` as rows (−sign, sign), (2, n)."""
+    n = len(signs)
+    codes = [[_COUNTED] * n for _ in range(n)]
+    at_point: dict[int, list[int]] = {}
+    for end, point in enumerate(ends):
+        at_point.setdefault(point, []).append(end % n)
     for sharing in at_point.values():
         for i in sharing:
             for k in sharing:
-                flat[i * n + k] = False
-    counts = np.array(flat).reshape(n, n)
-    flat = [False] * (n * n)
-    index_of = {name: w for w, name in enumerate(names)}
-    for a, b in inner_pairs:
-        flat[index_of[a] * n + index_of[b]] = flat[index_of[b] * n + index_of[a]] = True
-    return counts, np.array(flat).reshape(n, n)
+                codes[i][k] = _MEETING
+    for a, b in inner:
+        codes[a][b] = codes[b][a] = _ACROSS
+    for i in range(n):
+        codes[i][i] = _SAME
+    return np.array(codes, dtype=np.int8), np.array([[-sign for sign in signs], signs])
 
 
 def capsule_table(tree: Tree) -> CapsuleTable:
@@ -279,78 +278,83 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     original = tree.walls
     walls = dict(original)
     names = list(walls)
+    position = {name: w for w, name in enumerate(names)}
     tips = []
-    inner_pairs = []
+    inner = []
+    # The junctions' unit vectors, tips and cut points in Python floats (numpy's arithmetic on each element;
+    # numpy's dot product, which rounds differently from the plain sum).
     for j in tree.junctions:
         a, b = f"wall_{j.left}_right", f"wall_{j.right}_left"
-        inner_pairs.append((a, b))
-        wa, wb = _unit(walls[a][1] - walls[a][0]), _unit(walls[b][1] - walls[b][0])
-        half = 0.5 * math.acos(min(1.0, max(-1.0, float(wa @ wb))))
+        inner.append((position[a], position[b]))
+        wa, wb = _heading(*walls[a][:2].tolist()), _heading(*walls[b][:2].tolist())
+        half = 0.5 * math.acos(min(1.0, max(-1.0, float(np.dot(wa, wb)))))
         taper = 2.5 * WALL_RADIUS / math.sin(2.0 * half)
         walls[a], walls[b] = _subdivide(walls[a], taper, CARINA_STEP), _subdivide(walls[b], taper, CARINA_STEP)
-        tips.append(np.asarray(j.carina) + _unit(wa + wb) * (CARINA_TIP_RADIUS / math.sin(half)))
+        tip_x, tip_y = _unit(wa[0] + wb[0], wa[1] + wb[1])
+        behind = CARINA_TIP_RADIUS / math.sin(half)
+        tips.append((j.carina[0] + tip_x * behind, j.carina[1] + tip_y * behind))
         for side, daughter in (("left", j.left), ("right", j.right)):
             if continues(tree.specs[j.parent], tree.specs[daughter]):  # no corner
                 continue
             parent_wall, outer = f"wall_{j.parent}_{side}", f"wall_{daughter}_{side}"
             pw, ow = walls[parent_wall], walls[outer]
-            w_in, w_out = _unit(pw[-1] - pw[-2]), _unit(ow[1] - ow[0])
-            turn = math.acos(min(1.0, max(-1.0, float(w_in @ w_out))))
+            w_in, w_out = _heading(*pw[-2:].tolist()), _heading(*ow[:2].tolist())
+            turn = math.acos(min(1.0, max(-1.0, float(np.dot(w_in, w_out)))))
             fillet = WALL_RADIUS * math.tan(0.5 * turn)  # tangent length of the fillet circle at the corner
             walls[parent_wall] = _trim(pw[::-1], fillet)[::-1]
             walls[outer] = _trim(ow, fillet)
 
-    # Every capsule's edge, column by column (numpy runs a length-2 axis slowly): start, end, outward normal.
-    edges = [len(walls[n]) - 1 for n in names]
-    starts, stops = wall_edges(walls)
-    start_x, start_y, stop_x, stop_y = starts[:, 0], starts[:, 1], stops[:, 0], stops[:, 1]
-    dx, dy = stop_x - start_x, stop_y - start_y
-    signs = np.repeat([tree.outward_sign(n) for n in names], edges)
-    length = np.hypot(dx, dy)
-    normal_x, normal_y = signs * -dy / length, signs * dx / length  # signs · (−dy, dx) / length
-    n = len(names)
-    counts, across = _wall_contacts(names, original, inner_pairs)
-    seg_a, seg_b = wall_edges(original)  # the walls as drawn (not tapered nor trimmed)
-    seg_wall = np.repeat(np.arange(n), [len(original[w]) - 1 for w in names])
-    edge_wall = np.repeat(np.arange(n), edges)
+    # Every capsule's edge (the walls tapered and trimmed) and every wall edge as drawn, x and y on a leading axis
+    # (numpy runs a length-2 trailing axis slowly): (2, 2, e) [x or y][start or end][edge].
+    edges = [len(walls[name]) - 1 for name in names]
+    ends, edge_wall = _edge_ends(np.concatenate([walls[name].T for name in names], axis=1), edges)
+    lengths = [len(polyline) for polyline in original.values()]
+    points = np.concatenate([polyline.T for polyline in original.values()], axis=1)
+    seg_ends, seg_wall = _edge_ends(points, [k - 1 for k in lengths])
+    e, s = len(edge_wall), len(seg_wall)
+    # Which walls meet, from the walls' end points (equal floats, the same point): the pair codes, cached.
+    last = list(itertools.accumulate(lengths))
+    xs, ys = points.take([k - m for k, m in zip(last, lengths, strict=True)] + [k - 1 for k in last], 1).tolist()
+    ids: dict[tuple[float, float], int] = {}
+    point_ids = tuple([ids.setdefault(point, len(ids)) for point in zip(xs, ys, strict=True)])
+    codes, sign_rows = _wall_structure(point_ids, tuple(inner), tuple(map(tree.outward_sign, names)))
+    delta = ends[:, 1] - ends[:, 0]  # (2, e)
+    length = np.hypot(delta[0], delta[1])
+    normal = delta[::-1] * sign_rows.take(edge_wall, 1) / length  # outward: sign · (−dy, dx) / length
 
     # One gap of bounding boxes per (edge, wall edge) pair, a lower bound of their distance, picks the pairs to
-    # measure: for the tissue those within TISSUE_CUTOFF (farther tissue leaves a capsule at WALL_RADIUS), for
-    # the clearance those within 2 WALL_RADIUS (a capsule reaches at most that far from its edge).
-    along = _SAMPLES_ALONG[:, None]
-    sample_x, sample_y = start_x + along * dx, start_y + along * dy  # (5, e)
-    seg_x, seg_y = seg_a[:, 0], seg_a[:, 1]
-    gap = None
-    for sample, a, b in ((sample_x, seg_x, seg_b[:, 0]), (sample_y, seg_y, seg_b[:, 1])):
-        low, high = np.minimum(sample[0], sample[-1])[:, None], np.maximum(sample[0], sample[-1])[:, None]
-        axis_gap = np.maximum(np.minimum(a, b) - high, low - np.maximum(a, b))  # (e, s)
-        gap = axis_gap if gap is None else np.maximum(gap, axis_gap)
-    counted, crossing = counts.take(edge_wall, 0).take(seg_wall, 1), across.take(edge_wall, 0).take(seg_wall, 1)
-    edge, seg = ((counted | crossing) & (gap < TISSUE_CUTOFF)).nonzero()
-    thickness = np.full(len(starts), np.inf)
-    if edge.size:
-        ab_x, ab_y = seg_b[:, 0] - seg_x, seg_b[:, 1] - seg_y
-        _tissue(sample_x, sample_y, normal_x, normal_y, edge, seg, seg_x, seg_y, ab_x, ab_y, crossing[edge, seg],
-                thickness)
+    # measure: those of other walls within TISSUE_CUTOFF (farther tissue leaves a capsule at WALL_RADIUS, and a
+    # capsule reaches at most 2 WALL_RADIUS from its edge). Measuring more pairs than can matter leaves every
+    # radius the same (a least distance over more pairs that are farther), so a box need not hold the
+    # samples' rounding.
+    low, high, seg_low, seg_high = ends.min(axis=1), ends.max(axis=1), seg_ends.min(axis=1), seg_ends.max(axis=1)
+    axis_gap = np.maximum(seg_low[:, None, :] - high[:, :, None], low[:, :, None] - seg_high[:, None, :])
+    pair_codes = codes.take(edge_wall, 0).take(seg_wall, 1)  # (e, s)
+    near = ((np.maximum(axis_gap[0], axis_gap[1]) < TISSUE_CUTOFF) & (pair_codes > _SAME)).ravel().nonzero()[0]
+    thickness = np.full(e, np.inf)
+    if near.size:
+        edge, seg = np.divmod(near, s)
+        # Each pair's edge and wall edge in one gather each: edge rows samples x (5), samples y (5), normal (2),
+        # ends (4); wall edge rows ends (4), direction (2).
+        samples = ends[:, :1] + _SAMPLES_ALONG[:, None] * delta[:, None, :]  # (2, 5, e)
+        edge_cols = np.concatenate((samples.reshape(10, e), normal, ends.reshape(4, e))).take(edge, 1)
+        seg_cols = np.concatenate((seg_ends.reshape(4, s), seg_ends[:, 1] - seg_ends[:, 0])).take(seg, 1)
+        _tissue(edge_cols, seg_cols, pair_codes.ravel().take(near), edge, thickness)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
-    edge, seg = ((edge_wall[:, None] != seg_wall[None, :]) & (gap < 2.0 * WALL_RADIUS + MIN_EDGE)).nonzero()
-    if edge.size:
-        radii = _clear_of_other_walls(start_x, start_y, stop_x, stop_y, normal_x, normal_y, radii, edge, seg,
-                                      seg_a, seg_b)
+    if near.size:
+        radii = _clear_of_other_walls(edge_cols, seg_cols, radii, edge)
 
-    kept = np.flatnonzero(radii >= MIN_RADIUS)  # the wedge's thin tip is left out: the tip sphere covers it
-    offsets = np.concatenate(([0], np.cumsum(edges)))
+    kept = (radii >= MIN_RADIUS).nonzero()[0]  # the wedge's thin tip is left out: the tip sphere covers it
+    offsets = [0, *itertools.accumulate(edges)]
     radius = radii.take(kept)
-    shift_x, shift_y = radius * normal_x.take(kept), radius * normal_y.take(kept)
-    capsule_starts, capsule_ends = np.empty((len(kept), 2)), np.empty((len(kept), 2))
-    capsule_starts[:, 0], capsule_starts[:, 1] = start_x.take(kept) + shift_x, start_y.take(kept) + shift_y
-    capsule_ends[:, 0], capsule_ends[:, 1] = stop_x.take(kept) + shift_x, stop_y.take(kept) + shift_y
+    placed = np.empty((2, len(kept), 2))  # the capsules' axes, [start or end][capsule][x or y]
+    np.add(ends.take(kept, 2), radius * normal.take(kept, 1)[:, None], out=placed.transpose(2, 0, 1))
     return CapsuleTable(
         names,
-        np.searchsorted(kept, offsets).tolist(),
-        kept - offsets.take(edge_wall.take(kept)),  # each capsule's edge in its wall
-        capsule_starts,
-        capsule_ends,
+        kept.searchsorted(offsets).tolist(),
+        kept - np.array(offsets).take(edge_wall.take(kept)),  # each capsule's edge in its wall
+        placed[0],
+        placed[1],
         radius,
         np.array(tips).reshape(-1, 2),
         CARINA_TIP_RADIUS,
