@@ -62,27 +62,31 @@ def capsule_table(lumen: Lumen) -> CapsuleTable:
     table = tree_capsule_table(tree)
     wall_table = WALL_TABLES[lumen.params.bifurcation_angle > 0]
     position = {wall: w for w, wall in enumerate(table.walls)}
-    tree_bounds, index = table.bounds, table.index.tolist()
-    bounds, order, local, flipped = [0], [], [], []
+    tree_bounds, index, rows = table.bounds, table.index.tolist(), len(table.radius)
+    # Each capsule's tree row (``order``), and the rows of its axis' ends in the tree's starts then ends (a
+    # reversed wall's axes swapped), gathered in one take.
+    bounds, order, starts, stops, local = [0], [], [], [], []
     for tree_wall, _, flip in wall_table:
         w = position[tree_wall]
         lo, hi = tree_bounds[w], tree_bounds[w + 1]
         if flip:  # the polyline reversed: its edges numbered from the other end, the axes swapped
             last = len(tree.walls[tree_wall]) - 2
-            order += range(hi - 1, lo - 1, -1)
+            reversed_rows = range(hi - 1, lo - 1, -1)
+            order += reversed_rows
+            starts += [row + rows for row in reversed_rows]
+            stops += reversed_rows
             local += [last - k for k in reversed(index[lo:hi])]
-            flipped += range(bounds[-1], bounds[-1] + hi - lo)
         else:
             order += range(lo, hi)
+            starts += range(lo, hi)
+            stops += range(lo + rows, hi + rows)
             local += index[lo:hi]
         bounds.append(bounds[-1] + hi - lo)
-    start, end = table.start.take(order, 0), table.end.take(order, 0)
-    if flipped:
-        start[flipped], end[flipped] = end[flipped], start[flipped]
+    axes = np.concatenate((table.start, table.end)).take([starts, stops], 0)  # (2, k, 2): starts, ends
     names = [name for _, name, _ in wall_table]
     return CapsuleTable(
-        names, bounds, np.array(local, dtype=table.index.dtype), start, end, table.radius.take(order), table.tips,
-        table.tip_radius,
+        names, bounds, np.array(local, dtype=table.index.dtype), axes[0], axes[1], table.radius.take(order),
+        table.tips, table.tip_radius,
     )
 
 
