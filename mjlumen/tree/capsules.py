@@ -125,27 +125,28 @@ def _subdivide(polyline: np.ndarray, length: float, step: float) -> np.ndarray:
 
     Where the subdivided stretch ends within ``MIN_EDGE`` of a vertex, it ends at the vertex.
     """
-    # The new vertices in Python floats (an edge gets a few): the same operations as numpy's on each element.
-    points = polyline.tolist()
-    rows, travelled = points[:1], 0.0
-    for k in range(len(points) - 1):
+    # The new vertices in Python floats (an edge gets a few): the same operations as numpy's on each element; the
+    # points as one flat list (x0, y0, x1, y1, ...), which numpy reads faster than pairs.
+    xy = polyline.ravel().tolist()
+    rows, travelled = xy[:2], 0.0
+    for k in range(0, len(xy) - 2, 2):
         if travelled >= length - MIN_EDGE:  # past the stretch: the remaining vertices as they are
-            rows += points[k + 1 :]
+            rows += xy[k + 2 :]
             break
-        (ax, ay), (bx, by) = points[k], points[k + 1]
+        ax, ay, bx, by = xy[k : k + 4]
         dx, dy = bx - ax, by - ay
         edge = math.hypot(dx, dy)
         covered = min(edge, length - travelled)
         pieces = max(1, math.ceil(covered / step))
         # Point i of the edge at a + (b - a) · (covered · i / pieces / edge), i = 1 ... pieces.
-        new = [(ax + dx * f, ay + dy * f) for f in [covered * i / pieces / edge for i in range(1, pieces + 1)]]
+        for f in [covered * i / pieces / edge for i in range(1, pieces + 1)]:
+            rows += (ax + dx * f, ay + dy * f)
         if edge - covered >= MIN_EDGE:
-            new.append((bx, by))
+            rows += (bx, by)
         elif covered < edge:
-            new[-1] = (bx, by)
-        rows += new
+            rows[-2:] = (bx, by)
         travelled += edge
-    return np.array(rows)
+    return np.array(rows).reshape(-1, 2)
 
 
 def _trim(polyline: np.ndarray, length: float) -> np.ndarray:
@@ -169,7 +170,7 @@ def _trim(polyline: np.ndarray, length: float) -> np.ndarray:
     return np.concatenate(([start], rest))
 
 
-_QUAD_FROM, _QUAD_TO = (2, 2, 0, 0), (3, 3, 1, 1)
+_QUAD_FROM, _QUAD_TO = np.array([2, 2, 0, 0]), np.array([3, 3, 1, 1])
 """The segments of :func:`_clear_of_other_walls`' four point-to-segment distances: the capsule's two ends to
 the wall edge (its ends 2 → 3), the wall edge's two ends to the capsule's axis (0 → 1)."""
 
@@ -186,9 +187,8 @@ def _tissue(edge_cols: np.ndarray, seg_cols: np.ndarray, code: np.ndarray, edge:
     t.clip(0.0, 1.0, out=t)  # the method: np.clip's dispatch costs more than the clip
     v = start + t * along - points  # from each sample to its nearest point on the wall edge
     facing = v * edge_cols[10:12, None]
-    counted = ((facing[0] + facing[1] > 0.0) & (code >= _COUNTED)) | (code == _ACROSS)
-    least = np.where(counted, np.hypot(v[0], v[1]), np.inf).min(axis=0)
-    np.minimum.at(thickness, edge, least)
+    counted = facing[0] + facing[1] > _BEHIND.take(code)  # behind the edge, or anywhere across a carina
+    np.minimum.at(thickness, edge, np.minimum.reduce(np.where(counted, np.hypot(v[0], v[1]), np.inf), axis=0))
 
 
 def _clear_of_other_walls(edge_cols: np.ndarray, seg_cols: np.ndarray, radii: np.ndarray, edge: np.ndarray):
@@ -210,7 +210,7 @@ def _clear_of_other_walls(edge_cols: np.ndarray, seg_cols: np.ndarray, radii: np
         t = (product[0] + product[1]) / np.maximum(square[0] + square[1], 1e-30)
         t.clip(0.0, 1.0, out=t)
         d = quad - (start + t * along)
-        return np.hypot(d[0], d[1]).min(axis=0) < r - CLEARANCE_TOLERANCE
+        return np.minimum.reduce(np.hypot(d[0], d[1]), axis=0) < r - CLEARANCE_TOLERANCE
 
     hits = reaching(radii.take(edge), slice(None))
     if not hits.any():
@@ -247,6 +247,9 @@ _SAME, _MEETING, _COUNTED, _ACROSS = 0, 1, 2, 3
 """How two walls (i, k) pair: the same wall; walls that meet (share an end: one wall continues the other, or
 both bound the same tissue at a corner), which do not count for each other's tissue; walls that count; the
 carina's inner walls, which meet at the carina but whose wedge is all tissue."""
+_BEHIND = np.array([np.inf, np.inf, 0.0, -np.inf])
+"""By pair code, what a point's offset along the edge's outward normal [m] must exceed to count as tissue behind
+it: nothing counts (the same wall, walls that meet), points behind the edge, every point (across a carina)."""
 
 
 @functools.lru_cache(maxsize=16)
@@ -329,8 +332,8 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     # samples' rounding.
     low, high, seg_low, seg_high = ends.min(axis=1), ends.max(axis=1), seg_ends.min(axis=1), seg_ends.max(axis=1)
     axis_gap = np.maximum(seg_low[:, None, :] - high[:, :, None], low[:, :, None] - seg_high[:, None, :])
-    pair_codes = codes.take(edge_wall, 0).take(seg_wall, 1)  # (e, s)
-    near = ((np.maximum(axis_gap[0], axis_gap[1]) < TISSUE_CUTOFF) & (pair_codes > _SAME)).ravel().nonzero()[0]
+    other = edge_wall[:, None] != seg_wall  # (e, s): a pair of two walls
+    near = ((np.maximum(axis_gap[0], axis_gap[1]) < TISSUE_CUTOFF) & other).ravel().nonzero()[0]
     thickness = np.full(e, np.inf)
     if near.size:
         edge, seg = np.divmod(near, s)
@@ -339,7 +342,8 @@ def capsule_table(tree: Tree) -> CapsuleTable:
         samples = ends[:, :1] + _SAMPLES_ALONG[:, None] * delta[:, None, :]  # (2, 5, e)
         edge_cols = np.concatenate((samples.reshape(10, e), normal, ends.reshape(4, e))).take(edge, 1)
         seg_cols = np.concatenate((seg_ends.reshape(4, s), seg_ends[:, 1] - seg_ends[:, 0])).take(seg, 1)
-        _tissue(edge_cols, seg_cols, pair_codes.ravel().take(near), edge, thickness)
+        code = codes.ravel().take(edge_wall.take(edge) * len(names) + seg_wall.take(seg))
+        _tissue(edge_cols, seg_cols, code, edge, thickness)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
     if near.size:
         radii = _clear_of_other_walls(edge_cols, seg_cols, radii, edge)
