@@ -307,21 +307,25 @@ def capsule_table(tree: Tree) -> CapsuleTable:
             walls[parent_wall] = _trim(pw[::-1], fillet)[::-1]
             walls[outer] = _trim(ow, fillet)
 
-    # Every capsule's edge (the walls tapered and trimmed) and every wall edge as drawn, x and y on a leading axis
-    # (numpy runs a length-2 trailing axis slowly): (2, 2, e) [x or y][start or end][edge].
-    edges = [len(walls[name]) - 1 for name in names]
-    ends, edge_wall = _edge_ends(np.concatenate([walls[name].T for name in names], axis=1), edges)
-    lengths = [len(polyline) for polyline in original.values()]
-    points = np.concatenate([polyline.T for polyline in original.values()], axis=1)
-    seg_ends, seg_wall = _edge_ends(points, [k - 1 for k in lengths])
-    e, s = len(edge_wall), len(seg_wall)
-    # Which walls meet, from the walls' end points (equal floats, the same point): the pair codes, cached.
-    last = list(itertools.accumulate(lengths))
-    xs, ys = points.take([k - m for k, m in zip(last, lengths, strict=True)] + [k - 1 for k in last], 1).tolist()
+    # Every capsule's edge (the walls tapered and trimmed), then every wall edge as drawn, in one set of arrays with
+    # x and y on a leading axis (numpy runs a length-2 trailing axis slowly): (2, 2, e + s) [x or y][start or
+    # end][edge].
+    n = len(names)
+    polylines = [walls[name] for name in names] + list(original.values())
+    lengths = [len(polyline) for polyline in polylines]
+    points = np.concatenate([polyline.T for polyline in polylines], axis=1)
+    both, polyline = _edge_ends(points, [k - 1 for k in lengths])
+    e = sum(lengths[:n]) - n
+    ends, seg_ends, edge_wall, seg_wall = both[..., :e], both[..., e:], polyline[:e], polyline[e:] - n
+    s = len(seg_wall)
+    # Which walls meet, from the walls' end points as drawn (equal floats, the same point): the pair codes, cached.
+    last = list(itertools.accumulate(lengths))[n:]
     ids: dict[tuple[float, float], int] = {}
+    xs, ys = points.take([k - m for k, m in zip(last, lengths[n:], strict=True)] + [k - 1 for k in last], 1).tolist()
     point_ids = tuple([ids.setdefault(point, len(ids)) for point in zip(xs, ys, strict=True)])
     codes, sign_rows = _wall_structure(point_ids, tuple(inner), tuple(map(tree.outward_sign, names)))
-    delta = ends[:, 1] - ends[:, 0]  # (2, e)
+    directions = both[:, 1] - both[:, 0]  # (2, e + s)
+    delta = directions[:, :e]
     length = np.hypot(delta[0], delta[1])
     normal = delta[::-1] * sign_rows.take(edge_wall, 1) / length  # outward: sign · (−dy, dx) / length
 
@@ -330,7 +334,8 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     # capsule reaches at most 2 WALL_RADIUS from its edge). Measuring more pairs than can matter leaves every
     # radius the same (a least distance over more pairs that are farther), so a box need not hold the
     # samples' rounding.
-    low, high, seg_low, seg_high = ends.min(axis=1), ends.max(axis=1), seg_ends.min(axis=1), seg_ends.max(axis=1)
+    low, high = both.min(axis=1), both.max(axis=1)  # (2, e + s)
+    seg_low, seg_high, low, high = low[:, e:], high[:, e:], low[:, :e], high[:, :e]
     axis_gap = np.maximum(seg_low[:, None, :] - high[:, :, None], low[:, :, None] - seg_high[:, None, :])
     other = edge_wall[:, None] != seg_wall  # (e, s): a pair of two walls
     near = ((np.maximum(axis_gap[0], axis_gap[1]) < TISSUE_CUTOFF) & other).ravel().nonzero()[0]
@@ -341,7 +346,7 @@ def capsule_table(tree: Tree) -> CapsuleTable:
         # ends (4); wall edge rows ends (4), direction (2).
         samples = ends[:, :1] + _SAMPLES_ALONG[:, None] * delta[:, None, :]  # (2, 5, e)
         edge_cols = np.concatenate((samples.reshape(10, e), normal, ends.reshape(4, e))).take(edge, 1)
-        seg_cols = np.concatenate((seg_ends.reshape(4, s), seg_ends[:, 1] - seg_ends[:, 0])).take(seg, 1)
+        seg_cols = np.concatenate((seg_ends.reshape(4, s), directions[:, e:])).take(seg, 1)
         code = codes.ravel().take(edge_wall.take(edge) * len(names) + seg_wall.take(seg))
         _tissue(edge_cols, seg_cols, code, edge, thickness)
     radii = np.minimum(WALL_RADIUS, 0.95 * 0.5 * thickness)
@@ -349,7 +354,7 @@ def capsule_table(tree: Tree) -> CapsuleTable:
         radii = _clear_of_other_walls(edge_cols, seg_cols, radii, edge)
 
     kept = (radii >= MIN_RADIUS).nonzero()[0]  # the wedge's thin tip is left out: the tip sphere covers it
-    offsets = [0, *itertools.accumulate(edges)]
+    offsets = [0, *itertools.accumulate(k - 1 for k in lengths[:n])]
     radius = radii.take(kept)
     placed = np.empty((2, len(kept), 2))  # the capsules' axes, [start or end][capsule][x or y]
     np.add(ends.take(kept, 2), radius * normal.take(kept, 1)[:, None], out=placed.transpose(2, 0, 1))
