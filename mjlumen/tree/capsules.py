@@ -254,26 +254,19 @@ it: nothing counts (the same wall, walls that meet), points behind the edge, eve
 
 @functools.lru_cache(maxsize=16)
 def _wall_structure(
-    ends: tuple[int, ...], inner: tuple[tuple[int, int], ...], signs: tuple[float, ...]
+    same_point: bytes, inner: tuple[tuple[int, int], ...], signs: tuple[float, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
     """What depends only on how the walls meet, cached (a Lumen has one of two structures, a reset rebuilds it):
-    the code of every pair of walls, (n, n) int8 of ``_SAME`` … ``_ACROSS``, from ``ends`` (the id of every
-    wall's first point, then of every wall's last point: equal ids, the same point) and ``inner`` (the
+    the code of every pair of walls, (n, n) int8 of ``_SAME`` … ``_ACROSS``, from ``same_point`` (the bytes of a
+    (2n, 2n) bool matrix: which of the walls' first points, then last points, are equal) and ``inner`` (the
     carinas' pairs of inner walls); and the walls' outward signs ``signs`` as rows (−sign, sign), (2, n)."""
     n = len(signs)
-    codes = [[_COUNTED] * n for _ in range(n)]
-    at_point: dict[int, list[int]] = {}
-    for end, point in enumerate(ends):
-        at_point.setdefault(point, []).append(end % n)
-    for sharing in at_point.values():
-        for i in sharing:
-            for k in sharing:
-                codes[i][k] = _MEETING
+    meeting = np.frombuffer(same_point, dtype=bool).reshape(2, n, 2, n).any(axis=(0, 2))  # an end shared
+    codes = np.where(meeting, _MEETING, _COUNTED).astype(np.int8)
     for a, b in inner:
-        codes[a][b] = codes[b][a] = _ACROSS
-    for i in range(n):
-        codes[i][i] = _SAME
-    return np.array(codes, dtype=np.int8), np.array([[-sign for sign in signs], signs])
+        codes[a, b] = codes[b, a] = _ACROSS
+    np.fill_diagonal(codes, _SAME)
+    return codes, np.array([[-sign for sign in signs], signs])
 
 
 def capsule_table(tree: Tree) -> CapsuleTable:
@@ -320,10 +313,9 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     s = len(seg_wall)
     # Which walls meet, from the walls' end points as drawn (equal floats, the same point): the pair codes, cached.
     last = list(itertools.accumulate(lengths))[n:]
-    ids: dict[tuple[float, float], int] = {}
-    xs, ys = points.take([k - m for k, m in zip(last, lengths[n:], strict=True)] + [k - 1 for k in last], 1).tolist()
-    point_ids = tuple([ids.setdefault(point, len(ids)) for point in zip(xs, ys, strict=True)])
-    codes, sign_rows = _wall_structure(point_ids, tuple(inner), tuple(map(tree.outward_sign, names)))
+    x, y = points.take([k - m for k, m in zip(last, lengths[n:], strict=True)] + [k - 1 for k in last], 1)
+    same_point = ((x[:, None] == x) & (y[:, None] == y)).tobytes()
+    codes, sign_rows = _wall_structure(same_point, tuple(inner), tuple(map(tree.outward_sign, names)))
     directions = both[:, 1] - both[:, 0]  # (2, e + s)
     delta = directions[:, :e]
     length = np.hypot(delta[0], delta[1])
@@ -334,12 +326,13 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     # capsule reaches at most 2 WALL_RADIUS from its edge). Measuring more pairs than can matter leaves every
     # radius the same (a least distance over more pairs that are farther), so a box need not hold the
     # samples' rounding.
-    low, high = both.min(axis=1), both.max(axis=1)  # (2, e + s)
+    low, high = np.minimum.reduce(both, axis=1), np.maximum.reduce(both, axis=1)  # (2, e + s)
     seg_low, seg_high, low, high = low[:, e:], high[:, e:], low[:, :e], high[:, :e]
     axis_gap = np.maximum(seg_low[:, None, :] - high[:, :, None], low[:, :, None] - seg_high[:, None, :])
     other = edge_wall[:, None] != seg_wall  # (e, s): a pair of two walls
     near = ((np.maximum(axis_gap[0], axis_gap[1]) < TISSUE_CUTOFF) & other).ravel().nonzero()[0]
-    thickness = np.full(e, np.inf)
+    thickness = np.empty(e)
+    thickness.fill(np.inf)
     if near.size:
         edge, seg = np.divmod(near, s)
         # Each pair's edge and wall edge in one gather each: edge rows samples x (5), samples y (5), normal (2),
