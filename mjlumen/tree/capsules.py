@@ -23,9 +23,12 @@ another wall into the lumen, it is cut:
   turn within the fillet) has its radius bisected down until it clears it (to ``CLEARANCE_TOLERANCE``).
 
 :func:`capsule_table` computes every wall's capsules in one set of arrays. Distances are measured only between
-an edge and the wall edges whose bounding boxes come near it (within the tissue that can thin a capsule, or
-within the capsule's reach): pairs farther apart cannot change a radius, so the result is that of measuring
-every pair, bit for bit (``tests/test_capsules.py`` holds it against the straightforward all-pairs code).
+an edge and the wall edges whose bounding boxes come near it (within ``TISSUE_CUTOFF``, beyond the tissue that
+can thin a capsule and the capsule's reach): pairs farther apart cannot change a radius, so the result is that of
+measuring every pair, bit for bit (``tests/test_capsules.py`` holds it against the straightforward all-pairs
+code). A reset builds one Lumen's capsules, arrays of a few dozen elements, so the code is written for few numpy
+calls: x and y on a leading axis, the tissue and clearance pairs picked and gathered once, what depends only on
+how the walls meet cached, the junctions' few points in Python floats.
 """
 
 from __future__ import annotations
@@ -175,7 +178,9 @@ _QUAD_FROM, _QUAD_TO = np.array([2, 2, 0, 0]), np.array([3, 3, 1, 1])
 the wall edge (its ends 2 → 3), the wall edge's two ends to the capsule's axis (0 → 1)."""
 
 
-def _tissue(edge_cols: np.ndarray, seg_cols: np.ndarray, code: np.ndarray, edge: np.ndarray, thickness: np.ndarray):
+def _tissue(
+    edge_cols: np.ndarray, seg_cols: np.ndarray, code: np.ndarray, edge: np.ndarray, thickness: np.ndarray
+) -> None:
     """Tissue [m] behind each edge into ``thickness`` (inf where nothing is measured): the least distance from
     the edge's 5 samples to the wall edges paired with it, counting only points behind it (along its outward
     normal) unless the whole pair counts (across a carina) and only pairs that count for tissue at all.
@@ -191,7 +196,9 @@ def _tissue(edge_cols: np.ndarray, seg_cols: np.ndarray, code: np.ndarray, edge:
     np.minimum.at(thickness, edge, np.minimum.reduce(np.where(counted, np.hypot(v[0], v[1]), np.inf), axis=0))
 
 
-def _clear_of_other_walls(edge_cols: np.ndarray, seg_cols: np.ndarray, radii: np.ndarray, edge: np.ndarray):
+def _clear_of_other_walls(
+    edge_cols: np.ndarray, seg_cols: np.ndarray, radii: np.ndarray, edge: np.ndarray
+) -> np.ndarray:
     """Radii no larger than keeps each capsule off every other wall: where a capsule (its axis offset outward by
     its radius) comes closer than its radius (less ``CLEARANCE_TOLERANCE``) to another wall's edge that does
     not cross it, its radius is bisected down until it clears. ``edge_cols``, ``seg_cols``, ``edge``: the pairs
@@ -249,16 +256,18 @@ both bound the same tissue at a corner), which do not count for each other's tis
 carina's inner walls, which meet at the carina but whose wedge is all tissue."""
 _BEHIND = np.array([np.inf, np.inf, 0.0, -np.inf])
 """By pair code, what a point's offset along the edge's outward normal [m] must exceed to count as tissue behind
-it: nothing counts (the same wall, walls that meet), points behind the edge, every point (across a carina)."""
+it: nothing counts (the same wall, walls that meet), points behind the edge, every point (across a carina; an
+edge of zero length, whose normal is NaN, would count nothing, but subdivision and trimming leave none)."""
 
 
 @functools.lru_cache(maxsize=16)
 def _wall_structure(
     same_point: bytes, inner: tuple[tuple[int, int], ...], signs: tuple[float, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """What depends only on how the walls meet, cached (a Lumen has one of two structures, a reset rebuilds it):
-    the code of every pair of walls, (n, n) int8 of ``_SAME`` … ``_ACROSS``, from ``same_point`` (the bytes of a
-    (2n, 2n) bool matrix: which of the walls' first points, then last points, are equal) and ``inner`` (the
+    """What depends only on how the walls meet, cached (a Lumen's walls meet in one of two ways, one per side of
+    its branch, so a new lumen at reset finds them here):
+    the code of every pair of walls, (n, n) int8 of ``_SAME`` … ``_ACROSS``, from ``same_point`` (the bytes of
+    a (2n, 2n) bool matrix: which of the walls' first points, then last points, are equal) and ``inner`` (the
     carinas' pairs of inner walls); and the walls' outward signs ``signs`` as rows (−sign, sign), (2, n)."""
     n = len(signs)
     meeting = np.frombuffer(same_point, dtype=bool).reshape(2, n, 2, n).any(axis=(0, 2))  # an end shared
