@@ -275,7 +275,10 @@ def _wall_structure(
     for a, b in inner:
         codes[a, b] = codes[b, a] = _ACROSS
     np.fill_diagonal(codes, _SAME)
-    return codes, np.array([[-sign for sign in signs], signs])
+    rows = np.array([[-sign for sign in signs], signs])
+    codes.setflags(write=False)  # shared by every call with this structure
+    rows.setflags(write=False)
+    return codes, rows
 
 
 def capsule_table(tree: Tree) -> CapsuleTable:
