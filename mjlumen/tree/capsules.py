@@ -318,7 +318,7 @@ def capsule_table(tree: Tree) -> CapsuleTable:
     n = len(names)
     polylines = [walls[name] for name in names] + list(original.values())
     lengths = [len(polyline) for polyline in polylines]
-    points = np.concatenate([polyline.T for polyline in polylines], axis=1)
+    points = np.concatenate(polylines).T  # (2, k): one copy of contiguous rows, then a view
     both, polyline = _edge_ends(points, [k - 1 for k in lengths])
     e = sum(lengths[:n]) - n
     ends, seg_ends, edge_wall, seg_wall = both[..., :e], both[..., e:], polyline[:e], polyline[e:] - n
