@@ -13,7 +13,9 @@
    the single env and of the batched env at 32 copies on one thread (all its work then runs in this thread,
    so process CPU time is the work done, and it is comparable on a loaded machine), the same actions as in 1.
    Each phase is timed by wrapping its function (``time.process_time``, about 1 µs per call); "the rest"
-   is the step's remaining Python (loops, argument checks, infos of the single env, resets).
+   is the step's remaining Python (loops, argument checks, infos of the single env, resets). Then the wall
+   time per env step of each phase on the calling thread of the batched env on 2 threads (what runs in
+   parallel and what does not: the Amdahl split), beside the single env's.
 4. With ``--baseline DIR`` (a checkout of older code, e.g. ``git archive main | tar -x -C DIR``): the batched
    env's CPU steps/s at 32 copies on one thread, and the single env's, for this code and that code, each in
    a subprocess with ``PYTHONPATH`` on its code, alternating ``--repeats`` times over the same actions.
@@ -189,11 +191,13 @@ BATCHED_PHASES = (
 
 
 @contextlib.contextmanager
-def _patched(patches: list[tuple[Any, str, str]]) -> Iterator[Counter[str]]:
-    """Wrap each ``(owner, attribute, phase)`` with a CPU timer for the duration; yields the seconds per phase."""
+def _patched(
+    patches: list[tuple[Any, str, str]], clock: Callable[[], float] = time.process_time
+) -> Iterator[Counter[str]]:
+    """Wrap each ``(owner, attribute, phase)`` with a timer (``clock``: CPU time by default) for the duration;
+    yields the seconds per phase."""
     seconds: Counter[str] = Counter()
     originals = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
-    clock = time.process_time
 
     def wrap(function: Callable[..., Any], phase: str) -> Callable[..., Any]:
         def timed(*args: Any, **kwargs: Any) -> Any:
@@ -276,6 +280,81 @@ def _batched_phases(env_id: str, actions: np.ndarray, seed: int) -> tuple[float,
         total = time.process_time() - start
     venv.close()
     return total, seconds
+
+
+WALL_PHASES = (
+    ("physics in the batch", "batch.step"),
+    ("waiting for the relax threads", "wait"),
+    ("copy back", "batch.get_data"),
+    ("settle checks", "speeds_at_rest_rows + walls_at_rest"),
+    ("measurement", "finish_step + task.after_step"),
+    ("infos", "_batch_infos"),
+)
+
+
+def _batched_wall_phases(
+    env_id: str, actions: np.ndarray, seed: int, nthread: int
+) -> tuple[float, float, Counter[str]]:
+    """(wall seconds, process CPU seconds, wall seconds per phase on the calling thread) of the batched env on
+    ``nthread`` threads over ``actions``. On several threads the batch's own threads and the relax threads (the
+    copies whose walls still relax, ``LumenPhysics.settle_from`` after the batch) work while this thread waits in
+    ``batch.step`` and in ``wait``; everything else on this thread is serial."""
+    import gymnasium as gym
+
+    import mjlumen.vector
+    from mjlumen.vector import LumenVectorEnv
+
+    venv = gym.make_vec(env_id, num_envs=actions.shape[1], vectorization_mode="vector_entry_point", nthread=nthread)
+    venv.reset(seed=seed)
+    patches = [
+        (venv.batch, "step", "physics in the batch"),
+        (mjlumen.vector, "wait", "waiting for the relax threads"),
+        (venv.batch, "get_data", "copy back"),
+        (mjlumen.vector, "speeds_at_rest_rows", "settle checks"),
+        (mjlumen.vector, "walls_at_rest", "settle checks"),
+        (LumenVectorEnv, "_measure", "measurement"),
+        (LumenVectorEnv, "_batch_infos", "infos"),
+    ]
+    with _patched(patches, time.perf_counter) as seconds:
+        wall, cpu = time.perf_counter(), time.process_time()
+        for row in actions:
+            venv.step(row)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    venv.close()
+    return wall, cpu, seconds
+
+
+def _wall_phases(args: argparse.Namespace) -> None:
+    print(
+        f"Wall µs per env step by phase on the calling thread, batched on {THREADS[-1]} threads, {PHASE_COPIES} "
+        f"copies, the actions of the table above, median of {args.repeats} repeats, beside the single env's wall "
+        "µs per env step on the same actions (measured just before). The batch's threads work while this thread "
+        "waits in `batch.step`, the relax threads (the copies whose walls still relax, settled after the batch) "
+        "while it waits in `wait`; the rest runs on this thread alone (Python: one thread at a time). CPU / wall: "
+        "the process's CPU time over the wall time (2 = both cores busy).\n"
+    )
+    print("| env | phase | function | wall µs / step | share |")
+    print("|---|---|---|---:|---:|")
+    for env_id in RAW_ENV_IDS:
+        runs, singles = [], []
+        for repeat in range(args.repeats):
+            actions = _actions(PHASE_COPIES, args.phase_steps, 3, repeat)
+            singles.append(_single_rate(env_id, actions, repeat))
+            runs.append(_batched_wall_phases(env_id, actions, repeat, THREADS[-1]))
+        steps = max(1, args.phase_steps // PHASE_COPIES) * PHASE_COPIES
+        name = env_id.split("/")[1]
+        total = statistics.median(wall for wall, _, _ in runs) * 1e6 / steps
+        rows = [(phase, function, [seconds[phase] for _, _, seconds in runs]) for phase, function in WALL_PHASES]
+        rows.append(("the rest", "", [wall - sum(seconds.values()) for wall, _, seconds in runs]))
+        for phase, function, values in rows:
+            us = statistics.median(values) * 1e6 / steps
+            fn = f"`{function}`" if function else ""
+            print(f"| {name} | {phase} | {fn} | {us:.0f} | {us / total:.0%} |")
+        utilisation = statistics.median(cpu / wall for wall, cpu, _ in runs)
+        single = 1e6 / statistics.median(singles)
+        print(f"| {name} | **total** (CPU / wall {utilisation:.2f}) | | **{total:.0f}** | |")
+        print(f"| {name} | single env | | {single:.0f} | |")
+    print()
 
 
 def _phases(args: argparse.Namespace) -> None:
@@ -380,6 +459,7 @@ def _run(args: argparse.Namespace) -> None:
         _raw(args)
     if args.phase_steps:
         _phases(args)
+        _wall_phases(args)
     if args.baseline is not None:
         _baseline(args)
     if args.timesteps:
