@@ -235,8 +235,8 @@ class TreeRobotParams(RobotParams):
     link_length: float = 0.0022
     link_radius: float = 0.0005
     joint_stiffness: float = 2.8e-3
-    joint_damping: float = 1.4e-4
-    joint_armature: float = 7e-7
+    joint_damping: float = 7e-5
+    joint_armature: float = 1.75e-7
     bend_gain: float = 2.8e-3
     tip_links: int = 3
     tip_link_length: float = 0.002
