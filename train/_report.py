@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import io
 import sys
@@ -28,3 +29,14 @@ def run_with_report(run: Callable[[], None], out: Path | None, module: str, argv
         out.parent.mkdir(parents=True, exist_ok=True)
         command = f"python -m {module} " + " ".join(sys.argv[1:] if argv is None else argv)
         out.write_text(f"<!-- written by `{command.strip()}` -->\n\n{report.getvalue()}")
+
+
+def check_out(parser: argparse.ArgumentParser, out: Path | None) -> None:
+    """Refuse an ``--out`` whose folder cannot be written, before any work (``parser.error`` names it)."""
+    from mjlumen.experiments.arguments import check_output_dir
+
+    if out is not None:
+        try:
+            check_output_dir(out.parent, "--out")
+        except (OSError, ValueError) as error:
+            parser.error(str(error))

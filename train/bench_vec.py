@@ -41,9 +41,9 @@ from typing import Any
 
 import numpy as np
 
-from mjlumen.experiments.arguments import check_output_dir, int_in
+from mjlumen.experiments.arguments import int_in
 from mjlumen.experiments.deep import _policy_kwargs, load_hyperparams, make_vec
-from train._report import run_with_report
+from train._report import check_out, run_with_report
 
 ENV_ID = "mjlumen/Bifurcation-A-v0"
 RAW_ENV_IDS = ("mjlumen/Bifurcation-A-v0", "mjlumen/Bifurcation-v0")
@@ -484,11 +484,7 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--baseline={args.baseline}: no mjlumen package there")
     if args.baseline is not None and not args.phase_steps:
         parser.error("--baseline: needs --phase-steps > 0 (the env steps of each measurement)")
-    if args.out is not None:
-        try:
-            check_output_dir(args.out.parent, "--out")
-        except (OSError, ValueError) as error:
-            parser.error(str(error))
+    check_out(parser, args.out)
     run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
 
 

@@ -31,9 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from mjlumen.experiments.arguments import check_output_dir, int_in
+from mjlumen.experiments.arguments import int_in
 from mjlumen.vector import LumenVectorEnv
-from train._report import run_with_report
+from train._report import check_out, run_with_report
 from train.bench_vec import RAW_ENV_IDS, _actions, _batched_rate, _single_rate
 
 
@@ -144,11 +144,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--repeats", type=int_in(1, 100), default=3)
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
-    if args.out is not None:
-        try:
-            check_output_dir(args.out.parent, "--out")
-        except (OSError, ValueError) as error:
-            parser.error(str(error))
+    check_out(parser, args.out)
     run_with_report(lambda: _run(args), args.out, __spec__.name, argv)
 
 
