@@ -38,13 +38,20 @@ import numpy as np
 
 DEPTH = 8
 
-VARIANTS: dict[str, dict[str, float | int]] = {
-    "default": {},
-    "rate-x2": {"joint_armature": 7e-7 / 4, "joint_damping": 1.4e-4 / 2},
-    "17-links": {"n_links": 17, "tip_links": 5},
-    "17-links, rate-x2": {"n_links": 17, "tip_links": 5, "joint_armature": 7e-7 / 4, "joint_damping": 1.4e-4 / 2},
+FASTER_HINGES = {"joint_armature": 0.25, "joint_damping": 0.5}
+"""Factors on the default's hinge armature and damping that make every hinge relax twice as fast per substep
+(√(k1/armature) doubled, the damping still the same multiple of critical)."""
+
+SEVENTEEN_LINKS = {"n_links": 17, "tip_links": 5}
+
+VARIANTS: dict[str, tuple[dict[str, int], dict[str, float]]] = {
+    "default": ({}, {}),
+    "rate-x2": ({}, FASTER_HINGES),
+    "17-links": (SEVENTEEN_LINKS, {}),
+    "17-links, rate-x2": (SEVENTEEN_LINKS, FASTER_HINGES),
 }
-"""Variant name → the fields of the default catheter (``sheathed_catheter``, 25 links at depth 8) it changes."""
+"""Variant name → (fields of the default catheter, ``sheathed_catheter`` with 25 links at depth 8, set to these
+values; fields multiplied by these factors)."""
 
 
 def _robot(name: str):
@@ -53,7 +60,9 @@ def _robot(name: str):
     import mjlumen  # noqa: F401  (registers the envs)
 
     default = gym.make("mjlumen/Tree-v0", depth=DEPTH).unwrapped.robot
-    return default, dataclasses.replace(default, **VARIANTS[name])
+    values, factors = VARIANTS[name]
+    scaled = {field: getattr(default, field) * factor for field, factor in factors.items()}
+    return default, dataclasses.replace(default, **values, **scaled)
 
 
 def _run(name: str, seeds: int, steps: int, trees: int, every: int) -> str:
@@ -66,7 +75,7 @@ def _run(name: str, seeds: int, steps: int, trees: int, every: int) -> str:
     env = gym.make("mjlumen/Tree-v0", depth=DEPTH, robot=robot)
     same_links = robot.n_links == default.n_links and robot.tip_links == default.tip_links
     reference = gym.make("mjlumen/Tree-v0", depth=DEPTH, robot=default) if same_links and robot != default else None
-    cells, own, shape, skipped, cpu = [], [], [], [0], 0.0
+    cells, own, shape, skipped, cpu, total = [], [], [], [0], 0.0, 0
     for policy in ("heuristic", "random"):
         substeps, touching, unsettled = [], [], 0
         for seed in range(seeds):
@@ -95,11 +104,11 @@ def _run(name: str, seeds: int, steps: int, trees: int, every: int) -> str:
                         reference.reset()  # the same next tree: both envs' np_random drew the same numbers
                     heuristic.reset()
         n, contact = np.array(substeps), np.array(touching)
+        total += int(n.sum())
         means = " / ".join(f"{n[part].mean():.1f}" if part.any() else "–" for part in (contact, ~contact))
         cells.append(f"{n.mean():.1f} | {np.median(n):.0f} | {means} | {unsettled}")
     successes = sum(_heuristic_episode(env, seed, skipped) for seed in range(trees))
-    total = sum(float(cell.split(" | ")[0]) for cell in cells) * seeds * steps  # both policies' substeps
-    per_substep = 1e6 * cpu / total
+    per_substep = 1e6 * cpu / total  # over both policies' substeps
     gaps = [f"{np.median(g):.2%} / {max(g):.2%} ({len(g)})" if g else "–" for g in (own, shape)]
     return (
         f"| {name} | {robot.n_links} | " + " | ".join(cells) + f" | {per_substep:.1f} | {successes} of {trees} | "
