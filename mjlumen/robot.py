@@ -220,8 +220,11 @@ class TreeRobotParams(RobotParams):
       of 2.0 mm (the 3-hinge bending section, 6 mm: a longer one misses turns into short distal segments);
     - k1 = 2.8e-3 N·m/rad on every hinge: the lumen chain's bending stiffness EI = k1·l scaled by diameter⁴
       (0.02 N·m/rad × (1/2)⁴ × 5/2.2 mm);
-    - armature 7e-7 kg·m² and damping 1.4e-4 N·m·s/rad: the lumen chain's √(k1/armature) = 63 rad/s and
-      1.6× critical damping; the bend servo's gain is k1;
+    - armature 1.75e-7 kg·m² and damping 7e-5 N·m·s/rad: √(k1/armature) = 126 rad/s, twice the lumen
+      chain's 63 rad/s, so that a hinge relaxes as far per 2.5 ms substep (0.32 rad) as the lumen chain's per
+      5 ms one, and 1.6× critical damping as the lumen chain's (the statics, k1 and the bend servo's gain k1,
+      are not changed; the dynamics only sets how many substeps a step needs to settle: about a fifth fewer
+      than with the lumen chain's 7e-7 and 1.4e-4, ``python -m train.tree_settle_levers``);
     - timestep 2.5 ms (the tree envs' default; at 5 ms thin tips wedge at the sheath exit and chatter).
 
     These defaults are the full-length design: the whole chain from the generation-2 root at every depth. The

@@ -399,9 +399,9 @@ def test_tree_settle_levers_faster_hinges_keep_the_statics(tmp_path):
 
     out = tmp_path / "levers.md"
     small = ["--seeds", "1", "--steps", "20", "--trees", "1", "--every", "4"]
-    tree_settle_levers.main([*small, "--variants", "default", "rate-x2", "--out", str(out)])
+    tree_settle_levers.main([*small, "--variants", "default", "hinges-x2", "--out", str(out)])
     lines = [line for line in out.read_text().splitlines() if line.startswith("| ")]
     rows = {line.split(" | ")[0].strip("| "): line.split(" | ") for line in lines}
-    own, default = rows["rate-x2"][-3], rows["rate-x2"][-2]
+    own, default = rows["hinges-x2"][-3], rows["hinges-x2"][-2]
     assert own != "–" and own == default
     assert rows["default"][-2] == "–"  # the default against itself is not compared

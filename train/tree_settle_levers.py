@@ -16,11 +16,12 @@ default in a fresh process (compiled models are cached per robot and settings):
   steps the same state on to (set into the default env's physics of the same tree with zero speeds): issue 11
   item 6 allows changes of the settled shapes within 1% of the diameter. Gaps in the target airway's diameters.
 
-Variants (``VARIANTS``): ``rate-x2`` relaxes every hinge twice as fast per substep (armature / 4, damping / 2:
-still 1.6x critical; the default is the lumen chain's 63 rad/s at the tree envs' 2.5 ms timestep, half the
-lumen chain's 0.32 rad per substep at 5 ms); ``17-links`` is the graded 17-link catheter of
-``results/tree_designs.md`` (12 x 5 mm + 5 x 2 mm, the default's hinges). None is the envs' default: each
-moves every tree result, so adopting one means re-running the tree benchmark.
+Variants (``VARIANTS``): ``hinges-x0.5`` is the earlier default's hinges, relaxing half as fast per substep
+(armature x 4, damping x 2: the lumen chain's 63 rad/s at the tree envs' 2.5 ms timestep, half the lumen chain's
+0.32 rad per substep at 5 ms; the default since the faster-hinge change matches it per substep); ``hinges-x2``
+relaxes twice as fast again (armature / 4, damping / 2, still 1.6x critical); ``17-links`` is the graded 17-link
+catheter of ``results/tree_designs.md`` (12 x 5 mm + 5 x 2 mm, the default's hinges). None but ``default`` is
+the envs' default: each moves every tree result, so adopting one means re-running the tree benchmark.
 
     python -m train.tree_settle_levers [--seeds 4] [--steps 150] [--trees 20] [--out results/tree_settle_levers.md]
 """
@@ -42,13 +43,17 @@ FASTER_HINGES = {"joint_armature": 0.25, "joint_damping": 0.5}
 """Factors on the default's hinge armature and damping that make every hinge relax twice as fast per substep
 (√(k1/armature) doubled, the damping still the same multiple of critical)."""
 
+SLOWER_HINGES = {"joint_armature": 4.0, "joint_damping": 2.0}
+"""The inverse factors: the hinges of the default before the faster-hinge change (armature 7e-7 kg·m², damping
+1.4e-4 N·m·s/rad)."""
+
 SEVENTEEN_LINKS = {"n_links": 17, "tip_links": 5}
 
 VARIANTS: dict[str, tuple[dict[str, int], dict[str, float]]] = {
     "default": ({}, {}),
-    "rate-x2": ({}, FASTER_HINGES),
+    "hinges-x0.5": ({}, SLOWER_HINGES),
+    "hinges-x2": ({}, FASTER_HINGES),
     "17-links": (SEVENTEEN_LINKS, {}),
-    "17-links, rate-x2": (SEVENTEEN_LINKS, FASTER_HINGES),
 }
 """Variant name → (fields of the default catheter, ``sheathed_catheter`` with 25 links at depth 8, set to these
 values; fields multiplied by these factors)."""
