@@ -405,3 +405,14 @@ def test_tree_settle_levers_faster_hinges_keep_the_statics(tmp_path):
     own, default = rows["hinges-x2"][-3], rows["hinges-x2"][-2]
     assert own != "–" and own == default
     assert rows["default"][-2] == "–"  # the default against itself is not compared
+
+
+def test_tree_heuristic_report_names_every_option_it_ran_with(tmp_path):
+    """train.tree_heuristic's header is the command that wrote it, the recovery and stall options included."""
+    from train import tree_heuristic
+
+    out = tmp_path / "heuristic.md"
+    tree_heuristic.main(["--depths", "1", "--trees", "1", "--recovery", "cap", "--stall", "0.05", "--out", str(out)])
+    header = out.read_text().splitlines()[0]
+    assert header.endswith(f"--goal-past-carina 1 --stall 0.05 --recovery cap --out {out}` -->"), header
+    assert "| 1 | 0-0 | 0 | 100% |" in out.read_text()  # depth 1, seed 0: reached

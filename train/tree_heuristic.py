@@ -110,7 +110,7 @@ def figure(path: Path) -> None:
     fig.savefig(path, dpi=80)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
@@ -126,7 +126,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", help="only these seeds (a quick look at chosen trees)")
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     parser.add_argument("--figure", type=Path, help="draw the heuristic's last frame in every fixed tree here")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     rows = [
         "| depth | seeds | redrawn | success | wrong branch | escaped | truncated | steps (median) "
         "| path [mm] (median) | substeps/step | env steps/s | peak wall force [N] (median) | failed seeds |",
@@ -176,7 +176,9 @@ def main() -> None:
         f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''}"
         f"{' --graded' if args.graded else ''}{' --full-chain' if args.full_chain else ''}"
         f" --timestep {args.timestep:g} --goal-past-carina "
-        f"{args.goal_past_carina:g} --out {args.out}` -->",
+        f"{args.goal_past_carina:g}{'' if args.stall is None else f' --stall {args.stall:g}'}"
+        f"{'' if args.recovery is None else f' --recovery {args.recovery}'}"
+        f"{'' if args.seeds is None else ' --seeds ' + ' '.join(map(str, args.seeds))} --out {args.out}` -->",
         "",
         f"## The heuristic in airway trees, {args.trees} trees per depth ("
         + ("TreeParams(depth, seed)" if args.full_chain or args.graded else "sheath_tree(depth, seed)")
