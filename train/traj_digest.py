@@ -17,7 +17,10 @@ committed results/trees rows digit for digit. The one wall-capsule rule (issue 1
 tree's, mjlumen/tree/capsules.py) changed exact to b577734bf0786d7cb1f7db8f5efe77ad52913a150103135b3ecb69478181dd12
 and v1 exact to 27346a22594e52ab3117002590144212726a66945cbc3003ce213979d1f5a7c9 on purpose (rounded be534758…,
 v1 rounded eccdc107…: capsules differing in their last bits and, in some sampled lumens, at an end cap), with
-tree exact caa69f7f… unchanged; the paper protocol and the benchmark were re-run on it.
+tree exact caa69f7f… unchanged; the paper protocol and the benchmark were re-run on it. The faster hinges of the
+tree catheter (issue 12 item 6: armature 1.75e-7 kg·m², damping 7e-5 N·m·s/rad) changed tree exact on purpose to
+07b5ba880e9c792bb025bc5531bb2eda03417ef12ef445dce3da5c1125b3a33f (rounded 9bd9ef69…), the Bifurcation digests
+unchanged; every tree result was re-run on it.
 
     python -m train.traj_digest
 """
