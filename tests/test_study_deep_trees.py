@@ -1,0 +1,77 @@
+"""The helpers of ``python -m train.study_deep_trees`` (the measurements themselves are its report)."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from mjlumen.tree_observation import TREE_INDEX
+from train.study_deep_trees import (
+    LEVERS,
+    ClipObservation,
+    StopShort,
+    diagnose,
+    discounted_return,
+    end_reason,
+    main,
+    passed_bifurcations,
+    stall_fraction,
+)
+
+
+def test_passed_bifurcations_counts_the_deepest_path_airway_and_ignores_stubs():
+    path = (0, 1, 3, 5)
+    assert passed_bifurcations([0, 0, 1, 3, 1], path) == 2
+    assert passed_bifurcations([0, 2, 4], path) == 0  # stubs 2 and 4 are off the path
+    assert passed_bifurcations([0, 1, 3, 5], path) == 3
+
+
+def test_discounted_return():
+    assert discounted_return([1.0, 1.0, 1.0], 0.5) == pytest.approx(1.75)
+    assert discounted_return([], 0.98) == 0.0
+
+
+def test_stall_fraction_counts_only_advances_that_barely_moved_the_tip():
+    tips = [(0.0, 0.0), (0.001, 0.0), (0.00105, 0.0), (0.00105, 0.0), (0.002, 0.0)]
+    actions = [2, 2, 0, 2]  # moved 1 mm, 0.05 mm (a stall), a bend, 0.95 mm
+    assert stall_fraction(tips, actions, 0.001) == pytest.approx(1 / 3)
+    assert math.isnan(stall_fraction(tips[:2], [0], 0.001))
+
+
+def test_end_reason():
+    assert end_reason({"is_success": True}, 10, 3) == "success"
+    assert end_reason({"wrong_branch": True}, 10, 3) == "wrong_branch"
+    assert end_reason({"escaped": True}, 10, 3) == "escaped"
+    assert end_reason({}, 10, 10) == "truncated"
+
+
+def test_clip_observation_clips_only_its_entries():
+    env = ClipObservation(gym.make("mjlumen/Tree-Depth4-v0"), max_left=2, min_clearance=3.0)
+    raw, _ = env.unwrapped.reset(seed=0)
+    obs, _ = env.reset(seed=0)
+    assert raw[TREE_INDEX["bifurcations_left"]] == 4.0 and obs[TREE_INDEX["bifurcations_left"]] == 2.0
+    assert obs[TREE_INDEX["clearance"]] == max(3.0, raw[TREE_INDEX["clearance"]])
+    others = [j for j in range(len(obs)) if j not in (TREE_INDEX["bifurcations_left"], TREE_INDEX["clearance"])]
+    np.testing.assert_array_equal(obs[others], raw[others])
+
+
+def test_stop_short_never_advances_past_its_stop_and_diagnose_reports_it():
+    env = gym.make("mjlumen/Tree-Depth2-v0")
+    episode = diagnose(env, StopShort(env, 1), [0])[0]
+    assert episode.passed == 1
+    assert episode.end == "truncated" and episode.steps == episode.max_steps
+    assert "a" not in episode.last_actions  # it only bends once stopped
+    assert sum(episode.terms.values()) < 0  # no goal bonus
+
+
+def test_levers_train_on_registered_envs_and_the_cli_refuses_bad_input(capsys):
+    assert {lever.env_id for lever in LEVERS.values()} <= {"mjlumen/Tree-Depth8-v0", "mjlumen/Tree-v0"}
+    with pytest.raises(SystemExit):
+        main(["--levers", "nope"])
+    assert "--levers: unknown ['nope']" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["--seeds", "0"])
+    assert "--seeds=0: must be at least 1" in capsys.readouterr().err
