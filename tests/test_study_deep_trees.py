@@ -13,6 +13,7 @@ from train.study_deep_trees import (
     LEVERS,
     ClipObservation,
     StopShort,
+    benchmark_rows,
     diagnose,
     discounted_return,
     end_reason,
@@ -75,3 +76,16 @@ def test_levers_train_on_registered_envs_and_the_cli_refuses_bad_input(capsys):
     with pytest.raises(SystemExit):
         main(["--seeds", "0"])
     assert "--seeds=0: must be at least 1" in capsys.readouterr().err
+
+
+def test_benchmark_rows_read_the_learners_cells(tmp_path):
+    csv = tmp_path / "benchmark.csv"
+    csv.write_text(
+        "agent,task,seed,success_rate\n"
+        "dqn,tree_depth8,1,0.5\ndqn,tree_depth8,0,0.0\nppo,tree_heldout8,0,0.25\nheuristic,tree_depth8,0,1.0\n"
+    )
+    rows = benchmark_rows(csv).splitlines()
+    assert len(rows) == 2
+    assert "| benchmark dqn |" in rows[0] and "| 2 | 0% / 50% | 25% |" in rows[0]
+    assert "held-out depth-8 | 1 | 25% | 25% |" in rows[1]
+    assert "left out" in benchmark_rows(tmp_path / "none.csv")

@@ -377,6 +377,7 @@ class Lever:
     overrides: dict = field(default_factory=dict)
     chunks: int = 8
     clip: dict = field(default_factory=dict)
+    algo: str = "dqn"
 
 
 LEVERS = {
@@ -384,34 +385,43 @@ LEVERS = {
     for lever in (
         Lever("baseline", DEPTH8, "the benchmark's cell: dqn.yml, 8 learn calls"),
         Lever("wall1", DEPTH8, "wall_force_weight 10 → 1 /N", env_kwargs={"wall_force_weight": 1.0}),
-        Lever("eps1", DEPTH8, "one learn call (ε over 10,800 steps)", chunks=1),
         Lever("wall1_eps1", DEPTH8, "wall_force_weight 1 and one learn call", {"wall_force_weight": 1.0}, chunks=1),
+        Lever("ppo_baseline", DEPTH8, "PPO, the benchmark's cell: ppo.yml, 8 learn calls", algo="ppo"),
+        Lever("ppo_wall1", DEPTH8, "PPO, wall_force_weight 10 → 1 /N", {"wall_force_weight": 1.0}, algo="ppo"),
         Lever("t_baseline", RANDOM_TREES, "transfer: the benchmark's tree_generalisation cell"),
-        Lever("t_wall1", RANDOM_TREES, "transfer: wall_force_weight 1", env_kwargs={"wall_force_weight": 1.0}),
         Lever("t_clip", RANDOM_TREES, "transfer: bifurcations_left clipped to ≤ 2", clip={"max_left": 2}),
+        Lever(
+            "t8_wall1",
+            RANDOM_TREES,
+            "not transfer: random depth-8 trees, wall_force_weight 1",
+            {"depth": 8, "wall_force_weight": 1.0},
+        ),
     )
 }
-"""The levers by name (``t_`` ones train on random depth-4 trees and are scored for transfer)."""
+"""The levers by name (``t_`` ones train on random depth-4 trees, ``t8_`` on random depth-8 trees; both are scored
+on held-out depth-4 and depth-8 trees)."""
 
 
 def make_env(lever: Lever, **kwargs: Any) -> gym.Env:
-    env = gym.make(lever.env_id, **lever.env_kwargs, **kwargs)
+    """The lever's env (``kwargs`` override its env keywords), wrapped if the lever clips the observation."""
+    env = gym.make(lever.env_id, **{**lever.env_kwargs, **kwargs})
     return ClipObservation(env, **lever.clip) if lever.clip else env
 
 
 def train(lever: Lever, seed: int, steps: int, runs: Path):
-    """The lever's DQN for ``seed`` and ``steps`` (loaded from ``runs`` if trained before)."""
+    """The lever's model (DQN or PPO) for ``seed`` and ``steps`` (loaded from ``runs`` if trained before)."""
     import torch
-    from stable_baselines3 import DQN
+    from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     from mjlumen.experiments.deep import _policy_kwargs, load_hyperparams
 
     torch.set_num_threads(1)
     path = runs / f"{lever.name}_s{seed}_{steps}.zip"
+    cls = {"dqn": DQN, "ppo": PPO}[lever.algo]
     if path.exists():
-        return DQN.load(path, device="cpu")
-    params = {**load_hyperparams("dqn", lever.env_id), **lever.overrides}
+        return cls.load(path, device="cpu")
+    params = {**load_hyperparams(lever.algo, lever.env_id), **lever.overrides}
     params.pop("total_timesteps", None)
     n_envs = int(params.pop("n_envs", 1))
     policy = params.pop("policy", "MlpPolicy")
@@ -419,7 +429,7 @@ def train(lever: Lever, seed: int, steps: int, runs: Path):
     venv = make_vec_env(
         lambda: make_env(lever), n_envs=n_envs, seed=seed, monitor_kwargs={"info_keywords": ("is_success",)}
     )
-    model = DQN(policy, venv, seed=seed, verbose=0, device="cpu", **params)
+    model = cls(policy, venv, seed=seed, verbose=0, device="cpu", **params)
     chunk, done = max(1, steps // lever.chunks), 0
     while done < steps:  # as mjlumen.experiments.benchmark.runner._train_deep
         step = min(chunk, steps - done)
@@ -467,6 +477,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--diagnose-episodes", type=int, default=10, help="episodes per policy in part 1 (default 10)")
     parser.add_argument("--coverage-trees", type=int, default=30, help="trees per depth of the coverage table")
     parser.add_argument("--runs", type=Path, default=Path("runs/study_deep_trees"), help="trained models kept here")
+    parser.add_argument("--benchmark", type=Path, default=Path("results/trees/benchmark.csv"),
+                        help="the benchmark's CSV whose dqn/ppo rows head the lever table")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--out", type=Path, default=None, help="also write the report here (markdown)")
     args = parser.parse_args(argv)
@@ -480,24 +492,49 @@ def main(argv: list[str] | None = None) -> None:
     run_with_report(lambda: report(args, names), args.out, "train.study_deep_trees", argv)
 
 
+def benchmark_rows(csv: Path) -> str:
+    """The benchmark's own cells for the tasks the levers move (``csv``: results/trees/benchmark.csv), as lever rows."""
+    import csv as csv_module
+
+    if not csv.is_file():
+        return f"(no {csv}: the benchmark's rows left out)"
+    tasks = {"tree_depth8": "fixed depth-8 tree", "tree_generalisation": "held-out depth-4",
+             "tree_heldout8": "held-out depth-8"}
+    rows = []
+    with csv.open() as file:
+        table = list(csv_module.DictReader(file))
+    for agent in ("dqn", "ppo"):
+        for task, where in tasks.items():
+            cells = sorted((int(r["seed"]), float(r["success_rate"])) for r in table
+                           if r["agent"] == agent and r["task"] == task)
+            if cells:
+                values = [v for _, v in cells]
+                rows.append(
+                    f"| benchmark {agent} | {csv} (`python -m train.benchmark`) | {where} | {len(values)} | "
+                    f"{' / '.join(f'{100 * v:.0f}%' for v in values)} | {100 * statistics.fmean(values):.0f}% |"
+                )
+    return "\n".join(rows)
+
+
 def report(args: argparse.Namespace, names: list[str]) -> None:
     from tqdm import tqdm
 
-    jobs = [(name, seed) for name in names for seed in range(args.seeds)]
-    bar = tqdm(total=len(jobs) + 3, desc="study_deep_trees", unit="job", disable=args.no_progress)
+    diagnosed = [n for n in ("baseline", "wall1", "ppo_wall1") if n in names]
+    transferred = [n for n in ("t_baseline", "t_clip", "t8_wall1") if n in names]
+    bar = tqdm(total=len(names) * args.seeds + 3, desc="study_deep_trees", unit="job", disable=args.no_progress)
     seeds = [EVAL_SEED + k for k in range(args.diagnose_episodes)]
     print("# Why the learners stop on the deep trees (issue 12 §4)\n")
-    print(f"Machine loaded (2 cores shared); DQN budget {args.steps} env steps; seeds 0 … {args.seeds - 1}.\n")
+    print(f"Budget {args.steps} env steps per training run, seeds 0 … {args.seeds - 1} per lever; the machine was "
+          "loaded (2 cores shared with a benchmark), which changes wall-clock only.\n")
     print(f"## 1. Diagnosis on `{DEPTH8}` ({args.diagnose_episodes} evaluation episodes each)\n")
     env = gym.make(DEPTH8)
     rows = [summary_row("heuristic", diagnose(env, Heuristic(env), seeds))]
+    for name in diagnosed:
+        lever = LEVERS[name]
+        model = train(lever, 0, args.steps, args.runs)
+        label = f"{lever.algo.upper()} `{name}` seed 0 ({lever.meaning})"
+        rows.append(summary_row(label, diagnose(make_env(lever), model, seeds)))
     bar.update()
-    diagnosed = {}
-    for name in ("baseline", "wall1"):
-        if name in names:
-            diagnosed[name] = train(LEVERS[name], 0, args.steps, args.runs)
-            rows.append(summary_row(f"DQN `{name}` seed 0", diagnose(make_env(LEVERS[name]), diagnosed[name], seeds)))
-            bar.update()
     print(SUMMARY_HEAD)
     print("\n".join(rows))
     print(f"\n### Reward terms per path airway, the heuristic's episode (seed {EVAL_SEED})\n")
@@ -510,20 +547,26 @@ def report(args: argparse.Namespace, names: list[str]) -> None:
           f"{args.coverage_trees} trees each)\n")
     print(observation_coverage(args.coverage_trees, args.coverage_trees))
     bar.update()
-    if "t_baseline" in names:
-        model = train(LEVERS["t_baseline"], 0, args.steps, args.runs)
+    if transferred:
         env8 = gym.make(RANDOM_TREES, depth=8)
         task = env8.unwrapped.task
         trees = heldout_trees(args.diagnose_episodes * 3, task.depth, task.start_generation, task.robot)
         opts = [{"tree": t} for t in trees]
         tseeds = [EVAL_SEED + k for k in range(len(trees))]
-        print(f"\n### Transfer: the depth-4 policies on held-out depth-8 trees (first {len(trees)})\n")
+        print(f"\n### Random-tree policies on held-out depth-8 trees (the first {len(trees)})\n")
         print(SUMMARY_HEAD)
         print(summary_row("heuristic", diagnose(env8, Heuristic(env8), tseeds, opts)))
-        print(summary_row("DQN `t_baseline` seed 0", diagnose(env8, model, tseeds, opts)))
-    print("\n## 2. Levers (DQN)\n")
-    print("| lever | what | trained on | seeds | success per seed | mean |")
+        for name in transferred:
+            lever = LEVERS[name]
+            model = train(lever, 0, args.steps, args.runs)
+            label = f"{lever.algo.upper()} `{name}` seed 0 ({lever.meaning})"
+            print(summary_row(label, diagnose(make_env(lever, depth=8), model, tseeds, opts)))
+    bar.update()
+    print(f"\n## 2. Levers ({args.episodes} evaluation episodes on the fixed tree, {args.heldout} held-out trees "
+          "per depth)\n")
+    print("| lever | what | scored on | seeds | success per seed | mean |")
     print("|---|---|---|---:|---|---:|")
+    print(benchmark_rows(args.benchmark))
     for name in names:
         lever = LEVERS[name]
         scores = []
@@ -535,8 +578,7 @@ def report(args: argparse.Namespace, names: list[str]) -> None:
             bar.update()
         for key in scores[0]:
             values = [s[key] for s in scores]
-            where = WHERE[key]
-            print(f"| `{name}` | {lever.meaning} | {lever.env_id} → {where} | {len(values)} | "
+            print(f"| `{name}` ({lever.algo}) | {lever.meaning} | {WHERE[key]} | {len(values)} | "
                   f"{' / '.join(f'{100 * v:.0f}%' for v in values)} | {100 * statistics.fmean(values):.0f}% |")
     bar.close()
 
