@@ -89,3 +89,30 @@ def test_benchmark_rows_read_the_learners_cells(tmp_path):
     assert "| benchmark dqn |" in rows[0] and "| 2 | 0% / 50% | 25% |" in rows[0]
     assert "held-out depth-8 | 1 | 25% | 25% |" in rows[1]
     assert "left out" in benchmark_rows(tmp_path / "none.csv")
+
+
+def test_sb3_epsilon_schedule_restarts_per_learn_call_as_the_benchmark_chunks_it():
+    """What the benchmark's 8 ``learn`` calls do to DQN's ε (train.study_deep_trees' docstring): SB3 decays ε over
+    ``exploration_fraction`` of each call's own total, so 8 chunks reach the floor 8 times sooner than one call."""
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class EpsilonAt(BaseCallback):
+        def __init__(self, step: int) -> None:
+            super().__init__()
+            self.step, self.epsilon = step, None
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps == self.step:
+                self.epsilon = self.model.exploration_rate
+            return True
+
+    def model():
+        return DQN("MlpPolicy", "CartPole-v1", learning_starts=10_000, exploration_fraction=0.5, seed=0)
+
+    one = EpsilonAt(100)
+    model().learn(total_timesteps=800, callback=one)  # ε decays over 400 steps: a quarter of the way at 100
+    assert one.epsilon == pytest.approx(1.0 - 0.25 * 0.95, abs=0.01)  # (updated one step late)
+    chunked = model()
+    chunked.learn(total_timesteps=100)  # the first of 8 chunks of 800: ε decays over 50 steps
+    assert chunked.exploration_rate == pytest.approx(0.05)  # SB3's floor already

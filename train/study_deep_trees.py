@@ -385,8 +385,6 @@ LEVERS = {
     for lever in (
         Lever("baseline", DEPTH8, "the benchmark's cell: dqn.yml, 8 learn calls"),
         Lever("wall1", DEPTH8, "wall_force_weight 10 → 1 /N", env_kwargs={"wall_force_weight": 1.0}),
-        Lever("wall1_eps1", DEPTH8, "wall_force_weight 1 and one learn call", {"wall_force_weight": 1.0}, chunks=1),
-        Lever("ppo_baseline", DEPTH8, "PPO, the benchmark's cell: ppo.yml, 8 learn calls", algo="ppo"),
         Lever("ppo_wall1", DEPTH8, "PPO, wall_force_weight 10 → 1 /N", {"wall_force_weight": 1.0}, algo="ppo"),
         Lever("t_baseline", RANDOM_TREES, "transfer: the benchmark's tree_generalisation cell"),
         Lever("t_clip", RANDOM_TREES, "transfer: bifurcations_left clipped to ≤ 2", clip={"max_left": 2}),
