@@ -110,7 +110,11 @@ class TreeEnv(ChainEnv):
     along the path [1/m × m]), ``reward_step`` (−``step_cost``), ``reward_goal`` (+``goal_bonus``),
     ``reward_wrong_branch`` (−``wrong_branch_penalty`` when the tip commits to any off-path daughter),
     ``reward_escape`` (−``escape_penalty``) and ``reward_wall_force`` (−``wall_force_weight`` × max(0, peak
-    wall force − ``safe_wall_force``)); each is in ``info`` under its name.
+    wall force − ``safe_wall_force``)); each is in ``info`` under its name. In the distal airways of the depth-8
+    tree the chain presses on the walls at rest (the heuristic's last four airways: 83-272 mN mean peak force per
+    step), so with the default ``wall_force_weight`` reaching the goal returns less than stopping short after
+    two or three bifurcations, and the learners stop there; ``wall_force_weight=1`` makes the goal worth the most
+    (``python -m train.study_deep_trees``, results/study_deep_trees.md).
 
     ## Starting state
     A straight chain in the sheath with its tip just inside the root airway: insertion ``advance_step`` ×
