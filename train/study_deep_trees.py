@@ -284,8 +284,8 @@ class StopShort:
         return self.flip  # 1 CCW, 0 CW: the bend returns where it was every other step
 
 
-def stop_short_table(env: gym.Env, seed: int, gammas: tuple[float, ...] = (0.95, 0.98)) -> str:
-    """Return and discounted returns (PPO's gamma 0.95, DQN's and the tabular agent's 0.98) of :class:`StopShort`
+def stop_short_table(env: gym.Env, seed: int, gammas: tuple[float, ...] = (0.95, 0.98, 0.99)) -> str:
+    """Return and discounted returns (PPO's gamma 0.95, DQN's and the tabular agent's 0.98, 0.99) of :class:`StopShort`
     for every stop point, against the heuristic's."""
     rows = ["| policy | ends | steps | reward progress / step / goal / wall force | return | "
             + " | ".join(f"discounted return (γ {g:g})" for g in gammas) + " |",
@@ -386,6 +386,14 @@ LEVERS = {
         Lever("baseline", DEPTH8, "the benchmark's cell: dqn.yml, 8 learn calls"),
         Lever("wall1", DEPTH8, "wall_force_weight 10 → 1 /N", env_kwargs={"wall_force_weight": 1.0}),
         Lever("ppo_wall1", DEPTH8, "PPO, wall_force_weight 10 → 1 /N", {"wall_force_weight": 1.0}, algo="ppo"),
+        Lever(
+            "ppo_wall1_g99",
+            DEPTH8,
+            "PPO, wall_force_weight 1 and gamma 0.95 → 0.99",
+            {"wall_force_weight": 1.0},
+            {"gamma": 0.99},
+            algo="ppo",
+        ),
         Lever("t_baseline", RANDOM_TREES, "transfer: the benchmark's tree_generalisation cell"),
         Lever("t_clip", RANDOM_TREES, "transfer: bifurcations_left clipped to ≤ 2", clip={"max_left": 2}),
         Lever(
@@ -517,7 +525,7 @@ def benchmark_rows(csv: Path) -> str:
 def report(args: argparse.Namespace, names: list[str]) -> None:
     from tqdm import tqdm
 
-    diagnosed = [n for n in ("baseline", "wall1", "ppo_wall1") if n in names]
+    diagnosed = [n for n in ("baseline", "wall1", "ppo_wall1", "ppo_wall1_g99") if n in names]
     transferred = [n for n in ("t_baseline", "t_clip", "t8_wall1") if n in names]
     bar = tqdm(total=len(names) * args.seeds + 3, desc="study_deep_trees", unit="job", disable=args.no_progress)
     seeds = [EVAL_SEED + k for k in range(args.diagnose_episodes)]
