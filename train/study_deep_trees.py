@@ -1,31 +1,35 @@
 """Why the learners score 0% on the fixed depth-8 tree, measured; and the levers that move it (issue 12, §4).
 
-Part 1, the diagnosis: one heuristic (:class:`mjlumen.policies.Heuristic`) and one DQN policy trained as the
-benchmark trains its ``tree_depth8`` cells (``python -m train.benchmark``: the ``mjlumen/Tree-Depth8-v0`` block
-of ``train/hyperparams/dqn.yml``, 100,000 env steps in 8 ``learn`` calls of 12,500) roll out on
-``mjlumen/Tree-Depth8-v0`` (the benchmark's evaluation seeds); per episode: the bifurcations passed on the path,
-how it ended (success / wrong branch / left the lumen / truncated), whether the tip was stalled at the end
-(commanded − measured insertion, tip travel per advance, progress per step over the last 20 steps), the last 20
-actions, and the reward terms summed, with the discounted return at the learner's gamma. Then the reward
-terms per path airway along the heuristic's episode, the step limit against the steps the heuristic needs, and
-the observation entries: the range the depth-4 training trees show against the held-out depth-8 trees' (the
-benchmark's held-out seeds), and how often an entry sits at its clamp bound.
+Part 1, the diagnosis: the heuristic (:class:`mjlumen.policies.Heuristic`) and the levers' seed-0 policies, first
+DQN trained as the benchmark trains its ``tree_depth8`` cells (``python -m train.benchmark``: the
+``mjlumen/Tree-Depth8-v0`` block of ``train/hyperparams/dqn.yml``, 100,000 env steps in 8 ``learn`` calls of
+12,500), roll out on ``mjlumen/Tree-Depth8-v0`` (the benchmark's evaluation seeds); per episode: the bifurcations
+passed on the path, how it ended (success / wrong branch / left the lumen / truncated, and a truncated one
+jammed, stopped or moving: :func:`truncation_mode`), whether the tip was stalled at the end (commanded − measured
+insertion, tip travel per advance, progress per step over the last 20 steps), the last 20 actions, and the reward
+terms summed, with the discounted return at γ 0.98. Then the reward terms per path airway along the heuristic's
+episode, what stopping short is worth (:class:`StopShort`) against reaching the goal at γ 0.95, 0.98, 0.99, the
+observation entries (the range the depth-4 training trees show against the held-out depth-8 trees', and how
+often an entry sits at its clamp bound), and the random-tree policies diagnosed on held-out depth-8 trees.
 
-Part 2, the levers: DQN trained per lever with 2 seeds (``--seeds``) and scored on the benchmark's evaluation
-episodes: 50 episodes of ``Tree-Depth8-v0``; for transfer, trained on random depth-4 trees (``mjlumen/Tree-v0``)
-and scored on the benchmark's 100 held-out depth-4 and depth-8 trees (:func:`~mjlumen.experiments.benchmark.
-config.heldout_trees`). A lever is an env keyword (the registered envs keep their behaviour), a hyperparameter
-override, one ``learn`` call instead of the benchmark's 8 (SB3's ε schedule is a fraction of each call's
-``total_timesteps``: in 8 chunks ε reaches its floor after 0.108 × 12,500 = 1,350 steps, not 10,800), or an
-observation wrapper of this module (:class:`ClipObservation`).
+Part 2, the levers (:data:`LEVERS`), each trained with ``--seeds`` seeds and scored on the benchmark's evaluation
+episodes: 50 episodes of ``Tree-Depth8-v0``, or for the random-tree levers (``mjlumen/Tree-v0``) the benchmark's
+100 held-out depth-4 and depth-8 trees (:func:`~mjlumen.experiments.benchmark.config.heldout_trees`), below the
+benchmark's own DQN and PPO cells (``--benchmark``). A lever is env keywords (the registered envs keep their
+behaviour), hyperparameter overrides, the algorithm, or an observation wrapper of this module
+(:class:`ClipObservation`). Training is chunked into 8 ``learn`` calls as the benchmark's (SB3's ε schedule is a
+fraction of each call's own ``total_timesteps``, so in 8 chunks DQN's ε reaches its floor after 0.108 × 12,500 =
+1,350 steps, not 10,800: ``tests/test_study_deep_trees.py`` holds that behaviour of SB3).
 
-    python -m train.study_deep_trees --out results/study_deep_trees.md        # everything (about 70 min, 1 core)
+    python -m train.study_deep_trees --levers baseline,wall1,ppo_wall1,ppo_wall1_g99,t_baseline,t_clip,t8_wall1 \
+        --seeds 2 --out results/study_deep_trees.md     # 14 trainings of 3-7 min on a loaded core, 8 min of scoring
     python -m train.study_deep_trees --levers baseline,wall1 --seeds 1 --steps 20000 --runs runs/quick
 
 Trained models are kept in ``--runs`` (``<lever>_s<seed>_<steps>.zip``) and loaded by later runs of the same
 lever, seed and budget (delete them to retrain). Seeds are fixed (training seed = the lever's seed, evaluation
-resets the benchmark's ``EVAL_SEED + k``); DQN training on one CPU thread is reproducible only in distribution,
-as the benchmark's cells. One process, one core (``torch.set_num_threads(1)``).
+resets the benchmark's ``EVAL_SEED + k``); training on one CPU thread (``torch.set_num_threads(1)``) reproduced
+the benchmark's DQN cells 0 and 1 of ``tree_generalisation`` exactly here, but the benchmark promises DQN and PPO
+cells only in distribution. One process, one core.
 """
 
 from __future__ import annotations
