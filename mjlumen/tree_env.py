@@ -160,7 +160,8 @@ class TreeEnv(ChainEnv):
     ## Version history
     - v0: first release (issue 12); the sheath design became the default in the same release (before it: the
       60-link robot from generation 2 at every depth, and ``Tree-Depth8-v0``'s tree ``TreeParams(depth=8,
-      seed=0)``).
+      seed=0)``), and so did the catheter's faster hinges (armature 1.75e-7 kg·m², damping 7e-5 N·m·s/rad;
+      before: 7e-7, 1.4e-4; the same statics, about a fifth fewer substeps a step).
     """
 
     reset_options = RESET_OPTIONS
