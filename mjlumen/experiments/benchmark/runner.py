@@ -80,20 +80,50 @@ def _train_tabular(task: str, seed: int, budget: int, checkpoint, config: Benchm
     return agent
 
 
+def checkpoint_steps(budget: int, checkpoints: int) -> list[int]:
+    """The env steps of a learning cell's checkpoints: every ``budget // checkpoints`` steps, and ``budget``."""
+    chunk = max(1, budget // checkpoints)
+    return [*range(chunk, budget, chunk), budget]
+
+
 def _train_deep(algo: str, task: str, seed: int, budget: int, checkpoint, config: BenchmarkConfig):
+    """One ``learn(total_timesteps=budget)``, as ``train.dqn|ppo`` and the tuner train (so the progress-based
+    schedules, DQN's ε and any learning-rate or clip schedule, run over the whole budget), with a callback that
+    evaluates at each checkpoint (:func:`checkpoint_steps`).
+
+    A checkpoint at ``s`` steps is taken at the first env step of the VecEnv whose ``num_timesteps`` reaches
+    ``s`` (with ``n_envs`` envs it counts ``n_envs`` at a time, so up to ``n_envs - 1`` steps past ``s``) and
+    recorded at ``s``; PPO's policy there is that of its last whole rollout (it updates only at a rollout's
+    end). The last one, at ``budget``, is taken once, after ``learn`` returns: past DQN's last gradient step,
+    and past PPO's last rollout, which ``learn`` completes (up to ``n_steps·n_envs - 1`` steps past the
+    budget, as ``train.ppo`` and the tuner train). The evaluation acts deterministically on envs of its own
+    and draws on no global generator, so the training is that of a ``learn`` without the callback
+    (tests/test_benchmark.py).
+    """
     import torch
+    from stable_baselines3.common.callbacks import BaseCallback
 
     from mjlumen.experiments.deep import load_hyperparams, make_model
+
+    class Checkpoints(BaseCallback):
+        def __init__(self, steps: list[int]) -> None:
+            super().__init__()
+            self.steps = steps  # ascending; the callback pops them as num_timesteps reaches them
+
+        def _on_step(self) -> bool:
+            while self.steps and self.num_timesteps >= self.steps[0]:
+                checkpoint(self.steps.pop(0), self.model)  # its deterministic action
+            return True
 
     torch.set_num_threads(1)  # one core per cell: the pool runs cells side by side
     env_id = task_env_id(task, config.env_version)
     model = make_model(algo, env_id, seed, load_hyperparams(algo, env_id), None)
-    chunk, done = max(1, budget // config.checkpoints), 0
-    while done < budget:
-        step = min(chunk, budget - done)
-        model.learn(total_timesteps=step, reset_num_timesteps=done == 0)
-        done += step
-        checkpoint(done, model)  # its deterministic action
+    *steps, last = checkpoint_steps(budget, config.checkpoints)
+    callback = Checkpoints(steps)
+    model.learn(total_timesteps=budget, callback=callback)
+    if callback.steps or model.num_timesteps < last:  # learn stops at the budget or past it, never before
+        raise RuntimeError(f"{algo} trained {model.num_timesteps} of {budget} steps, checkpoints {callback.steps} left")
+    checkpoint(last, model)
     return model
 
 
