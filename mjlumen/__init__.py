@@ -2,9 +2,10 @@
 
 Importing mjlumen registers the Gymnasium environments ``mjlumen/Bifurcation-v0`` (a new random lumen
 every reset) and ``mjlumen/Bifurcation-A-v0`` … ``-D-v0`` (the four fixed setups of :data:`SETUPS`), and the
-same five as ``-v1`` (``observation_units="diameters"``: lengths observed in target diameters). The same
-tasks for dm_control are :mod:`mjlumen.suite` (``mjlumen.suite.load("bifurcation", "setup_a")``), imported on
-first use.
+same five as ``-v1`` (``observation_units="diameters"``: lengths observed in target diameters), and the
+airway-tree envs ``mjlumen/Tree-v0``, ``mjlumen/Tree-Depth{2,4,6,8}-v0`` and their ``-v1`` (:data:`TREE_V1_KWARGS`).
+The Bifurcation tasks for dm_control are :mod:`mjlumen.suite` (``mjlumen.suite.load("bifurcation",
+"setup_a")``), imported on first use.
 """
 
 import os
@@ -51,11 +52,31 @@ ENV_IDS = tuple(env_id for version in VERSION_UNITS for env_id in env_ids(versio
 TREE_DEPTHS = (2, 4, 6, 8)
 """Depths of the fixed trees, each with its id ``mjlumen/Tree-Depth<d>-v0`` (:data:`mjlumen.tree_env.FIXED_TREES`)."""
 
-TREE_ENV_IDS = ("mjlumen/Tree-v0", *(f"mjlumen/Tree-Depth{depth}-v0" for depth in TREE_DEPTHS))
-"""The airway-tree envs (:class:`mjlumen.tree_env.TreeEnv`): a new random tree every reset, and the fixed trees."""
+TREE_VERSIONS = ("v0", "v1")
+"""Versions of the tree ids: v0 the first release, v1 with :data:`TREE_V1_KWARGS`."""
 
-ALL_ENV_IDS = (*ENV_IDS, *TREE_ENV_IDS)
-"""Every registered id: the Bifurcation ids, then the tree ids."""
+TREE_V1_KWARGS = {"wall_force_weight": 1.0, "bifurcations_cap": 2}
+"""What the v1 tree ids change (``TreeEnv`` Version history; results/study_deep_trees.md): a wall-force weight
+[1/N] at which reaching the depth-8 goal is worth more than stopping short, and ``bifurcations_left`` observed as
+0, 1, or 2 and more (the same reading at every depth)."""
+
+
+def tree_env_ids(version: str) -> tuple[str, ...]:
+    """The tree ids of ``version`` (one of :data:`TREE_VERSIONS`): the random trees, then the fixed trees."""
+    if version not in TREE_VERSIONS:
+        raise ValueError(f"version={version!r}: must be one of {list(TREE_VERSIONS)}")
+    return (f"mjlumen/Tree-{version}", *(f"mjlumen/Tree-Depth{depth}-{version}" for depth in TREE_DEPTHS))
+
+
+TREE_ENV_IDS = tree_env_ids("v0")
+"""The airway-tree envs (:class:`mjlumen.tree_env.TreeEnv`) of v0: a new random tree every reset, and the fixed
+trees (the ids the pinned ``tree`` traj digest covers)."""
+
+TREE_V1_ENV_IDS = tree_env_ids("v1")
+"""The same trees with :data:`TREE_V1_KWARGS`."""
+
+ALL_ENV_IDS = (*ENV_IDS, *TREE_ENV_IDS, *TREE_V1_ENV_IDS)
+"""Every registered id: the Bifurcation ids, then the tree ids (v0, then v1)."""
 
 
 def _register() -> None:
@@ -70,24 +91,23 @@ def _register() -> None:
                 kwargs=kwargs,
             )
     # The tree envs truncate themselves (the limit scales with the path length): no max_episode_steps.
-    gymnasium.register(id="mjlumen/Tree-v0", entry_point="mjlumen.tree_env:TreeEnv", kwargs={"tree": None})
     from mjlumen.tree_env import FIXED_TREES
 
-    for depth in TREE_DEPTHS:
-        gymnasium.register(
-            id=f"mjlumen/Tree-Depth{depth}-v0",
-            entry_point="mjlumen.tree_env:TreeEnv",
-            kwargs={"tree": FIXED_TREES[depth]},
-        )
+    for version in TREE_VERSIONS:
+        extra = TREE_V1_KWARGS if version == "v1" else {}
+        trees = (None, *(FIXED_TREES[depth] for depth in TREE_DEPTHS))
+        for env_id, tree in zip(tree_env_ids(version), trees, strict=True):
+            gymnasium.register(id=env_id, entry_point="mjlumen.tree_env:TreeEnv", kwargs={"tree": tree, **extra})
 
 
 if "mjlumen/Bifurcation-v0" not in gymnasium.registry:
     _register()
 
 # Gymnasium calls every id with a higher version registered "out of date". The v0 ids are not: they are the
-# benchmark's default and keep their behaviour; v1 differs only in the observation's units.
+# benchmark's default and keep their behaviour (Bifurcation v1 differs only in the observation's units, Tree v1 in
+# TREE_V1_KWARGS).
 warnings.filterwarnings(
-    "ignore", message=r".*environment mjlumen/Bifurcation-\S*v0 is out of date", category=DeprecationWarning
+    "ignore", message=r".*environment mjlumen/(Bifurcation|Tree)-\S*v0 is out of date", category=DeprecationWarning
 )
 
 
@@ -104,6 +124,9 @@ __all__ = [
     "ENV_IDS",
     "SETUPS",
     "TREE_ENV_IDS",
+    "TREE_V1_ENV_IDS",
+    "TREE_V1_KWARGS",
+    "TREE_VERSIONS",
     "VERSION_UNITS",
     "Lumen",
     "LumenEnv",
@@ -112,4 +135,5 @@ __all__ = [
     "__version__",
     "build_model",
     "env_ids",
+    "tree_env_ids",
 ]

@@ -6,15 +6,24 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from mjlumen.env import _TASK_NUMBERS, ENV_RANGES, ChainEnv, PhysicsSettings, check_numbers, overridden_robot
+from mjlumen.env import (
+    _TASK_NUMBERS,
+    ENV_RANGES,
+    ChainEnv,
+    PhysicsSettings,
+    _from_task,
+    check_numbers,
+    overridden_robot,
+)
 from mjlumen.physics import MAX_SUBSTEPS, SETTLE_TOLERANCE, LumenPhysics
 from mjlumen.robot import TREE_ROBOT_RANGES, RobotParams, sheathed_catheter
 from mjlumen.task import ACTIONS
 from mjlumen.tree import TreeParams
 from mjlumen.tree.morphometry import WEIBEL_DIAMETER
-from mjlumen.tree.params import TREE_RANGES
+from mjlumen.tree.params import MAX_DEPTH, TREE_RANGES
 from mjlumen.tree_model import TREE_CLEARANCE_FACTOR
 from mjlumen.tree_task import TreeTask, path_bound, sheath_park
+from mjlumen.validation import Range
 
 TREE_TIMESTEP = 0.0025
 """Default integration timestep [s] of the tree envs (at 5 ms the thin tip wedges at the sheath exit)."""
@@ -27,6 +36,7 @@ TREE_ENV_RANGES = {
     "start_generation": TREE_RANGES["start_generation"],
     "pool_depth": TREE_RANGES["depth"],
     "sheath_generation": TREE_RANGES["start_generation"],
+    "bifurcations_cap": Range(1, MAX_DEPTH, integer=True),
 }
 """Allowed range of every numeric :class:`TreeEnv` argument (the rest as :data:`mjlumen.env.ENV_RANGES`)."""
 
@@ -82,7 +92,10 @@ class TreeEnv(ChainEnv):
     ``Box(27,)`` float32, one layout for every depth (:data:`mjlumen.tree_observation.TREE_OBSERVATION`, a test
     holds this table to it). Lengths are dimensionless: ``L`` is the path length (the centerline distance from
     the entrance to the goal), ``d`` the local diameter (of the airway the tip's projection lies in); their SI
-    values, and every length below in metres, are in ``info``.
+    values, and every length below in metres, are in ``info``. ``bifurcations_cap`` (the v1 ids: 2) caps
+    ``bifurcations_left`` at that value, its upper bound with it ("0, 1, or 2 and more left"), so that trees
+    deeper than the training trees read as the training trees do near their target; ``info["bifurcations_left"]``
+    stays uncapped.
 
     | idx | name | meaning | unit | range |
     |---|---|---|---|---|
@@ -114,7 +127,7 @@ class TreeEnv(ChainEnv):
     tree the chain presses on the walls at rest (the heuristic's last four airways: 83-272 mN mean peak force per
     step), so with the default ``wall_force_weight`` reaching the goal returns less than stopping short after
     two or three bifurcations, and the learners stop there; ``wall_force_weight=1`` makes the goal worth the most
-    (``python -m train.study_deep_trees``, results/study_deep_trees.md).
+    (``python -m train.study_deep_trees``, results/study_deep_trees.md): the v1 ids have ``wall_force_weight=1``.
 
     ## Starting state
     A straight chain in the sheath with its tip just inside the root airway: insertion ``advance_step`` ×
@@ -141,6 +154,8 @@ class TreeEnv(ChainEnv):
       is parked in, the new trees' root (``TreeParams(start_generation=sheath_generation, depth=start + depth -
       sheath_generation)``); None: :func:`~mjlumen.tree_task.sheath_park`.
     - ``pool_depth`` (1-8, default 8): the deepest tree the model's pool holds; trees deeper are refused.
+    - ``bifurcations_cap`` (None or 1-8, default None: uncapped): the observation's ``bifurcations_left`` is
+      min(bifurcations left, cap), its bound the cap.
     - ``robot``: ``RobotParams`` (default :func:`~mjlumen.robot.sheathed_catheter` of
       :func:`~mjlumen.tree_task.path_bound` from the root to the target: the fixed tree's or the new trees');
       ``n_links`` (15-80) and ``joint_stiffness`` (1e-3-0.025 N·m/rad) override its fields. A tree whose path
@@ -161,6 +176,16 @@ class TreeEnv(ChainEnv):
     - v0: first release (issue 12); the sheath design became the default in the same release (before it: the
       60-link robot from generation 2 at every depth, and ``Tree-Depth8-v0``'s tree ``TreeParams(depth=8,
       seed=0)``).
+    - v1 (``mjlumen/Tree-v1``, ``Tree-Depth{2,4,6,8}-v1``; the v0 ids unchanged): ``wall_force_weight=1``
+      (v0: 10 /N) and ``bifurcations_cap=2`` (v0: None); physics, actions, trees, terminations and ``info``
+      are v0's. Why (``python -m train.study_deep_trees --levers baseline,wall1,ppo_wall1,ppo_wall1_g99,t_baseline,
+      t_clip,t8_wall1 --seeds 2 --out results/study_deep_trees.md``): at 10 /N the chain's rest force on the
+      distal walls of the depth-8 tree (83-272 mN peak per step against ``safe_wall_force`` 50 mN) costs a
+      successful episode about 29, more than the goal bonus (10) and the progress (5.6), and DQN stops short
+      (0% of 2 seeds on ``Tree-Depth8-v0``); at 1 /N it reaches the goal (100%, 2 of 2 seeds). Trained on
+      depth-4 trees, ``bifurcations_left`` reads 5-6 at depth 8, values depth-4 training never shows;
+      clipped to at most 2 DQN's held-out success rose from 72% / 83% to 94% / 85% at depth 4 and from
+      18% / 22% to 26% / 33% at depth 8 (seeds 0 / 1).
     """
 
     reset_options = RESET_OPTIONS
@@ -172,6 +197,7 @@ class TreeEnv(ChainEnv):
         start_generation: int = 2,
         sheath_generation: int | None = None,
         pool_depth: int = 8,
+        bifurcations_cap: int | None = None,
         robot: RobotParams | None = None,
         n_links: int | None = None,
         joint_stiffness: float | None = None,
@@ -206,6 +232,9 @@ class TreeEnv(ChainEnv):
             raise ValueError(f"robot={robot!r}: must be a RobotParams or None, not {type(robot).__name__}")
         ranges = TREE_ENV_RANGES
         start = ranges["start_generation"].check("start_generation", start_generation)
+        cap = bifurcations_cap
+        if cap is not None:
+            cap = ranges["bifurcations_cap"].check("bifurcations_cap", cap)
         depth_ = ranges["depth"].check("depth", depth)
         if tree is not None:
             park, target = tree.start_generation, tree.target_generation
@@ -272,11 +301,16 @@ class TreeEnv(ChainEnv):
             depth=target - park,
             start_generation=park,
             pool_depth=checked["pool_depth"],
+            bifurcations_cap=cap,
             actions=actions,
             **{name: checked[name] for name in _TASK_NUMBERS},
         )
         self.settings = PhysicsSettings.of(checked)
         self._init_loop(render_mode, checked["width"], checked["height"], camera_name)
+
+    # What the v1 ids change, readable on the env (held by the task).
+    wall_force_weight = _from_task("wall_force_weight")
+    bifurcations_cap = _from_task("bifurcations_cap")
 
     @property
     def robot(self) -> RobotParams:

@@ -110,9 +110,14 @@ TREE_SEGMENT_ONE_HOT = ("on_path", "on_target", "off_path")
 """The entries of the tip's segment one-hot: a path segment before the target, the target, off the path."""
 
 
-def bounds(robot: RobotParams) -> tuple[list[float], list[float]]:
-    """(low, high) of every entry for ``robot``."""
-    return observation.bounds(robot, table=TREE_OBSERVATION)
+def bounds(robot: RobotParams, bifurcations_cap: int | None = None) -> tuple[list[float], list[float]]:
+    """(low, high) of every entry for ``robot``; with ``bifurcations_cap`` the ``bifurcations_left`` entry's
+    upper bound is that cap instead of :data:`~mjlumen.tree.params.MAX_DEPTH`, so :func:`observe` clamps it to
+    min(bifurcations left, cap) (``Tree-*-v1``: 2, "0, 1, or 2 and more left"; None: uncapped, v0)."""
+    low, high = observation.bounds(robot, table=TREE_OBSERVATION)
+    if bifurcations_cap is not None:
+        high[TREE_INDEX["bifurcations_left"]] = float(bifurcations_cap)
+    return low, high
 
 
 def observe(state: TreeStepState, low: list[float], high: list[float]) -> np.ndarray:

@@ -136,6 +136,8 @@ class TreeTask(LumenTask):
         depth: bifurcations to the target of a new tree (1-8).
         start_generation: Weibel generation of a new tree's root.
         pool_depth: the deepest tree the model's pool holds.
+        bifurcations_cap: the ``bifurcations_left`` observation entry is min(bifurcations left, cap) (None:
+            uncapped); ``info["bifurcations_left"]`` is never capped.
     """
 
     observation_names = tree_observation.TREE_OBSERVATION_NAMES
@@ -148,6 +150,7 @@ class TreeTask(LumenTask):
         depth: int = 4,
         start_generation: int = 2,
         pool_depth: int = 8,
+        bifurcations_cap: int | None = None,
         **kwargs: Any,
     ) -> None:
         super().__init__(robot, None, **kwargs)
@@ -155,7 +158,8 @@ class TreeTask(LumenTask):
         self.depth = depth
         self.start_generation = start_generation
         self.pool_depth = pool_depth
-        self.observation_low, self.observation_high = tree_observation.bounds(robot)
+        self.bifurcations_cap = bifurcations_cap
+        self.observation_low, self.observation_high = tree_observation.bounds(robot, bifurcations_cap)
         self.generated: GeneratedTree | None = None
         self._drawn: GeneratedTree | None = None  # the tree choose_tree drew last
         self.tree = None
@@ -296,7 +300,8 @@ class TreeTask(LumenTask):
         )
 
     def observation(self, state: TreeStepState) -> np.ndarray:
-        """The flat float32 observation (:data:`mjlumen.tree_observation.TREE_OBSERVATION`, clamped)."""
+        """The flat float32 observation (:data:`mjlumen.tree_observation.TREE_OBSERVATION`, clamped to the
+        bounds: ``bifurcations_left`` to ``bifurcations_cap``)."""
         return tree_observation.observe(state, self.observation_low, self.observation_high)
 
     def termination(self, state: TreeStepState) -> tuple[bool, bool, bool]:

@@ -500,7 +500,7 @@ def test_held_out_trees_are_trees_the_env_would_draw(depth):
 def test_tree_tasks_are_opt_in_and_transfer_rows_are_not_tasks(tmp_path, capsys):
     assert set(benchmark.TREE_TASKS).isdisjoint(benchmark.BIFURCATION_TASKS)
     assert benchmark.task_env_id("tree_depth6") == "mjlumen/Tree-Depth6-v0"
-    assert benchmark.task_env_id("tree_generalisation", "v1") == "mjlumen/Tree-v0"  # one tree version
+    assert benchmark.task_env_id("tree_generalisation", "v1") == "mjlumen/Tree-v1"
     with pytest.raises(SystemExit) as exit_info:
         benchmark.main(["--quick", "--tasks", "tree_heldout6", "--out", str(tmp_path)])
     assert exit_info.value.code == 2 and "tree_heldout6" in capsys.readouterr().err

@@ -20,7 +20,8 @@ v1 rounded eccdc107…: capsules differing in their last bits and, in some sampl
 tree exact caa69f7f… unchanged; the paper protocol and the benchmark were re-run on it. The faster hinges of the
 tree catheter (issue 12 item 6: armature 1.75e-7 kg·m², damping 7e-5 N·m·s/rad) changed tree exact on purpose to
 07b5ba880e9c792bb025bc5531bb2eda03417ef12ef445dce3da5c1125b3a33f (rounded 9bd9ef69…), the Bifurcation digests
-unchanged; every tree result was re-run on it.
+unchanged; every tree result was re-run on it. ``tree v1 exact``/``tree v1 rounded`` cover the v1 tree ids
+(:data:`mjlumen.TREE_V1_ENV_IDS`) apart, so that ``tree exact`` stays comparable across their introduction.
 
     python -m train.traj_digest
 """
@@ -70,9 +71,11 @@ def main() -> None:
         prefix = "" if version == "v0" else f"{version} "
         print(f"{prefix}exact", exact)
         print(f"{prefix}rounded", rounded)
-    exact, rounded = digest(mjlumen.TREE_ENV_IDS, TREE_SEEDS)
-    print("tree exact", exact)
-    print("tree rounded", rounded)
+    for version in mjlumen.TREE_VERSIONS:
+        exact, rounded = digest(mjlumen.tree_env_ids(version), TREE_SEEDS)
+        prefix = "tree" if version == "v0" else f"tree {version}"
+        print(f"{prefix} exact", exact)
+        print(f"{prefix} rounded", rounded)
 
 
 if __name__ == "__main__":

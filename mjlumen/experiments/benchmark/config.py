@@ -15,8 +15,8 @@ BIFURCATION_TASKS = ("setup_A", "setup_B", "setup_C", "setup_D", "generalisation
 """The founding paper's tasks (the default ``--tasks``): setups A-D, and held-out lumens."""
 TREE_DEPTHS = (2, 4, 6, 8)
 TREE_TASKS = (*(f"tree_depth{depth}" for depth in TREE_DEPTHS), "tree_generalisation")
-"""The airway-tree tasks (issue 12): the fixed trees ``mjlumen/Tree-Depth<d>-v0``, and training on random
-depth-4 trees (``mjlumen/Tree-v0``) scored on held-out trees of depths 4, 6 and 8."""
+"""The airway-tree tasks (issue 12): the fixed trees ``mjlumen/Tree-Depth<d>-<version>``, and training on random
+depth-4 trees (``mjlumen/Tree-<version>``) scored on held-out trees of depths 4, 6 and 8."""
 TREE_TRANSFER = {"tree_heldout6": 6, "tree_heldout8": 8}
 """Rows that a ``tree_generalisation`` cell writes beside its own: the same policy scored on held-out trees
 of depth 6 and 8 (not tasks of their own: never trained, never submitted)."""
@@ -36,8 +36,9 @@ QUICK_OUT = Path("runs/benchmark-quick")
 CONFIG_FILE = "benchmark_config.json"
 """Beside benchmark.csv: the configuration of its rows (all but the seeds), checked before adding rows."""
 ENV_VERSIONS = ("v0", "v1")
-"""Versions of the Bifurcation envs a benchmark can run on (``--env-version``): v0 observes SI, v1 lengths in
-target diameters (:data:`mjlumen.observation.VERSION_UNITS`); the default is v0."""
+"""Versions of the envs a benchmark can run on (``--env-version``; the default is v0): the Bifurcation v0 observes
+SI, v1 lengths in target diameters (:data:`mjlumen.observation.VERSION_UNITS`); the tree v1 has
+``wall_force_weight=1`` and ``bifurcations_left`` capped at 2 (:data:`mjlumen.TREE_V1_KWARGS`)."""
 MAX_SEEDS = 100
 """Training resets use seed·100,003 + episode: 100 seeds keep them far below HELDOUT_SEED and EVAL_SEED."""
 
@@ -88,13 +89,15 @@ class BenchmarkConfig:
 
 
 def task_env_id(task: str, version: str = "v0") -> str:
-    """The registered env a task trains on (and evaluates on; held-out lumens and trees come as reset options),
-    for the Bifurcation tasks in the env ``version`` (one of :data:`ENV_VERSIONS`; the tree envs have one
-    version, their observation dimensionless already)."""
+    """The registered env a task trains on (and evaluates on; held-out lumens and trees come as reset options)
+    in the env ``version`` (one of :data:`ENV_VERSIONS`): ``mjlumen/Bifurcation-<setup>-<version>`` and
+    ``mjlumen/Bifurcation-<version>`` for the Bifurcation tasks, ``mjlumen/Tree-Depth<d>-<version>`` for the fixed
+    trees and ``mjlumen/Tree-<version>`` for the random trees (``tree_generalisation`` and its transfer rows)."""
     if version not in ENV_VERSIONS:
         raise ValueError(f"version={version!r}: must be one of {list(ENV_VERSIONS)}")
     if task in TREE_TASKS or task in TREE_TRANSFER:
-        return "mjlumen/Tree-v0" if not task.startswith("tree_depth") else f"mjlumen/Tree-Depth{task[10:]}-v0"
+        fixed = task.startswith("tree_depth")
+        return f"mjlumen/Tree-Depth{task[10:]}-{version}" if fixed else f"mjlumen/Tree-{version}"
     return f"mjlumen/Bifurcation-{version}" if task == "generalisation" else f"mjlumen/Bifurcation-{task[-1]}-{version}"
 
 
