@@ -122,7 +122,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("runs/demo"))
     parser.add_argument("--docs", type=Path, help="also copy learning_curve.png and the snapshot strips here")
     parser.add_argument(
-        "--tree", default="mjlumen/Tree-Depth4-v0", choices=mjlumen.TREE_ENV_IDS, help="the tree env rendered last"
+        "--tree",
+        default="mjlumen/Tree-Depth4-v0",
+        choices=(*mjlumen.TREE_ENV_IDS, *mjlumen.TREE_V1_ENV_IDS),
+        help="the tree env rendered last",
     )
     args = parser.parse_args(argv)
     env_id = f"mjlumen/Bifurcation-{args.setup}-v0"

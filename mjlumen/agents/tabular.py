@@ -30,7 +30,8 @@ on the planned path, so one table learns "turn toward the next turn's side befor
 
 The same default edges: the tree's carina distance is already dimensionless (local diameters), so it is
 binned as it is (the tree observation has its own fixed units, L and d; ``observation_units`` stays ``"si"``,
-the tree task's, and means nothing there).
+the tree task's, and means nothing there). ``bifurcations_left`` is not read, so the v1 ids' cap of it changes
+no state; a table saved on a v0 id is still refused on the v1 id (by its env id: the rewards differ).
 21,450 states × 3 actions. Bins outside the edges are open-ended, so every observation maps to a state.
 
 Learning. ``Q(s,a) ← Q(s,a) + α[r + γ·max Q(s',·) − Q(s,a)]``; no bootstrap when the episode terminated

@@ -65,8 +65,9 @@ def _parser(prog: str = "python -m train.benchmark") -> argparse.ArgumentParser:
         "--env-version",
         choices=ENV_VERSIONS,
         default="v0",
-        help="version of the Bifurcation envs: v0 observes SI units, v1 lengths in target diameters (default v0; "
-        "recorded in benchmark_config.json, so v0 and v1 rows never share an output folder)",
+        help="version of the envs: Bifurcation v0 observes SI units, v1 lengths in target diameters; Tree v1 has "
+        "wall_force_weight 1 and bifurcations_left capped at 2 (default v0; recorded in benchmark_config.json, so "
+        "v0 and v1 rows never share an output folder)",
     )
     parser.add_argument(
         "--workers", type=int_in(1), default=os.cpu_count() or 1, help="worker processes, or a local Ray's CPUs (>= 1)"
