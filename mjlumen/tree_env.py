@@ -178,8 +178,9 @@ class TreeEnv(ChainEnv):
       seed=0)``).
     - v1 (``mjlumen/Tree-v1``, ``Tree-Depth{2,4,6,8}-v1``; the v0 ids unchanged): ``wall_force_weight=1``
       (v0: 10 /N) and ``bifurcations_cap=2`` (v0: None); physics, actions, trees, terminations and ``info``
-      are v0's. Why (``python -m train.study_deep_trees --levers baseline,wall1,ppo_wall1,ppo_wall1_g99,t_baseline,
-      t_clip,t8_wall1 --seeds 2 --out results/study_deep_trees.md``): at 10 /N the chain's rest force on the
+      (but ``reward_wall_force`` and the reward) are v0's. Why (results/study_deep_trees.md, written by
+      ``python -m train.study_deep_trees --levers baseline,wall1,ppo_wall1,ppo_wall1_g99,t_baseline,t_clip,t8_wall1
+      --seeds 2 --out results/study_deep_trees.md``): at 10 /N the chain's rest force on the
       distal walls of the depth-8 tree (83-272 mN peak per step against ``safe_wall_force`` 50 mN) costs a
       successful episode about 29, more than the goal bonus (10) and the progress (5.6), and DQN stops short
       (0% of 2 seeds on ``Tree-Depth8-v0``); at 1 /N it reaches the goal (100%, 2 of 2 seeds). Trained on
