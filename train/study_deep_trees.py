@@ -1,16 +1,16 @@
 """Why the learners score 0% on the fixed depth-8 tree, measured; and the levers that move it (issue 12, §4).
 
 Part 1, the diagnosis: the heuristic (:class:`mjlumen.policies.Heuristic`) and the levers' seed-0 policies, first
-DQN trained as the benchmark trains its ``tree_depth8`` cells (``python -m train.benchmark``: the
-``mjlumen/Tree-Depth8-v0`` block of ``train/hyperparams/dqn.yml``, 100,000 env steps in 8 ``learn`` calls of
-12,500), roll out on ``mjlumen/Tree-Depth8-v0`` (the benchmark's evaluation seeds); per episode: the bifurcations
-passed on the path, how it ended (success / wrong branch / left the lumen / truncated, and a truncated one
-jammed, stopped or moving: :func:`truncation_mode`), whether the tip was stalled at the end (commanded − measured
-insertion, tip travel per advance, progress per step over the last 20 steps), the last 20 actions, and the reward
-terms summed, with the discounted return at γ 0.98. Then the reward terms per path airway along the heuristic's
-episode, what stopping short is worth (:class:`StopShort`) against reaching the goal at γ 0.95, 0.98, 0.99, the
-observation entries (the range the depth-4 training trees show against the held-out depth-8 trees', and how
-often an entry sits at its clamp bound), and the random-tree policies diagnosed on held-out depth-8 trees.
+DQN trained as the benchmark trained its ``tree_depth8`` cells before the one-learn fix (merge ad77646; ``python -m
+train.benchmark``: the ``mjlumen/Tree-Depth8-v0`` block of ``train/hyperparams/dqn.yml``, 100,000 env steps in 8
+``learn`` calls of 12,500), roll out on ``mjlumen/Tree-Depth8-v0`` (the benchmark's evaluation seeds); per episode:
+the bifurcations passed on the path, how it ended (success / wrong branch / left the lumen / truncated, and a
+truncated one jammed, stopped or moving: :func:`truncation_mode`), whether the tip was stalled at the end (commanded
+− measured insertion, tip travel per advance, progress per step over the last 20 steps), the last 20 actions, and
+the reward terms summed, with the discounted return at γ 0.98. Then the reward terms per path airway along the
+heuristic's episode, what stopping short is worth (:class:`StopShort`) against reaching the goal at γ 0.95, 0.98,
+0.99, the observation entries (the range the depth-4 training trees show against the held-out depth-8 trees', and
+how often an entry sits at its clamp bound), and the random-tree policies diagnosed on held-out depth-8 trees.
 
 Part 2, the levers (:data:`LEVERS`), each trained with ``--seeds`` seeds and scored on the benchmark's evaluation
 episodes: 50 episodes of ``Tree-Depth8-v0``, or for the random-tree levers (``mjlumen/Tree-v0``) the benchmark's
