@@ -17,9 +17,9 @@ episodes: 50 episodes of ``Tree-Depth8-v0``, or for the random-tree levers (``mj
 100 held-out depth-4 and depth-8 trees (:func:`~mjlumen.experiments.benchmark.config.heldout_trees`), below the
 benchmark's own DQN and PPO cells (``--benchmark``). A lever is env keywords (the registered envs keep their
 behaviour), hyperparameter overrides, the algorithm, or an observation wrapper of this module
-(:class:`ClipObservation`). Training is chunked into 8 ``learn`` calls as the benchmark's (SB3's ε schedule is a
-fraction of each call's own ``total_timesteps``, so in 8 chunks DQN's ε reaches its floor after 0.108 × 12,500 =
-1,350 steps, not 10,800: ``tests/test_study_deep_trees.py`` holds that behaviour of SB3).
+(:class:`ClipObservation`). Training is chunked into 8 ``learn`` calls as the benchmark's was before the fix (SB3's
+ε schedule is a fraction of each call's own ``total_timesteps``, so in 8 chunks DQN's ε reaches its floor after
+0.108 × 12,500 = 1,350 steps, not 10,800: ``tests/test_study_deep_trees.py`` holds that behaviour of SB3).
 
     python -m train.study_deep_trees --levers baseline,wall1,ppo_wall1,ppo_wall1_g99,t_baseline,t_clip,t8_wall1 \
         --seeds 2 --out results/study_deep_trees.md     # 14 trainings of 3-7 min on a loaded core, 8 min of scoring
