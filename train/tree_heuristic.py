@@ -110,10 +110,25 @@ def figure(path: Path) -> None:
     fig.savefig(path, dpi=80)
 
 
+def command_line(parser: argparse.ArgumentParser, args: argparse.Namespace) -> str:
+    """The command that ran with ``args``: every option in the parser's order, a flag when set, any other unless
+    None, the defaults written out (so a report names every setting it ran with, a new option included)."""
+    words = ["python -m train.tree_heuristic"]
+    for action in parser._actions:
+        value = getattr(args, action.dest, None)  # --help is not in args
+        if not action.option_strings or value is None or value is False:
+            continue
+        words.append(action.option_strings[0])
+        if value is not True:
+            values = value if isinstance(value, list) else [value]
+            words.extend(f"{v:g}" if isinstance(v, float) else str(v) for v in values)
+    return " ".join(words)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--trees", type=int, default=100, help="trees per depth (seeds 0 … trees − 1)")
+    parser.add_argument("--depths", type=int, nargs="+", default=list(range(1, 9)))
     parser.add_argument("--all", action="store_true", help="every seed, also trees the envs would draw again")
     parser.add_argument("--graded", action="store_true", help="the full-length design with the graded 31-link chain")
     parser.add_argument(
@@ -172,13 +187,7 @@ def main(argv: list[str] | None = None) -> None:
         rows.append(row)
         print(row, flush=True)
     header = [
-        f"<!-- written by `python -m train.tree_heuristic --trees {args.trees}"
-        f" --depths {' '.join(map(str, args.depths))}{' --all' if args.all else ''}"
-        f"{' --graded' if args.graded else ''}{' --full-chain' if args.full_chain else ''}"
-        f" --timestep {args.timestep:g} --goal-past-carina "
-        f"{args.goal_past_carina:g}{'' if args.stall is None else f' --stall {args.stall:g}'}"
-        f"{'' if args.recovery is None else f' --recovery {args.recovery}'}"
-        f"{'' if args.seeds is None else ' --seeds ' + ' '.join(map(str, args.seeds))} --out {args.out}` -->",
+        f"<!-- written by `{command_line(parser, args)}` -->",
         "",
         f"## The heuristic in airway trees, {args.trees} trees per depth ("
         + ("TreeParams(depth, seed)" if args.full_chain or args.graded else "sheath_tree(depth, seed)")
