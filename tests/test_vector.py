@@ -227,6 +227,19 @@ def test_sb3_batched_vec_env_equals_dummy_vec_env():
     assert batched.env_method("close") == [None] * N
 
 
+def test_make_vec_takes_an_env_function_for_the_dummy_kind_only():
+    """``deep.make_vec`` builds the dummy VecEnv from an id or a function (an id with keywords or wrappers, as
+    ``make_vec_env`` takes it); the batched one needs a registered id and says so."""
+    pytest.importorskip("stable_baselines3", reason="the train extra is not installed")
+    from mjlumen.experiments.deep import make_vec
+
+    env_id = "mjlumen/Bifurcation-A-v0"
+    by_id, by_function = make_vec(env_id, 2, seed=5), make_vec(lambda: gym.make(env_id), 2, seed=5)
+    _assert_same(by_id.reset(), by_function.reset(), "reset")
+    with pytest.raises(ValueError, match=r"env_id=.*: vec='batched' needs a registered id, not a function"):
+        make_vec(lambda: gym.make(env_id), 2, seed=5, vec="batched")
+
+
 @pytest.mark.parametrize("algo", ["dqn", "ppo"])
 def test_tiny_training_with_the_batched_vec_env(algo, tmp_path):
     pytest.importorskip("stable_baselines3", reason="the train extra is not installed")

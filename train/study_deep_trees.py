@@ -422,26 +422,17 @@ def train(lever: Lever, seed: int, steps: int, runs: Path):
     """The lever's model (DQN or PPO) for ``seed`` and ``steps`` (loaded from ``runs`` if trained before)."""
     import torch
     from stable_baselines3 import DQN, PPO
-    from stable_baselines3.common.env_util import make_vec_env
 
-    from mjlumen.experiments.deep import _policy_kwargs, load_hyperparams
+    from mjlumen.experiments.deep import load_hyperparams, make_model
 
     torch.set_num_threads(1)
     path = runs / f"{lever.name}_s{seed}_{steps}.zip"
-    cls = {"dqn": DQN, "ppo": PPO}[lever.algo]
     if path.exists():
-        return cls.load(path, device="cpu")
-    params = {**load_hyperparams(lever.algo, lever.env_id), **lever.overrides}
-    params.pop("total_timesteps", None)
-    n_envs = int(params.pop("n_envs", 1))
-    policy = params.pop("policy", "MlpPolicy")
-    params["policy_kwargs"] = _policy_kwargs(params.get("policy_kwargs"))
-    venv = make_vec_env(
-        lambda: make_env(lever), n_envs=n_envs, seed=seed, monitor_kwargs={"info_keywords": ("is_success",)}
-    )
-    model = cls(policy, venv, seed=seed, verbose=0, device="cpu", **params)
+        return {"dqn": DQN, "ppo": PPO}[lever.algo].load(path, device="cpu")
+    params = {**load_hyperparams(lever.algo, lever.env_id), **lever.overrides, "device": "cpu"}
+    model = make_model(lever.algo, lambda: make_env(lever), seed, params, None)
     chunk, done = max(1, steps // lever.chunks), 0
-    while done < steps:  # as mjlumen.experiments.benchmark.runner._train_deep
+    while done < steps:  # as the benchmark's runner trained before the one-learn fix (merge ad77646)
         step = min(chunk, steps - done)
         model.learn(total_timesteps=step, reset_num_timesteps=done == 0)
         done += step

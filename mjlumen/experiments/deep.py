@@ -23,6 +23,7 @@ import json
 import shlex
 import sys
 import time
+from collections.abc import Callable
 from importlib import resources
 from importlib.util import find_spec
 from pathlib import Path
@@ -80,10 +81,12 @@ def _policy_kwargs(text: str | dict | None) -> dict | None:
     return {kw.arg: ast.literal_eval(kw.value) for kw in node.keywords}
 
 
-def make_vec(env_id: str, n_envs: int, seed: int, vec: str = "dummy", nthread: int = 0):
+def make_vec(env_id: str | Callable[[], gym.Env], n_envs: int, seed: int, vec: str = "dummy", nthread: int = 0):
     """The monitored training VecEnv of ``n_envs`` copies (``vec`` one of :data:`VEC_KINDS`), seeded from ``seed``.
 
-    Both kinds give the same transitions (``tests/test_vector.py``); ``nthread`` is the batched env's thread count.
+    ``env_id``: a registered id, or for ``vec="dummy"`` a function that makes the env (an id with keywords or
+    wrappers, as ``make_vec_env`` takes it). Both kinds give the same transitions (``tests/test_vector.py``);
+    ``nthread`` is the batched env's thread count.
     """
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -91,6 +94,8 @@ def make_vec(env_id: str, n_envs: int, seed: int, vec: str = "dummy", nthread: i
         return make_vec_env(env_id, n_envs=n_envs, seed=seed, monitor_kwargs={"info_keywords": ("is_success",)})
     if vec != "batched":
         raise ValueError(f"vec={vec!r}: must be one of {VEC_KINDS}")
+    if not isinstance(env_id, str):
+        raise ValueError(f"env_id={env_id!r}: vec='batched' needs a registered id, not a function")
     from stable_baselines3.common.vec_env import VecMonitor
 
     from mjlumen.sb3 import BatchedVecEnv
@@ -102,9 +107,15 @@ def make_vec(env_id: str, n_envs: int, seed: int, vec: str = "dummy", nthread: i
 
 
 def make_model(
-    algo: str, env_id: str, seed: int, params: dict[str, Any], out: Path | None, vec: str = "dummy", nthread: int = 0
+    algo: str,
+    env_id: str | Callable[[], gym.Env],
+    seed: int,
+    params: dict[str, Any],
+    out: Path | None,
+    vec: str = "dummy",
+    nthread: int = 0,
 ):
-    """The SB3 model with its vectorised, monitored training envs (``vec``: see :func:`make_vec`)."""
+    """The SB3 model with its vectorised, monitored training envs (``env_id`` and ``vec``: see :func:`make_vec`)."""
     from stable_baselines3 import DQN, PPO
 
     params = dict(params)
