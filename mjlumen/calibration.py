@@ -1,7 +1,7 @@
 """Calibration experiments: the chain as a spring chain, the walls as k2 springs.
 
 Used by ``tests/test_physics.py`` (which holds the tolerances) and ``python -m train.calibrate_walls``
-(which prints the tables in the README).
+(which prints the tables in docs/physics.md).
 """
 
 from __future__ import annotations

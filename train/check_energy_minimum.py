@@ -7,7 +7,7 @@ and compares the env's tip and ``info["energy_joint"]``, ``info["energy_wall"]``
 them, the equilibrium the step's controls reach (:func:`mjlumen.equilibrium.equilibrium`). Issue 11 item 4
 asks for the tip within 2% of the diameter and the energies within 5% (the wall energy to no less than
 ``WALL_FLOOR_FRACTION`` of the total). Δ counts every link-obstacle capsule pair (``--stacking pairs``: the
-model's contacts, where a link on a wall polyline vertex meets two capsules, the README's stiffness map);
+model's contacts, where a link on a wall polyline vertex meets two capsules, the stiffness map of docs/physics.md);
 ``--stacking wall`` counts one spring per link and wall polyline, the paper's model.
 
     python -m train.check_energy_minimum --out results/energy_minimum.md [--per-setup 4] [--stacking pairs]

@@ -14,7 +14,7 @@
 Writes to ``--out``: ``steps.csv`` (the table), ``qtable.npz``, ``metrics.csv``, ``learning_curve.png``,
 ``eval.json``, ``config.json``, ``rollout.mp4``, ``snapshots.png``, ``tree_rollout.mp4``,
 ``tree_snapshots.png``. With ``--docs``, also copies the learning curve and both snapshot strips there (the
-README's figures).
+figures of the README and docs/rendering.md).
 """
 
 from __future__ import annotations
