@@ -99,3 +99,39 @@ def test_checkpoint_evaluations_leave_the_training_as_one_learn_call(algo, task,
 def _reference_untrained(algo: str, task: str) -> dict:
     env_id = task_env_id(task)
     return deep.make_model(algo, env_id, 0, deep.load_hyperparams(algo, env_id), None).policy.state_dict()
+
+
+def _weights_digest(cells: list[tuple[str, str, int]]) -> str:
+    """Train the cells one after another in this process; the SHA-256 of the last one's trained weights."""
+    import hashlib
+
+    def ignore(steps, model):
+        pass
+
+    for algo, task, seed in cells:
+        model = _train_deep(algo, task, seed, BUDGET, ignore, CONFIG)
+    digest = hashlib.sha256()
+    for name, tensor in model.policy.state_dict().items():
+        digest.update(name.encode())
+        digest.update(tensor.numpy().tobytes())
+    return digest.hexdigest()
+
+
+def test_a_deep_cell_trains_the_same_weights_whatever_its_worker_ran_before(monkeypatch, one_thread):
+    """The benchmark's DQN and PPO cells are reproducible bit for bit, not only in distribution: a cell trained in
+    a fresh pool worker, in one that trained another cell first (another algorithm, task and seed), and in
+    this process give the same weights (SB3 reseeds torch, numpy and the envs from the cell's seed)."""
+    from mjlumen.experiments.backend import make_executor
+
+    small = {"dqn": {"learning_starts": 200, "batch_size": 32}, "ppo": {"n_steps": 64, "n_envs": 2, "batch_size": 64}}
+    load = deep.load_hyperparams
+    monkeypatch.setattr(deep, "load_hyperparams", lambda algo, *args: {**load(algo, *args), **small[algo]})
+    cell = ("dqn", "setup_A", 0)
+    history = [("ppo", "setup_B", 1)]
+    with make_executor("process", 1) as pool:  # fork: the workers see the patched hyperparameters
+        fresh = pool.submit(_weights_digest, [cell]).result()
+    with make_executor("process", 1) as pool:
+        after_another = pool.submit(_weights_digest, [*history, cell]).result()
+    here = _weights_digest([cell])
+    assert fresh == after_another == here
+    assert _weights_digest([("dqn", "setup_A", 1)]) != here  # the digest sees the seed: the test can fail

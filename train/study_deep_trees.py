@@ -28,8 +28,7 @@ behaviour), hyperparameter overrides, the algorithm, or an observation wrapper o
 Trained models are kept in ``--runs`` (``<lever>_s<seed>_<steps>.zip``) and loaded by later runs of the same
 lever, seed and budget (delete them to retrain). Seeds are fixed (training seed = the lever's seed, evaluation
 resets the benchmark's ``EVAL_SEED + k``); training on one CPU thread (``torch.set_num_threads(1)``) reproduced
-the benchmark's DQN cells 0 and 1 of ``tree_generalisation`` exactly here, but the benchmark promises DQN and PPO
-cells only in distribution. One process, one core.
+the benchmark's (chunked) DQN cells 0 and 1 of ``tree_generalisation`` exactly here. One process, one core.
 """
 
 from __future__ import annotations
