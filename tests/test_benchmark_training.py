@@ -32,6 +32,17 @@ class _At(BaseCallback):
         return True
 
 
+SMALL = {"dqn": {"learning_starts": 200, "batch_size": 32}, "ppo": {"n_steps": 64, "n_envs": 2, "batch_size": 64}}
+"""Hyperparameters small enough that both algorithms learn within the 800-step budget."""
+
+
+@pytest.fixture
+def small_hyperparams(monkeypatch):
+    """``deep.load_hyperparams`` with :data:`SMALL` over each algorithm's own (also in fork-started pool workers)."""
+    load = deep.load_hyperparams
+    monkeypatch.setattr(deep, "load_hyperparams", lambda algo, *args: {**load(algo, *args), **SMALL[algo]})
+
+
 @pytest.fixture
 def one_thread():
     threads = torch.get_num_threads()  # _train_deep trains on one thread: the reference does too
@@ -78,13 +89,10 @@ def test_dqn_epsilon_decays_over_the_whole_budget_not_per_checkpoint(one_thread)
 
 
 @pytest.mark.parametrize(("algo", "task"), [("dqn", "setup_A"), ("ppo", "tree_generalisation")])
-def test_checkpoint_evaluations_leave_the_training_as_one_learn_call(algo, task, monkeypatch, one_thread):
+def test_checkpoint_evaluations_leave_the_training_as_one_learn_call(algo, task, small_hyperparams, one_thread):
     """Trained weights bit for bit those of one ``learn(BUDGET)`` without the checkpoints: the evaluations touch
     neither the training envs nor a generator. Small hyperparameters so that both learn within 800 steps; PPO's
     2 envs × 64 steps make rollouts of 128, so ``learn`` runs to 896 and the checkpoints fall mid-rollout."""
-    small = {"dqn": {"learning_starts": 200, "batch_size": 32}, "ppo": {"n_steps": 64, "n_envs": 2, "batch_size": 64}}
-    load = deep.load_hyperparams
-    monkeypatch.setattr(deep, "load_hyperparams", lambda *args: {**load(*args), **small[algo]})
     seen, model = _cell(algo, task)
     reference = _reference(algo, task)
     assert [s for s, _, _ in seen] == STEPS
@@ -117,15 +125,12 @@ def _weights_digest(cells: list[tuple[str, str, int]]) -> str:
     return digest.hexdigest()
 
 
-def test_a_deep_cell_trains_the_same_weights_whatever_its_worker_ran_before(monkeypatch, one_thread):
+def test_a_deep_cell_trains_the_same_weights_whatever_its_worker_ran_before(small_hyperparams, one_thread):
     """The benchmark's DQN and PPO cells are reproducible bit for bit, not only in distribution: a cell trained in
     a fresh pool worker, in one that trained another cell first (another algorithm, task and seed), and in
     this process give the same weights (SB3 reseeds torch, numpy and the envs from the cell's seed)."""
     from mjlumen.experiments.backend import make_executor
 
-    small = {"dqn": {"learning_starts": 200, "batch_size": 32}, "ppo": {"n_steps": 64, "n_envs": 2, "batch_size": 64}}
-    load = deep.load_hyperparams
-    monkeypatch.setattr(deep, "load_hyperparams", lambda algo, *args: {**load(algo, *args), **small[algo]})
     cell = ("dqn", "setup_A", 0)
     history = [("ppo", "setup_B", 1)]
     with make_executor("process", 1) as pool:  # fork: the workers see the patched hyperparameters

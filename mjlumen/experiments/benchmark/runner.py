@@ -98,7 +98,7 @@ def _train_deep(algo: str, task: str, seed: int, budget: int, checkpoint, config
     and past PPO's last rollout, which ``learn`` completes (up to ``n_steps·n_envs - 1`` steps past the
     budget, as ``train.ppo`` and the tuner train). The evaluation acts deterministically on envs of its own
     and draws on no global generator, so the training is that of a ``learn`` without the callback
-    (tests/test_benchmark.py).
+    (tests/test_benchmark_training.py).
     """
     import torch
     from stable_baselines3.common.callbacks import BaseCallback
